@@ -1,0 +1,243 @@
+use crate::config::{Config, Phi1Mode, TensorSource};
+use crate::measure::{triplets, MeasurementModel, View};
+use crate::record::{Phase, Sample};
+use crate::scene::Scene;
+use omniservo::geometry::wrap_angle;
+use omniservo::{Controller, Mode, Pose2, Tensor1D, TwoStepLaw, Unicycle, Velocity};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// The stop rule fired with the robot within the success tolerances of the target.
+    Reached,
+    /// Outside the tolerances, or the loop stopped on an error (see `RunResult::failure`).
+    Failed,
+}
+
+impl Outcome {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Reached => "reached",
+            Self::Failed => "failed",
+        }
+    }
+}
+
+/// The record and score of one closed-loop run.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    pub start: Pose2,
+    pub phi1: Phi1Mode,
+    pub final_pose: Pose2,
+    /// Control time of the switch to the bounded law (20), if it happened.
+    pub switch_time: Option<f64>,
+    /// Mean over step 1 of (e1² + e2²)/2, the outputs' squared tracking error.
+    pub tracking_mse: f64,
+    pub outcome: Outcome,
+    /// Why the loop stopped early, if it did.
+    pub failure: Option<String>,
+    pub samples: Vec<Sample>,
+}
+
+impl RunResult {
+    pub fn position_error(&self) -> f64 {
+        self.final_pose.distance_to_origin()
+    }
+
+    pub fn heading_error_deg(&self) -> f64 {
+        wrap_angle(self.final_pose.phi).to_degrees().abs()
+    }
+}
+
+/// The loop's fixed world: scene, measurement model and the frozen initial and target views.
+struct World {
+    config: Config,
+    scene: Scene,
+    model: MeasurementModel,
+    start: Pose2,
+    initial: View,
+    target: View,
+    rng: ChaCha8Rng,
+}
+
+impl World {
+    fn new(config: &Config, start: Pose2) -> Self {
+        let sim = &config.sim;
+        let mut rng = ChaCha8Rng::seed_from_u64(sim.seed);
+        let scene = Scene::on_walls(&sim.room, sim.points, &mut rng);
+        let model = MeasurementModel {
+            camera: sim.camera(),
+            camera_height: sim.camera_height,
+            noise_px: sim.noise_px,
+        };
+        // Image noise is drawn once for the target and initial images and then frozen.
+        let target = model.observe(&Pose2::ORIGIN, &scene, &mut rng);
+        let initial = model.observe(&start, &scene, &mut rng);
+        Self {
+            config: config.clone(),
+            scene,
+            model,
+            start,
+            initial,
+            target,
+            rng,
+        }
+    }
+
+    /// The normalized tensor the controller gets at `pose`, and how many triplets made it.
+    fn tensor_at(&mut self, pose: &Pose2) -> Result<(Tensor1D, usize), String> {
+        match self.config.sim.tensor {
+            TensorSource::Oracle => {
+                let t = Tensor1D::from_poses(&self.start, pose);
+                Ok((t.normalized().map_err(|e| e.to_string())?, 0))
+            }
+            TensorSource::Images => {
+                let current = self.model.observe(pose, &self.scene, &mut self.rng);
+                let trip = triplets(&self.initial, &current, &self.target);
+                let estimate = self
+                    .config
+                    .sim
+                    .estimator
+                    .estimate(&trip)
+                    .map_err(|e| e.to_string())?;
+                let t = estimate.tensor.normalized().map_err(|e| e.to_string())?;
+                Ok((t, trip.len()))
+            }
+        }
+    }
+}
+
+fn premotion_sample(t: f64, pose: Pose2, command: Velocity) -> Sample {
+    Sample {
+        t,
+        pose,
+        command,
+        outputs: [f64::NAN; 2],
+        references: [f64::NAN; 2],
+        det: f64::NAN,
+        phase: Phase::Premotion,
+        tensor: Tensor1D([f64::NAN; 8]),
+        triplets: 0,
+    }
+}
+
+/// Drives straight ahead for the pre-motion; returns the pose where control starts.
+fn premotion(config: &Config, start: Pose2, samples: &mut Vec<Sample>) -> Pose2 {
+    let (p, dt) = (config.sim.premotion, config.sim.dt);
+    let steps = (p.distance / (p.speed * dt)).round() as usize;
+    let command = Velocity::new(p.distance / (steps.max(1) as f64 * dt), 0.0);
+    let mut pose = start;
+    for k in 0..steps {
+        samples.push(premotion_sample(
+            (k as f64 - steps as f64) * dt,
+            pose,
+            command,
+        ));
+        pose = Unicycle::step(&pose, command, dt);
+    }
+    pose
+}
+
+/// Runs the paper's closed loop from `start`: pre-motion, then the two-step law fed by the
+/// tensor at every control period, until its stop rule fires or an estimate fails.
+pub fn run(config: &Config, start: Pose2) -> RunResult {
+    let mut world = World::new(config, start);
+    let mut law_params = config.law;
+    law_params.phi1 = match config.sim.phi1 {
+        Phi1Mode::Known => start.phi,
+        Phi1Mode::Zero => 0.0,
+    };
+    let mut law = TwoStepLaw::new(law_params);
+    let mut samples = Vec::new();
+    let mut pose = premotion(config, start, &mut samples);
+    let failure = control(&mut world, &mut law, &mut pose, &mut samples).err();
+    score(config, start, pose, samples, failure)
+}
+
+/// The control loop proper; `Err` carries the reason it stopped early.
+fn control(
+    world: &mut World,
+    law: &mut TwoStepLaw,
+    pose: &mut Pose2,
+    samples: &mut Vec<Sample>,
+) -> Result<(), String> {
+    let dt = world.config.sim.dt;
+    let (initial, _) = world.tensor_at(pose)?;
+    law.begin(&initial).map_err(|e| e.to_string())?;
+    let horizon = law.params().tau + law.params().stop.max_seconds() + 1.0;
+    let steps = (horizon / dt).ceil() as usize;
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        let (tensor, n) = world.tensor_at(pose)?;
+        let out = law.update(t, &tensor).map_err(|e| e.to_string())?;
+        samples.push(Sample {
+            t,
+            pose: *pose,
+            command: out.command,
+            outputs: out.outputs,
+            references: out.references,
+            det: out.det,
+            phase: Phase::Control(out.mode),
+            tensor,
+            triplets: n,
+        });
+        if out.mode == Mode::Done {
+            return Ok(());
+        }
+        *pose = Unicycle::step(pose, out.command, dt);
+        if !pose.is_finite() {
+            return Err("the robot state became non-finite".into());
+        }
+    }
+    Err("the stop rule never fired".into())
+}
+
+fn score(
+    config: &Config,
+    start: Pose2,
+    final_pose: Pose2,
+    samples: Vec<Sample>,
+    failure: Option<String>,
+) -> RunResult {
+    let tau = config.law.tau;
+    let switch_time = samples
+        .iter()
+        .find(|s| s.phase == Phase::Control(Mode::Bounded))
+        .map(|s| s.t);
+    let step1: Vec<f64> = samples
+        .iter()
+        .filter(|s| matches!(s.phase, Phase::Control(_)) && s.t <= tau)
+        .map(|s| {
+            let e = [
+                s.outputs[0] - s.references[0],
+                s.outputs[1] - s.references[1],
+            ];
+            0.5 * (e[0] * e[0] + e[1] * e[1])
+        })
+        .collect();
+    let tracking_mse = if step1.is_empty() {
+        f64::NAN
+    } else {
+        step1.iter().sum::<f64>() / step1.len() as f64
+    };
+    let mut result = RunResult {
+        start,
+        phi1: config.sim.phi1,
+        final_pose,
+        switch_time,
+        tracking_mse,
+        outcome: Outcome::Failed,
+        failure,
+        samples,
+    };
+    let ok = config.sim.success;
+    if result.failure.is_none()
+        && result.position_error() <= ok.position_m
+        && result.heading_error_deg() <= ok.heading_deg
+    {
+        result.outcome = Outcome::Reached;
+    }
+    result
+}

@@ -1,0 +1,209 @@
+use crate::scene::Room;
+use omniservo::control::ParamError;
+use omniservo::{CameraPreset, Estimator, LawParams, UnifiedCamera};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Where the controller's tensor comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TensorSource {
+    /// Estimated from bearings measured in simulated images (the real pipeline).
+    #[default]
+    Images,
+    /// Computed from the true poses with (3): an oracle for analysis only.
+    Oracle,
+}
+
+/// What the controller is told of the initial heading φ1 (Table 1's two blocks).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Phi1Mode {
+    /// The true initial heading, as the paper's first block.
+    #[default]
+    Known,
+    /// φ1 = 0 whatever the start, as the paper's second block.
+    Zero,
+}
+
+impl Phi1Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Known => "known",
+            Self::Zero => "zero",
+        }
+    }
+}
+
+/// The forward drive before control (DESIGN.md, "Pre-motion").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Premotion {
+    /// Metres driven straight ahead.
+    pub distance: f64,
+    /// m/s.
+    pub speed: f64,
+}
+
+impl Default for Premotion {
+    fn default() -> Self {
+        Self {
+            distance: 0.1,
+            speed: 0.1,
+        }
+    }
+}
+
+/// When a run counts as having reached the target.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Success {
+    pub position_m: f64,
+    pub heading_deg: f64,
+}
+
+impl Default for Success {
+    fn default() -> Self {
+        Self {
+            position_m: 0.05,
+            heading_deg: 1.0,
+        }
+    }
+}
+
+/// Everything about the simulated world and loop; `Default` is the reference room.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimParams {
+    /// Control period, seconds (the paper: 0.01 s in simulation, 0.1 s on the robot).
+    pub dt: f64,
+    pub camera: CameraPreset,
+    /// A full camera model, overriding the preset.
+    pub camera_model: Option<UnifiedCamera>,
+    /// Camera centre above the floor, metres.
+    pub camera_height: f64,
+    /// Pixel noise σ per coordinate.
+    pub noise_px: f64,
+    /// Number of scene points.
+    pub points: usize,
+    pub seed: u64,
+    pub estimator: Estimator,
+    pub tensor: TensorSource,
+    pub phi1: Phi1Mode,
+    pub premotion: Premotion,
+    pub room: Room,
+    pub success: Success,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        Self {
+            dt: 0.01,
+            camera: CameraPreset::Hyper,
+            camera_model: None,
+            camera_height: 1.0,
+            noise_px: 0.0,
+            points: 30,
+            seed: 1,
+            estimator: Estimator::Calibrated,
+            tensor: TensorSource::Images,
+            phi1: Phi1Mode::Known,
+            premotion: Premotion::default(),
+            room: Room::default(),
+            success: Success::default(),
+        }
+    }
+}
+
+impl SimParams {
+    pub fn camera(&self) -> UnifiedCamera {
+        self.camera_model.unwrap_or_else(|| self.camera.camera())
+    }
+}
+
+/// A whole configuration: the law's parameters and the simulator's. Every field may be set
+/// from TOML (`[law]`, `[sim]` tables); missing fields keep their defaults.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    pub law: LawParams,
+    pub sim: SimParams,
+}
+
+/// A configuration that cannot be used.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ConfigError {
+    #[error("{0}")]
+    Toml(String),
+    #[error("law.{0}")]
+    Law(#[from] ParamError),
+    #[error("sim.{name} = {value}: {reason}")]
+    Sim {
+        name: &'static str,
+        value: String,
+        reason: &'static str,
+    },
+}
+
+fn sim_err(name: &'static str, value: impl ToString, reason: &'static str) -> ConfigError {
+    ConfigError::Sim {
+        name,
+        value: value.to_string(),
+        reason,
+    }
+}
+
+impl Config {
+    /// Parses TOML text, then validates it.
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let config: Config =
+            toml::from_str(text).map_err(|e| ConfigError::Toml(e.message().to_string()))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks every value a user may set; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.law.validate()?;
+        let s = &self.sim;
+        let pos = |x: f64| x.is_finite() && x > 0.0;
+        if !pos(s.dt) {
+            return Err(sim_err("dt", s.dt, "must be > 0 s"));
+        }
+        if s.dt > self.law.tau {
+            return Err(sim_err("dt", s.dt, "must not exceed law.tau"));
+        }
+        if !(s.noise_px.is_finite() && s.noise_px >= 0.0) {
+            return Err(sim_err("noise_px", s.noise_px, "must be >= 0 px"));
+        }
+        if !s.camera_height.is_finite() {
+            return Err(sim_err("camera_height", s.camera_height, "must be finite"));
+        }
+        let min = s.estimator.min_triplets();
+        if s.points < min || s.points > 100_000 {
+            return Err(sim_err(
+                "points",
+                s.points,
+                "must be at least the estimator's minimum (5 calibrated, 7 linear) and at most 100000",
+            ));
+        }
+        if !(s.premotion.distance.is_finite() && s.premotion.distance >= 0.0) {
+            let d = s.premotion.distance;
+            return Err(sim_err("premotion.distance", d, "must be >= 0 m"));
+        }
+        if !pos(s.premotion.speed) {
+            let v = s.premotion.speed;
+            return Err(sim_err("premotion.speed", v, "must be > 0 m/s"));
+        }
+        if !(pos(s.success.position_m) && pos(s.success.heading_deg)) {
+            return Err(sim_err("success", "", "tolerances must be > 0"));
+        }
+        if let Err(reason) = s.room.validate() {
+            return Err(sim_err("room", "", reason));
+        }
+        if let Err(reason) = s.camera().validate() {
+            return Err(sim_err("camera_model", "", reason));
+        }
+        Ok(())
+    }
+}

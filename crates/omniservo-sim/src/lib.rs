@@ -1,0 +1,16 @@
+//! The simulator: the only place that knows the true pose. It uses it to render measurements
+//! and to score the result; the controller sees bearings and tensors only.
+
+pub mod closed_loop;
+pub mod config;
+pub mod measure;
+pub mod record;
+pub mod scene;
+pub mod study;
+
+pub use closed_loop::{run, Outcome, RunResult};
+pub use config::{Config, ConfigError, Phi1Mode, SimParams, TensorSource};
+pub use measure::{MeasurementModel, View};
+pub use record::{Phase, Sample};
+pub use scene::{Room, Scene};
+pub use study::{paper_study, PaperCell, TABLE1};

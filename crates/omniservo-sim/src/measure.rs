@@ -1,0 +1,73 @@
+use crate::scene::Scene;
+use nalgebra::{Point2, Vector3};
+use omniservo::{Bearing, BearingTriplet, CameraModel, Pose2, UnifiedCamera};
+use rand::Rng;
+use rand_distr::{Distribution, Normal};
+
+/// What one image shows: per scene point, its (noisy) pixel and bearing, or `None` when the
+/// point is outside the field of view or the image.
+#[derive(Debug, Clone, PartialEq)]
+pub struct View {
+    pub pixels: Vec<Option<Point2<f64>>>,
+    pub bearings: Vec<Option<Bearing>>,
+}
+
+impl View {
+    pub fn visible(&self) -> usize {
+        self.bearings.iter().flatten().count()
+    }
+}
+
+/// Projection of the scene through the camera at a robot pose, with Gaussian pixel noise drawn
+/// afresh per image and per coordinate; bearings come back from the noisy pixels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeasurementModel {
+    pub camera: UnifiedCamera,
+    /// Camera centre above the floor, metres.
+    pub camera_height: f64,
+    /// Standard deviation of the pixel noise, per coordinate.
+    pub noise_px: f64,
+}
+
+impl MeasurementModel {
+    /// A scene point in the robot frame (x right, y forward, z up from the camera centre).
+    pub fn to_camera(&self, pose: &Pose2, p: &nalgebra::Point3<f64>) -> Vector3<f64> {
+        let local = pose.to_local(&Point2::new(p.x, p.y));
+        Vector3::new(local.x, local.y, p.z - self.camera_height)
+    }
+
+    /// The view from `pose`.
+    pub fn observe<R: Rng>(&self, pose: &Pose2, scene: &Scene, rng: &mut R) -> View {
+        let noise = Normal::new(0.0, self.noise_px.max(0.0)).ok();
+        let mut pixels = Vec::with_capacity(scene.points.len());
+        let mut bearings = Vec::with_capacity(scene.points.len());
+        for p in &scene.points {
+            let pixel = self
+                .camera
+                .project(&self.to_camera(pose, p))
+                .and_then(|px| {
+                    let px = match noise {
+                        Some(n) if self.noise_px > 0.0 => {
+                            Point2::new(px.x + n.sample(rng), px.y + n.sample(rng))
+                        }
+                        _ => px,
+                    };
+                    self.camera.in_image(&px).then_some(px)
+                });
+            bearings.push(pixel.and_then(|px| Bearing::from_pixel(&self.camera, &px)));
+            pixels.push(pixel);
+        }
+        View { pixels, bearings }
+    }
+}
+
+/// The correspondences of the three views: the points seen in all of them, in scene order.
+pub fn triplets(initial: &View, current: &View, target: &View) -> Vec<BearingTriplet> {
+    initial
+        .bearings
+        .iter()
+        .zip(&current.bearings)
+        .zip(&target.bearings)
+        .filter_map(|((u, v), w)| Some(BearingTriplet::new((*u)?, (*v)?, (*w)?)))
+        .collect()
+}

@@ -1,0 +1,36 @@
+use omniservo::{Mode, Pose2, Tensor1D, Velocity};
+
+/// What the loop was doing at a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Driving forward before control, so that the current view leaves the initial one.
+    Premotion,
+    Control(Mode),
+}
+
+impl Phase {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Premotion => "premotion",
+            Self::Control(m) => m.name(),
+        }
+    }
+}
+
+/// One control period of a run. Control quantities are NaN during the pre-motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Seconds since the start of control (negative during the pre-motion).
+    pub t: f64,
+    /// True pose at the sample (the simulator's knowledge, never the controller's).
+    pub pose: Pose2,
+    pub command: Velocity,
+    pub outputs: [f64; 2],
+    pub references: [f64; 2],
+    pub det: f64,
+    pub phase: Phase,
+    /// Normalized tensor the controller used.
+    pub tensor: Tensor1D,
+    /// Triplets the estimate used.
+    pub triplets: usize,
+}

@@ -1,0 +1,73 @@
+use nalgebra::Point3;
+use rand::Rng;
+
+/// The reference room (DESIGN.md): features on the four walls of a rectangle, at heights
+/// above the floor drawn uniformly.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Room {
+    /// Wall extents in the target frame, metres.
+    pub x_min: f64,
+    pub x_max: f64,
+    pub y_min: f64,
+    pub y_max: f64,
+    /// Feature heights above the floor, metres.
+    pub z_min: f64,
+    pub z_max: f64,
+}
+
+impl Default for Room {
+    fn default() -> Self {
+        Self {
+            x_min: -12.0,
+            x_max: 12.0,
+            y_min: -22.0,
+            y_max: 8.0,
+            z_min: 0.3,
+            z_max: 3.5,
+        }
+    }
+}
+
+impl Room {
+    /// Name of the first invalid extent, if any.
+    pub fn validate(&self) -> Result<(), &'static str> {
+        let all = [
+            self.x_min, self.x_max, self.y_min, self.y_max, self.z_min, self.z_max,
+        ];
+        if !all.iter().all(|v| v.is_finite()) {
+            return Err("room extents must be finite");
+        }
+        if self.x_min >= self.x_max || self.y_min >= self.y_max || self.z_min > self.z_max {
+            return Err("room extents must satisfy min < max");
+        }
+        Ok(())
+    }
+}
+
+/// 3D feature points in the target frame (z above the floor), metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    pub points: Vec<Point3<f64>>,
+}
+
+impl Scene {
+    /// `n` points on the room's walls: a wall chosen uniformly, then a position along it.
+    pub fn on_walls<R: Rng>(room: &Room, n: usize, rng: &mut R) -> Self {
+        let points = (0..n)
+            .map(|_| {
+                let along = rng.random::<f64>();
+                let z = room.z_min + (room.z_max - room.z_min) * rng.random::<f64>();
+                let lerp = |a: f64, b: f64| a + (b - a) * along;
+                let (x, y) = match rng.random_range(0..4) {
+                    0 => (lerp(room.x_min, room.x_max), room.y_min),
+                    1 => (lerp(room.x_min, room.x_max), room.y_max),
+                    2 => (room.x_min, lerp(room.y_min, room.y_max)),
+                    _ => (room.x_max, lerp(room.y_min, room.y_max)),
+                };
+                Point3::new(x, y, z)
+            })
+            .collect();
+        Self { points }
+    }
+}

@@ -1,0 +1,59 @@
+use super::{ImageAxes, UnifiedCamera};
+
+/// The simulator's reference cameras (DESIGN.md, "The reference room"): 1024×768 images,
+/// principal point (512, 384), identity image axes.
+///
+/// | preset | ξ | γ (px) | elevations |
+/// |---|---|---|---|
+/// | `hyper` | 0.9 | 230 | −25° … 60° |
+/// | `para` | 1.0 | 170 | −25° … 70° |
+/// | `fisheye` | 1.8 | 500 | −15° … 90° |
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum CameraPreset {
+    /// Hypercatadioptric, as the paper's Neovision H3S mirror.
+    #[default]
+    Hyper,
+    /// Paracatadioptric.
+    Para,
+    /// Fisheye, approximated by the unified model with ξ > 1.
+    Fisheye,
+}
+
+impl CameraPreset {
+    pub const ALL: [CameraPreset; 3] = [Self::Hyper, Self::Para, Self::Fisheye];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Hyper => "hyper",
+            Self::Para => "para",
+            Self::Fisheye => "fisheye",
+        }
+    }
+
+    /// Parses a preset name as users type it.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    pub fn camera(self) -> UnifiedCamera {
+        let (xi, gamma, lo, hi) = match self {
+            Self::Hyper => (0.9, 230.0, -25.0_f64, 60.0_f64),
+            Self::Para => (1.0, 170.0, -25.0, 70.0),
+            Self::Fisheye => (1.8, 500.0, -15.0, 90.0),
+        };
+        UnifiedCamera {
+            xi,
+            gamma_u: gamma,
+            gamma_v: gamma,
+            u0: 512.0,
+            v0: 384.0,
+            width: 1024,
+            height: 768,
+            min_elevation: lo.to_radians(),
+            max_elevation: hi.to_radians(),
+            axes: ImageAxes::default(),
+        }
+    }
+}

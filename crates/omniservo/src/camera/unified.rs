@@ -1,0 +1,163 @@
+use super::CameraModel;
+use nalgebra::{Point2, Rotation2, Unit, Vector2, Vector3};
+
+/// How the image axes sit on the robot: the image is rotated by `rotation` (radians,
+/// counter-clockwise seen from above) about the principal point, then optionally mirrored
+/// (u → −u). Identity: image u along the robot's right, image v along its forward axis.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct ImageAxes {
+    pub rotation: f64,
+    pub mirrored: bool,
+}
+
+impl ImageAxes {
+    fn to_sensor(self, robot_xy: Vector2<f64>) -> Vector2<f64> {
+        let s = Rotation2::new(-self.rotation) * robot_xy;
+        if self.mirrored {
+            Vector2::new(-s.x, s.y)
+        } else {
+            s
+        }
+    }
+
+    fn to_robot(self, sensor_xy: Vector2<f64>) -> Vector2<f64> {
+        let s = if self.mirrored {
+            Vector2::new(-sensor_xy.x, sensor_xy.y)
+        } else {
+            sensor_xy
+        };
+        Rotation2::new(self.rotation) * s
+    }
+}
+
+/// The unified central projection model (Geyer–Daniilidis, Barreto, Mei): a point is put on
+/// the unit sphere, then projected from (0, 0, −ξ) through a pinhole:
+/// u = u0 + γu·Xs/(Zs + ξ), v = v0 + γv·Ys/(Zs + ξ).
+///
+/// ξ = 1 is a parabolic mirror, 0 < ξ < 1 a hyperbolic one, ξ > 1 approximates a fisheye.
+/// The field of view is the band of elevations the mirror reflects.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct UnifiedCamera {
+    /// Mirror parameter ξ (≥ 0).
+    pub xi: f64,
+    /// Generalized focal lengths γu, γv in pixels.
+    pub gamma_u: f64,
+    pub gamma_v: f64,
+    /// Principal point (projection centre), pixels.
+    pub u0: f64,
+    pub v0: f64,
+    /// Image size in pixels.
+    pub width: u32,
+    pub height: u32,
+    /// Lowest and highest elevation above the horizon that the mirror shows, radians.
+    pub min_elevation: f64,
+    pub max_elevation: f64,
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub axes: ImageAxes,
+}
+
+impl UnifiedCamera {
+    /// Elevation of a ray above the horizontal plane, radians.
+    pub fn elevation(p: &Vector3<f64>) -> f64 {
+        p.z.atan2(p.x.hypot(p.y))
+    }
+
+    /// Whether the model projects this ray one-to-one (z > −w‖p‖, w = min(ξ, 1/ξ)).
+    fn in_model_domain(&self, p: &Vector3<f64>) -> bool {
+        let w = if self.xi <= 1.0 {
+            self.xi
+        } else {
+            1.0 / self.xi
+        };
+        p.z > -w * p.norm()
+    }
+
+    fn in_mirror(&self, p: &Vector3<f64>) -> bool {
+        let e = Self::elevation(p);
+        e >= self.min_elevation && e <= self.max_elevation
+    }
+
+    /// Whether a pixel lies on the image (pixel centres 0 … size − 1).
+    pub fn in_image(&self, px: &Point2<f64>) -> bool {
+        px.x >= 0.0
+            && px.y >= 0.0
+            && px.x <= f64::from(self.width) - 1.0
+            && px.y <= f64::from(self.height) - 1.0
+    }
+
+    /// The projection centre in pixels.
+    pub fn principal_point(&self) -> Point2<f64> {
+        Point2::new(self.u0, self.v0)
+    }
+
+    /// Checks the parameters a user may set: finite, positive focal lengths, ξ ≥ 0, a
+    /// non-empty image and elevation band. Returns the name of the first bad field.
+    pub fn validate(&self) -> Result<(), &'static str> {
+        let finite = [
+            self.xi,
+            self.gamma_u,
+            self.gamma_v,
+            self.u0,
+            self.v0,
+            self.min_elevation,
+            self.max_elevation,
+            self.axes.rotation,
+        ]
+        .iter()
+        .all(|x| x.is_finite());
+        if !finite {
+            return Err("camera parameters must be finite");
+        }
+        if self.xi < 0.0 {
+            return Err("xi must be >= 0");
+        }
+        if self.gamma_u <= 0.0 || self.gamma_v <= 0.0 {
+            return Err("gamma_u and gamma_v must be > 0");
+        }
+        if self.width == 0 || self.height == 0 {
+            return Err("image width and height must be > 0");
+        }
+        if self.min_elevation >= self.max_elevation {
+            return Err("min_elevation must be below max_elevation");
+        }
+        Ok(())
+    }
+}
+
+impl CameraModel for UnifiedCamera {
+    fn project(&self, p: &Vector3<f64>) -> Option<Point2<f64>> {
+        let n = p.norm();
+        if !(n > 0.0) || !self.in_model_domain(p) || !self.in_mirror(p) {
+            return None;
+        }
+        let s = p / n;
+        let xy = self.axes.to_sensor(Vector2::new(s.x, s.y));
+        let d = s.z + self.xi;
+        let px = Point2::new(
+            self.u0 + self.gamma_u * xy.x / d,
+            self.v0 + self.gamma_v * xy.y / d,
+        );
+        self.in_image(&px).then_some(px)
+    }
+
+    fn unproject(&self, pixel: &Point2<f64>) -> Option<Unit<Vector3<f64>>> {
+        if !pixel.x.is_finite() || !pixel.y.is_finite() {
+            return None;
+        }
+        let mx = (pixel.x - self.u0) / self.gamma_u;
+        let my = (pixel.y - self.v0) / self.gamma_v;
+        let r2 = mx * mx + my * my;
+        let disc = 1.0 + (1.0 - self.xi * self.xi) * r2;
+        if disc < 0.0 {
+            return None;
+        }
+        let eta = (self.xi + disc.sqrt()) / (r2 + 1.0);
+        let xy = self.axes.to_robot(Vector2::new(eta * mx, eta * my));
+        let ray = Vector3::new(xy.x, xy.y, eta - self.xi);
+        (self.in_model_domain(&ray) && self.in_mirror(&ray)).then(|| Unit::new_normalize(ray))
+    }
+}

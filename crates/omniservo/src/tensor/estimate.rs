@@ -1,0 +1,109 @@
+use super::{calibrated, linear, Tensor1D, TensorError};
+use crate::bearing::BearingTriplet;
+
+/// How well the trifocal system pins down its solution. A well-posed estimate has
+/// `smallest` ≪ `second`; a configuration going degenerate (two camera centres meeting) shows
+/// `second` falling toward `smallest`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Conditioning {
+    /// Singular values of the (reduced) system, largest, second-smallest and smallest.
+    pub largest: f64,
+    pub second: f64,
+    pub smallest: f64,
+}
+
+impl Conditioning {
+    /// smallest / second-smallest singular value: near 0 is well posed, near 1 degenerate.
+    pub fn null_ratio(&self) -> f64 {
+        if self.second > 0.0 {
+            self.smallest / self.second
+        } else {
+            1.0
+        }
+    }
+
+    /// second-smallest / largest singular value: how far the system is from a 2-D null space.
+    pub fn gap(&self) -> f64 {
+        if self.largest > 0.0 {
+            self.second / self.largest
+        } else {
+            0.0
+        }
+    }
+}
+
+/// An estimated tensor (unit norm, arbitrary sign) and the conditioning of its system.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Estimate {
+    pub tensor: Tensor1D,
+    pub conditioning: Conditioning,
+}
+
+/// The estimators of §2.2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum Estimator {
+    /// Least squares on (2) alone: eight unknowns up to scale, ≥ 7 triplets.
+    Linear,
+    /// (2) with both calibration constraints enforced exactly: ≥ 5 triplets.
+    #[default]
+    Calibrated,
+}
+
+/// second/largest singular value below which the null space counts as two-dimensional.
+pub(crate) const DEGENERATE_GAP: f64 = 1e-10;
+
+impl Estimator {
+    pub const ALL: [Estimator; 2] = [Self::Linear, Self::Calibrated];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Linear => "linear",
+            Self::Calibrated => "calibrated",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|e| e.name() == name)
+    }
+
+    /// The fewest triplets that determine the tensor.
+    pub fn min_triplets(self) -> usize {
+        match self {
+            Self::Linear => 7,
+            Self::Calibrated => 5,
+        }
+    }
+
+    /// Estimates the tensor from bearing triplets (rows of eq. (2)).
+    pub fn estimate(self, triplets: &[BearingTriplet]) -> Result<Estimate, TensorError> {
+        check_input(self, triplets)?;
+        let estimate = match self {
+            Self::Linear => linear::solve(triplets),
+            Self::Calibrated => calibrated::solve(triplets),
+        };
+        if estimate.conditioning.gap() < DEGENERATE_GAP || !estimate.tensor.is_finite() {
+            return Err(TensorError::Degenerate {
+                ratio: estimate.conditioning.gap(),
+            });
+        }
+        Ok(estimate)
+    }
+}
+
+fn check_input(estimator: Estimator, triplets: &[BearingTriplet]) -> Result<(), TensorError> {
+    if let Some(index) = triplets.iter().position(|t| !t.is_finite()) {
+        return Err(TensorError::NonFiniteBearing { index });
+    }
+    if triplets.len() < estimator.min_triplets() {
+        return Err(TensorError::TooFewTriplets {
+            estimator: estimator.name(),
+            needed: estimator.min_triplets(),
+            got: triplets.len(),
+        });
+    }
+    Ok(())
+}

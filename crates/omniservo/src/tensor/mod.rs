@@ -1,0 +1,12 @@
+//! The 1D trifocal tensor: from poses (3), estimated from bearing triplets (2), normalized (6).
+
+mod calibrated;
+mod element;
+mod error;
+mod estimate;
+mod linear;
+mod nullspace;
+
+pub use element::Tensor1D;
+pub use error::TensorError;
+pub use estimate::{Conditioning, Estimate, Estimator};
