@@ -153,11 +153,25 @@ fn sim_err(name: &'static str, value: impl ToString, reason: &'static str) -> Co
     }
 }
 
+/// A TOML error as one line: the message, the line number and the offending line.
+fn toml_error(text: &str, e: &toml::de::Error) -> ConfigError {
+    let place = e.span().map(|span| {
+        let start = span.start.min(text.len());
+        let line_no = text[..start].matches('\n').count() + 1;
+        let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
+        format!(" (line {line_no}: `{line}`)")
+    });
+    ConfigError::Toml(format!(
+        "{}{}",
+        e.message().trim(),
+        place.unwrap_or_default()
+    ))
+}
+
 impl Config {
     /// Parses TOML text, then validates it.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let config: Config =
-            toml::from_str(text).map_err(|e| ConfigError::Toml(e.message().to_string()))?;
+        let config: Config = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
         config.validate()?;
         Ok(config)
     }

@@ -1,0 +1,117 @@
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Visual servoing of a wheeled robot from omnidirectional bearings via the 1D trifocal tensor.
+#[derive(Debug, Parser)]
+#[command(name = "omniservo", version, about, allow_negative_numbers = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate the closed loop. Without --start: the paper's Table 1 study.
+    Simulate(SimulateArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CameraArg {
+    Hyper,
+    Para,
+    Fisheye,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Phi1Arg {
+    Known,
+    Zero,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EstimatorArg {
+    Linear,
+    Calibrated,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TensorArg {
+    /// Estimated from simulated images.
+    Images,
+    /// From the true poses, eq. (3): an oracle for analysis.
+    Oracle,
+}
+
+/// A start pose typed as X,Y,PHI_DEG.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StartArg {
+    pub x: f64,
+    pub y: f64,
+    pub phi_deg: f64,
+}
+
+pub fn parse_start(s: &str) -> Result<StartArg, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected X,Y,PHI_DEG (three comma-separated numbers), got {} value(s)",
+            parts.len()
+        ));
+    }
+    let mut v = [0.0; 3];
+    for (slot, p) in v.iter_mut().zip(&parts) {
+        *slot = p
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("'{p}' is not a finite number"))?;
+    }
+    Ok(StartArg {
+        x: v[0],
+        y: v[1],
+        phi_deg: v[2],
+    })
+}
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// One start pose, X,Y,PHI_DEG (metres, metres, degrees), e.g. --start=-5,-12,-30.
+    #[arg(long, value_name = "X,Y,PHI_DEG", value_parser = parse_start, allow_hyphen_values = true)]
+    pub start: Option<StartArg>,
+    /// Camera preset.
+    #[arg(long)]
+    pub camera: Option<CameraArg>,
+    /// Image noise, standard deviation in pixels per coordinate.
+    #[arg(long, value_name = "PX", allow_negative_numbers = true)]
+    pub noise_px: Option<f64>,
+    /// Number of scene points.
+    #[arg(long, value_name = "N")]
+    pub points: Option<usize>,
+    /// Seed of the scene and of the noise.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Duration of step 1, seconds.
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub tau: Option<f64>,
+    /// Control period, seconds.
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub dt: Option<f64>,
+    /// What the controller knows of the initial heading φ1.
+    #[arg(long)]
+    pub phi1: Option<Phi1Arg>,
+    /// Tensor estimator.
+    #[arg(long)]
+    pub estimator: Option<EstimatorArg>,
+    /// Where the tensor comes from.
+    #[arg(long)]
+    pub tensor: Option<TensorArg>,
+    /// TOML file setting any parameter ([law], [sim]); flags override it.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Print exactly one JSON document on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write each run's time series (CSV) and a summary (JSON) into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}

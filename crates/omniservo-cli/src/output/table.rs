@@ -1,0 +1,78 @@
+use crate::simulate::Job;
+use omniservo_sim::{Config, RunResult};
+
+/// Prints one row per run; Table 1 runs carry the paper's final location beside ours.
+pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
+    let s = &config.sim;
+    println!(
+        "omniservo simulate — camera {}, {} points, noise {} px, dt {} s, tau {} s, estimator {}, tensor {}",
+        s.camera_model.map_or(s.camera.name(), |_| "custom"),
+        s.points,
+        s.noise_px,
+        s.dt,
+        config.law.tau,
+        s.estimator.name(),
+        serde_name(&s.tensor),
+    );
+    let paper = jobs.iter().any(|j| j.paper.is_some());
+    if paper {
+        println!("Final location (Table 1 of the paper, §5.1): ours | paper");
+    }
+    println!(
+        "{:<18} {:<6} {:>8} {:>8} {:>7}{} {:>9} {:>9}  outcome",
+        "start (m, m, °)",
+        "φ1",
+        "x (cm)",
+        "y (cm)",
+        "φ (°)",
+        if paper {
+            " | paper x    y      φ    "
+        } else {
+            ""
+        },
+        "switch s",
+        "MSE",
+    );
+    for (job, r) in jobs.iter().zip(results) {
+        let f = r.final_pose;
+        let paper_cols = match job.paper {
+            Some(c) => format!(
+                " | {:>6.2} {:>6.2} {:>6.2}  ",
+                c.paper_final.0, c.paper_final.1, c.paper_final.2
+            ),
+            None if paper => " |                      ".to_string(),
+            None => String::new(),
+        };
+        println!(
+            "{:<18} {:<6} {:>8.2} {:>8.2} {:>7.2}{} {:>9} {:>9.1e}  {}{}",
+            format!(
+                "({}, {}, {})",
+                r.start.x,
+                r.start.y,
+                round2(r.start.phi.to_degrees())
+            ),
+            r.phi1.name(),
+            f.x * 100.0,
+            f.y * 100.0,
+            omniservo::geometry::wrap_angle(f.phi).to_degrees(),
+            paper_cols,
+            r.switch_time.map_or("-".into(), |t| format!("{t:.2}")),
+            r.tracking_mse,
+            r.outcome.name(),
+            r.failure
+                .as_ref()
+                .map_or(String::new(), |f| format!(" ({f})")),
+        );
+    }
+}
+
+fn round2(x: f64) -> f64 {
+    (x * 100.0).round() / 100.0
+}
+
+fn serde_name<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_value(v)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}

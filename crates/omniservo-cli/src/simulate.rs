@@ -1,0 +1,125 @@
+use crate::args::{CameraArg, EstimatorArg, Phi1Arg, SimulateArgs, TensorArg};
+use crate::error::CliError;
+use crate::output::{csv, json, table};
+use omniservo::{CameraPreset, Estimator, Pose2};
+use omniservo_sim::{Config, PaperCell, Phi1Mode, RunResult, TensorSource};
+use rayon::prelude::*;
+
+/// One run to do, and the paper's cell when it is one of Table 1's.
+pub struct Job {
+    pub start: Pose2,
+    pub phi1: Phi1Mode,
+    pub paper: Option<PaperCell>,
+}
+
+/// `omniservo simulate`.
+pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
+    let config = build_config(args)?;
+    let jobs = jobs(args, &config);
+    let results: Vec<RunResult> = jobs
+        .par_iter()
+        .map(|job| {
+            let mut c = config.clone();
+            c.sim.phi1 = job.phi1;
+            omniservo_sim::run(&c, job.start)
+        })
+        .collect();
+    if let Some(dir) = &args.out {
+        csv::write_runs(dir, &results)?;
+        json::write_summary(&dir.join("summary.json"), &config, &jobs, &results)?;
+    }
+    if args.json {
+        json::print(&config, &jobs, &results)?;
+    } else {
+        table::print(&config, &jobs, &results);
+    }
+    Ok(())
+}
+
+/// The config file (if any), then the flags over it, validated.
+pub fn build_config(args: &SimulateArgs) -> Result<Config, CliError> {
+    let mut config = match &args.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                CliError::bad(format!("cannot read config file '{}': {e}", path.display()))
+            })?;
+            Config::from_toml(&text)
+                .map_err(|e| CliError::bad(format!("config file '{}': {e}", path.display())))?
+        }
+        None => Config::default(),
+    };
+    apply_flags(args, &mut config);
+    config.validate()?;
+    Ok(config)
+}
+
+fn apply_flags(args: &SimulateArgs, c: &mut Config) {
+    if let Some(cam) = args.camera {
+        c.sim.camera = match cam {
+            CameraArg::Hyper => CameraPreset::Hyper,
+            CameraArg::Para => CameraPreset::Para,
+            CameraArg::Fisheye => CameraPreset::Fisheye,
+        };
+        c.sim.camera_model = None;
+    }
+    if let Some(n) = args.noise_px {
+        c.sim.noise_px = n;
+    }
+    if let Some(n) = args.points {
+        c.sim.points = n;
+    }
+    if let Some(s) = args.seed {
+        c.sim.seed = s;
+    }
+    if let Some(t) = args.tau {
+        c.law.tau = t;
+    }
+    if let Some(dt) = args.dt {
+        c.sim.dt = dt;
+    }
+    if let Some(p) = args.phi1 {
+        c.sim.phi1 = phi1_mode(p);
+    }
+    if let Some(e) = args.estimator {
+        c.sim.estimator = match e {
+            EstimatorArg::Linear => Estimator::Linear,
+            EstimatorArg::Calibrated => Estimator::Calibrated,
+        };
+    }
+    if let Some(t) = args.tensor {
+        c.sim.tensor = match t {
+            TensorArg::Images => TensorSource::Images,
+            TensorArg::Oracle => TensorSource::Oracle,
+        };
+    }
+}
+
+fn phi1_mode(p: Phi1Arg) -> Phi1Mode {
+    match p {
+        Phi1Arg::Known => Phi1Mode::Known,
+        Phi1Arg::Zero => Phi1Mode::Zero,
+    }
+}
+
+/// One start from --start, or Table 1 (restricted to one φ1 block by --phi1).
+fn jobs(args: &SimulateArgs, config: &Config) -> Vec<Job> {
+    match args.start {
+        Some(s) => vec![Job {
+            start: Pose2::from_degrees(s.x, s.y, s.phi_deg),
+            phi1: config.sim.phi1,
+            paper: None,
+        }],
+        None => {
+            let block = args.phi1.map(phi1_mode);
+            omniservo_sim::TABLE1
+                .iter()
+                .filter(|cell| block.is_none_or(|b| b == cell.phi1))
+                .map(|cell| Job {
+                    start: cell.start_pose(),
+                    phi1: cell.phi1,
+                    paper: Some(*cell),
+                })
+                .collect()
+        }
+    }
+}
