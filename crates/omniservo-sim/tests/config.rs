@@ -1,0 +1,82 @@
+//! TOML configuration: every table parses, bad values are named, arbitrary text never panics.
+
+use omniservo_sim::{Config, ConfigError};
+use proptest::prelude::*;
+
+#[test]
+fn defaults_round_trip_through_toml() {
+    let c = Config::default();
+    let text = toml::to_string(&c).unwrap();
+    assert_eq!(Config::from_toml(&text).unwrap(), c);
+}
+
+#[test]
+fn a_partial_file_sets_only_its_fields() {
+    let c = Config::from_toml(
+        "[law]\ntau = 60\nstop = { rule = \"t122_below\", threshold = 0.001, seconds = 30 }\n\
+         [law.saturation]\nv_max = 0.3\n[sim]\nnoise_px = 1.0\ncamera = \"para\"\n[sim.premotion]\ndistance = 1.0\n",
+    )
+    .unwrap();
+    assert_eq!(c.law.tau, 60.0);
+    assert_eq!(c.law.saturation.v_max, Some(0.3));
+    assert_eq!(c.sim.noise_px, 1.0);
+    assert_eq!(c.sim.camera, omniservo::CameraPreset::Para);
+    assert_eq!(c.sim.premotion.distance, 1.0);
+    assert_eq!(c.law.k1, Config::default().law.k1);
+}
+
+#[test]
+fn bad_values_are_named() {
+    let cases = [
+        ("[law]\ntau = -5\n", "tau"),
+        ("[sim]\ndt = 0\n", "dt"),
+        ("[sim]\npoints = 3\n", "points"),
+        ("[sim]\nnoise_px = nan\n", "noise_px"),
+        ("[sim]\ncamera = \"foo\"\n", "foo"),
+        ("[sim]\nbogus = 1\n", "bogus"),
+        ("[law\n", "line 1"),
+    ];
+    for (text, name) in cases {
+        let e = Config::from_toml(text).unwrap_err().to_string();
+        assert!(e.contains(name), "{text:?} -> {e}");
+        assert!(!e.contains('\n'), "{e}");
+    }
+}
+
+#[test]
+fn custom_camera_is_validated() {
+    let e = Config::from_toml(
+        "[sim.camera_model]\nxi = 0.9\ngamma_u = -1\ngamma_v = 230\nu0 = 512\nv0 = 384\n\
+         width = 1024\nheight = 768\nmin_elevation = -0.4\nmax_elevation = 1.0\n",
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            ConfigError::Sim {
+                name: "camera_model",
+                ..
+            }
+        ),
+        "{e}"
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 500, rng_seed: proptest::test_runner::RngSeed::Fixed(11), ..ProptestConfig::default() })]
+
+    #[test]
+    fn arbitrary_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
+        let text = String::from_utf8_lossy(&bytes);
+        let _ = Config::from_toml(&text);
+    }
+
+    #[test]
+    fn arbitrary_values_in_known_keys_never_panic(key in prop::sample::select(vec!["law.tau", "law.threshold", "sim.dt", "sim.points", "sim.noise_px", "sim.seed", "law.k_omega", "sim.premotion.speed"]), value in prop_oneof![any::<f64>().prop_map(|x| x.to_string()), any::<i64>().prop_map(|x| x.to_string()), Just("inf".to_string()), Just("-inf".to_string()), Just("nan".to_string())]) {
+        let (table, field) = key.rsplit_once('.').unwrap();
+        let text = format!("[{table}]\n{field} = {value}\n");
+        if let Ok(c) = Config::from_toml(&text) {
+            prop_assert!(c.validate().is_ok());
+        }
+    }
+}

@@ -1,0 +1,103 @@
+//! Properties of the closed loop that the paper states: exponential orientation decay in
+//! step 2 (18)–(19), the pre-motion, determinism, and failure reporting.
+
+use omniservo::{Pose2, StopRule};
+use omniservo_sim::{run, Config, Outcome, Phase, TensorSource};
+
+#[test]
+fn step2_decays_sin_phi_at_k_omega() {
+    let mut c = Config::default();
+    c.sim.tensor = TensorSource::Oracle;
+    let r = run(&c, Pose2::from_degrees(-5.0, -12.0, -30.0));
+    let tau = c.law.tau;
+    let at = |t: f64| {
+        r.samples
+            .iter()
+            .find(|s| (s.t - t).abs() < 1e-9)
+            .map(|s| s.pose.phi.sin())
+            .unwrap()
+    };
+    let (a, b) = (at(tau + 2.0), at(tau + 12.0));
+    let rate = (a / b).ln() / 10.0;
+    assert!(
+        (rate - c.law.k_omega).abs() < 0.02 * c.law.k_omega,
+        "decay rate {rate}"
+    );
+}
+
+#[test]
+fn premotion_drives_straight_ahead_by_its_distance() {
+    let c = Config::default();
+    let start = Pose2::from_degrees(5.0, -5.0, 45.0);
+    let r = run(&c, start);
+    let first = r
+        .samples
+        .iter()
+        .find(|s| s.phase != Phase::Premotion)
+        .unwrap();
+    let moved = first.pose.position() - start.position();
+    assert!((moved.norm() - c.sim.premotion.distance).abs() < 1e-12);
+    assert!((moved.normalize() - start.forward_axis()).norm() < 1e-9);
+    assert_eq!(first.pose.phi, start.phi);
+}
+
+#[test]
+fn runs_are_deterministic_for_a_seed() {
+    let mut c = Config::default();
+    c.sim.noise_px = 1.0;
+    c.sim.premotion.distance = 1.0;
+    c.law.tau = 60.0;
+    let start = Pose2::from_degrees(5.0, -10.0, 35.0);
+    let (a, b) = (run(&c, start), run(&c, start));
+    assert_eq!(a.final_pose, b.final_pose);
+    c.sim.seed = 2;
+    assert_ne!(run(&c, start).final_pose, a.final_pose);
+}
+
+#[test]
+fn noisy_run_stays_bounded_and_reports() {
+    let mut c = Config::default();
+    c.sim.noise_px = 1.0;
+    c.sim.premotion.distance = 1.0;
+    c.law.tau = 60.0;
+    let r = run(&c, Pose2::from_degrees(5.0, -10.0, 35.0));
+    assert!(r.final_pose.is_finite());
+    assert!(r.position_error() < 1.0, "{:?}", r.final_pose);
+}
+
+#[test]
+fn target_abeam_is_reported_not_divided_by() {
+    // Target 90° to the side: T121 vanishes at the start (DESIGN.md).
+    let c = Config::default();
+    let r = run(&c, Pose2::from_degrees(-8.0, 0.0, 90.0));
+    assert_eq!(r.outcome, Outcome::Failed);
+    assert!(r.failure.is_some(), "{:?}", r.final_pose);
+    assert!(r.final_pose.is_finite());
+}
+
+#[test]
+fn t122_stop_rule_ends_step2_early() {
+    let mut c = Config::default();
+    c.sim.tensor = TensorSource::Oracle;
+    c.law.stop = StopRule::T122Below {
+        threshold: 1e-3,
+        seconds: 20.0,
+    };
+    let r = run(&c, Pose2::from_degrees(-5.0, -12.0, -30.0));
+    let last = r.samples.last().unwrap();
+    assert!(last.t < c.law.tau + 20.0, "stopped at {}", last.t);
+    assert!(last.tensor.t122().abs() < 1e-3);
+}
+
+#[test]
+fn saturation_bounds_every_command() {
+    let mut c = Config::default();
+    c.sim.noise_px = 1.0;
+    c.sim.premotion.distance = 1.0;
+    c.law.saturation.v_max = Some(0.3);
+    c.law.saturation.omega_max = Some(0.5);
+    let r = run(&c, Pose2::from_degrees(5.0, -10.0, 35.0));
+    for s in &r.samples {
+        assert!(s.command.v.abs() <= 0.3 && s.command.omega.abs() <= 0.5);
+    }
+}
