@@ -131,7 +131,7 @@ impl UnifiedCamera {
 impl CameraModel for UnifiedCamera {
     fn project(&self, p: &Vector3<f64>) -> Option<Point2<f64>> {
         let n = p.norm();
-        if !(n > 0.0) || !self.in_model_domain(p) || !self.in_mirror(p) {
+        if !n.is_finite() || n <= 0.0 || !self.in_model_domain(p) || !self.in_mirror(p) {
             return None;
         }
         let s = p / n;

@@ -107,7 +107,7 @@ impl Tensor1D {
     pub fn normalized(&self) -> Result<Self, TensorError> {
         let n = self.norm();
         let t121 = self.t121();
-        if !self.is_finite() || !(n > 0.0) {
+        if !self.is_finite() || n <= 0.0 {
             return Err(TensorError::NonFiniteTensor);
         }
         if t121.abs() < NORMALIZER_TOLERANCE * n {

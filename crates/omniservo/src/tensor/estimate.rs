@@ -56,6 +56,12 @@ pub enum Estimator {
 /// second/largest singular value below which the null space counts as two-dimensional.
 pub(crate) const DEGENERATE_GAP: f64 = 1e-10;
 
+impl std::fmt::Display for Estimator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl Estimator {
     pub const ALL: [Estimator; 2] = [Self::Linear, Self::Calibrated];
 
