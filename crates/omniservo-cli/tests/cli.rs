@@ -47,8 +47,24 @@ fn json_follows_the_contract() {
 #[test]
 fn one_start_with_flags() {
     let o = omniservo(&[
-        "simulate", "--start", "-5,-12,-30", "--camera", "para", "--noise-px", "0", "--points",
-        "20", "--seed", "3", "--tau", "80", "--dt", "0.05", "--phi1", "zero", "--json",
+        "simulate",
+        "--start",
+        "-5,-12,-30",
+        "--camera",
+        "para",
+        "--noise-px",
+        "0",
+        "--points",
+        "20",
+        "--seed",
+        "3",
+        "--tau",
+        "80",
+        "--dt",
+        "0.05",
+        "--phi1",
+        "zero",
+        "--json",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -65,7 +81,13 @@ fn one_start_with_flags() {
 fn out_writes_a_csv_per_run_and_a_summary() {
     let dir = std::env::temp_dir().join(format!("omniservo-cli-out-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let o = omniservo(&["simulate", "--start", "0,-8,0", "--out", dir.to_str().unwrap()]);
+    let o = omniservo(&[
+        "simulate",
+        "--start",
+        "0,-8,0",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let csvs: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
@@ -75,8 +97,14 @@ fn out_writes_a_csv_per_run_and_a_summary() {
     assert_eq!(csvs.len(), 1);
     let text = std::fs::read_to_string(csvs[0].path()).unwrap();
     let header = text.lines().next().unwrap();
-    for col in ["t", "x", "y", "phi", "v", "omega", "xi1", "xi2", "xi1_ref", "xi2_ref", "det", "mode", "T111", "T222"] {
-        assert!(header.split(',').any(|h| h == col), "missing {col} in {header}");
+    for col in [
+        "t", "x", "y", "phi", "v", "omega", "xi1", "xi2", "xi1_ref", "xi2_ref", "det", "mode",
+        "T111", "T222",
+    ] {
+        assert!(
+            header.split(',').any(|h| h == col),
+            "missing {col} in {header}"
+        );
     }
     // 1 s of pre-motion plus τ + 20 s of control at 100 Hz.
     assert!(text.lines().count() > 12_000);
@@ -90,7 +118,16 @@ fn out_writes_a_csv_per_run_and_a_summary() {
 fn config_file_sets_parameters_and_flags_override_it() {
     let path = std::env::temp_dir().join(format!("omniservo-cli-cfg-{}.toml", std::process::id()));
     std::fs::write(&path, "[law]\ntau = 50\n[sim]\npoints = 25\n").unwrap();
-    let o = omniservo(&["simulate", "--start", "0,-8,0", "--config", path.to_str().unwrap(), "--points", "40", "--json"]);
+    let o = omniservo(&[
+        "simulate",
+        "--start",
+        "0,-8,0",
+        "--config",
+        path.to_str().unwrap(),
+        "--points",
+        "40",
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(doc["config"]["law"]["tau"], 50.0);
@@ -100,7 +137,8 @@ fn config_file_sets_parameters_and_flags_override_it() {
 
 #[test]
 fn bad_input_is_one_line_naming_the_value_with_exit_2() {
-    let bad_cfg = std::env::temp_dir().join(format!("omniservo-cli-bad-{}.toml", std::process::id()));
+    let bad_cfg =
+        std::env::temp_dir().join(format!("omniservo-cli-bad-{}.toml", std::process::id()));
     std::fs::write(&bad_cfg, "[sim]\npoints = \"many\"\n").unwrap();
     let bad = bad_cfg.to_str().unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
@@ -114,7 +152,10 @@ fn bad_input_is_one_line_naming_the_value_with_exit_2() {
         (vec!["--camera", "foo"], "foo"),
         (vec!["--points", "3"], "3"),
         (vec!["--phi1", "maybe"], "maybe"),
-        (vec!["--config", "/nonexistent/omniservo.toml"], "/nonexistent/omniservo.toml"),
+        (
+            vec!["--config", "/nonexistent/omniservo.toml"],
+            "/nonexistent/omniservo.toml",
+        ),
         (vec!["--config", bad], "many"),
     ];
     for (args, value) in cases {

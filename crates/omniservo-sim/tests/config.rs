@@ -80,3 +80,14 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn the_readme_defaults_block_is_the_default_config() {
+    let readme = include_str!("../../../README.md");
+    let start = readme.find("```toml\n").expect("README has a TOML block") + 8;
+    let end = start + readme[start..].find("```").unwrap();
+    assert_eq!(
+        Config::from_toml(&readme[start..end]).unwrap(),
+        Config::default()
+    );
+}
