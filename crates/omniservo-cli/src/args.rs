@@ -13,6 +13,14 @@ pub struct Cli {
 pub enum Command {
     /// Simulate the closed loop. Without --start: the paper's Table 1 study.
     Simulate(SimulateArgs),
+    /// Write DIR/report.html (self-contained) from a folder written by `simulate --out DIR`.
+    Report(ReportArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// A folder written by `omniservo simulate --out DIR`.
+    pub dir: PathBuf,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

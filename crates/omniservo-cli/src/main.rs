@@ -16,6 +16,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         args::Command::Simulate(a) => simulate::run(&a),
+        args::Command::Report(a) => report(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -23,6 +24,21 @@ fn main() -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::from(e.exit_code())
         }
+    }
+}
+
+/// `omniservo report DIR`: a missing or foreign folder is bad input (exit 2).
+fn report(a: &args::ReportArgs) -> Result<(), CliError> {
+    use omniservo_report::html::{write_report, ReportError};
+    match write_report(&a.dir) {
+        Ok(path) => {
+            println!("{}", path.display());
+            Ok(())
+        }
+        Err(e @ (ReportError::Read { .. } | ReportError::BadSummary { .. })) => {
+            Err(CliError::bad(e.to_string()))
+        }
+        Err(e) => Err(CliError::Failed(e.to_string())),
     }
 }
 

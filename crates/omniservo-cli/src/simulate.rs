@@ -1,6 +1,6 @@
 use crate::args::{CameraArg, EstimatorArg, Phi1Arg, SimulateArgs, TensorArg};
 use crate::error::CliError;
-use crate::output::{csv, json, table};
+use crate::output::{csv, figures, json, table};
 use omniservo::{CameraPreset, Estimator, Pose2};
 use omniservo_sim::{Config, PaperCell, Phi1Mode, RunResult, TensorSource};
 use rayon::prelude::*;
@@ -24,12 +24,18 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             omniservo_sim::run(&c, job.start)
         })
         .collect();
+    let mut csv_names = Vec::new();
     if let Some(dir) = &args.out {
-        csv::write_runs(dir, &results)?;
-        json::write_summary(&dir.join("summary.json"), &config, &jobs, &results)?;
+        csv_names = csv::write_runs(dir, &results)?;
+        figures::write_all(dir, &results, &config)?;
+        json::write(
+            &dir.join("summary.json"),
+            &json::document(&config, &jobs, &results, &csv_names),
+        )?;
+        omniservo_report::html::write_report(dir).map_err(|e| CliError::Failed(e.to_string()))?;
     }
     if args.json {
-        json::print(&config, &jobs, &results)?;
+        json::print(&json::document(&config, &jobs, &results, &csv_names))?;
     } else {
         table::print(&config, &jobs, &results);
     }

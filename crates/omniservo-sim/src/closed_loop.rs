@@ -2,6 +2,7 @@ use crate::config::{Config, Phi1Mode, TensorSource};
 use crate::measure::{triplets, MeasurementModel, View};
 use crate::record::{Phase, Sample};
 use crate::scene::Scene;
+use nalgebra::Point2;
 use omniservo::geometry::wrap_angle;
 use omniservo::{Controller, Mode, Pose2, Tensor1D, TwoStepLaw, Unicycle, Velocity};
 use rand::SeedableRng;
@@ -39,6 +40,24 @@ pub struct RunResult {
     /// Why the loop stopped early, if it did.
     pub failure: Option<String>,
     pub samples: Vec<Sample>,
+    /// Feature pixels of the three images over the run (empty tracks with the oracle).
+    pub image: ImageRecord,
+}
+
+/// Where the features were in the images: the frozen initial and target views, and the
+/// current view every [`ImageRecord::PERIOD_S`] seconds of control.
+#[derive(Debug, Clone, Default)]
+pub struct ImageRecord {
+    pub width: u32,
+    pub height: u32,
+    pub initial: Vec<Option<Point2<f64>>>,
+    pub target: Vec<Option<Point2<f64>>>,
+    pub current: Vec<(f64, Vec<Option<Point2<f64>>>)>,
+}
+
+impl ImageRecord {
+    /// Sampling period of the current-view record, seconds.
+    pub const PERIOD_S: f64 = 0.5;
 }
 
 impl RunResult {
@@ -86,8 +105,23 @@ impl World {
         }
     }
 
-    /// The normalized tensor the controller gets at `pose`, and how many triplets made it.
-    fn tensor_at(&mut self, pose: &Pose2) -> Result<(Tensor1D, usize), String> {
+    fn image_record(&self) -> ImageRecord {
+        ImageRecord {
+            width: self.model.camera.width,
+            height: self.model.camera.height,
+            initial: self.initial.pixels.clone(),
+            target: self.target.pixels.clone(),
+            current: Vec::new(),
+        }
+    }
+
+    /// The normalized tensor the controller gets at `pose`, and how many triplets made it;
+    /// the current view's pixels go to `record` when given.
+    fn tensor_at(
+        &mut self,
+        pose: &Pose2,
+        record: Option<(f64, &mut ImageRecord)>,
+    ) -> Result<(Tensor1D, usize), String> {
         match self.config.sim.tensor {
             TensorSource::Oracle => {
                 let t = Tensor1D::from_poses(&self.start, pose);
@@ -95,6 +129,9 @@ impl World {
             }
             TensorSource::Images => {
                 let current = self.model.observe(pose, &self.scene, &mut self.rng);
+                if let Some((t, rec)) = record {
+                    rec.current.push((t, current.pixels.clone()));
+                }
                 let trip = triplets(&self.initial, &current, &self.target);
                 let estimate = self
                     .config
@@ -152,8 +189,11 @@ pub fn run(config: &Config, start: Pose2) -> RunResult {
     let mut law = TwoStepLaw::new(law_params);
     let mut samples = Vec::new();
     let mut pose = premotion(config, start, &mut samples);
-    let failure = control(&mut world, &mut law, &mut pose, &mut samples).err();
-    score(config, start, pose, samples, failure)
+    let mut image = world.image_record();
+    let failure = control(&mut world, &mut law, &mut pose, &mut samples, &mut image).err();
+    let mut result = score(config, start, pose, samples, failure);
+    result.image = image;
+    result
 }
 
 /// The control loop proper; `Err` carries the reason it stopped early.
@@ -162,15 +202,18 @@ fn control(
     law: &mut TwoStepLaw,
     pose: &mut Pose2,
     samples: &mut Vec<Sample>,
+    image: &mut ImageRecord,
 ) -> Result<(), String> {
     let dt = world.config.sim.dt;
-    let (initial, _) = world.tensor_at(pose)?;
+    let every = ((ImageRecord::PERIOD_S / dt).round() as usize).max(1);
+    let (initial, _) = world.tensor_at(pose, None)?;
     law.begin(&initial).map_err(|e| e.to_string())?;
     let horizon = law.params().tau + law.params().stop.max_seconds() + 1.0;
     let steps = (horizon / dt).ceil() as usize;
     for k in 0..=steps {
         let t = k as f64 * dt;
-        let (tensor, n) = world.tensor_at(pose)?;
+        let record = (k % every == 0).then_some((t, &mut *image));
+        let (tensor, n) = world.tensor_at(pose, record)?;
         let out = law.update(t, &tensor).map_err(|e| e.to_string())?;
         samples.push(Sample {
             t,
@@ -231,6 +274,7 @@ fn score(
         outcome: Outcome::Failed,
         failure,
         samples,
+        image: ImageRecord::default(),
     };
     let ok = config.sim.success;
     if result.failure.is_none()

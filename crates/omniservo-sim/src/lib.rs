@@ -8,7 +8,7 @@ pub mod record;
 pub mod scene;
 pub mod study;
 
-pub use closed_loop::{run, Outcome, RunResult};
+pub use closed_loop::{run, ImageRecord, Outcome, RunResult};
 pub use config::{Config, ConfigError, Phi1Mode, SimParams, TensorSource};
 pub use measure::{MeasurementModel, View};
 pub use record::{Phase, Sample};

@@ -1,7 +1,7 @@
 use crate::error::CliError;
 use omniservo::Tensor1D;
 use omniservo_sim::{RunResult, Sample};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The CSV columns of a run's time series.
 pub fn header() -> Vec<&'static str> {
@@ -57,17 +57,17 @@ pub fn file_name(i: usize, r: &RunResult) -> String {
     )
 }
 
-/// Writes one CSV per run into `dir` (created if needed); returns the paths.
-pub fn write_runs(dir: &Path, results: &[RunResult]) -> Result<Vec<PathBuf>, CliError> {
+/// Writes one CSV per run into `dir` (created if needed); returns the file names.
+pub fn write_runs(dir: &Path, results: &[RunResult]) -> Result<Vec<String>, CliError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::io(&format!("cannot create '{}'", dir.display()), e))?;
     results
         .iter()
         .enumerate()
         .map(|(i, r)| {
-            let path = dir.join(file_name(i, r));
-            write_run(&path, r)?;
-            Ok(path)
+            let name = file_name(i, r);
+            write_run(&dir.join(&name), r)?;
+            Ok(name)
         })
         .collect()
 }

@@ -1,0 +1,74 @@
+//! The JSON document of `--json` and `summary.json`: the contract of DESIGN.md.
+
+use omniservo::geometry::wrap_angle;
+use omniservo::Pose2;
+use omniservo_sim::{Config, PaperCell, RunResult};
+use serde::{Deserialize, Serialize};
+
+/// A pose as the contract spells it: metres and degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PoseSummary {
+    pub x: f64,
+    pub y: f64,
+    pub phi_deg: f64,
+}
+
+impl From<Pose2> for PoseSummary {
+    fn from(p: Pose2) -> Self {
+        Self {
+            x: p.x,
+            y: p.y,
+            phi_deg: wrap_angle(p.phi).to_degrees(),
+        }
+    }
+}
+
+/// One run's score.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    pub start: PoseSummary,
+    #[serde(rename = "final")]
+    pub final_pose: PoseSummary,
+    pub switch_time_s: Option<f64>,
+    pub tracking_mse: Option<f64>,
+    pub outcome: String,
+    pub phi1: String,
+    pub position_error_m: f64,
+    pub heading_error_deg: f64,
+    pub failure: Option<String>,
+    /// Table 1's final location for this cell (metres, degrees), when it is one.
+    pub paper_final: Option<PoseSummary>,
+    pub samples: usize,
+    /// The run's CSV time series, relative to the output folder, when written.
+    pub csv: Option<String>,
+}
+
+impl RunSummary {
+    pub fn new(r: &RunResult, paper: Option<&PaperCell>) -> Self {
+        Self {
+            start: r.start.into(),
+            final_pose: r.final_pose.into(),
+            switch_time_s: r.switch_time,
+            tracking_mse: r.tracking_mse.is_finite().then_some(r.tracking_mse),
+            outcome: r.outcome.name().into(),
+            phi1: r.phi1.name().into(),
+            position_error_m: r.position_error(),
+            heading_error_deg: r.heading_error_deg(),
+            failure: r.failure.clone(),
+            paper_final: paper.map(|c| PoseSummary {
+                x: c.paper_final.0 / 100.0,
+                y: c.paper_final.1 / 100.0,
+                phi_deg: c.paper_final.2,
+            }),
+            samples: r.samples.len(),
+            csv: None,
+        }
+    }
+}
+
+/// The whole document: every run and the configuration that produced them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub runs: Vec<RunSummary>,
+    pub config: Config,
+}
