@@ -84,7 +84,7 @@ fn esc(s: &str) -> String {
 
 const STYLE: &str = "body{font-family:'DejaVu Sans',Verdana,sans-serif;margin:2em auto;max-width:1100px;color:#222}\
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}\
-th{background:#eee}td.l{text-align:left}.failed{color:#b00}.reached{color:#070}\
+th{background:#eee}td.l{text-align:left;white-space:nowrap}.failed{color:#b00}.reached{color:#070}\
 figure{margin:2em 0}figure svg{max-width:100%;height:auto}pre{background:#f6f6f6;padding:1em;overflow:auto}";
 
 /// The report page.
@@ -102,11 +102,10 @@ pub fn render(summary: &Summary, figures: &[(String, String)]) -> String {
     h.push_str("<h2>Figures</h2>\n");
     for (stem, svg) in figures {
         let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
+        let stem = esc(stem);
         let _ = writeln!(
             h,
-            "<figure id=\"{}\">{body}<figcaption>{}</figcaption></figure>",
-            esc(stem),
-            esc(stem)
+            "<figure id=\"{stem}\">{body}<figcaption>{FIGURES}/{stem}.svg (and .png)</figcaption></figure>"
         );
     }
     let params = toml::to_string(&summary.config).unwrap_or_else(|e| e.to_string());
