@@ -45,3 +45,33 @@ fn estimate_and_normalize_30(bencher: divan::Bencher, estimator: Estimator) {
             .unwrap()
     });
 }
+
+/// 100 triplets, 1 px-equivalent noise (4 mrad), 30 % outliers: the robust benchmark.
+fn noisy_with_outliers() -> Vec<BearingTriplet> {
+    let mut t = triplets(100);
+    let mut s: u64 = 12345;
+    let mut next = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for (k, tr) in t.iter_mut().enumerate() {
+        // Approximately Gaussian noise (sum of uniforms), then every third-ish triplet wrong.
+        for b in [&mut tr.initial, &mut tr.current, &mut tr.target] {
+            let g: f64 = (0..12).map(|_| next()).sum::<f64>() - 6.0;
+            *b = Bearing(b.radians() + 0.004 * g);
+        }
+        if k % 10 < 3 {
+            tr.current = Bearing((next() - 0.5) * std::f64::consts::TAU);
+        }
+    }
+    t
+}
+
+#[divan::bench]
+fn msac_100_with_30_percent_outliers(bencher: divan::Bencher) {
+    let t = noisy_with_outliers();
+    let p = omniservo::RobustParams::default();
+    bencher.bench(|| omniservo::tensor::msac(black_box(&t), &p).unwrap());
+}

@@ -26,4 +26,4 @@ pub use control::{
 };
 pub use geometry::{Pose2, Velocity};
 pub use robot::Unicycle;
-pub use tensor::{Conditioning, Estimate, Estimator, Tensor1D, TensorError};
+pub use tensor::{Conditioning, Estimate, Estimator, RobustParams, Tensor1D, TensorError};

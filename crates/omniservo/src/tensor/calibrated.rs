@@ -9,7 +9,7 @@ use nalgebra::SMatrix;
 /// constraints −T111+T122+T212+T221 = 0 and T112+T121+T211−T222 = 0 (the second corrected).
 /// The two constraints act on disjoint elements ({T111,T122,T212,T221} and
 /// {T112,T121,T211,T222}), so each block gets three vectors orthogonal to its constraint.
-fn constraint_basis() -> SMatrix<f64, 8, 6> {
+pub(crate) fn constraint_basis() -> SMatrix<f64, 8, 6> {
     let h = 0.5;
     let r = std::f64::consts::FRAC_1_SQRT_2;
     // Block A: elements 0, 3, 5, 6 with constraint (−1, 1, 1, 1).

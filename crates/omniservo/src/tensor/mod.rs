@@ -6,7 +6,9 @@ mod error;
 mod estimate;
 mod linear;
 mod nullspace;
+pub mod robust;
 
 pub use element::Tensor1D;
 pub use error::TensorError;
 pub use estimate::{Conditioning, Estimate, Estimator};
+pub use robust::{angular_residual, msac, RobustEstimate, RobustParams};

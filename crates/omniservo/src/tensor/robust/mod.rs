@@ -1,0 +1,240 @@
+//! Robust estimation: MSAC (Torr & Zisserman 2000) with local optimization (Chum et al.,
+//! LO-RANSAC 2003) around the calibrated 5-point solver, scored by an angular residual.
+//!
+//! Written here rather than on `arrsac`/`sample-consensus`: ARRSAC's preemptive scheme pays
+//! off for thousands of points, not for the ~100 triplets of a frame, and its inlier-count
+//! scoring has no truncated-quadratic cost or inlier refit; MSAC + LO is a few dozen lines.
+
+mod minimal;
+mod residual;
+mod sampler;
+
+pub use residual::{angular_residual, PreparedTriplet};
+
+use super::estimate::Estimate;
+use super::{Tensor1D, TensorError};
+use crate::bearing::BearingTriplet;
+use minimal::{refit_normal, refit_weighted, solve_minimal};
+use sampler::SplitMix64;
+
+/// Parameters of [`msac`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct RobustParams {
+    /// Inlier threshold on the angular residual, radians (≈ 3σ of the bearing noise; 1 px
+    /// at a `hyper` horizon is ≈ 4 mrad).
+    pub threshold_rad: f64,
+    /// Probability of drawing at least one all-inlier sample, for the adaptive stop.
+    pub confidence: f64,
+    pub max_iterations: usize,
+    /// Refit-and-rescore rounds after each new best model (LO step).
+    pub local_refits: usize,
+    /// Seed of the sample generator: the same input gives the same answer.
+    pub seed: u64,
+}
+
+impl Default for RobustParams {
+    fn default() -> Self {
+        Self {
+            threshold_rad: 0.015,
+            confidence: 0.999,
+            max_iterations: 500,
+            local_refits: 4,
+            seed: 0x5eed,
+        }
+    }
+}
+
+impl RobustParams {
+    /// The name of the first invalid field, if any.
+    pub fn validate(&self) -> Result<(), &'static str> {
+        if !(self.threshold_rad.is_finite() && self.threshold_rad > 0.0) {
+            return Err("threshold_rad must be > 0");
+        }
+        if !(self.confidence > 0.0 && self.confidence < 1.0) {
+            return Err("confidence must be in (0, 1)");
+        }
+        if self.max_iterations == 0 || self.max_iterations > 1_000_000 {
+            return Err("max_iterations must be in 1 ..= 1000000");
+        }
+        Ok(())
+    }
+}
+
+/// A robust estimate: the tensor refit on its inliers, which triplets those are, and how
+/// well they fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobustEstimate {
+    pub estimate: Estimate,
+    /// Indices of the inlier triplets, ascending.
+    pub inliers: Vec<usize>,
+    /// Angular residual of every triplet under the final tensor, radians.
+    pub residuals: Vec<f64>,
+    /// Samples drawn.
+    pub iterations: usize,
+}
+
+impl RobustEstimate {
+    pub fn inlier_ratio(&self) -> f64 {
+        self.inliers.len() as f64 / self.residuals.len().max(1) as f64
+    }
+
+    /// Root-mean-square residual of the inliers, radians.
+    pub fn inlier_rms(&self) -> f64 {
+        let n = self.inliers.len().max(1) as f64;
+        (self
+            .inliers
+            .iter()
+            .map(|&i| self.residuals[i].powi(2))
+            .sum::<f64>()
+            / n)
+            .sqrt()
+    }
+}
+
+/// MSAC cost: Σ min(r², t²) over all triplets, and the inliers (r < t).
+fn score(t: &Tensor1D, data: &[PreparedTriplet], thr: f64) -> (f64, usize) {
+    score_below(t, data, thr, f64::INFINITY)
+}
+
+/// [`score`], giving up (cost = ∞) as soon as the partial cost reaches `bound`: most sampled
+/// models are bad, and this skips most of their triplets.
+fn score_below(t: &Tensor1D, data: &[PreparedTriplet], thr: f64, bound: f64) -> (f64, usize) {
+    let thr2 = thr * thr;
+    let mut cost = 0.0;
+    let mut n = 0;
+    for d in data {
+        if cost >= bound {
+            return (f64::INFINITY, n);
+        }
+        let r = d.residual(t);
+        let r2 = r * r;
+        if r2 < thr2 {
+            cost += r2;
+            n += 1;
+        } else {
+            cost += thr2;
+        }
+    }
+    (cost, n)
+}
+
+fn inliers_of(t: &Tensor1D, data: &[PreparedTriplet], thr: f64) -> Vec<usize> {
+    (0..data.len())
+        .filter(|&i| data[i].residual(t) < thr)
+        .collect()
+}
+
+/// Refit-and-reclassify rounds of the final polish.
+const POLISH_ROUNDS: usize = 3;
+
+/// Samples needed to see an all-inlier 5-sample with probability `confidence`.
+fn needed_iterations(inlier_ratio: f64, confidence: f64, cap: usize) -> usize {
+    let p = inlier_ratio.powi(5);
+    if p <= 0.0 {
+        return cap;
+    }
+    if p >= 1.0 {
+        return 1;
+    }
+    let n = (1.0 - confidence).ln() / (1.0 - p).ln();
+    (n.ceil() as usize).clamp(1, cap)
+}
+
+/// Robust tensor estimate from triplets with outliers: MSAC over calibrated 5-point samples
+/// (degenerate samples rejected), LO refits of each new best model, adaptive stop, and a final
+/// calibrated refit on the inliers.
+pub fn msac(
+    triplets: &[BearingTriplet],
+    params: &RobustParams,
+) -> Result<RobustEstimate, TensorError> {
+    if let Some(index) = triplets.iter().position(|t| !t.is_finite()) {
+        return Err(TensorError::NonFiniteBearing { index });
+    }
+    let n = triplets.len();
+    if n < 6 {
+        return Err(TensorError::TooFewTriplets {
+            estimator: "msac",
+            needed: 6,
+            got: n,
+        });
+    }
+    let data: Vec<PreparedTriplet> = triplets.iter().map(PreparedTriplet::new).collect();
+    let thr = params.threshold_rad;
+    let mut rng = SplitMix64::new(params.seed ^ n as u64);
+    let mut best: Option<(f64, Tensor1D)> = None;
+    let (mut iterations, mut needed) = (0, params.max_iterations);
+    while iterations < needed {
+        iterations += 1;
+        let Some(model) = solve_minimal(&data, &rng.sample5(n)) else {
+            continue;
+        };
+        let bound = best.as_ref().map_or(f64::INFINITY, |(c, _)| *c);
+        let (cost, _) = score_below(&model, &data, thr, bound);
+        if cost >= bound {
+            continue;
+        }
+        let (mut cost, mut model) = (cost, model);
+        for _ in 0..params.local_refits {
+            let inl = (0..n).filter(|&i| data[i].residual(&model) < thr);
+            let Some(t) = refit_normal(&data, inl, &model) else {
+                break;
+            };
+            let (c, _) = score(&t, &data, thr);
+            if c >= cost {
+                break;
+            }
+            (cost, model) = (c, t);
+        }
+        let (_, inl) = score(&model, &data, thr);
+        best = Some((cost, model));
+        needed = needed_iterations(
+            inl as f64 / n as f64,
+            params.confidence,
+            params.max_iterations,
+        );
+    }
+    let (_, model) = best.ok_or(TensorError::Degenerate { ratio: 0.0 })?;
+    let (estimate, inliers) = polish(&model, &data, thr)?;
+    let residuals: Vec<f64> = data.iter().map(|d| d.residual(&estimate.tensor)).collect();
+    Ok(RobustEstimate {
+        estimate,
+        inliers,
+        residuals,
+        iterations,
+    })
+}
+
+/// Final refit: Sampson-weighted least squares on the inliers, re-classify, repeat until the
+/// inlier set settles (at most [`POLISH_ROUNDS`] times).
+/// A round is kept only while it lowers the MSAC cost, so the polish cannot drift toward a
+/// model that absorbs outliers.
+fn polish(
+    model: &Tensor1D,
+    data: &[PreparedTriplet],
+    thr: f64,
+) -> Result<(Estimate, Vec<usize>), TensorError> {
+    let mut inliers = inliers_of(model, data, thr);
+    let mut current = *model;
+    let mut best: Option<(f64, Estimate)> = None;
+    for _ in 0..POLISH_ROUNDS {
+        let Some(e) = refit_weighted(data, &inliers, &current) else {
+            break;
+        };
+        let (c, _) = score(&e.tensor, data, thr);
+        // The first refit is the inliers' least-squares fit; later rounds must lower the cost.
+        if best.as_ref().is_some_and(|(b, _)| c >= *b) {
+            break;
+        }
+        let next = inliers_of(&e.tensor, data, thr);
+        current = e.tensor;
+        best = Some((c, e));
+        if next == inliers || next.len() < 5 {
+            break;
+        }
+        inliers = next;
+    }
+    let (_, e) = best.ok_or(TensorError::Degenerate { ratio: 0.0 })?;
+    Ok((e, inliers_of(&e.tensor, data, thr)))
+}

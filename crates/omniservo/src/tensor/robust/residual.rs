@@ -1,0 +1,73 @@
+use crate::bearing::BearingTriplet;
+use crate::tensor::calibrated::constraint_basis;
+use crate::tensor::Tensor1D;
+
+/// A triplet with everything scoring needs precomputed, so that a residual is four dot
+/// products: the row kron(u, v, w) of (2), its derivatives along θ1, θ2, θ3, and the row
+/// reduced to the calibrated subspace.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreparedTriplet {
+    rows: [[f64; 8]; 4],
+    pub(super) reduced: [f64; 6],
+}
+
+fn kron(u: [f64; 2], v: [f64; 2], w: [f64; 2]) -> [f64; 8] {
+    let mut row = [0.0; 8];
+    for (n, r) in row.iter_mut().enumerate() {
+        *r = u[n >> 2] * v[(n >> 1) & 1] * w[n & 1];
+    }
+    row
+}
+
+fn dot8(a: &[f64; 8], b: &[f64; 8]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+impl PreparedTriplet {
+    pub fn new(t: &BearingTriplet) -> Self {
+        let b = [t.initial.radians(), t.current.radians(), t.target.radians()];
+        let m = b.map(|a| [a.sin(), a.cos()]);
+        let dm = b.map(|a| [a.cos(), -a.sin()]);
+        let rows = [
+            kron(m[0], m[1], m[2]),
+            kron(dm[0], m[1], m[2]),
+            kron(m[0], dm[1], m[2]),
+            kron(m[0], m[1], dm[2]),
+        ];
+        let basis = constraint_basis();
+        let mut reduced = [0.0; 6];
+        for (c, r) in reduced.iter_mut().enumerate() {
+            *r = (0..8).map(|k| rows[0][k] * basis[(k, c)]).sum();
+        }
+        Self { rows, reduced }
+    }
+
+    /// ‖∂f/∂(θ1, θ2, θ3)‖ under `t`: the Sampson weight of this triplet's row is its inverse.
+    pub fn gradient_norm(&self, t: &Tensor1D) -> f64 {
+        self.rows[1..]
+            .iter()
+            .map(|r| dot8(r, &t.0).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// First-order (Sampson) angular distance to the constraint (2):
+    /// |f| / ‖∂f/∂(θ1, θ2, θ3)‖, in radians, for f = Σ T_ijk u_i v_j w_k.
+    pub fn residual(&self, t: &Tensor1D) -> f64 {
+        let f = dot8(&self.rows[0], &t.0);
+        let g2: f64 = self.rows[1..].iter().map(|r| dot8(r, &t.0).powi(2)).sum();
+        if g2 > 0.0 {
+            f.abs() / g2.sqrt()
+        } else if f == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// The angular residual of one triplet under a tensor: how far, to first order in radians,
+/// its bearings are from satisfying (2). A geometric error, unlike the raw algebraic residual.
+pub fn angular_residual(t: &Tensor1D, triplet: &BearingTriplet) -> f64 {
+    PreparedTriplet::new(triplet).residual(t)
+}
