@@ -40,6 +40,8 @@ pub enum Phi1Arg {
 pub enum EstimatorArg {
     Linear,
     Calibrated,
+    /// Robust: MSAC + LO around the calibrated 5-point solver.
+    Msac,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -81,6 +83,26 @@ pub fn parse_start(s: &str) -> Result<StartArg, String> {
     })
 }
 
+/// Two numbers typed as A,B.
+pub fn parse_pair(s: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 2 {
+        return Err(format!(
+            "expected two comma-separated numbers, got {} value(s)",
+            parts.len()
+        ));
+    }
+    let mut v = [0.0; 2];
+    for (slot, p) in v.iter_mut().zip(&parts) {
+        *slot = p
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("'{p}' is not a finite number"))?;
+    }
+    Ok(v)
+}
+
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// One start pose, X,Y,PHI_DEG (metres, metres, degrees), e.g. --start=-5,-12,-30.
@@ -113,6 +135,39 @@ pub struct SimulateArgs {
     /// Where the tensor comes from.
     #[arg(long)]
     pub tensor: Option<TensorArg>,
+    /// Fraction of wrong correspondences per frame (fault).
+    #[arg(long, value_name = "F")]
+    pub outliers: Option<f64>,
+    /// Probability that a feature is missing from a frame (fault).
+    #[arg(long, value_name = "P")]
+    pub dropout: Option<f64>,
+    /// Probability that a frame never arrives (fault).
+    #[arg(long, value_name = "P")]
+    pub dropped_frames: Option<f64>,
+    /// Age of the image the controller acts on, seconds (fault).
+    #[arg(long, value_name = "SECONDS")]
+    pub latency: Option<f64>,
+    /// Error of the projection centre used for bearings, pixels, DU,DV (fault).
+    #[arg(long, value_name = "DU,DV", value_parser = parse_pair, allow_hyphen_values = true)]
+    pub centre_error: Option<[f64; 2]>,
+    /// Relative error of ξ used for bearings, e.g. 0.1 (fault).
+    #[arg(long, value_name = "REL", allow_negative_numbers = true)]
+    pub xi_error: Option<f64>,
+    /// Error of the controller's φ1, degrees (fault).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    pub phi1_error: Option<f64>,
+    /// |v| limit, m/s.
+    #[arg(long, value_name = "M_S")]
+    pub v_max: Option<f64>,
+    /// |ω| limit, rad/s.
+    #[arg(long, value_name = "RAD_S")]
+    pub omega_max: Option<f64>,
+    /// |dv/dt| limit, m/s².
+    #[arg(long, value_name = "M_S2")]
+    pub accel_max: Option<f64>,
+    /// |dω/dt| limit, rad/s².
+    #[arg(long, value_name = "RAD_S2")]
+    pub alpha_max: Option<f64>,
     /// TOML file setting any parameter ([law], [sim]); flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,

@@ -90,13 +90,44 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
         c.sim.estimator = match e {
             EstimatorArg::Linear => Estimator::Linear,
             EstimatorArg::Calibrated => Estimator::Calibrated,
+            EstimatorArg::Msac => Estimator::Msac,
         };
     }
+    apply_faults(args, c);
     if let Some(t) = args.tensor {
         c.sim.tensor = match t {
             TensorArg::Images => TensorSource::Images,
             TensorArg::Oracle => TensorSource::Oracle,
         };
+    }
+}
+
+fn apply_faults(args: &SimulateArgs, c: &mut Config) {
+    let f = &mut c.sim.faults;
+    let set = |slot: &mut f64, v: Option<f64>| {
+        if let Some(v) = v {
+            *slot = v;
+        }
+    };
+    set(&mut f.outliers, args.outliers);
+    set(&mut f.dropout, args.dropout);
+    set(&mut f.dropped_frames, args.dropped_frames);
+    set(&mut f.latency_s, args.latency);
+    set(&mut f.xi_error, args.xi_error);
+    set(&mut f.phi1_error_deg, args.phi1_error);
+    if let Some(e) = args.centre_error {
+        f.centre_error_px = e;
+    }
+    let sat = &mut c.law.saturation;
+    for (slot, v) in [
+        (&mut sat.v_max, args.v_max),
+        (&mut sat.omega_max, args.omega_max),
+        (&mut sat.accel_max, args.accel_max),
+        (&mut sat.alpha_max, args.alpha_max),
+    ] {
+        if v.is_some() {
+            *slot = v;
+        }
     }
 }
 

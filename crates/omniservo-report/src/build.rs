@@ -33,7 +33,7 @@ fn control(samples: &[Sample]) -> Vec<Sample> {
     samples
         .iter()
         .filter(|s| matches!(s.phase, Phase::Control(_)))
-        .copied()
+        .cloned()
         .collect()
 }
 

@@ -1,12 +1,19 @@
 use crate::config::{Config, Phi1Mode, TensorSource};
-use crate::measure::{triplets, MeasurementModel, View};
+use crate::faults::Mismatch;
+use crate::measure::{triplets_with, MeasurementModel, View};
 use crate::record::{Phase, Sample};
 use crate::scene::Scene;
 use nalgebra::Point2;
+use omniservo::control::{CommandLimiter, FailSafe, Miss, SafetyState};
 use omniservo::geometry::wrap_angle;
-use omniservo::{Controller, Mode, Pose2, Tensor1D, TwoStepLaw, Unicycle, Velocity};
+use omniservo::tensor::msac_from;
+use omniservo::{
+    ControlOutput, Estimator, Mode, Pose2, RobustParams, Tensor1D, TwoStepLaw, Unicycle, Velocity,
+};
+use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use std::collections::VecDeque;
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -79,6 +86,10 @@ struct World {
     initial: View,
     target: View,
     rng: ChaCha8Rng,
+    frame: u64,
+    mismatches: Vec<Option<Mismatch>>,
+    /// The last estimate (unnormalized), the robust estimator's warm start.
+    previous: Option<Tensor1D>,
 }
 
 impl World {
@@ -86,14 +97,19 @@ impl World {
         let sim = &config.sim;
         let mut rng = ChaCha8Rng::seed_from_u64(sim.seed);
         let scene = Scene::on_walls(&sim.room, sim.points, &mut rng);
-        let model = MeasurementModel {
-            camera: sim.camera(),
+        let camera = sim.camera();
+        let mut model = MeasurementModel {
+            camera,
+            extraction: sim.faults.believed_camera(&camera),
+            dropout: 0.0,
             camera_height: sim.camera_height,
             noise_px: sim.noise_px,
         };
         // Image noise is drawn once for the target and initial images and then frozen.
         let target = model.observe(&Pose2::ORIGIN, &scene, &mut rng);
         let initial = model.observe(&start, &scene, &mut rng);
+        model.dropout = sim.faults.dropout;
+        let mismatches = sim.faults.draw_mismatches(sim.points, &mut rng);
         Self {
             config: config.clone(),
             scene,
@@ -102,6 +118,9 @@ impl World {
             initial,
             target,
             rng,
+            frame: 0,
+            mismatches,
+            previous: None,
         }
     }
 
@@ -115,34 +134,44 @@ impl World {
         }
     }
 
-    /// The normalized tensor the controller gets at `pose`, and how many triplets made it;
+    /// Whether this period's frame is lost.
+    fn frame_dropped(&mut self) -> bool {
+        let p = self.config.sim.faults.dropped_frames;
+        p > 0.0 && self.rng.random::<f64>() < p
+    }
+
+    /// The normalized tensor from an image taken at `pose`, and how many triplets made it;
     /// the current view's pixels go to `record` when given.
     fn tensor_at(
         &mut self,
         pose: &Pose2,
         record: Option<(f64, &mut ImageRecord)>,
     ) -> Result<(Tensor1D, usize), String> {
-        match self.config.sim.tensor {
-            TensorSource::Oracle => {
-                let t = Tensor1D::from_poses(&self.start, pose);
-                Ok((t.normalized().map_err(|e| e.to_string())?, 0))
-            }
-            TensorSource::Images => {
-                let current = self.model.observe(pose, &self.scene, &mut self.rng);
-                if let Some((t, rec)) = record {
-                    rec.current.push((t, current.pixels.clone()));
-                }
-                let trip = triplets(&self.initial, &current, &self.target);
-                let estimate = self
-                    .config
-                    .sim
-                    .estimator
-                    .estimate(&trip)
-                    .map_err(|e| e.to_string())?;
-                let t = estimate.tensor.normalized().map_err(|e| e.to_string())?;
-                Ok((t, trip.len()))
-            }
+        self.frame += 1;
+        let sim = &self.config.sim;
+        if sim.tensor == TensorSource::Oracle {
+            let t = Tensor1D::from_poses(&self.start, pose);
+            return Ok((t.normalized().map_err(|e| e.to_string())?, 0));
         }
+        let current = self.model.observe(pose, &self.scene, &mut self.rng);
+        if let Some((t, rec)) = record {
+            rec.current.push((t, current.pixels.clone()));
+        }
+        let trip = triplets_with(&self.initial, &current, &self.target, &self.mismatches);
+        let estimate = match sim.estimator {
+            Estimator::Msac => {
+                let params = RobustParams {
+                    seed: sim.msac.seed ^ self.frame.wrapping_mul(0x9E37_79B9),
+                    ..sim.msac
+                };
+                msac_from(&trip, &params, self.previous.as_ref()).map(|r| r.estimate)
+            }
+            e => e.estimate(&trip),
+        }
+        .map_err(|e| e.to_string())?;
+        self.previous = Some(estimate.tensor);
+        let t = estimate.tensor.normalized().map_err(|e| e.to_string())?;
+        Ok((t, trip.len()))
     }
 }
 
@@ -157,6 +186,8 @@ fn premotion_sample(t: f64, pose: Pose2, command: Velocity) -> Sample {
         phase: Phase::Premotion,
         tensor: Tensor1D([f64::NAN; 8]),
         triplets: 0,
+        safety: "ok",
+        miss: None,
     }
 }
 
@@ -178,15 +209,16 @@ fn premotion(config: &Config, start: Pose2, samples: &mut Vec<Sample>) -> Pose2 
 }
 
 /// Runs the paper's closed loop from `start`: pre-motion, then the two-step law fed by the
-/// tensor at every control period, until its stop rule fires or an estimate fails.
+/// tensor at every control period (behind the fail-safe and the command limits), until its
+/// stop rule fires or the fail-safe stops the robot.
 pub fn run(config: &Config, start: Pose2) -> RunResult {
     let mut world = World::new(config, start);
     let mut law_params = config.law;
     law_params.phi1 = match config.sim.phi1 {
         Phi1Mode::Known => start.phi,
         Phi1Mode::Zero => 0.0,
-    };
-    let mut law = TwoStepLaw::new(law_params);
+    } + config.sim.faults.phi1_error_deg.to_radians();
+    let mut law = FailSafe::new(TwoStepLaw::new(law_params), config.failsafe);
     let mut samples = Vec::new();
     let mut pose = premotion(config, start, &mut samples);
     let mut image = world.image_record();
@@ -199,42 +231,108 @@ pub fn run(config: &Config, start: Pose2) -> RunResult {
 /// The control loop proper; `Err` carries the reason it stopped early.
 fn control(
     world: &mut World,
-    law: &mut TwoStepLaw,
+    law: &mut FailSafe<TwoStepLaw>,
     pose: &mut Pose2,
     samples: &mut Vec<Sample>,
     image: &mut ImageRecord,
 ) -> Result<(), String> {
     let dt = world.config.sim.dt;
     let every = ((ImageRecord::PERIOD_S / dt).round() as usize).max(1);
-    let (initial, _) = world.tensor_at(pose, None)?;
+    let lag = (world.config.sim.faults.latency_s / dt).round() as usize;
+    let (initial, _) = world
+        .tensor_at(pose, None)
+        .map_err(|e| format!("initial tensor: {e}"))?;
     law.begin(&initial).map_err(|e| e.to_string())?;
-    let horizon = law.params().tau + law.params().stop.max_seconds() + 1.0;
+    let params = *law.inner().params();
+    let mut limiter = CommandLimiter::new(params.saturation);
+    let mut history: VecDeque<Pose2> = VecDeque::with_capacity(lag + 1);
+    let horizon = params.tau + params.stop.max_seconds() + 1.0;
     let steps = (horizon / dt).ceil() as usize;
     for k in 0..=steps {
         let t = k as f64 * dt;
-        let record = (k % every == 0).then_some((t, &mut *image));
-        let (tensor, n) = world.tensor_at(pose, record)?;
-        let out = law.update(t, &tensor).map_err(|e| e.to_string())?;
-        samples.push(Sample {
+        history.push_back(*pose);
+        if history.len() > lag + 1 {
+            history.pop_front();
+        }
+        // With latency the image in hand was taken `lag` periods ago.
+        let seen = history[0];
+        let measured = if world.frame_dropped() {
+            Err(Miss::NoFrame)
+        } else {
+            let record = (k % every == 0).then_some((t, &mut *image));
+            world.tensor_at(&seen, record).map_err(Miss::Estimate)
+        };
+        let n = measured.as_ref().map_or(0, |m| m.1);
+        let miss = measured.as_ref().err().map(|m| m.to_string());
+        let (wanted, out, state) =
+            law.update(t, measured.as_ref().map(|m| &m.0).map_err(Clone::clone));
+        let command = limiter.apply(wanted, dt);
+        samples.push(sample(Period {
             t,
             pose: *pose,
-            command: out.command,
-            outputs: out.outputs,
-            references: out.references,
-            det: out.det,
-            phase: Phase::Control(out.mode),
-            tensor,
+            command,
+            out,
+            tensor: measured.as_ref().ok().map(|m| m.0),
             triplets: n,
-        });
-        if out.mode == Mode::Done {
+            state: &state,
+            miss,
+        }));
+        if let SafetyState::Stopped { reason } = state {
+            return Err(reason);
+        }
+        if out.is_some_and(|o| o.mode == Mode::Done) {
             return Ok(());
         }
-        *pose = Unicycle::step(pose, out.command, dt);
+        *pose = Unicycle::step(pose, command, dt);
         if !pose.is_finite() {
             return Err("the robot state became non-finite".into());
         }
     }
     Err("the stop rule never fired".into())
+}
+
+/// The record of one period: what was commanded, from which tensor, in which state.
+struct Period<'a> {
+    t: f64,
+    pose: Pose2,
+    command: Velocity,
+    out: Option<ControlOutput>,
+    tensor: Option<Tensor1D>,
+    triplets: usize,
+    state: &'a SafetyState,
+    miss: Option<String>,
+}
+
+fn sample(p: Period<'_>) -> Sample {
+    let Period {
+        t,
+        pose,
+        command,
+        out,
+        tensor,
+        triplets,
+        state,
+        miss,
+    } = p;
+    let nan2 = [f64::NAN; 2];
+    let phase = match (out, state) {
+        (Some(o), _) => Phase::Control(o.mode),
+        (None, SafetyState::Stopped { .. }) => Phase::Stopped,
+        (None, _) => Phase::Hold,
+    };
+    Sample {
+        t,
+        pose,
+        command,
+        outputs: out.map_or(nan2, |o| o.outputs),
+        references: out.map_or(nan2, |o| o.references),
+        det: out.map_or(f64::NAN, |o| o.det),
+        phase,
+        tensor: tensor.unwrap_or(Tensor1D([f64::NAN; 8])),
+        triplets,
+        safety: state.label(),
+        miss,
+    }
 }
 
 fn score(
@@ -251,7 +349,7 @@ fn score(
         .map(|s| s.t);
     let step1: Vec<f64> = samples
         .iter()
-        .filter(|s| matches!(s.phase, Phase::Control(_)) && s.t <= tau)
+        .filter(|s| matches!(s.phase, Phase::Control(_)) && s.t <= tau && s.outputs[0].is_finite())
         .map(|s| {
             let e = [
                 s.outputs[0] - s.references[0],

@@ -1,6 +1,8 @@
+use crate::faults::Faults;
 use crate::scene::Room;
+use omniservo::control::FailSafeParams;
 use omniservo::control::ParamError;
-use omniservo::{CameraPreset, Estimator, LawParams, UnifiedCamera};
+use omniservo::{CameraPreset, Estimator, LawParams, RobustParams, UnifiedCamera};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -93,6 +95,10 @@ pub struct SimParams {
     pub premotion: Premotion,
     pub room: Room,
     pub success: Success,
+    /// Measurement faults (all off by default).
+    pub faults: Faults,
+    /// Parameters of the robust estimator (`estimator = "msac"`).
+    pub msac: RobustParams,
 }
 
 impl Default for SimParams {
@@ -111,6 +117,8 @@ impl Default for SimParams {
             premotion: Premotion::default(),
             room: Room::default(),
             success: Success::default(),
+            faults: Faults::default(),
+            msac: RobustParams::default(),
         }
     }
 }
@@ -127,6 +135,8 @@ impl SimParams {
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
     pub law: LawParams,
+    /// How long the robot bridges missing estimates before it stops.
+    pub failsafe: FailSafeParams,
     pub sim: SimParams,
 }
 
@@ -217,6 +227,20 @@ impl Config {
         }
         if let Err(reason) = s.camera().validate() {
             return Err(sim_err("camera_model", "", reason));
+        }
+        if let Err((name, value)) = s.faults.validate() {
+            return Err(ConfigError::Sim {
+                name,
+                value: value.to_string(),
+                reason: "is out of range (probabilities in [0, 1), latency 0..10 s, finite errors)",
+            });
+        }
+        if let Err(reason) = s.msac.validate() {
+            return Err(sim_err("msac", "", reason));
+        }
+        let hold = self.failsafe.hold_s;
+        if !(hold.is_finite() && hold >= 0.0) {
+            return Err(sim_err("failsafe.hold_s", hold, "must be >= 0 s"));
         }
         Ok(())
     }

@@ -3,6 +3,7 @@
 
 pub mod closed_loop;
 pub mod config;
+pub mod faults;
 pub mod measure;
 pub mod record;
 pub mod scene;
@@ -10,6 +11,7 @@ pub mod study;
 
 pub use closed_loop::{run, ImageRecord, Outcome, RunResult};
 pub use config::{Config, ConfigError, Phi1Mode, SimParams, TensorSource};
+pub use faults::Faults;
 pub use measure::{MeasurementModel, View};
 pub use record::{Phase, Sample};
 pub use scene::{Room, Scene};

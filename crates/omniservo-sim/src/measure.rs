@@ -1,3 +1,4 @@
+use crate::faults::Mismatch;
 use crate::scene::Scene;
 use nalgebra::{Point2, Vector3};
 use omniservo::{Bearing, BearingTriplet, CameraModel, Pose2, UnifiedCamera};
@@ -19,10 +20,14 @@ impl View {
 }
 
 /// Projection of the scene through the camera at a robot pose, with Gaussian pixel noise drawn
-/// afresh per image and per coordinate; bearings come back from the noisy pixels.
+/// afresh per image and per coordinate; bearings come back from the noisy pixels through the
+/// camera model the robot believes in (`extraction`, which may be miscalibrated).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MeasurementModel {
     pub camera: UnifiedCamera,
+    pub extraction: UnifiedCamera,
+    /// Probability that a feature is missing from a view (0 for the frozen views).
+    pub dropout: f64,
     /// Camera centre above the floor, metres.
     pub camera_height: f64,
     /// Standard deviation of the pixel noise, per coordinate.
@@ -54,7 +59,7 @@ impl MeasurementModel {
                     };
                     self.camera.in_image(&px).then_some(px)
                 });
-            bearings.push(pixel.and_then(|px| Bearing::from_pixel(&self.camera, &px)));
+            bearings.push(pixel.and_then(|px| Bearing::from_pixel(&self.extraction, &px)));
             pixels.push(pixel);
         }
         View { pixels, bearings }
@@ -63,11 +68,38 @@ impl MeasurementModel {
 
 /// The correspondences of the three views: the points seen in all of them, in scene order.
 pub fn triplets(initial: &View, current: &View, target: &View) -> Vec<BearingTriplet> {
-    initial
-        .bearings
-        .iter()
-        .zip(&current.bearings)
-        .zip(&target.bearings)
-        .filter_map(|((u, v), w)| Some(BearingTriplet::new((*u)?, (*v)?, (*w)?)))
+    triplets_with(initial, current, target, &[])
+}
+
+/// [`triplets`] where some features are mismatched (`mismatches[i]` for feature i).
+pub fn triplets_with(
+    initial: &View,
+    current: &View,
+    target: &View,
+    mismatches: &[Option<Mismatch>],
+) -> Vec<BearingTriplet> {
+    (0..initial.bearings.len())
+        .filter_map(|i| {
+            let (mut u, mut v, mut w) = (
+                initial.bearings[i]?,
+                current.bearings[i]?,
+                target.bearings[i]?,
+            );
+            if let Some(m) = mismatches.get(i).copied().flatten() {
+                match m.view {
+                    0 => u = m.angle,
+                    1 => {
+                        v = current
+                            .bearings
+                            .get(m.other)
+                            .copied()
+                            .flatten()
+                            .unwrap_or(m.angle)
+                    }
+                    _ => w = m.angle,
+                }
+            }
+            Some(BearingTriplet::new(u, v, w))
+        })
         .collect()
 }

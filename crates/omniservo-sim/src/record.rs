@@ -6,6 +6,10 @@ pub enum Phase {
     /// Driving forward before control, so that the current view leaves the initial one.
     Premotion,
     Control(Mode),
+    /// The fail-safe held the last good command (no estimate this period).
+    Hold,
+    /// The fail-safe stopped the robot.
+    Stopped,
 }
 
 impl Phase {
@@ -13,12 +17,15 @@ impl Phase {
         match self {
             Self::Premotion => "premotion",
             Self::Control(m) => m.name(),
+            Self::Hold => "hold",
+            Self::Stopped => "stopped",
         }
     }
 }
 
-/// One control period of a run. Control quantities are NaN during the pre-motion.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// One control period of a run. Control quantities are NaN during the pre-motion and when
+/// the fail-safe held or stopped (no law output that period).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     /// Seconds since the start of control (negative during the pre-motion).
     pub t: f64,
@@ -33,4 +40,8 @@ pub struct Sample {
     pub tensor: Tensor1D,
     /// Triplets the estimate used.
     pub triplets: usize,
+    /// The fail-safe's state: "ok", "hold" or "stopped".
+    pub safety: &'static str,
+    /// Why this period had no estimate or command, if it had none.
+    pub miss: Option<String>,
 }

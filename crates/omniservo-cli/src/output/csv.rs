@@ -9,7 +9,7 @@ pub fn header() -> Vec<&'static str> {
         "t", "x", "y", "phi", "v", "omega", "xi1", "xi2", "xi1_ref", "xi2_ref", "det", "mode",
     ];
     h.extend(Tensor1D::NAMES);
-    h.push("triplets");
+    h.extend(["triplets", "safety", "miss"]);
     h
 }
 
@@ -33,6 +33,8 @@ fn row(s: &Sample) -> Vec<String> {
     r.push(s.phase.name().to_string());
     r.extend(s.tensor.0.iter().map(|x| fmt(*x)));
     r.push(s.triplets.to_string());
+    r.push(s.safety.to_string());
+    r.push(s.miss.clone().unwrap_or_default());
     r
 }
 

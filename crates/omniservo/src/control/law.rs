@@ -147,9 +147,8 @@ impl Controller for TwoStepLaw {
             Mode::Orientation => self.orientation(tensor, s)?,
             Mode::Done => Velocity::ZERO,
         };
-        let sat = self.params.saturation;
         Ok(ControlOutput {
-            command: command.saturated(sat.v_max, sat.omega_max),
+            command,
             mode,
             outputs,
             references,

@@ -1,10 +1,14 @@
 //! Controllers: from the normalized tensor to a unicycle command (§3).
 
+mod failsafe;
 mod law;
+mod limiter;
 mod params;
 mod reference;
 
+pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState};
 pub use law::TwoStepLaw;
+pub use limiter::CommandLimiter;
 pub use params::{LawParams, ParamError, Saturation, StopRule};
 pub use reference::CosineReference;
 

@@ -38,6 +38,10 @@ pub struct Saturation {
     pub v_max: Option<f64>,
     /// |ω| limit, rad/s.
     pub omega_max: Option<f64>,
+    /// |dv/dt| limit, m/s².
+    pub accel_max: Option<f64>,
+    /// |dω/dt| limit, rad/s².
+    pub alpha_max: Option<f64>,
 }
 
 /// Every parameter of the two-step law; `Default` is the paper's §5.1.
@@ -156,6 +160,12 @@ impl LawParams {
         }
         if let Some(w) = self.saturation.omega_max {
             ParamError::check("saturation.omega_max", w, pos, "must be > 0 rad/s")?;
+        }
+        if let Some(a) = self.saturation.accel_max {
+            ParamError::check("saturation.accel_max", a, pos, "must be > 0 m/s^2")?;
+        }
+        if let Some(a) = self.saturation.alpha_max {
+            ParamError::check("saturation.alpha_max", a, pos, "must be > 0 rad/s^2")?;
         }
         Ok(())
     }

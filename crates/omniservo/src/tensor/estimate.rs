@@ -51,6 +51,9 @@ pub enum Estimator {
     /// (2) with both calibration constraints enforced exactly: ≥ 5 triplets.
     #[default]
     Calibrated,
+    /// Robust: MSAC over calibrated 5-point samples, refit on the inliers (`robust::msac`
+    /// with default parameters): ≥ 6 triplets.
+    Msac,
 }
 
 /// second/largest singular value below which the null space counts as two-dimensional.
@@ -63,12 +66,13 @@ impl std::fmt::Display for Estimator {
 }
 
 impl Estimator {
-    pub const ALL: [Estimator; 2] = [Self::Linear, Self::Calibrated];
+    pub const ALL: [Estimator; 3] = [Self::Linear, Self::Calibrated, Self::Msac];
 
     pub fn name(self) -> &'static str {
         match self {
             Self::Linear => "linear",
             Self::Calibrated => "calibrated",
+            Self::Msac => "msac",
         }
     }
 
@@ -81,6 +85,7 @@ impl Estimator {
         match self {
             Self::Linear => 7,
             Self::Calibrated => 5,
+            Self::Msac => 6,
         }
     }
 
@@ -90,6 +95,7 @@ impl Estimator {
         let estimate = match self {
             Self::Linear => linear::solve(triplets),
             Self::Calibrated => calibrated::solve(triplets),
+            Self::Msac => super::robust::msac(triplets, &Default::default())?.estimate,
         };
         if estimate.conditioning.gap() < DEGENERATE_GAP || !estimate.tensor.is_finite() {
             return Err(TensorError::Degenerate {

@@ -32,6 +32,9 @@ pub struct RobustParams {
     pub local_refits: usize,
     /// Seed of the sample generator: the same input gives the same answer.
     pub seed: u64,
+    /// With a hint ([`msac_from`]): how much lower (fraction) a sampled model's cost must be
+    /// to replace it.
+    pub hint_margin: f64,
 }
 
 impl Default for RobustParams {
@@ -42,6 +45,7 @@ impl Default for RobustParams {
             max_iterations: 500,
             local_refits: 4,
             seed: 0x5eed,
+            hint_margin: 0.1,
         }
     }
 }
@@ -54,6 +58,9 @@ impl RobustParams {
         }
         if !(self.confidence > 0.0 && self.confidence < 1.0) {
             return Err("confidence must be in (0, 1)");
+        }
+        if !(0.0..1.0).contains(&self.hint_margin) {
+            return Err("hint_margin must be in [0, 1)");
         }
         if self.max_iterations == 0 || self.max_iterations > 1_000_000 {
             return Err("max_iterations must be in 1 ..= 1000000");
@@ -126,6 +133,28 @@ fn inliers_of(t: &Tensor1D, data: &[PreparedTriplet], thr: f64) -> Vec<usize> {
         .collect()
 }
 
+/// LO step: refit on the inliers and rescore while the MSAC cost drops.
+fn local_optimize(
+    data: &[PreparedTriplet],
+    thr: f64,
+    mut cost: f64,
+    mut model: Tensor1D,
+    rounds: usize,
+) -> (f64, Tensor1D) {
+    for _ in 0..rounds {
+        let inl = (0..data.len()).filter(|&i| data[i].residual(&model) < thr);
+        let Some(t) = refit_normal(data, inl, &model) else {
+            break;
+        };
+        let (c, _) = score(&t, data, thr);
+        if c >= cost {
+            break;
+        }
+        (cost, model) = (c, t);
+    }
+    (cost, model)
+}
+
 /// Refit-and-reclassify rounds of the final polish.
 const POLISH_ROUNDS: usize = 3;
 
@@ -149,6 +178,18 @@ pub fn msac(
     triplets: &[BearingTriplet],
     params: &RobustParams,
 ) -> Result<RobustEstimate, TensorError> {
+    msac_from(triplets, params, None)
+}
+
+/// [`msac`] warm-started from a hint (e.g. the previous frame's tensor, any scale): the hint
+/// is refined first, and a sampled model replaces it only if its cost is lower by the
+/// fraction `params.hint_margin`. In a loop this keeps consecutive estimates in one basin,
+/// where short baselines would otherwise let a wrong model win a frame now and then.
+pub fn msac_from(
+    triplets: &[BearingTriplet],
+    params: &RobustParams,
+    hint: Option<&Tensor1D>,
+) -> Result<RobustEstimate, TensorError> {
     if let Some(index) = triplets.iter().position(|t| !t.is_finite()) {
         return Err(TensorError::NonFiniteBearing { index });
     }
@@ -164,29 +205,33 @@ pub fn msac(
     let thr = params.threshold_rad;
     let mut rng = SplitMix64::new(params.seed ^ n as u64);
     let mut best: Option<(f64, Tensor1D)> = None;
+    let mut margin = 1.0;
+    if let Some(h) = hint.filter(|h| h.is_finite() && h.norm() > 0.0) {
+        let h = h.scaled(1.0 / h.norm());
+        let start = score(&h, &data, thr).0;
+        best = Some(local_optimize(&data, thr, start, h, params.local_refits));
+        margin = 1.0 - params.hint_margin;
+    }
     let (mut iterations, mut needed) = (0, params.max_iterations);
+    if let Some((_, model)) = &best {
+        let inl = score(model, &data, thr).1 as f64 / n as f64;
+        needed = needed_iterations(inl, params.confidence, params.max_iterations);
+    }
     while iterations < needed {
         iterations += 1;
         let Some(model) = solve_minimal(&data, &rng.sample5(n)) else {
             continue;
         };
-        let bound = best.as_ref().map_or(f64::INFINITY, |(c, _)| *c);
+        let bound = best.as_ref().map_or(f64::INFINITY, |(c, _)| *c * margin);
         let (cost, _) = score_below(&model, &data, thr, bound);
         if cost >= bound {
             continue;
         }
-        let (mut cost, mut model) = (cost, model);
-        for _ in 0..params.local_refits {
-            let inl = (0..n).filter(|&i| data[i].residual(&model) < thr);
-            let Some(t) = refit_normal(&data, inl, &model) else {
-                break;
-            };
-            let (c, _) = score(&t, &data, thr);
-            if c >= cost {
-                break;
-            }
-            (cost, model) = (c, t);
+        let (cost, model) = local_optimize(&data, thr, cost, model, params.local_refits);
+        if cost >= bound {
+            continue;
         }
+        margin = 1.0;
         let (_, inl) = score(&model, &data, thr);
         best = Some((cost, model));
         needed = needed_iterations(

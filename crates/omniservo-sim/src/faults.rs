@@ -1,0 +1,122 @@
+use omniservo::{Bearing, UnifiedCamera};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+/// Measurement faults of the simulated robot (each off by default). Pixel noise, control
+/// period and command limits live with the other parameters (`sim.noise_px`, `sim.dt`,
+/// `law.saturation`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Faults {
+    /// Fraction of features whose correspondence is wrong in one of the three views, for the
+    /// whole run (see [`Mismatch`]).
+    pub outliers: f64,
+    /// Probability that a feature is missing from a current frame.
+    pub dropout: f64,
+    /// Probability that a whole frame never arrives.
+    pub dropped_frames: f64,
+    /// Age of the image the controller acts on, seconds (rounded to control periods).
+    pub latency_s: f64,
+    /// Error of the projection centre the robot uses to extract bearings, pixels (u, v).
+    pub centre_error_px: [f64; 2],
+    /// Relative error of the mirror parameter ξ the robot uses (0.1 = 10 % too large).
+    pub xi_error: f64,
+    /// Error of the initial heading φ1 given to the controller, degrees.
+    pub phi1_error_deg: f64,
+}
+
+impl Default for Faults {
+    fn default() -> Self {
+        Self {
+            outliers: 0.0,
+            dropout: 0.0,
+            dropped_frames: 0.0,
+            latency_s: 0.0,
+            centre_error_px: [0.0, 0.0],
+            xi_error: 0.0,
+            phi1_error_deg: 0.0,
+        }
+    }
+}
+
+impl Faults {
+    /// The name of the first invalid field, if any.
+    pub fn validate(&self) -> Result<(), (&'static str, f64)> {
+        let prob = |x: f64| (0.0..=1.0).contains(&x);
+        let checks = [
+            (
+                "outliers",
+                self.outliers,
+                prob(self.outliers) && self.outliers < 1.0,
+            ),
+            (
+                "dropout",
+                self.dropout,
+                prob(self.dropout) && self.dropout < 1.0,
+            ),
+            (
+                "dropped_frames",
+                self.dropped_frames,
+                prob(self.dropped_frames) && self.dropped_frames < 1.0,
+            ),
+            (
+                "latency_s",
+                self.latency_s,
+                self.latency_s.is_finite() && (0.0..=10.0).contains(&self.latency_s),
+            ),
+            (
+                "centre_error_px",
+                self.centre_error_px[0],
+                self.centre_error_px.iter().all(|x| x.is_finite()),
+            ),
+            (
+                "xi_error",
+                self.xi_error,
+                self.xi_error.is_finite() && self.xi_error > -1.0,
+            ),
+            (
+                "phi1_error_deg",
+                self.phi1_error_deg,
+                self.phi1_error_deg.is_finite(),
+            ),
+        ];
+        match checks.iter().find(|c| !c.2) {
+            Some(&(name, value, _)) => Err((name, value)),
+            None => Ok(()),
+        }
+    }
+
+    /// The camera model the robot believes in: the true one with the centre and ξ errors.
+    pub fn believed_camera(&self, truth: &UnifiedCamera) -> UnifiedCamera {
+        UnifiedCamera {
+            u0: truth.u0 + self.centre_error_px[0],
+            v0: truth.v0 + self.centre_error_px[1],
+            xi: truth.xi * (1.0 + self.xi_error),
+            ..*truth
+        }
+    }
+
+    /// Draws the run's wrong correspondences: a fraction `outliers` of the features, each
+    /// with one view mismatched for the whole run (a wrong match persists while tracked).
+    pub fn draw_mismatches<R: Rng>(&self, features: usize, rng: &mut R) -> Vec<Option<Mismatch>> {
+        (0..features)
+            .map(|_| {
+                (self.outliers > 0.0 && rng.random::<f64>() < self.outliers).then(|| Mismatch {
+                    view: rng.random_range(0..3),
+                    other: rng.random_range(0..features.max(1)),
+                    angle: Bearing(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)),
+                })
+            })
+            .collect()
+    }
+}
+
+/// A wrong correspondence: in view `view` (0 initial, 1 current, 2 target) the feature is
+/// matched to something else — in the frozen views a spurious bearing `angle`, in the current
+/// view the track of another feature `other` (or `angle` when that one is not seen).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mismatch {
+    pub view: usize,
+    pub other: usize,
+    pub angle: Bearing,
+}

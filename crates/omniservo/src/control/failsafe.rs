@@ -1,0 +1,139 @@
+use super::{ControlError, ControlOutput, Controller};
+use crate::geometry::Velocity;
+use crate::tensor::Tensor1D;
+
+/// Why a frame gave the controller nothing to work with.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Miss {
+    /// No image arrived for this control period.
+    NoFrame,
+    /// The tensor could not be estimated or normalized, or its conditioning collapsed.
+    Estimate(String),
+    /// The law refused the tensor.
+    Control(ControlError),
+}
+
+impl std::fmt::Display for Miss {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::NoFrame => f.write_str("no frame"),
+            Self::Estimate(e) => write!(f, "estimate failed: {e}"),
+            Self::Control(e) => write!(f, "control failed: {e}"),
+        }
+    }
+}
+
+/// What the fail-safe did this period.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SafetyState {
+    /// The law's command went out.
+    Nominal,
+    /// The last good command is held after `misses` consecutive misses.
+    Holding { misses: usize, reason: String },
+    /// Stopped (v = ω = 0) for good; the reason is the miss that ended the hold.
+    Stopped { reason: String },
+}
+
+impl SafetyState {
+    /// A one-word label for tables and CSV.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Self::Nominal => "ok",
+            Self::Holding { .. } => "hold",
+            Self::Stopped { .. } => "stopped",
+        }
+    }
+}
+
+/// How long the fail-safe bridges missing estimates before it stops the robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct FailSafeParams {
+    /// Longest run of misses bridged by holding the last good command, seconds.
+    pub hold_s: f64,
+}
+
+impl Default for FailSafeParams {
+    fn default() -> Self {
+        Self { hold_s: 1.0 }
+    }
+}
+
+/// Wraps a controller so that the robot fails safe: a miss holds the last good command for
+/// at most `hold_s`, after which the robot stops and stays stopped, with the reason kept.
+#[derive(Debug, Clone)]
+pub struct FailSafe<C> {
+    inner: C,
+    params: FailSafeParams,
+    last: Option<(f64, ControlOutput)>,
+    misses: usize,
+    stopped: Option<String>,
+}
+
+impl<C: Controller> FailSafe<C> {
+    pub fn new(inner: C, params: FailSafeParams) -> Self {
+        Self {
+            inner,
+            params,
+            last: None,
+            misses: 0,
+            stopped: None,
+        }
+    }
+
+    pub fn inner(&self) -> &C {
+        &self.inner
+    }
+
+    /// Starts the wrapped controller (references from T^ini) and clears any stop.
+    pub fn begin(&mut self, initial: &Tensor1D) -> Result<(), ControlError> {
+        self.last = None;
+        self.misses = 0;
+        self.stopped = None;
+        self.inner.begin(initial)
+    }
+
+    /// The command for time `t` given this period's tensor or the reason there is none.
+    /// `None` output means "no law output to report" (held or stopped).
+    pub fn update(
+        &mut self,
+        t: f64,
+        tensor: Result<&Tensor1D, Miss>,
+    ) -> (Velocity, Option<ControlOutput>, SafetyState) {
+        if let Some(reason) = &self.stopped {
+            let state = SafetyState::Stopped {
+                reason: reason.clone(),
+            };
+            return (Velocity::ZERO, None, state);
+        }
+        let result = tensor.and_then(|tn| self.inner.update(t, tn).map_err(Miss::Control));
+        match result {
+            Ok(out) => {
+                self.last = Some((t, out));
+                self.misses = 0;
+                (out.command, Some(out), SafetyState::Nominal)
+            }
+            Err(miss) => self.miss(t, miss),
+        }
+    }
+
+    fn miss(&mut self, t: f64, miss: Miss) -> (Velocity, Option<ControlOutput>, SafetyState) {
+        self.misses += 1;
+        let reason = miss.to_string();
+        match self.last {
+            Some((t_good, out)) if t - t_good <= self.params.hold_s => {
+                let state = SafetyState::Holding {
+                    misses: self.misses,
+                    reason,
+                };
+                (out.command, None, state)
+            }
+            _ => {
+                let reason = format!("{reason} (after {} consecutive misses)", self.misses);
+                self.stopped = Some(reason.clone());
+                (Velocity::ZERO, None, SafetyState::Stopped { reason })
+            }
+        }
+    }
+}
