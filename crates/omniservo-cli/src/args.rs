@@ -12,7 +12,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Simulate the closed loop. Without --start: the paper's Table 1 study.
-    Simulate(SimulateArgs),
+    Simulate(Box<SimulateArgs>),
     /// Write DIR/report.html (self-contained) from a folder written by `simulate --out DIR`.
     Report(ReportArgs),
 }
