@@ -15,6 +15,29 @@ pub enum Command {
     Simulate(Box<SimulateArgs>),
     /// Write DIR/report.html (self-contained) from a folder written by `simulate --out DIR`.
     Report(ReportArgs),
+    /// Estimate the 1D trifocal tensor from a CSV of bearing or pixel triplets.
+    Estimate(EstimateArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct EstimateArgs {
+    /// CSV with columns initial,current,target (bearings) or u1,v1,u2,v2,u3,v3 (pixels).
+    pub file: PathBuf,
+    /// Bearings are in degrees, not radians.
+    #[arg(long)]
+    pub degrees: bool,
+    /// Projection centre for pixel columns, U0,V0.
+    #[arg(long, value_name = "U0,V0", value_parser = parse_pair)]
+    pub centre: Option<[f64; 2]>,
+    /// Estimator (msac is robust to wrong correspondences).
+    #[arg(long, default_value = "msac")]
+    pub estimator: EstimatorArg,
+    /// MSAC inlier threshold on the angular residual, radians.
+    #[arg(long, value_name = "RAD")]
+    pub threshold: Option<f64>,
+    /// Print exactly one JSON document on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]

@@ -2,8 +2,10 @@
 
 mod args;
 mod error;
+mod estimate;
 mod output;
 mod simulate;
+mod triplet_csv;
 
 use clap::Parser;
 use error::CliError;
@@ -17,6 +19,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         args::Command::Simulate(a) => simulate::run(&a),
         args::Command::Report(a) => report(&a),
+        args::Command::Estimate(a) => estimate::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,12 +1,12 @@
 use crate::config::{Config, Phi1Mode, TensorSource};
 use crate::faults::Mismatch;
-use crate::measure::{triplets_with, MeasurementModel, View};
+use crate::measure::{identified_triplets, MeasurementModel, View};
 use crate::record::{Phase, Sample};
 use crate::scene::Scene;
 use nalgebra::Point2;
 use omniservo::control::{CommandLimiter, FailSafe, Miss, SafetyState};
 use omniservo::geometry::wrap_angle;
-use omniservo::tensor::msac_from;
+use omniservo::tensor::{msac_from, InlierMemory};
 use omniservo::{
     ControlOutput, Estimator, Mode, Pose2, RobustParams, Tensor1D, TwoStepLaw, Unicycle, Velocity,
 };
@@ -90,6 +90,8 @@ struct World {
     mismatches: Vec<Option<Mismatch>>,
     /// The last estimate (unnormalized), the robust estimator's warm start.
     previous: Option<Tensor1D>,
+    /// Which features the robust estimator keeps finding wrong.
+    memory: InlierMemory,
 }
 
 impl World {
@@ -109,7 +111,9 @@ impl World {
         let target = model.observe(&Pose2::ORIGIN, &scene, &mut rng);
         let initial = model.observe(&start, &scene, &mut rng);
         model.dropout = sim.faults.dropout;
-        let mismatches = sim.faults.draw_mismatches(sim.points, &mut rng);
+        // Their own stream, so that a run with mismatches sees the same noise as without.
+        let mut fault_rng = ChaCha8Rng::seed_from_u64(sim.seed ^ 0x6d69_736d_6174_6368);
+        let mismatches = sim.faults.draw_mismatches(sim.points, &mut fault_rng);
         Self {
             config: config.clone(),
             scene,
@@ -121,6 +125,7 @@ impl World {
             frame: 0,
             mismatches,
             previous: None,
+            memory: InlierMemory::new(),
         }
     }
 
@@ -157,21 +162,34 @@ impl World {
         if let Some((t, rec)) = record {
             rec.current.push((t, current.pixels.clone()));
         }
-        let trip = triplets_with(&self.initial, &current, &self.target, &self.mismatches);
+        let found = identified_triplets(&self.initial, &current, &self.target, &self.mismatches);
         let estimate = match sim.estimator {
             Estimator::Msac => {
+                let (ids, trip): (Vec<usize>, Vec<_>) = found
+                    .into_iter()
+                    .filter(|(id, _)| !self.memory.excluded(*id))
+                    .unzip();
                 let params = RobustParams {
                     seed: sim.msac.seed ^ self.frame.wrapping_mul(0x9E37_79B9),
                     ..sim.msac
                 };
-                msac_from(&trip, &params, self.previous.as_ref()).map(|r| r.estimate)
+                let r =
+                    msac_from(&trip, &params, self.previous.as_ref()).map_err(|e| e.to_string())?;
+                let mut inlier = vec![false; trip.len()];
+                r.inliers.iter().for_each(|&i| inlier[i] = true);
+                self.memory.record(&ids, &inlier);
+                Ok((r.estimate, trip.len()))
             }
-            e => e.estimate(&trip),
+            e => {
+                let trip: Vec<_> = found.into_iter().map(|(_, t)| t).collect();
+                e.estimate(&trip).map(|est| (est, trip.len()))
+            }
         }
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| e.to_string());
+        let (estimate, used) = estimate?;
         self.previous = Some(estimate.tensor);
         let t = estimate.tensor.normalized().map_err(|e| e.to_string())?;
-        Ok((t, trip.len()))
+        Ok((t, used))
     }
 }
 

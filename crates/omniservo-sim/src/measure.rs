@@ -78,6 +78,19 @@ pub fn triplets_with(
     target: &View,
     mismatches: &[Option<Mismatch>],
 ) -> Vec<BearingTriplet> {
+    identified_triplets(initial, current, target, mismatches)
+        .into_iter()
+        .map(|(_, t)| t)
+        .collect()
+}
+
+/// [`triplets_with`], each with the id of its feature (as a tracker would know it).
+pub fn identified_triplets(
+    initial: &View,
+    current: &View,
+    target: &View,
+    mismatches: &[Option<Mismatch>],
+) -> Vec<(usize, BearingTriplet)> {
     (0..initial.bearings.len())
         .filter_map(|i| {
             let (mut u, mut v, mut w) = (
@@ -99,7 +112,7 @@ pub fn triplets_with(
                     _ => w = m.angle,
                 }
             }
-            Some(BearingTriplet::new(u, v, w))
+            Some((i, BearingTriplet::new(u, v, w)))
         })
         .collect()
 }

@@ -101,3 +101,62 @@ fn saturation_bounds_every_command() {
         assert!(s.command.v.abs() <= 0.3 && s.command.omega.abs() <= 0.5);
     }
 }
+
+#[test]
+fn losing_the_image_stream_stops_the_robot_with_the_reason() {
+    let mut c = Config::default();
+    c.sim.faults.dropped_frames = 0.6;
+    c.failsafe.hold_s = 0.03;
+    let r = run(&c, Pose2::from_degrees(5.0, -5.0, 45.0));
+    assert_eq!(r.outcome, Outcome::Failed);
+    let reason = r.failure.clone().unwrap();
+    assert!(reason.contains("no frame"), "{reason}");
+    let last = r.samples.last().unwrap();
+    assert_eq!(last.safety, "stopped");
+    assert_eq!(last.command, omniservo::Velocity::ZERO);
+    assert!(r.samples.iter().any(|s| s.safety == "hold"));
+}
+
+#[test]
+fn each_fault_alone_gives_a_finite_scored_run() {
+    type SetFault = fn(&mut Config);
+    let faults: [(&str, SetFault); 7] = [
+        ("latency", |c: &mut Config| c.sim.faults.latency_s = 0.1),
+        ("dropped", |c: &mut Config| {
+            c.sim.faults.dropped_frames = 0.2
+        }),
+        ("dropout", |c: &mut Config| c.sim.faults.dropout = 0.2),
+        ("phi1", |c: &mut Config| c.sim.faults.phi1_error_deg = 30.0),
+        ("centre", |c: &mut Config| {
+            c.sim.faults.centre_error_px = [5.0, 0.0]
+        }),
+        ("xi", |c: &mut Config| c.sim.faults.xi_error = 0.1),
+        ("outliers", |c: &mut Config| {
+            c.sim.faults.outliers = 0.3;
+            c.sim.estimator = omniservo::Estimator::Msac;
+        }),
+    ];
+    for (name, set) in faults {
+        let mut c = Config::default();
+        c.sim.dt = 0.1;
+        set(&mut c);
+        c.validate().unwrap();
+        let r = run(&c, Pose2::from_degrees(0.0, -8.0, 0.0));
+        assert!(r.final_pose.is_finite(), "{name}");
+        assert!(
+            r.failure.is_none() || r.outcome == Outcome::Failed,
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn xi_error_does_not_change_bearings() {
+    // θ = atan2(u − u0, v − v0) does not involve ξ: a wrong ξ leaves the loop unchanged.
+    let mut c = Config::default();
+    c.sim.dt = 0.1;
+    let a = run(&c, Pose2::from_degrees(1.0, -14.0, -6.0));
+    c.sim.faults.xi_error = 0.1;
+    let b = run(&c, Pose2::from_degrees(1.0, -14.0, -6.0));
+    assert!((a.final_pose.x - b.final_pose.x).abs() < 1e-9);
+}

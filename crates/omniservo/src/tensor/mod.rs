@@ -11,4 +11,4 @@ pub mod robust;
 pub use element::Tensor1D;
 pub use error::TensorError;
 pub use estimate::{Conditioning, Estimate, Estimator};
-pub use robust::{angular_residual, msac, msac_from, RobustEstimate, RobustParams};
+pub use robust::{angular_residual, msac, msac_from, InlierMemory, RobustEstimate, RobustParams};

@@ -5,10 +5,12 @@
 //! off for thousands of points, not for the ~100 triplets of a frame, and its inlier-count
 //! scoring has no truncated-quadratic cost or inlier refit; MSAC + LO is a few dozen lines.
 
+mod memory;
 mod minimal;
 mod residual;
 mod sampler;
 
+pub use memory::InlierMemory;
 pub use residual::{angular_residual, PreparedTriplet};
 
 use super::estimate::Estimate;

@@ -1,0 +1,115 @@
+//! The fail-safe holds the last good command for a bounded time, then stops for good; the
+//! limiter bounds speed and acceleration.
+
+use omniservo::control::{CommandLimiter, FailSafe, FailSafeParams, Miss, SafetyState};
+use omniservo::{LawParams, Pose2, Saturation, Tensor1D, TwoStepLaw, Velocity};
+
+fn law() -> FailSafe<TwoStepLaw> {
+    let c1 = Pose2::from_degrees(5.0, -5.0, 45.0);
+    let mut f = FailSafe::new(
+        TwoStepLaw::new(LawParams {
+            phi1: c1.phi,
+            ..LawParams::default()
+        }),
+        FailSafeParams { hold_s: 0.5 },
+    );
+    let t0 = Tensor1D::from_poses(&c1, &Pose2::from_degrees(4.9, -4.9, 45.0))
+        .normalized()
+        .unwrap();
+    f.begin(&t0).unwrap();
+    f
+}
+
+fn tensor_at(x: f64) -> Tensor1D {
+    let c1 = Pose2::from_degrees(5.0, -5.0, 45.0);
+    Tensor1D::from_poses(&c1, &Pose2::from_degrees(x, -x, 45.0))
+        .normalized()
+        .unwrap()
+}
+
+#[test]
+fn holds_then_stops_and_stays_stopped() {
+    let mut f = law();
+    let (good, out, state) = f.update(0.0, Ok(&tensor_at(4.8)));
+    assert!(out.is_some() && state == SafetyState::Nominal && good != Velocity::ZERO);
+    for k in 1..=50 {
+        let t = k as f64 * 0.01;
+        let (cmd, out, state) = f.update(t, Err(Miss::NoFrame));
+        assert!(out.is_none());
+        assert_eq!(cmd, good, "held command at {t}");
+        assert!(matches!(state, SafetyState::Holding { misses, .. } if misses == k));
+    }
+    let (cmd, _, state) = f.update(0.51, Err(Miss::Estimate("too few".into())));
+    assert_eq!(cmd, Velocity::ZERO);
+    let SafetyState::Stopped { reason } = state else {
+        panic!("{state:?}")
+    };
+    assert!(
+        reason.contains("too few") && reason.contains("51 consecutive"),
+        "{reason}"
+    );
+    // A good tensor later does not restart the robot.
+    let (cmd, out, state) = f.update(0.6, Ok(&tensor_at(4.7)));
+    assert_eq!((cmd, out.is_none()), (Velocity::ZERO, true));
+    assert_eq!(state.label(), "stopped");
+}
+
+#[test]
+fn a_miss_before_any_good_command_stops_at_once() {
+    let mut f = law();
+    let (cmd, _, state) = f.update(0.0, Err(Miss::NoFrame));
+    assert_eq!(cmd, Velocity::ZERO);
+    assert_eq!(state.label(), "stopped");
+}
+
+#[test]
+fn a_good_frame_resets_the_hold() {
+    let mut f = law();
+    f.update(0.0, Ok(&tensor_at(4.8)));
+    for k in 1..40 {
+        f.update(k as f64 * 0.01, Err(Miss::NoFrame));
+    }
+    f.update(0.4, Ok(&tensor_at(4.79)));
+    for k in 41..80 {
+        let (_, _, s) = f.update(k as f64 * 0.01, Err(Miss::NoFrame));
+        assert_eq!(s.label(), "hold");
+    }
+}
+
+#[test]
+fn non_finite_tensor_is_a_miss_not_a_command() {
+    let mut f = law();
+    f.update(0.0, Ok(&tensor_at(4.8)));
+    let (_, out, state) = f.update(0.01, Ok(&Tensor1D([f64::NAN; 8])));
+    assert!(out.is_none());
+    assert_eq!(state.label(), "hold");
+}
+
+#[test]
+fn limiter_bounds_speed_and_acceleration() {
+    let mut l = CommandLimiter::new(Saturation {
+        v_max: Some(0.3),
+        omega_max: Some(0.5),
+        accel_max: Some(1.0),
+        alpha_max: Some(2.0),
+    });
+    let dt = 0.1;
+    let mut last = Velocity::ZERO;
+    for k in 0..50 {
+        let want = if k % 7 < 3 {
+            Velocity::new(5.0, -3.0)
+        } else {
+            Velocity::new(-5.0, 3.0)
+        };
+        let out = l.apply(want, dt);
+        assert!(out.v.abs() <= 0.3 + 1e-12 && out.omega.abs() <= 0.5 + 1e-12);
+        assert!((out.v - last.v).abs() <= 1.0 * dt + 1e-12, "{k}");
+        assert!((out.omega - last.omega).abs() <= 2.0 * dt + 1e-12, "{k}");
+        last = out;
+    }
+    let mut free = CommandLimiter::new(Saturation::default());
+    assert_eq!(
+        free.apply(Velocity::new(7.0, -2.0), dt),
+        Velocity::new(7.0, -2.0)
+    );
+}
