@@ -17,6 +17,33 @@ pub enum Command {
     Report(ReportArgs),
     /// Estimate the 1D trifocal tensor from a CSV of bearing or pixel triplets.
     Estimate(EstimateArgs),
+    /// Many closed-loop runs over starts and seeds, in parallel; CSV streamed with --out DIR.
+    Sweep(Box<SweepArgs>),
+}
+
+/// Named sets of starts for `sweep`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StartSet {
+    /// The four starts of Table 1.
+    Table1,
+    /// x ∈ {−6, −3, 0, 3, 6} m, y ∈ {−15, −10, −5} m, φ ∈ {−45°, −30°, …, 45°}: 105 starts.
+    Grid,
+    /// 2–20 m from the target in every direction (30° steps), every heading (30° steps),
+    /// inside the room.
+    Wide,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Which starts (default: the Table 1 starts, or only --start when it is given; with both,
+    /// --start is added to the set).
+    #[arg(long)]
+    pub starts: Option<StartSet>,
+    /// Seeds per start: --seed, --seed + 1, …
+    #[arg(long, default_value_t = 1)]
+    pub seeds: u64,
+    #[command(flatten)]
+    pub sim: SimulateArgs,
 }
 
 #[derive(Debug, Args)]

@@ -5,6 +5,7 @@ mod error;
 mod estimate;
 mod output;
 mod simulate;
+mod sweep;
 mod triplet_csv;
 
 use clap::Parser;
@@ -20,6 +21,7 @@ fn main() -> ExitCode {
         args::Command::Simulate(a) => simulate::run(&a),
         args::Command::Report(a) => report(&a),
         args::Command::Estimate(a) => estimate::run(&a),
+        args::Command::Sweep(a) => sweep::run_sweep(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -226,6 +226,21 @@ fn premotion(config: &Config, start: Pose2, samples: &mut Vec<Sample>) -> Pose2 
     pose
 }
 
+/// The accuracy floor of a configuration: the best-fit pose to its noisy target image with
+/// the scene known (the same image a run with this configuration sees). Its distance from the
+/// origin is the floor on the final position error.
+pub fn accuracy_floor(config: &Config) -> Option<Pose2> {
+    let world = World::new(config, Pose2::ORIGIN);
+    let (points, bearings): (Vec<_>, Vec<_>) = world
+        .scene
+        .points
+        .iter()
+        .zip(&world.target.bearings)
+        .filter_map(|(p, b)| Some((Point2::new(p.x, p.y), (*b)?)))
+        .unzip();
+    crate::floor::best_fit_pose(&points, &bearings)
+}
+
 /// Runs the paper's closed loop from `start`: pre-motion, then the two-step law fed by the
 /// tensor at every control period (behind the fail-safe and the command limits), until its
 /// stop rule fires or the fail-safe stops the robot.

@@ -4,12 +4,13 @@
 pub mod closed_loop;
 pub mod config;
 pub mod faults;
+pub mod floor;
 pub mod measure;
 pub mod record;
 pub mod scene;
 pub mod study;
 
-pub use closed_loop::{run, ImageRecord, Outcome, RunResult};
+pub use closed_loop::{accuracy_floor, run, ImageRecord, Outcome, RunResult};
 pub use config::{Config, ConfigError, Phi1Mode, SimParams, TensorSource};
 pub use faults::Faults;
 pub use measure::{MeasurementModel, View};

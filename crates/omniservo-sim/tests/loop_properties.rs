@@ -160,3 +160,25 @@ fn xi_error_does_not_change_bearings() {
     let b = run(&c, Pose2::from_degrees(1.0, -14.0, -6.0));
     assert!((a.final_pose.x - b.final_pose.x).abs() < 1e-9);
 }
+
+#[test]
+fn accuracy_floor_matches_the_reference_room_figures() {
+    // DESIGN.md: hyper, 1 px, 30 points: median 1.9 cm, 90th percentile 3.6 cm.
+    let mut errors: Vec<f64> = (1..=200)
+        .map(|seed| {
+            let mut c = Config::default();
+            c.sim.noise_px = 1.0;
+            c.sim.seed = seed;
+            omniservo_sim::accuracy_floor(&c)
+                .unwrap()
+                .distance_to_origin()
+        })
+        .collect();
+    errors.sort_by(f64::total_cmp);
+    let (median, p90) = (errors[100], errors[180]);
+    assert!((0.012..0.028).contains(&median), "median {median}");
+    assert!((0.025..0.05).contains(&p90), "p90 {p90}");
+    // Without noise the floor is the target itself.
+    let exact = omniservo_sim::accuracy_floor(&Config::default()).unwrap();
+    assert!(exact.distance_to_origin() < 1e-9 && exact.phi.abs() < 1e-9);
+}

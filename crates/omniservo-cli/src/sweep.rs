@@ -1,0 +1,304 @@
+//! `omniservo sweep`: many closed-loop runs over starts and seeds, in parallel, each finished
+//! run streamed to CSV at once, then a summary beside the accuracy floor.
+
+use crate::args::{StartSet, SweepArgs};
+use crate::error::CliError;
+use crate::simulate::build_config;
+use indicatif::{ProgressBar, ProgressStyle};
+use omniservo::Pose2;
+use omniservo_sim::{accuracy_floor, run, Config, Outcome};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::Path;
+use std::sync::Mutex;
+
+/// One finished run, as streamed to `sweep.csv`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepRow {
+    pub start_x: f64,
+    pub start_y: f64,
+    pub start_phi_deg: f64,
+    pub seed: u64,
+    pub final_x: f64,
+    pub final_y: f64,
+    pub final_phi_deg: f64,
+    pub position_error_m: f64,
+    pub heading_error_deg: f64,
+    pub outcome: &'static str,
+    pub failure: String,
+    pub switch_time_s: Option<f64>,
+    /// Distance of the best pose fitting the noisy target image (3D points known).
+    pub floor_m: Option<f64>,
+}
+
+/// The study's figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepSummary {
+    pub runs: usize,
+    pub reached: usize,
+    pub success_rate: f64,
+    pub position_error_median_m: f64,
+    pub position_error_p90_m: f64,
+    pub heading_error_median_deg: f64,
+    pub heading_error_p90_deg: f64,
+    pub floor_median_m: Option<f64>,
+    pub floor_p90_m: Option<f64>,
+    /// Failure reasons and how many runs each ended.
+    pub failures: BTreeMap<String, usize>,
+}
+
+#[derive(Serialize)]
+struct Document<'a> {
+    summary: &'a SweepSummary,
+    runs: &'a [SweepRow],
+    config: &'a Config,
+}
+
+/// The starts of a named set (DESIGN.md and the issues' studies).
+pub fn starts(set: StartSet, config: &Config) -> Vec<Pose2> {
+    match set {
+        StartSet::Table1 => omniservo_sim::TABLE1[..4]
+            .iter()
+            .map(|c| c.start_pose())
+            .collect(),
+        StartSet::Grid => {
+            let mut v = Vec::new();
+            for x in [-6.0, -3.0, 0.0, 3.0, 6.0] {
+                for y in [-15.0, -10.0, -5.0] {
+                    for k in 0..7 {
+                        v.push(Pose2::from_degrees(x, y, -45.0 + 15.0 * k as f64));
+                    }
+                }
+            }
+            v
+        }
+        StartSet::Wide => wide(config),
+    }
+}
+
+/// Distances 2–20 m in every direction (steps of 30°), every heading in steps of 30°, kept
+/// where the start is inside the room with a 1 m margin.
+fn wide(config: &Config) -> Vec<Pose2> {
+    let room = config.sim.room;
+    let mut v = Vec::new();
+    for d in [2.0, 5.0, 10.0, 15.0, 20.0] {
+        for a in 0..12 {
+            let ang = f64::from(a) * 30f64.to_radians();
+            let (x, y) = (d * ang.sin(), -d * ang.cos());
+            let inside = x > room.x_min + 1.0
+                && x < room.x_max - 1.0
+                && y > room.y_min + 1.0
+                && y < room.y_max - 1.0;
+            if inside {
+                for h in 0..12 {
+                    v.push(Pose2::from_degrees(x, y, -180.0 + 30.0 * f64::from(h)));
+                }
+            }
+        }
+    }
+    v
+}
+
+fn row(config: &Config, start: Pose2, seed: u64) -> SweepRow {
+    let r = run(config, start);
+    let f = r.final_pose;
+    SweepRow {
+        start_x: start.x,
+        start_y: start.y,
+        start_phi_deg: (start.phi.to_degrees() * 1e6).round() / 1e6,
+        seed,
+        final_x: f.x,
+        final_y: f.y,
+        final_phi_deg: omniservo::geometry::wrap_angle(f.phi).to_degrees(),
+        position_error_m: r.position_error(),
+        heading_error_deg: r.heading_error_deg(),
+        outcome: r.outcome.name(),
+        failure: match (&r.failure, r.outcome) {
+            (Some(f), _) => f.clone(),
+            (None, Outcome::Failed) => "outside the success tolerance".into(),
+            (None, Outcome::Reached) => String::new(),
+        },
+        switch_time_s: r.switch_time,
+        floor_m: accuracy_floor(config).map(|p| p.distance_to_origin()),
+    }
+}
+
+/// A failure reason with its numbers replaced by `#`, so that values do not split a cause.
+fn reason_key(reason: &str) -> String {
+    reason
+        .split(' ')
+        .map(|tok| {
+            let core = tok.trim_matches(|c: char| "(),:;".contains(c));
+            if !core.is_empty() && core.parse::<f64>().is_ok() {
+                tok.replace(core, "#")
+            } else {
+                tok.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn percentile(v: &mut [f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+pub fn summarize(rows: &[SweepRow]) -> SweepSummary {
+    let mut pos: Vec<f64> = rows.iter().map(|r| r.position_error_m).collect();
+    let mut head: Vec<f64> = rows.iter().map(|r| r.heading_error_deg).collect();
+    let mut floor: Vec<f64> = rows.iter().filter_map(|r| r.floor_m).collect();
+    let reached = rows.iter().filter(|r| r.outcome == "reached").count();
+    let mut failures = BTreeMap::new();
+    for r in rows.iter().filter(|r| !r.failure.is_empty()) {
+        *failures.entry(reason_key(&r.failure)).or_insert(0) += 1;
+    }
+    let floor_median = (!floor.is_empty()).then(|| percentile(&mut floor, 0.5));
+    let floor_p90 = (!floor.is_empty()).then(|| percentile(&mut floor, 0.9));
+    SweepSummary {
+        runs: rows.len(),
+        reached,
+        success_rate: reached as f64 / rows.len().max(1) as f64,
+        position_error_median_m: percentile(&mut pos, 0.5),
+        position_error_p90_m: percentile(&mut pos, 0.9),
+        heading_error_median_deg: percentile(&mut head, 0.5),
+        heading_error_p90_deg: percentile(&mut head, 0.9),
+        floor_median_m: floor_median,
+        floor_p90_m: floor_p90,
+        failures,
+    }
+}
+
+/// `omniservo sweep`.
+pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
+    let config = build_config(&args.sim)?;
+    if args.seeds == 0 || args.seeds > 1_000_000 {
+        return Err(CliError::bad(format!(
+            "--seeds {}: must be 1 ..= 1000000",
+            args.seeds
+        )));
+    }
+    let extra = args
+        .sim
+        .start
+        .map(|s| Pose2::from_degrees(s.x, s.y, s.phi_deg));
+    let mut start_list = match (args.starts, extra) {
+        (Some(set), _) => starts(set, &config),
+        (None, Some(_)) => Vec::new(),
+        (None, None) => starts(StartSet::Table1, &config),
+    };
+    start_list.extend(extra);
+    let first = config.sim.seed;
+    let jobs: Vec<(Pose2, u64)> = start_list
+        .iter()
+        .flat_map(|&s| (0..args.seeds).map(move |k| (s, first + k)))
+        .collect();
+    let writer = match &args.sim.out {
+        Some(dir) => Some(Mutex::new(open_csv(dir)?)),
+        None => None,
+    };
+    let bar = ProgressBar::new(jobs.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let rows: Vec<SweepRow> = jobs
+        .par_iter()
+        .map(|&(start, seed)| {
+            let mut c = config.clone();
+            c.sim.seed = seed;
+            let r = row(&c, start, seed);
+            if let Some(w) = &writer {
+                if let Ok(mut w) = w.lock() {
+                    // Streamed and flushed per run, so an interrupted sweep keeps what finished.
+                    let _ = w.serialize(&r).and_then(|_| w.flush().map_err(Into::into));
+                }
+            }
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    let summary = summarize(&rows);
+    if let Some(dir) = &args.sim.out {
+        let doc = Document {
+            summary: &summary,
+            runs: &rows,
+            config: &config,
+        };
+        let text = serde_json::to_string_pretty(&doc)
+            .map_err(|e| CliError::io("cannot encode JSON", e))?;
+        let path = dir.join("sweep.json");
+        std::fs::write(&path, text)
+            .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))?;
+    }
+    if args.sim.json {
+        let doc = Document {
+            summary: &summary,
+            runs: &rows,
+            config: &config,
+        };
+        let text = serde_json::to_string_pretty(&doc)
+            .map_err(|e| CliError::io("cannot encode JSON", e))?;
+        println!("{text}");
+    } else {
+        print_summary(&summary);
+    }
+    Ok(())
+}
+
+fn open_csv(dir: &Path) -> Result<csv::Writer<std::fs::File>, CliError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::io(&format!("cannot create '{}'", dir.display()), e))?;
+    let path = dir.join("sweep.csv");
+    csv::Writer::from_path(&path)
+        .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))
+}
+
+fn print_summary(s: &SweepSummary) {
+    let cm = |m: f64| m * 100.0;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(
+        out,
+        "{} runs, {} reached ({:.1} %)",
+        s.runs,
+        s.reached,
+        100.0 * s.success_rate
+    );
+    let _ = writeln!(
+        out,
+        "final position error: median {:.2} cm, 90th percentile {:.2} cm",
+        cm(s.position_error_median_m),
+        cm(s.position_error_p90_m)
+    );
+    let _ = writeln!(
+        out,
+        "final heading error:  median {:.3}°, 90th percentile {:.3}°",
+        s.heading_error_median_deg, s.heading_error_p90_deg
+    );
+    if let (Some(m), Some(p)) = (s.floor_median_m, s.floor_p90_m) {
+        let ratio = |a: f64, b: f64| {
+            if b > 1e-6 {
+                format!("{:.1}×", a / b)
+            } else {
+                "-".into()
+            }
+        };
+        let _ = writeln!(
+            out,
+            "accuracy floor:       median {:.2} cm, 90th percentile {:.2} cm (achieved/floor {} and {})",
+            cm(m),
+            cm(p),
+            ratio(s.position_error_median_m, m),
+            ratio(s.position_error_p90_m, p)
+        );
+    }
+    for (reason, n) in &s.failures {
+        let _ = writeln!(out, "  {n} × {reason}");
+    }
+}
