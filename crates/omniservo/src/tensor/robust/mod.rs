@@ -243,6 +243,7 @@ pub fn msac_from(
         );
     }
     let (_, model) = best.ok_or(TensorError::Degenerate { ratio: 0.0 })?;
+    let thr = adaptive_threshold(&model, &data, thr);
     let (estimate, inliers) = polish(&model, &data, thr)?;
     let residuals: Vec<f64> = data.iter().map(|d| d.residual(&estimate.tensor)).collect();
     Ok(RobustEstimate {
@@ -253,35 +254,61 @@ pub fn msac_from(
     })
 }
 
+/// The threshold for the final classification: 4σ̂ of the inliers' residuals (σ̂ by the
+/// median absolute residual, 1.4826·MAD), never above the search threshold. With clean data
+/// this shrinks to the data's own precision, so that no outlier passes for an inlier.
+fn adaptive_threshold(model: &Tensor1D, data: &[PreparedTriplet], thr: f64) -> f64 {
+    let mut r: Vec<f64> = data
+        .iter()
+        .map(|d| d.residual(model))
+        .filter(|&r| r < thr)
+        .collect();
+    if r.len() < 5 {
+        return thr;
+    }
+    r.sort_by(f64::total_cmp);
+    let sigma = 1.4826 * r[r.len() / 2];
+    (4.0 * sigma).clamp(1e-9, thr)
+}
+
 /// Final refit: Sampson-weighted least squares on the inliers, re-classify, repeat until the
-/// inlier set settles (at most [`POLISH_ROUNDS`] times).
-/// A round is kept only while it lowers the MSAC cost, so the polish cannot drift toward a
-/// model that absorbs outliers.
+/// inlier set settles (at most [`POLISH_ROUNDS`] times). A refit is kept only when it lowers
+/// the MSAC cost, so the polish cannot drift toward a model that absorbs outliers.
 fn polish(
     model: &Tensor1D,
     data: &[PreparedTriplet],
     thr: f64,
 ) -> Result<(Estimate, Vec<usize>), TensorError> {
     let mut inliers = inliers_of(model, data, thr);
+    let (mut best_cost, mut best) = (score(model, data, thr).0, *model);
+    let mut conditioning = None;
     let mut current = *model;
-    let mut best: Option<(f64, Estimate)> = None;
     for _ in 0..POLISH_ROUNDS {
         let Some(e) = refit_weighted(data, &inliers, &current) else {
             break;
         };
+        // The conditioning of the inliers' system is reported even when the refit is not kept.
+        conditioning.get_or_insert(e.conditioning);
         let (c, _) = score(&e.tensor, data, thr);
-        // The first refit is the inliers' least-squares fit; later rounds must lower the cost.
-        if best.as_ref().is_some_and(|(b, _)| c >= *b) {
+        if c >= best_cost {
             break;
         }
+        (best_cost, best) = (c, e.tensor);
+        conditioning = Some(e.conditioning);
         let next = inliers_of(&e.tensor, data, thr);
         current = e.tensor;
-        best = Some((c, e));
         if next == inliers || next.len() < 5 {
             break;
         }
         inliers = next;
     }
-    let (_, e) = best.ok_or(TensorError::Degenerate { ratio: 0.0 })?;
-    Ok((e, inliers_of(&e.tensor, data, thr)))
+    let conditioning = conditioning.ok_or(TensorError::Degenerate { ratio: 0.0 })?;
+    let tensor = best.scaled(1.0 / best.norm());
+    Ok((
+        Estimate {
+            tensor,
+            conditioning,
+        },
+        inliers_of(&tensor, data, thr),
+    ))
 }
