@@ -226,6 +226,7 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
     bar.finish_and_clear();
     let summary = summarize(&rows);
     if let Some(dir) = &args.sim.out {
+        write_figures(dir, &rows)?;
         let doc = Document {
             summary: &summary,
             runs: &rows,
@@ -250,6 +251,22 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
         print_summary(&summary);
     }
     Ok(())
+}
+
+/// The basin map and error distributions, SVG and PNG, into `dir/figures/`.
+fn write_figures(dir: &Path, rows: &[SweepRow]) -> Result<(), CliError> {
+    use omniservo_report::sweep::{basin, error_distribution, SweepPoint};
+    let points: Vec<SweepPoint> = rows
+        .iter()
+        .map(|r| SweepPoint {
+            start: Pose2::from_degrees(r.start_x, r.start_y, r.start_phi_deg),
+            position_error_m: r.position_error_m,
+            heading_error_deg: r.heading_error_deg,
+            reached: r.outcome == "reached",
+            floor_m: r.floor_m,
+        })
+        .collect();
+    crate::output::figures::write_figures(dir, &[basin(&points), error_distribution(&points)])
 }
 
 fn open_csv(dir: &Path) -> Result<csv::Writer<std::fs::File>, CliError> {

@@ -32,6 +32,19 @@ fn table1_sweep_summary_and_csv() {
     assert_eq!(csv.lines().count(), 5, "{csv}");
     assert!(csv.lines().next().unwrap().contains("position_error_m"));
     assert!(dir.join("sweep.json").exists());
+    for (fig, label) in [
+        ("basin", "reached, < 1 cm (4)"),
+        ("errors", "fraction of runs"),
+    ] {
+        let svg = std::fs::read_to_string(dir.join(format!("figures/{fig}.svg"))).unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let found = doc
+            .descendants()
+            .filter(|n| n.is_text())
+            .any(|n| n.text().is_some_and(|t| t.trim() == label));
+        assert!(found, "{fig}.svg lacks '{label}'");
+        assert!(dir.join(format!("figures/{fig}.png")).exists());
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

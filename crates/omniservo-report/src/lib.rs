@@ -9,6 +9,7 @@ mod font;
 pub mod html;
 mod render;
 pub mod summary;
+pub mod sweep;
 
 pub use figure::{Figure, Glyph, Panel, Rule, Series, Style};
 pub use render::{render_png, render_svg, RenderError};

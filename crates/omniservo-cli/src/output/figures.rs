@@ -1,15 +1,21 @@
 use crate::error::CliError;
-use omniservo_report::{build, html::FIGURES, render_png, render_svg};
+use omniservo_report::{build, html::FIGURES, render_png, render_svg, Figure};
 use omniservo_sim::{Config, RunResult};
 use rayon::prelude::*;
 use std::path::Path;
 
 /// Writes every figure of the runs into `dir/figures/` as SVG and PNG.
 pub fn write_all(dir: &Path, runs: &[RunResult], config: &Config) -> Result<usize, CliError> {
+    let figures = build::all(runs, config);
+    write_figures(dir, &figures)?;
+    Ok(figures.len())
+}
+
+/// Writes figures into `dir/figures/` as SVG and PNG, in parallel.
+pub fn write_figures(dir: &Path, figures: &[Figure]) -> Result<(), CliError> {
     let fig_dir = dir.join(FIGURES);
     std::fs::create_dir_all(&fig_dir)
         .map_err(|e| CliError::io(&format!("cannot create '{}'", fig_dir.display()), e))?;
-    let figures = build::all(runs, config);
     figures.par_iter().try_for_each(|fig| {
         let svg = render_svg(fig).map_err(|e| CliError::Failed(e.to_string()))?;
         let svg_path = fig_dir.join(format!("{}.svg", fig.name));
@@ -17,6 +23,5 @@ pub fn write_all(dir: &Path, runs: &[RunResult], config: &Config) -> Result<usiz
             .map_err(|e| CliError::io(&format!("cannot write '{}'", svg_path.display()), e))?;
         render_png(fig, &fig_dir.join(format!("{}.png", fig.name)))
             .map_err(|e| CliError::Failed(e.to_string()))
-    })?;
-    Ok(figures.len())
+    })
 }
