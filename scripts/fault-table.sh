@@ -13,7 +13,8 @@ faults=(
   "φ1 off by 30°|--phi1-error 30"
   "centre off by 5 px|--centre-error 5,0"
   "ξ off by 10 %|--xi-error 0.1"
-  "30 % outliers (msac)|--outliers 0.3 --estimator msac"
+  "30 % outliers added (msac)|--outliers 0.3 --estimator msac"
+  "30 % of features mismatched (msac)|--mismatches 0.3 --estimator msac"
 )
 echo "| fault | (5, −5, 45°) | (−5, −12, −30°) | (0, −8, 0°) | (1, −14, −6°) |"
 echo "|---|---|---|---|---|"

@@ -185,9 +185,12 @@ pub struct SimulateArgs {
     /// Where the tensor comes from.
     #[arg(long)]
     pub tensor: Option<TensorArg>,
-    /// Fraction of wrong correspondences per frame (fault).
+    /// Fraction of all correspondences that are wrong, added to the true ones (fault).
     #[arg(long, value_name = "F")]
     pub outliers: Option<f64>,
+    /// Fraction of the real features mismatched in one view (fault).
+    #[arg(long, value_name = "F")]
+    pub mismatches: Option<f64>,
     /// Probability that a feature is missing from a frame (fault).
     #[arg(long, value_name = "P")]
     pub dropout: Option<f64>,

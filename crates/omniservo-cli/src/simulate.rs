@@ -110,6 +110,7 @@ fn apply_faults(args: &SimulateArgs, c: &mut Config) {
         }
     };
     set(&mut f.outliers, args.outliers);
+    set(&mut f.mismatches, args.mismatches);
     set(&mut f.dropout, args.dropout);
     set(&mut f.dropped_frames, args.dropped_frames);
     set(&mut f.latency_s, args.latency);

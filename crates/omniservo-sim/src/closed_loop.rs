@@ -1,6 +1,6 @@
 use crate::config::{Config, Phi1Mode, TensorSource};
-use crate::faults::Mismatch;
-use crate::measure::{identified_triplets, MeasurementModel, View};
+use crate::faults::{Mismatch, Spurious};
+use crate::measure::{identified_triplets, spurious_triplets, MeasurementModel, View};
 use crate::record::{Phase, Sample};
 use crate::scene::Scene;
 use nalgebra::Point2;
@@ -88,6 +88,7 @@ struct World {
     rng: ChaCha8Rng,
     frame: u64,
     mismatches: Vec<Option<Mismatch>>,
+    spurious: Vec<Spurious>,
     /// The last estimate (unnormalized), the robust estimator's warm start.
     previous: Option<Tensor1D>,
     /// Which features the robust estimator keeps finding wrong.
@@ -114,6 +115,7 @@ impl World {
         // Their own stream, so that a run with mismatches sees the same noise as without.
         let mut fault_rng = ChaCha8Rng::seed_from_u64(sim.seed ^ 0x6d69_736d_6174_6368);
         let mismatches = sim.faults.draw_mismatches(sim.points, &mut fault_rng);
+        let spurious = sim.faults.draw_spurious(sim.points, &mut fault_rng);
         Self {
             config: config.clone(),
             scene,
@@ -124,6 +126,7 @@ impl World {
             rng,
             frame: 0,
             mismatches,
+            spurious,
             previous: None,
             memory: InlierMemory::new(),
         }
@@ -162,7 +165,9 @@ impl World {
         if let Some((t, rec)) = record {
             rec.current.push((t, current.pixels.clone()));
         }
-        let found = identified_triplets(&self.initial, &current, &self.target, &self.mismatches);
+        let mut found =
+            identified_triplets(&self.initial, &current, &self.target, &self.mismatches);
+        found.extend(spurious_triplets(&current, &self.spurious));
         let estimate = match sim.estimator {
             Estimator::Msac => {
                 let (ids, trip): (Vec<usize>, Vec<_>) = found

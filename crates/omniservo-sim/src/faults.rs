@@ -8,9 +8,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Faults {
-    /// Fraction of features whose correspondence is wrong in one of the three views, for the
-    /// whole run (see [`Mismatch`]).
+    /// Fraction of all correspondences that are wrong, added to the true ones: spurious
+    /// triplets that pair a real feature's current track with unrelated bearings in the
+    /// initial and target images, for the whole run (see [`Spurious`]).
     pub outliers: f64,
+    /// Fraction of the real features whose correspondence is wrong in one of the three views,
+    /// for the whole run (see [`Mismatch`]): these replace true correspondences.
+    pub mismatches: f64,
     /// Probability that a feature is missing from a current frame.
     pub dropout: f64,
     /// Probability that a whole frame never arrives.
@@ -29,6 +33,7 @@ impl Default for Faults {
     fn default() -> Self {
         Self {
             outliers: 0.0,
+            mismatches: 0.0,
             dropout: 0.0,
             dropped_frames: 0.0,
             latency_s: 0.0,
@@ -96,12 +101,31 @@ impl Faults {
         }
     }
 
-    /// Draws the run's wrong correspondences: a fraction `outliers` of the features, each
-    /// with one view mismatched for the whole run (a wrong match persists while tracked).
+    /// Draws the run's spurious correspondences: as many as make `outliers` of all of them.
+    pub fn draw_spurious<R: Rng>(&self, features: usize, rng: &mut R) -> Vec<Spurious> {
+        let f = self.outliers;
+        let n = if f > 0.0 {
+            (f / (1.0 - f) * features as f64).round() as usize
+        } else {
+            0
+        };
+        let angle =
+            |rng: &mut R| Bearing(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI));
+        (0..n)
+            .map(|_| Spurious {
+                source: rng.random_range(0..features.max(1)),
+                initial: angle(rng),
+                target: angle(rng),
+            })
+            .collect()
+    }
+
+    /// Draws the run's wrong correspondences among the real features: a fraction
+    /// `mismatches` of them, each with one view mismatched for the whole run.
     pub fn draw_mismatches<R: Rng>(&self, features: usize, rng: &mut R) -> Vec<Option<Mismatch>> {
         (0..features)
             .map(|_| {
-                (self.outliers > 0.0 && rng.random::<f64>() < self.outliers).then(|| Mismatch {
+                (self.mismatches > 0.0 && rng.random::<f64>() < self.mismatches).then(|| Mismatch {
                     view: rng.random_range(0..3),
                     other: rng.random_range(0..features.max(1)),
                     angle: Bearing(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)),
@@ -119,4 +143,13 @@ pub struct Mismatch {
     pub view: usize,
     pub other: usize,
     pub angle: Bearing,
+}
+
+/// A spurious correspondence: the current-view track of real feature `source` paired with
+/// unrelated bearings in the (frozen) initial and target images.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spurious {
+    pub source: usize,
+    pub initial: Bearing,
+    pub target: Bearing,
 }

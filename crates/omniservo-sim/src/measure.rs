@@ -1,4 +1,4 @@
-use crate::faults::Mismatch;
+use crate::faults::{Mismatch, Spurious};
 use crate::scene::Scene;
 use nalgebra::{Point2, Vector3};
 use omniservo::{Bearing, BearingTriplet, CameraModel, Pose2, UnifiedCamera};
@@ -81,6 +81,20 @@ pub fn triplets_with(
     identified_triplets(initial, current, target, mismatches)
         .into_iter()
         .map(|(_, t)| t)
+        .collect()
+}
+
+/// Spurious correspondences seen in this frame (their source feature is tracked), with ids
+/// after the real features'.
+pub fn spurious_triplets(current: &View, spurious: &[Spurious]) -> Vec<(usize, BearingTriplet)> {
+    let base = current.bearings.len();
+    spurious
+        .iter()
+        .enumerate()
+        .filter_map(|(k, s)| {
+            let v = current.bearings.get(s.source).copied().flatten()?;
+            Some((base + k, BearingTriplet::new(s.initial, v, s.target)))
+        })
         .collect()
 }
 
