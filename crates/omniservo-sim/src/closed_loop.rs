@@ -325,6 +325,12 @@ fn control(
         if !pose.is_finite() {
             return Err("the robot state became non-finite".into());
         }
+        let room = world.config.sim.room;
+        if !(room.x_min..=room.x_max).contains(&pose.x)
+            || !(room.y_min..=room.y_max).contains(&pose.y)
+        {
+            return Err(format!("the robot left the room at t = {t:.2} s"));
+        }
     }
     Err("the stop rule never fired".into())
 }
