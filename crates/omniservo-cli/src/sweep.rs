@@ -225,27 +225,20 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
         .collect();
     bar.finish_and_clear();
     let summary = summarize(&rows);
+    let doc = Document {
+        summary: &summary,
+        runs: &rows,
+        config: &config,
+    };
+    let text =
+        serde_json::to_string_pretty(&doc).map_err(|e| CliError::io("cannot encode JSON", e))?;
     if let Some(dir) = &args.sim.out {
         write_figures(dir, &rows)?;
-        let doc = Document {
-            summary: &summary,
-            runs: &rows,
-            config: &config,
-        };
-        let text = serde_json::to_string_pretty(&doc)
-            .map_err(|e| CliError::io("cannot encode JSON", e))?;
         let path = dir.join("sweep.json");
-        std::fs::write(&path, text)
+        std::fs::write(&path, &text)
             .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))?;
     }
     if args.sim.json {
-        let doc = Document {
-            summary: &summary,
-            runs: &rows,
-            config: &config,
-        };
-        let text = serde_json::to_string_pretty(&doc)
-            .map_err(|e| CliError::io("cannot encode JSON", e))?;
         println!("{text}");
     } else {
         print_summary(&summary);

@@ -70,13 +70,7 @@ pub fn paths(runs: &[RunResult]) -> Figure {
             color: i,
         });
     }
-    p.glyphs.push(Glyph {
-        x: 0.0,
-        y: 0.0,
-        phi: 0.0,
-        label: "target".into(),
-        color: 6,
-    });
+    p.glyphs.push(Glyph::target());
     Figure {
         name: "paths".into(),
         title: "Robot paths (cf. Fig. 4b)".into(),

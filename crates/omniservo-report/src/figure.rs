@@ -35,6 +35,19 @@ pub struct Glyph {
     pub color: usize,
 }
 
+impl Glyph {
+    /// The target pose C3, drawn at the origin.
+    pub fn target() -> Self {
+        Self {
+            x: 0.0,
+            y: 0.0,
+            phi: 0.0,
+            label: "target".into(),
+            color: 6,
+        }
+    }
+}
+
 /// One set of axes.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Panel {

@@ -67,13 +67,7 @@ pub fn basin(points: &[SweepPoint]) -> Figure {
             color: CLASSES[class(q)].1,
         });
     }
-    p.glyphs.push(Glyph {
-        x: 0.0,
-        y: 0.0,
-        phi: 0.0,
-        label: "target".into(),
-        color: 6,
-    });
+    p.glyphs.push(Glyph::target());
     Figure {
         name: "basin".into(),
         title: "Basin of the control law".into(),
