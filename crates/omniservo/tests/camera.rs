@@ -18,6 +18,14 @@ fn models() -> Vec<(String, UnifiedCamera)> {
         mirrored: true,
     };
     v.push(("hyper-rotated-mirrored".into(), odd));
+    let mut distorted = CameraPreset::Para.camera();
+    distorted.distortion = omniservo::camera::Distortion {
+        k1: 0.08,
+        k2: 0.04,
+        p1: 0.001,
+        p2: -0.002,
+    };
+    v.push(("para-distorted".into(), distorted));
     v
 }
 

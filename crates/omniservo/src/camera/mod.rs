@@ -8,7 +8,7 @@ mod preset;
 mod unified;
 
 pub use preset::CameraPreset;
-pub use unified::{ImageAxes, UnifiedCamera};
+pub use unified::{Distortion, ImageAxes, UnifiedCamera};
 
 use nalgebra::{Point2, Unit, Vector3};
 

@@ -1,4 +1,4 @@
-use super::{ImageAxes, UnifiedCamera};
+use super::{Distortion, ImageAxes, UnifiedCamera};
 
 /// The simulator's reference cameras (DESIGN.md, "The reference room"): 1024×768 images,
 /// principal point (512, 384), identity image axes.
@@ -54,6 +54,7 @@ impl CameraPreset {
             min_elevation: lo.to_radians(),
             max_elevation: hi.to_radians(),
             axes: ImageAxes::default(),
+            distortion: Distortion::default(),
         }
     }
 }

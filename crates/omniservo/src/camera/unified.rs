@@ -32,6 +32,60 @@ impl ImageAxes {
     }
 }
 
+/// Radial-tangential distortion on the normalized plane of the unified model (Mei; OpenCV
+/// `cv2.omnidir`): m_d = m (1 + k1 r² + k2 r⁴) + (2 p1 x y + p2 (r² + 2x²), p1 (r² + 2y²) + 2 p2 x y).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct Distortion {
+    pub k1: f64,
+    pub k2: f64,
+    pub p1: f64,
+    pub p2: f64,
+}
+
+impl Distortion {
+    fn is_zero(&self) -> bool {
+        self.k1 == 0.0 && self.k2 == 0.0 && self.p1 == 0.0 && self.p2 == 0.0
+    }
+
+    /// Distorts a point of the normalized plane.
+    pub fn apply(&self, m: Vector2<f64>) -> Vector2<f64> {
+        let (x, y) = (m.x, m.y);
+        let r2 = x * x + y * y;
+        let radial = 1.0 + self.k1 * r2 + self.k2 * r2 * r2;
+        Vector2::new(
+            x * radial + 2.0 * self.p1 * x * y + self.p2 * (r2 + 2.0 * x * x),
+            y * radial + self.p1 * (r2 + 2.0 * y * y) + 2.0 * self.p2 * x * y,
+        )
+    }
+
+    /// Inverts [`Distortion::apply`] by fixed-point iteration (as OpenCV's undistortPoints),
+    /// with a Newton polish; `None` if it does not converge.
+    pub fn remove(&self, md: Vector2<f64>) -> Option<Vector2<f64>> {
+        if self.is_zero() {
+            return Some(md);
+        }
+        let mut m = md;
+        for _ in 0..50 {
+            let err = self.apply(m) - md;
+            if err.norm() < 1e-14 * (1.0 + md.norm()) {
+                return Some(m);
+            }
+            // Newton step with a central-difference Jacobian: quadratic once close.
+            let h = 1e-7;
+            let jx = (self.apply(m + Vector2::new(h, 0.0)) - self.apply(m - Vector2::new(h, 0.0)))
+                / (2.0 * h);
+            let jy = (self.apply(m + Vector2::new(0.0, h)) - self.apply(m - Vector2::new(0.0, h)))
+                / (2.0 * h);
+            let j = nalgebra::Matrix2::from_columns(&[jx, jy]);
+            m -= j.lu().solve(&err)?;
+        }
+        let ok = (self.apply(m) - md).norm() < 1e-9 * (1.0 + md.norm());
+        ok.then_some(m)
+    }
+}
+
 /// The unified central projection model (Geyer–Daniilidis, Barreto, Mei): a point is put on
 /// the unit sphere, then projected from (0, 0, −ξ) through a pinhole:
 /// u = u0 + γu·Xs/(Zs + ξ), v = v0 + γv·Ys/(Zs + ξ).
@@ -58,6 +112,9 @@ pub struct UnifiedCamera {
     pub max_elevation: f64,
     #[cfg_attr(feature = "serde", serde(default))]
     pub axes: ImageAxes,
+    /// Lens distortion on the normalized plane (zero for the simulator's presets).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub distortion: Distortion,
 }
 
 impl UnifiedCamera {
@@ -106,6 +163,10 @@ impl UnifiedCamera {
             self.min_elevation,
             self.max_elevation,
             self.axes.rotation,
+            self.distortion.k1,
+            self.distortion.k2,
+            self.distortion.p1,
+            self.distortion.p2,
         ]
         .iter()
         .all(|x| x.is_finite());
@@ -136,11 +197,8 @@ impl CameraModel for UnifiedCamera {
         }
         let s = p / n;
         let xy = self.axes.to_sensor(Vector2::new(s.x, s.y));
-        let d = s.z + self.xi;
-        let px = Point2::new(
-            self.u0 + self.gamma_u * xy.x / d,
-            self.v0 + self.gamma_v * xy.y / d,
-        );
+        let md = self.distortion.apply(xy / (s.z + self.xi));
+        let px = Point2::new(self.u0 + self.gamma_u * md.x, self.v0 + self.gamma_v * md.y);
         self.in_image(&px).then_some(px)
     }
 
@@ -148,8 +206,12 @@ impl CameraModel for UnifiedCamera {
         if !pixel.x.is_finite() || !pixel.y.is_finite() {
             return None;
         }
-        let mx = (pixel.x - self.u0) / self.gamma_u;
-        let my = (pixel.y - self.v0) / self.gamma_v;
+        let md = Vector2::new(
+            (pixel.x - self.u0) / self.gamma_u,
+            (pixel.y - self.v0) / self.gamma_v,
+        );
+        let m = self.distortion.remove(md)?;
+        let (mx, my) = (m.x, m.y);
         let r2 = mx * mx + my * my;
         let disc = 1.0 + (1.0 - self.xi * self.xi) * r2;
         if disc < 0.0 {
