@@ -19,6 +19,33 @@ pub enum Command {
     Estimate(EstimateArgs),
     /// Many closed-loop runs over starts and seeds, in parallel; CSV streamed with --out DIR.
     Sweep(Box<SweepArgs>),
+    /// Render omnidirectional PNG frames of the textured room at poses or along a trajectory.
+    Render(RenderArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// A pose X,Y,PHI_DEG to render (repeatable).
+    #[arg(long = "pose", value_name = "X,Y,PHI_DEG", value_parser = parse_start, allow_hyphen_values = true)]
+    pub poses: Vec<StartArg>,
+    /// Trajectory start (with --to and --frames): poses interpolated linearly.
+    #[arg(long, value_name = "X,Y,PHI_DEG", value_parser = parse_start, allow_hyphen_values = true)]
+    pub from: Option<StartArg>,
+    /// Trajectory end.
+    #[arg(long, value_name = "X,Y,PHI_DEG", value_parser = parse_start, allow_hyphen_values = true)]
+    pub to: Option<StartArg>,
+    /// Frames along the trajectory, ends included.
+    #[arg(long, default_value_t = 10)]
+    pub frames: usize,
+    /// Camera preset.
+    #[arg(long, default_value = "hyper")]
+    pub camera: CameraArg,
+    /// Rays per pixel along each axis (antialiasing).
+    #[arg(long, default_value_t = 3)]
+    pub samples: u32,
+    /// Folder for frame_0000.png, frame_0001.png, … and poses.csv.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
 }
 
 /// Named sets of starts for `sweep`.

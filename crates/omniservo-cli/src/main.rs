@@ -4,6 +4,7 @@ mod args;
 mod error;
 mod estimate;
 mod output;
+mod render;
 mod simulate;
 mod sweep;
 mod triplet_csv;
@@ -22,6 +23,7 @@ fn main() -> ExitCode {
         args::Command::Report(a) => report(&a),
         args::Command::Estimate(a) => estimate::run(&a),
         args::Command::Sweep(a) => sweep::run_sweep(&a),
+        args::Command::Render(a) => render::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,92 @@
+use crate::args::{CameraArg, RenderArgs, StartArg};
+use crate::error::CliError;
+use omniservo::{CameraPreset, Pose2};
+use omniservo_vision::{RenderedScene, Renderer, Room3};
+use std::io::Write;
+
+fn pose(s: &StartArg) -> Pose2 {
+    Pose2::from_degrees(s.x, s.y, s.phi_deg)
+}
+
+/// The poses to render: every --pose, then the --from/--to trajectory.
+fn poses(args: &RenderArgs) -> Result<Vec<Pose2>, CliError> {
+    let mut v: Vec<Pose2> = args.poses.iter().map(pose).collect();
+    match (args.from, args.to) {
+        (Some(a), Some(b)) => {
+            if args.frames < 2 || args.frames > 100_000 {
+                return Err(CliError::bad(format!(
+                    "--frames {}: must be 2 ..= 100000",
+                    args.frames
+                )));
+            }
+            let (a, b) = (pose(&a), pose(&b));
+            let n = (args.frames - 1) as f64;
+            v.extend((0..args.frames).map(|k| {
+                let s = k as f64 / n;
+                Pose2::new(
+                    a.x + s * (b.x - a.x),
+                    a.y + s * (b.y - a.y),
+                    a.phi + s * (b.phi - a.phi),
+                )
+            }));
+        }
+        (None, None) => {}
+        _ => return Err(CliError::bad("--from and --to go together")),
+    }
+    if v.is_empty() {
+        return Err(CliError::bad(
+            "nothing to render: give --pose or --from/--to",
+        ));
+    }
+    Ok(v)
+}
+
+/// `omniservo render`.
+pub fn run(args: &RenderArgs) -> Result<(), CliError> {
+    if args.samples == 0 || args.samples > 8 {
+        return Err(CliError::bad(format!(
+            "--samples {}: must be 1 ..= 8",
+            args.samples
+        )));
+    }
+    let room = Room3::default();
+    let poses = poses(args)?;
+    for p in &poses {
+        let inside = p.x > room.x.0 && p.x < room.x.1 && p.y > room.y.0 && p.y < room.y.1;
+        if !inside {
+            return Err(CliError::bad(format!(
+                "pose ({}, {}) is outside the room",
+                p.x, p.y
+            )));
+        }
+    }
+    let camera = match args.camera {
+        CameraArg::Hyper => CameraPreset::Hyper,
+        CameraArg::Para => CameraPreset::Para,
+        CameraArg::Fisheye => CameraPreset::Fisheye,
+    }
+    .camera();
+    let mut renderer = Renderer::new(RenderedScene {
+        room,
+        camera,
+        camera_height: 1.0,
+    });
+    renderer.samples = args.samples;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| CliError::io(&format!("cannot create '{}'", args.out.display()), e))?;
+    let list = args.out.join("poses.csv");
+    let mut csv = std::fs::File::create(&list)
+        .map_err(|e| CliError::io(&format!("cannot write '{}'", list.display()), e))?;
+    let _ = writeln!(csv, "frame,file,x,y,phi_deg");
+    for (k, p) in poses.iter().enumerate() {
+        let name = format!("frame_{k:04}.png");
+        let path = args.out.join(&name);
+        renderer
+            .render(p)
+            .save(&path)
+            .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))?;
+        let _ = writeln!(csv, "{k},{name},{},{},{}", p.x, p.y, p.phi.to_degrees());
+    }
+    println!("{} frame(s) in {}", poses.len(), args.out.display());
+    Ok(())
+}

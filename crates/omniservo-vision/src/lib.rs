@@ -1,0 +1,7 @@
+//! Pictures: omnidirectional images rendered from a textured 3D room through any camera
+//! model, and the exact image motion of any pixel between two poses (the ground truth for
+//! trackers). Feature detection, tracking and matching will live here too.
+
+pub mod render;
+
+pub use render::{RenderedScene, Renderer, Room3};
