@@ -3,5 +3,6 @@
 //! trackers). Feature detection, tracking and matching will live here too.
 
 pub mod render;
+pub mod track;
 
 pub use render::{RenderedScene, Renderer, Room3};

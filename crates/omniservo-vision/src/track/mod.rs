@@ -1,0 +1,14 @@
+//! Feature tracking: Shi–Tomasi corners and a pyramidal Lucas–Kanade tracker whose warp is
+//! affine at the fine levels, so that the image rotation of a robot turning in place does
+//! not bias the tracks (a translation-only window drifts by ~0.1 px per 1.5°).
+//!
+//! Written by hand: kornia-imgproc's LK takes only a translation model in a fixed 21-px
+//! window, and imageproc has no pyramids or optical flow.
+
+mod corners;
+mod image32;
+mod lk;
+
+pub use corners::{shi_tomasi, CornerParams};
+pub use image32::{Image32, Level, Pyramid};
+pub use lk::{track, LkParams, Track, TrackStatus};

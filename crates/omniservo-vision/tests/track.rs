@@ -1,0 +1,139 @@
+//! The tracker against the renderer's exact image motion: sub-0.1 px on translation, and no
+//! drift when the robot turns in place (where a shift-only window drifts).
+
+use nalgebra::Point2;
+use omniservo::{CameraModel, CameraPreset, Pose2};
+use omniservo_vision::track::{
+    shi_tomasi, track, CornerParams, Image32, LkParams, Pyramid, TrackStatus,
+};
+use omniservo_vision::{RenderedScene, Renderer, Room3};
+
+fn renderer() -> Renderer {
+    let mut r = Renderer::new(RenderedScene {
+        room: Room3::default(),
+        camera: CameraPreset::Hyper.camera(),
+        camera_height: 1.0,
+    });
+    r.samples = 2;
+    r
+}
+
+/// Tracks corners of the first frame through the sequence; returns, per frame, the errors of
+/// the points still tracked against the exact motion from the first frame.
+fn run(poses: &[Pose2], params: &LkParams) -> Vec<Vec<f64>> {
+    let r = renderer();
+    let cam = r.scene.camera;
+    let frames: Vec<Pyramid> = poses
+        .iter()
+        .map(|p| Pyramid::new(&r.render(p), params.levels))
+        .collect();
+    let valid = |x: f64, y: f64| {
+        [
+            (-16.0, -16.0),
+            (16.0, -16.0),
+            (-16.0, 16.0),
+            (16.0, 16.0),
+            (0.0, 0.0),
+        ]
+        .iter()
+        .all(|(dx, dy)| cam.unproject(&Point2::new(x + dx, y + dy)).is_some())
+    };
+    let img0: &Image32 = &frames[0].levels[0].image;
+    let start = shi_tomasi(img0, &CornerParams::default(), valid);
+    assert!(start.len() >= 80, "{} corners", start.len());
+    let mut pts: Vec<Option<Point2<f64>>> = start.iter().map(|p| Some(*p)).collect();
+    let mut errors = Vec::new();
+    for k in 1..poses.len() {
+        let alive: Vec<(usize, Point2<f64>)> = pts
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| Some((i, (*p)?)))
+            .collect();
+        let tracks = track(
+            &frames[k - 1],
+            &frames[k],
+            &alive.iter().map(|a| a.1).collect::<Vec<_>>(),
+            params,
+        );
+        let mut e = Vec::new();
+        let step = start
+            .iter()
+            .filter_map(|p| {
+                Some(
+                    (r.motion(&poses[0], &poses[k], p)? - r.motion(&poses[0], &poses[k - 1], p)?)
+                        .norm(),
+                )
+            })
+            .fold(0.0, f64::max);
+        eprintln!("frame {k}: largest true motion {step:.1} px");
+        for ((i, _), t) in alive.iter().zip(&tracks) {
+            if t.status != TrackStatus::Tracked {
+                pts[*i] = None;
+                continue;
+            }
+            pts[*i] = Some(t.position);
+            if let Some(truth) = r.motion(&poses[0], &poses[k], &start[*i]) {
+                e.push((t.position - truth).norm());
+            }
+        }
+        errors.push(e);
+    }
+    errors
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+#[test]
+fn tracks_forward_motion_to_a_tenth_of_a_pixel() {
+    // Steps of 0.25 m and 2°: near floor points move up to ~20 px per frame.
+    let poses: Vec<Pose2> = (0..5)
+        .map(|k| {
+            Pose2::from_degrees(
+                1.0 - 0.15 * k as f64,
+                -6.0 + 0.2 * k as f64,
+                20.0 + 2.0 * k as f64,
+            )
+        })
+        .collect();
+    let errors = run(&poses, &LkParams::default());
+    for (k, e) in errors.iter().enumerate() {
+        assert!(e.len() >= 60, "frame {}: {} tracked", k + 1, e.len());
+        let m = median(e);
+        eprintln!(
+            "frame {}: {} tracked, median error {m:.4} px",
+            k + 1,
+            e.len()
+        );
+        assert!(m <= 0.1, "frame {}: median error {m:.3} px", k + 1);
+    }
+}
+
+#[test]
+fn turning_in_place_does_not_drift() {
+    // 30° in steps of 1.5°, all of step 2 in miniature.
+    let poses: Vec<Pose2> = (0..=20)
+        .map(|k| Pose2::from_degrees(1.0, -6.0, 20.0 + 1.5 * k as f64))
+        .collect();
+    let affine = run(&poses, &LkParams::default());
+    let shift_only = run(
+        &poses,
+        &LkParams {
+            affine_levels: 0,
+            ..LkParams::default()
+        },
+    );
+    let (a, s) = (
+        median(affine.last().unwrap()),
+        median(shift_only.last().unwrap()),
+    );
+    eprintln!("after 30°: affine median error {a:.4} px, shift-only {s:.4} px");
+    assert!(a <= 0.1, "affine tracker drifted {a:.3} px");
+    assert!(
+        s > 2.0 * a,
+        "the rotation test does not exercise the warp: {s:.3} vs {a:.3}"
+    );
+}
