@@ -21,6 +21,38 @@ pub enum Command {
     Sweep(Box<SweepArgs>),
     /// Render omnidirectional PNG frames of the textured room at poses or along a trajectory.
     Render(RenderArgs),
+    /// Track features through a folder of images and estimate the tensor per frame (§5.2).
+    Track(TrackArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct TrackArgs {
+    /// Folder of PNG/JPEG/PGM images, taken in file-name order (other files are ignored).
+    pub dir: PathBuf,
+    /// Projection centre of the images, U0,V0 (pixels, top-left pixel centre at (0, 0)).
+    #[arg(long, value_name = "U0,V0", value_parser = parse_pair)]
+    pub centre: [f64; 2],
+    /// Which frame is the target image: "first", "last" or a 0-based index.
+    #[arg(long, default_value = "last")]
+    pub target: String,
+    /// Features only between these distances from the centre, pixels (the mirror's ring).
+    #[arg(long, value_name = "R0,R1", value_parser = parse_pair)]
+    pub radii: Option<[f64; 2]>,
+    /// Corners detected in the first frame, at most.
+    #[arg(long, default_value_t = 100)]
+    pub max_corners: usize,
+    /// Estimator.
+    #[arg(long, default_value = "msac")]
+    pub estimator: EstimatorArg,
+    /// Time between frames for the controller, seconds.
+    #[arg(long, default_value_t = 0.1)]
+    pub dt: f64,
+    /// Print exactly one JSON document on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write OUT/tracks.csv and OUT/estimates.csv.
+    #[arg(long, value_name = "OUT")]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

@@ -7,6 +7,7 @@ mod output;
 mod render;
 mod simulate;
 mod sweep;
+mod track;
 mod triplet_csv;
 
 use clap::Parser;
@@ -24,6 +25,7 @@ fn main() -> ExitCode {
         args::Command::Estimate(a) => estimate::run(&a),
         args::Command::Sweep(a) => sweep::run_sweep(&a),
         args::Command::Render(a) => render::run(&a),
+        args::Command::Track(a) => track::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

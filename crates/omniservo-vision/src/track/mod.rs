@@ -8,7 +8,9 @@
 mod corners;
 mod image32;
 mod lk;
+mod sequence;
 
 pub use corners::{shi_tomasi, CornerParams};
 pub use image32::{Image32, Level, Pyramid};
 pub use lk::{track, LkParams, Track, TrackStatus};
+pub use sequence::{track_sequence, Tracks};
