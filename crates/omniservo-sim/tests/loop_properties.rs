@@ -118,7 +118,7 @@ fn losing_the_image_stream_stops_the_robot_with_the_reason() {
 }
 
 #[test]
-fn each_fault_alone_gives_a_finite_scored_run() {
+fn each_fault_alone_still_reaches_from_the_rectilinear_start() {
     type SetFault = fn(&mut Config);
     let faults: [(&str, SetFault); 7] = [
         ("latency", |c: &mut Config| c.sim.faults.latency_s = 0.1),
@@ -141,11 +141,15 @@ fn each_fault_alone_gives_a_finite_scored_run() {
         c.sim.dt = 0.1;
         set(&mut c);
         c.validate().unwrap();
+        // The rectilinear start reaches the target under each fault alone
+        // (scripts/fault-table.sh shows the other starts).
         let r = run(&c, Pose2::from_degrees(0.0, -8.0, 0.0));
-        assert!(r.final_pose.is_finite(), "{name}");
-        assert!(
-            r.failure.is_none() || r.outcome == Outcome::Failed,
-            "{name}"
+        assert_eq!(
+            r.outcome,
+            Outcome::Reached,
+            "{name}: {:?} {:?}",
+            r.final_pose,
+            r.failure
         );
     }
 }
