@@ -1,5 +1,6 @@
 use crate::args::{CameraArg, RenderArgs, StartArg};
 use crate::error::CliError;
+use nalgebra::Point2;
 use omniservo::{CameraPreset, Pose2};
 use omniservo_vision::{RenderedScene, Renderer, Room3};
 use std::io::Write;
@@ -87,6 +88,61 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))?;
         let _ = writeln!(csv, "{k},{name},{},{},{}", p.x, p.y, p.phi.to_degrees());
     }
+    if let Some(points) = &args.truth {
+        write_truth(&renderer, &poses, points, &args.out)?;
+    }
     println!("{} frame(s) in {}", poses.len(), args.out.display());
+    Ok(())
+}
+
+/// Reads `id,u,v` points of the first frame.
+fn read_points(path: &std::path::Path) -> Result<Vec<(String, Point2<f64>)>, CliError> {
+    let bad = |m: String| CliError::bad(format!("'{}': {m}", path.display()));
+    let mut r = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
+    let h = r.headers().map_err(|e| bad(e.to_string()))?.clone();
+    let col = |n: &str| {
+        h.iter()
+            .position(|x| x == n)
+            .ok_or_else(|| bad(format!("needs a column '{n}'")))
+    };
+    let (ci, cu, cv) = (col("id")?, col("u")?, col("v")?);
+    let mut out = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| bad(e.to_string()))?;
+        let num = |c: usize| {
+            rec.get(c)
+                .and_then(|x| x.parse::<f64>().ok())
+                .filter(|x| x.is_finite())
+        };
+        let (Some(u), Some(v)) = (num(cu), num(cv)) else {
+            return Err(bad(format!(
+                "line {}: u, v must be numbers",
+                rec.position().map_or(0, |p| p.line())
+            )));
+        };
+        out.push((rec.get(ci).unwrap_or("").to_string(), Point2::new(u, v)));
+    }
+    Ok(out)
+}
+
+/// The exact image motion of the points from the first frame to every frame.
+fn write_truth(
+    r: &Renderer,
+    poses: &[Pose2],
+    points: &std::path::Path,
+    out: &std::path::Path,
+) -> Result<(), CliError> {
+    let pts = read_points(points)?;
+    let path = out.join("truth.csv");
+    let mut f = std::fs::File::create(&path)
+        .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))?;
+    let _ = writeln!(f, "frame,id,u,v");
+    for (k, p) in poses.iter().enumerate() {
+        for (id, q) in &pts {
+            if let Some(m) = r.motion(&poses[0], p, q) {
+                let _ = writeln!(f, "{k},{id},{},{}", m.x, m.y);
+            }
+        }
+    }
     Ok(())
 }

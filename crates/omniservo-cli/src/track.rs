@@ -113,6 +113,8 @@ struct Summary<'a> {
     features: usize,
     tracked_to_target: usize,
     estimated_frames: usize,
+    /// Wall time of pyramids + tracking per frame pair, milliseconds, one thread.
+    track_ms_per_frame: f64,
     /// Median |Δξ| between consecutive estimated frames: the §5.2 stability figure.
     xi1_jitter: Option<f64>,
     xi2_jitter: Option<f64>,
@@ -236,7 +238,9 @@ pub fn run(args: &TrackArgs) -> Result<(), CliError> {
         max_corners: args.max_corners.max(1),
         ..CornerParams::default()
     };
+    let clock = std::time::Instant::now();
     let tracks = track_sequence(&frames, &corners, &LkParams::default(), valid);
+    let track_ms = clock.elapsed().as_secs_f64() * 1e3 / (frames.len() - 1) as f64;
     let estimates = estimate_frames(args, &tracks, frames.len(), target);
     if let Some(out) = &args.out {
         write_outputs(out, &tracks, &estimates)?;
@@ -247,6 +251,7 @@ pub fn run(args: &TrackArgs) -> Result<(), CliError> {
         features: tracks.positions.len(),
         tracked_to_target: tracks.alive_in(&[0, target]).len(),
         estimated_frames: estimates.iter().filter(|e| e.tensor.is_some()).count(),
+        track_ms_per_frame: track_ms,
         xi1_jitter: jitter(&estimates, |e| e.xi1),
         xi2_jitter: jitter(&estimates, |e| e.xi2),
         estimates: &estimates,

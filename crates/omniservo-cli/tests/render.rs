@@ -35,6 +35,34 @@ fn renders_a_trajectory_to_png_frames() {
         let lit = img.pixels().filter(|p| p.0[0] > 0).count();
         assert!(lit > 200_000, "frame {k}: {lit} lit pixels");
     }
+    // Ground truth: the exact motion of given first-frame points.
+    let pts = dir.join("pts.csv");
+    std::fs::write(&pts, "id,u,v\na,700.5,384.25\nb,512,600\n").unwrap();
+    let o = bin()
+        .args([
+            "render",
+            "--from",
+            "0,-8,0",
+            "--to",
+            "0,-7,10",
+            "--frames",
+            "3",
+            "--samples",
+            "1",
+            "--truth",
+        ])
+        .arg(&pts)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let truth = std::fs::read_to_string(dir.join("truth.csv")).unwrap();
+    assert!(
+        truth.starts_with("frame,id,u,v\n0,a,700.5,384.25\n0,b,512,600\n"),
+        "{truth}"
+    );
+    assert!(truth.lines().any(|l| l.starts_with("2,a,")), "{truth}");
     let poses = std::fs::read_to_string(dir.join("poses.csv")).unwrap();
     assert_eq!(poses.lines().count(), 4);
     assert!(
