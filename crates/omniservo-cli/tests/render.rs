@@ -6,11 +6,9 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_omniservo"))
 }
 
-#[test]
-fn renders_a_trajectory_to_png_frames() {
-    let dir = std::env::temp_dir().join(format!("omniservo-render-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let o = bin()
+/// Three frames from (0, −8, 0°) to (0, −7, 10°), one ray per pixel, into `dir`.
+fn render_trajectory(dir: &std::path::Path, extra: &[&std::ffi::OsStr]) -> std::process::Output {
+    bin()
         .args([
             "render",
             "--from",
@@ -21,11 +19,19 @@ fn renders_a_trajectory_to_png_frames() {
             "3",
             "--samples",
             "1",
-            "--out",
         ])
-        .arg(&dir)
+        .args(extra)
+        .arg("--out")
+        .arg(dir)
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+#[test]
+fn renders_a_trajectory_to_png_frames() {
+    let dir = std::env::temp_dir().join(format!("omniservo-render-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = render_trajectory(&dir, &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for k in 0..3 {
         let img = image::open(dir.join(format!("frame_{k:04}.png")))
@@ -38,24 +44,7 @@ fn renders_a_trajectory_to_png_frames() {
     // Ground truth: the exact motion of given first-frame points.
     let pts = dir.join("pts.csv");
     std::fs::write(&pts, "id,u,v\na,700.5,384.25\nb,512,600\n").unwrap();
-    let o = bin()
-        .args([
-            "render",
-            "--from",
-            "0,-8,0",
-            "--to",
-            "0,-7,10",
-            "--frames",
-            "3",
-            "--samples",
-            "1",
-            "--truth",
-        ])
-        .arg(&pts)
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
+    let o = render_trajectory(&dir, &["--truth".as_ref(), pts.as_os_str()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let truth = std::fs::read_to_string(dir.join("truth.csv")).unwrap();
     assert!(
