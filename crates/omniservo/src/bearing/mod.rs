@@ -1,7 +1,13 @@
 //! Bearings: the only measurement the method uses.
 
+mod resect;
+mod three_view;
+mod triangulate;
 mod triplet;
 
+pub use resect::{resect, Loss, Resection};
+pub use three_view::{refine_three_view, ThreeView};
+pub use triangulate::{ray_direction, triangulate, Triangulated};
 pub use triplet::BearingTriplet;
 
 use crate::camera::CameraModel;

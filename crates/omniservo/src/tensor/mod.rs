@@ -1,6 +1,7 @@
 //! The 1D trifocal tensor: from poses (3), estimated from bearing triplets (2), normalized (6).
 
 mod calibrated;
+mod decompose;
 mod element;
 mod error;
 mod estimate;
@@ -8,6 +9,7 @@ mod linear;
 mod nullspace;
 pub mod robust;
 
+pub use decompose::{score_cheirality, TensorGeometry};
 pub use element::Tensor1D;
 pub use error::TensorError;
 pub use estimate::{Conditioning, Estimate, Estimator};

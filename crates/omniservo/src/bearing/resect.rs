@@ -1,0 +1,203 @@
+use super::Bearing;
+use crate::geometry::{wrap_angle, Pose2};
+use nalgebra::{Matrix3, Point2, Vector3};
+
+/// How bearing residuals are weighted in [`resect`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Loss {
+    /// Plain least squares: the maximum-likelihood pose under Gaussian bearing noise.
+    Squared,
+    /// Cauchy loss with this scale in radians: residuals well past it barely count, so wrong
+    /// correspondences do not drag the pose (iteratively reweighted least squares).
+    Cauchy { scale: f64 },
+}
+
+impl Loss {
+    fn weight(self, r: f64) -> f64 {
+        match self {
+            Self::Squared => 1.0,
+            Self::Cauchy { scale } => 1.0 / (1.0 + (r / scale).powi(2)),
+        }
+    }
+}
+
+/// A pose fitted to bearings of known points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resection {
+    pub pose: Pose2,
+    /// Measured minus predicted bearing per point, radians.
+    pub residuals: Vec<f64>,
+}
+
+const MAX_ITERATIONS: usize = 30;
+const CONVERGED: f64 = 1e-12;
+
+/// Residuals past this many robust standard deviations (or Cauchy scales, whichever is
+/// less) are dropped from the final least-squares pass.
+const TRIM: f64 = 4.0;
+/// ... but the trim never goes below this, radians (clean data has a tiny MAD).
+const MIN_TRIM_RAD: f64 = 2e-3;
+
+fn gauss_newton(pairs: &[(usize, &Point2<f64>, f64)], start: Pose2, loss: Loss) -> Option<Pose2> {
+    let mut pose = start;
+    for _ in 0..MAX_ITERATIONS {
+        let mut h = Matrix3::zeros();
+        let mut g = Vector3::zeros();
+        for &(_, p, b) in pairs {
+            let (theta, j) = predict(&pose, p);
+            let r = wrap_angle(b - theta);
+            let w = loss.weight(r);
+            h += j * j.transpose() * w;
+            g += j * (r * w);
+        }
+        let step = h.cholesky()?.solve(&g);
+        pose = Pose2::new(
+            pose.x + step.x,
+            pose.y + step.y,
+            wrap_angle(pose.phi + step.z),
+        );
+        if !pose.is_finite() {
+            return None;
+        }
+        if step.norm() < CONVERGED {
+            break;
+        }
+    }
+    Some(pose)
+}
+
+/// The bearing of `point` from `pose` and its gradient in (x, y, φ).
+fn predict(pose: &Pose2, point: &Point2<f64>) -> (f64, Vector3<f64>) {
+    let l = pose.to_local(point);
+    let rho2 = l.norm_squared();
+    let (r, f) = (pose.right_axis(), pose.forward_axis());
+    // dθ = (l_y dl_x − l_x dl_y)/ρ², dl = (r·dd, f·dd) with dd = −dC; ∂θ/∂φ = 1.
+    let g = -(r * l.y - f * l.x) / rho2;
+    (l.x.atan2(l.y), Vector3::new(g.x, g.y, 1.0))
+}
+
+/// The pose that best explains `bearings` of planar `points` (Gauss–Newton, from `start`,
+/// reweighted by `loss`). `None` with fewer than 3 finite pairs, a singular system (points
+/// all on one line through the camera) or no finite answer.
+pub fn resect(
+    points: &[Point2<f64>],
+    bearings: &[Bearing],
+    start: Pose2,
+    loss: Loss,
+) -> Option<Resection> {
+    let pairs: Vec<(usize, &Point2<f64>, f64)> = points
+        .iter()
+        .zip(bearings)
+        .enumerate()
+        .filter(|(_, (p, b))| p.x.is_finite() && p.y.is_finite() && b.is_finite())
+        .map(|(i, (p, b))| (i, p, b.radians()))
+        .collect();
+    if pairs.len() < 3 || !start.is_finite() {
+        return None;
+    }
+    let mut pose = gauss_newton(&pairs, start, loss)?;
+    if let Loss::Cauchy { scale } = loss {
+        // The Cauchy loss never quite lets go of a wrong bearing: finish with plain least
+        // squares on the bearings within TRIM robust standard deviations (MAD), at most
+        // TRIM Cauchy scales.
+        let residual =
+            |&(_, p, b): &(usize, &Point2<f64>, f64)| wrap_angle(b - predict(&pose, p).0);
+        let mut abs: Vec<f64> = pairs.iter().map(|q| residual(q).abs()).collect();
+        abs.sort_by(f64::total_cmp);
+        let sigma = 1.4826 * abs[abs.len() / 2];
+        let limit = (TRIM * sigma).clamp(MIN_TRIM_RAD, TRIM * scale);
+        let kept: Vec<_> = pairs
+            .iter()
+            .copied()
+            .filter(|q| residual(q).abs() < limit)
+            .collect();
+        if kept.len() >= 3 {
+            pose = gauss_newton(&kept, pose, Loss::Squared)?;
+        }
+    }
+    let mut residuals = vec![f64::NAN; points.len()];
+    for &(i, p, b) in &pairs {
+        residuals[i] = wrap_angle(b - predict(&pose, p).0);
+    }
+    Some(Resection { pose, residuals })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn scene(rng: &mut ChaCha8Rng, n: usize) -> Vec<Point2<f64>> {
+        (0..n)
+            .map(|_| Point2::new(rng.random_range(-12.0..12.0), rng.random_range(-22.0..8.0)))
+            .collect()
+    }
+
+    #[test]
+    fn the_gradient_matches_central_differences() {
+        let (pose, p) = (Pose2::new(1.0, -3.0, 0.7), Point2::new(-4.0, 5.0));
+        let (_, g) = predict(&pose, &p);
+        let h = 1e-6;
+        for k in 0..3 {
+            let mut d = [0.0; 3];
+            d[k] = h;
+            let at = |s: f64| {
+                predict(
+                    &Pose2::new(pose.x + s * d[0], pose.y + s * d[1], pose.phi + s * d[2]),
+                    &p,
+                )
+                .0
+            };
+            let fd = (at(1.0) - at(-1.0)) / (2.0 * h);
+            assert!((fd - g[k]).abs() < 1e-7, "component {k}: {fd} vs {}", g[k]);
+        }
+    }
+
+    #[test]
+    fn exact_bearings_give_the_pose_back() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let points = scene(&mut rng, 20);
+        let truth = Pose2::new(2.0, -6.0, 0.5);
+        let b: Vec<_> = points
+            .iter()
+            .map(|p| Bearing::of_point(&truth, p))
+            .collect();
+        let r = resect(&points, &b, Pose2::ORIGIN, Loss::Squared).unwrap();
+        assert!((r.pose.x - truth.x).abs() < 1e-9 && (r.pose.y - truth.y).abs() < 1e-9);
+        assert!((r.pose.phi - truth.phi).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_cauchy_loss_shrugs_off_wrong_bearings() {
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let points = scene(&mut rng, 40);
+        let truth = Pose2::new(-1.0, -4.0, -0.3);
+        let mut b: Vec<_> = points
+            .iter()
+            .map(|p| Bearing::of_point(&truth, p))
+            .collect();
+        for x in b.iter_mut().take(12) {
+            *x = Bearing(rng.random_range(-3.0..3.0));
+        }
+        let start = Pose2::new(-0.8, -4.3, -0.2);
+        let r = resect(&points, &b, start, Loss::Cauchy { scale: 0.01 }).unwrap();
+        assert!(
+            (r.pose.position() - truth.position()).norm() < 1e-9,
+            "{:?}",
+            r.pose
+        );
+        let plain = resect(&points, &b, start, Loss::Squared).unwrap();
+        assert!((plain.pose.position() - truth.position()).norm() > 1e-2);
+    }
+
+    #[test]
+    fn too_few_or_non_finite_points_give_none() {
+        let p = [Point2::new(1.0, 1.0), Point2::new(2.0, 1.0)];
+        let b = [Bearing(0.1), Bearing(0.2)];
+        assert!(resect(&p, &b, Pose2::ORIGIN, Loss::Squared).is_none());
+        let p = [Point2::new(f64::NAN, 1.0); 5];
+        let b = [Bearing(0.1); 5];
+        assert!(resect(&p, &b, Pose2::ORIGIN, Loss::Squared).is_none());
+    }
+}
