@@ -150,6 +150,14 @@ pub enum Phi1Arg {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LawArg {
+    /// The paper's two-step sliding-mode law (Table 1).
+    Paper,
+    /// Localize from the images, align, drive, rotate: any heading, floor-level accuracy.
+    Robust,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum EstimatorArg {
     Linear,
     Calibrated,
@@ -242,6 +250,10 @@ pub struct SimulateArgs {
     /// What the controller knows of the initial heading φ1.
     #[arg(long)]
     pub phi1: Option<Phi1Arg>,
+    /// Control law: the paper's, or ours (README, "The robust law"). With `robust` the
+    /// estimator defaults to msac.
+    #[arg(long)]
+    pub law: Option<LawArg>,
     /// Tensor estimator.
     #[arg(long)]
     pub estimator: Option<EstimatorArg>,

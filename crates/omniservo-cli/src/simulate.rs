@@ -1,8 +1,8 @@
-use crate::args::{CameraArg, EstimatorArg, Phi1Arg, SimulateArgs, TensorArg};
+use crate::args::{CameraArg, EstimatorArg, LawArg, Phi1Arg, SimulateArgs, TensorArg};
 use crate::error::CliError;
 use crate::output::{csv, figures, json, table};
 use omniservo::{CameraPreset, Estimator, Pose2};
-use omniservo_sim::{Config, PaperCell, Phi1Mode, RunResult, TensorSource};
+use omniservo_sim::{Config, LawKind, PaperCell, Phi1Mode, RunResult, TensorSource};
 use rayon::prelude::*;
 
 /// One run to do, and the paper's cell when it is one of Table 1's.
@@ -85,6 +85,15 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     }
     if let Some(p) = args.phi1 {
         c.sim.phi1 = phi1_mode(p);
+    }
+    if let Some(law) = args.law {
+        c.sim.controller = match law {
+            LawArg::Paper => LawKind::Paper,
+            LawArg::Robust => LawKind::Robust,
+        };
+        if law == LawArg::Robust && args.estimator.is_none() {
+            c.sim.estimator = Estimator::Msac;
+        }
     }
     if let Some(e) = args.estimator {
         c.sim.estimator = match e {

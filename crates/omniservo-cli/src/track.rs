@@ -8,7 +8,8 @@ use image::GrayImage;
 use nalgebra::Point2;
 use omniservo::tensor::msac;
 use omniservo::{
-    Bearing, BearingTriplet, Controller, Estimator, LawParams, RobustParams, Tensor1D, TwoStepLaw,
+    control::Observation, Bearing, BearingTriplet, Controller, Estimator, LawParams, RobustParams,
+    Tensor1D, TwoStepLaw,
 };
 use omniservo_vision::track::{track_sequence, CornerParams, LkParams, Tracks};
 use serde::Serialize;
@@ -175,9 +176,9 @@ fn estimate_frames(
                     fill(&mut row, &t, inl);
                     let t0 = started.get_or_insert(k);
                     if *t0 == k {
-                        let _ = law.begin(&t);
+                        let _ = law.begin(&Observation::tensor_only(t));
                     }
-                    match law.update((k - *t0) as f64 * args.dt, &t) {
+                    match law.update((k - *t0) as f64 * args.dt, &Observation::tensor_only(t)) {
                         Ok(out) => {
                             row.v = Some(out.command.v);
                             row.omega = Some(out.command.omega);

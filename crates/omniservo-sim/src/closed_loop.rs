@@ -1,14 +1,15 @@
-use crate::config::{Config, Phi1Mode, TensorSource};
+use crate::config::{Config, LawKind, Phi1Mode, TensorSource};
 use crate::faults::{Mismatch, Spurious};
 use crate::measure::{identified_triplets, spurious_triplets, MeasurementModel, View};
 use crate::record::{Phase, Sample};
 use crate::scene::Scene;
 use nalgebra::Point2;
-use omniservo::control::{CommandLimiter, FailSafe, Miss, SafetyState};
+use omniservo::control::{CommandLimiter, FailSafe, Miss, Observation, RobustLaw, SafetyState};
 use omniservo::geometry::wrap_angle;
 use omniservo::tensor::{msac_from, InlierMemory};
 use omniservo::{
-    ControlOutput, Estimator, Mode, Pose2, RobustParams, Tensor1D, TwoStepLaw, Unicycle, Velocity,
+    BearingTriplet, ControlOutput, Controller, Estimator, Mode, Pose2, RobustParams, Tensor1D,
+    TwoStepLaw, Unicycle, Velocity,
 };
 use rand::Rng;
 use rand::SeedableRng;
@@ -148,18 +149,18 @@ impl World {
         p > 0.0 && self.rng.random::<f64>() < p
     }
 
-    /// The normalized tensor from an image taken at `pose`, and how many triplets made it;
-    /// the current view's pixels go to `record` when given.
-    fn tensor_at(
-        &mut self,
-        pose: &Pose2,
-        record: Option<(f64, &mut ImageRecord)>,
-    ) -> Result<(Tensor1D, usize), String> {
+    /// The frame a camera at `pose` gives: the normalized tensor (or why there is none) and
+    /// the triplets behind it; the current view's pixels go to `record` when given.
+    fn frame_at(&mut self, pose: &Pose2, record: Option<(f64, &mut ImageRecord)>) -> Frame {
         self.frame += 1;
         let sim = &self.config.sim;
         if sim.tensor == TensorSource::Oracle {
             let t = Tensor1D::from_poses(&self.start, pose);
-            return Ok((t.normalized().map_err(|e| e.to_string())?, 0));
+            return Frame {
+                tensor: t.normalized().map_err(|e| e.to_string()),
+                raw: Some(t),
+                triplets: Vec::new(),
+            };
         }
         let current = self.model.observe(pose, &self.scene, &mut self.rng);
         if let Some((t, rec)) = record {
@@ -168,7 +169,7 @@ impl World {
         let mut found =
             identified_triplets(&self.initial, &current, &self.target, &self.mismatches);
         found.extend(spurious_triplets(&current, &self.spurious));
-        let estimate = match sim.estimator {
+        let (estimate, triplets) = match sim.estimator {
             Estimator::Msac => {
                 let (ids, trip): (Vec<usize>, Vec<_>) = found
                     .into_iter()
@@ -178,23 +179,49 @@ impl World {
                     seed: sim.msac.seed ^ self.frame.wrapping_mul(0x9E37_79B9),
                     ..sim.msac
                 };
-                let r =
-                    msac_from(&trip, &params, self.previous.as_ref()).map_err(|e| e.to_string())?;
-                let mut inlier = vec![false; trip.len()];
-                r.inliers.iter().for_each(|&i| inlier[i] = true);
-                self.memory.record(&ids, &inlier);
-                Ok((r.estimate, trip.len()))
+                match msac_from(&trip, &params, self.previous.as_ref()) {
+                    Ok(r) => {
+                        let mut inlier = vec![false; trip.len()];
+                        r.inliers.iter().for_each(|&i| inlier[i] = true);
+                        self.memory.record(&ids, &inlier);
+                        let kept = r.inliers.iter().map(|&i| trip[i]).collect();
+                        (Ok(r.estimate), kept)
+                    }
+                    Err(e) => (Err(e), trip),
+                }
             }
             e => {
                 let trip: Vec<_> = found.into_iter().map(|(_, t)| t).collect();
-                e.estimate(&trip).map(|est| (est, trip.len()))
+                (e.estimate(&trip), trip)
             }
+        };
+        let raw = estimate.as_ref().ok().map(|est| est.tensor);
+        let tensor = estimate.and_then(|est| {
+            self.previous = Some(est.tensor);
+            est.tensor.normalized()
+        });
+        Frame {
+            tensor: tensor.map_err(|e| e.to_string()),
+            raw,
+            triplets,
         }
-        .map_err(|e| e.to_string());
-        let (estimate, used) = estimate?;
-        self.previous = Some(estimate.tensor);
-        let t = estimate.tensor.normalized().map_err(|e| e.to_string())?;
-        Ok((t, used))
+    }
+}
+
+/// One frame's measurement, owned; [`Frame::observation`] lends it to a controller.
+struct Frame {
+    tensor: Result<Tensor1D, String>,
+    raw: Option<Tensor1D>,
+    triplets: Vec<BearingTriplet>,
+}
+
+impl Frame {
+    fn observation(&self) -> Observation<'_> {
+        Observation {
+            tensor: self.tensor.as_ref().copied().map_err(String::as_str),
+            raw: self.raw,
+            triplets: &self.triplets,
+        }
     }
 }
 
@@ -211,6 +238,7 @@ fn premotion_sample(t: f64, pose: Pose2, command: Velocity) -> Sample {
         triplets: 0,
         safety: "ok",
         miss: None,
+        belief: None,
     }
 }
 
@@ -246,17 +274,31 @@ pub fn accuracy_floor(config: &Config) -> Option<Pose2> {
     crate::floor::best_fit_pose(&points, &bearings)
 }
 
-/// Runs the paper's closed loop from `start`: pre-motion, then the two-step law fed by the
-/// tensor at every control period (behind the fail-safe and the command limits), until its
-/// stop rule fires or the fail-safe stops the robot.
+/// The controller a configuration asks for, set up for a run from `start`.
+fn controller(config: &Config, start: Pose2) -> Box<dyn Controller + Send> {
+    match config.sim.controller {
+        LawKind::Paper => {
+            let mut p = config.law;
+            p.phi1 = match config.sim.phi1 {
+                Phi1Mode::Known => start.phi,
+                Phi1Mode::Zero => 0.0,
+            } + config.sim.faults.phi1_error_deg.to_radians();
+            Box::new(TwoStepLaw::new(p))
+        }
+        LawKind::Robust => {
+            let mut p = config.robust;
+            p.premotion_m = config.sim.premotion.distance;
+            Box::new(RobustLaw::new(p))
+        }
+    }
+}
+
+/// Runs the closed loop from `start`: pre-motion, then the configured law fed by a frame at
+/// every control period (behind the fail-safe and the command limits), until its stop rule
+/// fires or the fail-safe stops the robot.
 pub fn run(config: &Config, start: Pose2) -> RunResult {
     let mut world = World::new(config, start);
-    let mut law_params = config.law;
-    law_params.phi1 = match config.sim.phi1 {
-        Phi1Mode::Known => start.phi,
-        Phi1Mode::Zero => 0.0,
-    } + config.sim.faults.phi1_error_deg.to_radians();
-    let mut law = FailSafe::new(TwoStepLaw::new(law_params), config.failsafe);
+    let mut law = FailSafe::new(controller(config, start), config.failsafe);
     let mut samples = Vec::new();
     let mut pose = premotion(config, start, &mut samples);
     let mut image = world.image_record();
@@ -269,7 +311,7 @@ pub fn run(config: &Config, start: Pose2) -> RunResult {
 /// The control loop proper; `Err` carries the reason it stopped early.
 fn control(
     world: &mut World,
-    law: &mut FailSafe<TwoStepLaw>,
+    law: &mut FailSafe<Box<dyn Controller + Send>>,
     pose: &mut Pose2,
     samples: &mut Vec<Sample>,
     image: &mut ImageRecord,
@@ -277,14 +319,12 @@ fn control(
     let dt = world.config.sim.dt;
     let every = ((ImageRecord::PERIOD_S / dt).round() as usize).max(1);
     let lag = (world.config.sim.faults.latency_s / dt).round() as usize;
-    let (initial, _) = world
-        .tensor_at(pose, None)
+    let first = world.frame_at(pose, None);
+    law.begin(&first.observation())
         .map_err(|e| format!("initial tensor: {e}"))?;
-    law.begin(&initial).map_err(|e| e.to_string())?;
-    let params = *law.inner().params();
-    let mut limiter = CommandLimiter::new(params.saturation);
+    let mut limiter = CommandLimiter::new(world.config.law.saturation);
     let mut history: VecDeque<Pose2> = VecDeque::with_capacity(lag + 1);
-    let horizon = params.tau + params.stop.max_seconds() + 1.0;
+    let horizon = law.inner().horizon_s() + 1.0;
     let steps = (horizon / dt).ceil() as usize;
     for k in 0..=steps {
         let t = k as f64 * dt;
@@ -294,23 +334,28 @@ fn control(
         }
         // With latency the image in hand was taken `lag` periods ago.
         let seen = history[0];
-        let measured = if world.frame_dropped() {
-            Err(Miss::NoFrame)
+        let frame = if world.frame_dropped() {
+            None
         } else {
             let record = (k % every == 0).then_some((t, &mut *image));
-            world.tensor_at(&seen, record).map_err(Miss::Estimate)
+            Some(world.frame_at(&seen, record))
         };
-        let n = measured.as_ref().map_or(0, |m| m.1);
-        let miss = measured.as_ref().err().map(|m| m.to_string());
-        let (wanted, out, state) =
-            law.update(t, measured.as_ref().map(|m| &m.0).map_err(Clone::clone));
+        let observation = frame.as_ref().map(Frame::observation);
+        let n = observation.map_or(0, |o| o.triplets.len());
+        let (wanted, out, state) = law.update(t, observation.as_ref().ok_or(Miss::NoFrame));
+        let miss = match &state {
+            SafetyState::Nominal => None,
+            SafetyState::Holding { reason, .. } | SafetyState::Stopped { reason } => {
+                Some(reason.clone())
+            }
+        };
         let command = limiter.apply(wanted, dt);
         samples.push(sample(Period {
             t,
             pose: *pose,
             command,
             out,
-            tensor: measured.as_ref().ok().map(|m| m.0),
+            tensor: observation.and_then(|o| o.tensor.ok()),
             triplets: n,
             state: &state,
             miss,
@@ -376,6 +421,7 @@ fn sample(p: Period<'_>) -> Sample {
         triplets,
         safety: state.label(),
         miss,
+        belief: out.and_then(|o| o.belief),
     }
 }
 

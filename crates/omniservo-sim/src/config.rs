@@ -1,7 +1,7 @@
 use crate::faults::Faults;
 use crate::scene::Room;
-use omniservo::control::FailSafeParams;
 use omniservo::control::ParamError;
+use omniservo::control::{FailSafeParams, RobustLawParams};
 use omniservo::{CameraPreset, Estimator, LawParams, RobustParams, UnifiedCamera};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -15,6 +15,26 @@ pub enum TensorSource {
     Images,
     /// Computed from the true poses with (3): an oracle for analysis only.
     Oracle,
+}
+
+/// Which control law drives the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LawKind {
+    /// The paper's two-step sliding-mode law, exactly as printed with DESIGN.md's corrections.
+    #[default]
+    Paper,
+    /// Ours: localize from the images, align, drive, rotate (README, "The robust law").
+    Robust,
+}
+
+impl LawKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Robust => "robust",
+        }
+    }
 }
 
 /// What the controller is told of the initial heading φ1 (Table 1's two blocks).
@@ -90,6 +110,8 @@ pub struct SimParams {
     pub points: usize,
     pub seed: u64,
     pub estimator: Estimator,
+    /// The control law; its parameters are `[law]` (paper) or `[robust]` (robust).
+    pub controller: LawKind,
     pub tensor: TensorSource,
     pub phi1: Phi1Mode,
     pub premotion: Premotion,
@@ -112,6 +134,7 @@ impl Default for SimParams {
             points: 30,
             seed: 1,
             estimator: Estimator::Calibrated,
+            controller: LawKind::Paper,
             tensor: TensorSource::Images,
             phi1: Phi1Mode::Known,
             premotion: Premotion::default(),
@@ -135,6 +158,8 @@ impl SimParams {
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
     pub law: LawParams,
+    /// Parameters of the robust law (`sim.controller = "robust"`).
+    pub robust: RobustLawParams,
     /// How long the robot bridges missing estimates before it stops.
     pub failsafe: FailSafeParams,
     pub sim: SimParams,

@@ -11,7 +11,7 @@ pub mod scene;
 pub mod study;
 
 pub use closed_loop::{accuracy_floor, run, ImageRecord, Outcome, RunResult};
-pub use config::{Config, ConfigError, Phi1Mode, SimParams, TensorSource};
+pub use config::{Config, ConfigError, LawKind, Phi1Mode, SimParams, TensorSource};
 pub use faults::Faults;
 pub use measure::{MeasurementModel, View};
 pub use record::{Phase, Sample};

@@ -44,4 +44,6 @@ pub struct Sample {
     pub safety: &'static str,
     /// Why this period had no estimate or command, if it had none.
     pub miss: Option<String>,
+    /// Where the controller believed the robot was (laws that localize), metres.
+    pub belief: Option<Pose2>,
 }

@@ -1,7 +1,9 @@
 //! The fail-safe holds the last good command for a bounded time, then stops for good; the
 //! limiter bounds speed and acceleration.
 
-use omniservo::control::{CommandLimiter, FailSafe, FailSafeParams, Miss, SafetyState};
+use omniservo::control::{
+    CommandLimiter, FailSafe, FailSafeParams, Miss, Observation, SafetyState,
+};
 use omniservo::{LawParams, Pose2, Saturation, Tensor1D, TwoStepLaw, Velocity};
 
 fn law() -> FailSafe<TwoStepLaw> {
@@ -16,7 +18,7 @@ fn law() -> FailSafe<TwoStepLaw> {
     let t0 = Tensor1D::from_poses(&c1, &Pose2::from_degrees(4.9, -4.9, 45.0))
         .normalized()
         .unwrap();
-    f.begin(&t0).unwrap();
+    f.begin(&Observation::tensor_only(t0)).unwrap();
     f
 }
 
@@ -30,7 +32,7 @@ fn tensor_at(x: f64) -> Tensor1D {
 #[test]
 fn holds_then_stops_and_stays_stopped() {
     let mut f = law();
-    let (good, out, state) = f.update(0.0, Ok(&tensor_at(4.8)));
+    let (good, out, state) = f.update(0.0, Ok(&Observation::tensor_only(tensor_at(4.8))));
     assert!(out.is_some() && state == SafetyState::Nominal && good != Velocity::ZERO);
     for k in 1..=50 {
         let t = k as f64 * 0.01;
@@ -49,7 +51,7 @@ fn holds_then_stops_and_stays_stopped() {
         "{reason}"
     );
     // A good tensor later does not restart the robot.
-    let (cmd, out, state) = f.update(0.6, Ok(&tensor_at(4.7)));
+    let (cmd, out, state) = f.update(0.6, Ok(&Observation::tensor_only(tensor_at(4.7))));
     assert_eq!((cmd, out.is_none()), (Velocity::ZERO, true));
     assert_eq!(state.label(), "stopped");
 }
@@ -65,11 +67,11 @@ fn a_miss_before_any_good_command_stops_at_once() {
 #[test]
 fn a_good_frame_resets_the_hold() {
     let mut f = law();
-    f.update(0.0, Ok(&tensor_at(4.8)));
+    f.update(0.0, Ok(&Observation::tensor_only(tensor_at(4.8))));
     for k in 1..40 {
         f.update(k as f64 * 0.01, Err(Miss::NoFrame));
     }
-    f.update(0.4, Ok(&tensor_at(4.79)));
+    f.update(0.4, Ok(&Observation::tensor_only(tensor_at(4.79))));
     for k in 41..80 {
         let (_, _, s) = f.update(k as f64 * 0.01, Err(Miss::NoFrame));
         assert_eq!(s.label(), "hold");
@@ -79,8 +81,8 @@ fn a_good_frame_resets_the_hold() {
 #[test]
 fn non_finite_tensor_is_a_miss_not_a_command() {
     let mut f = law();
-    f.update(0.0, Ok(&tensor_at(4.8)));
-    let (_, out, state) = f.update(0.01, Ok(&Tensor1D([f64::NAN; 8])));
+    f.update(0.0, Ok(&Observation::tensor_only(tensor_at(4.8))));
+    let (_, out, state) = f.update(0.01, Ok(&Observation::tensor_only(Tensor1D([f64::NAN; 8]))));
     assert!(out.is_none());
     assert_eq!(state.label(), "hold");
 }

@@ -9,7 +9,14 @@ pub fn header() -> Vec<&'static str> {
         "t", "x", "y", "phi", "v", "omega", "xi1", "xi2", "xi1_ref", "xi2_ref", "det", "mode",
     ];
     h.extend(Tensor1D::NAMES);
-    h.extend(["triplets", "safety", "miss"]);
+    h.extend([
+        "triplets",
+        "safety",
+        "miss",
+        "belief_x",
+        "belief_y",
+        "belief_phi",
+    ]);
     h
 }
 
@@ -35,6 +42,8 @@ fn row(s: &Sample) -> Vec<String> {
     r.push(s.triplets.to_string());
     r.push(s.safety.to_string());
     r.push(s.miss.clone().unwrap_or_default());
+    let b = s.belief.map_or([f64::NAN; 3], |p| [p.x, p.y, p.phi]);
+    r.extend(b.iter().map(|x| fmt(*x)));
     r
 }
 

@@ -1,6 +1,5 @@
-use super::{ControlError, ControlOutput, Controller};
+use super::{ControlError, ControlOutput, Controller, Observation};
 use crate::geometry::Velocity;
-use crate::tensor::Tensor1D;
 
 /// Why a frame gave the controller nothing to work with.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,8 +85,12 @@ impl<C: Controller> FailSafe<C> {
         &self.inner
     }
 
-    /// Starts the wrapped controller (references from T^ini) and clears any stop.
-    pub fn begin(&mut self, initial: &Tensor1D) -> Result<(), ControlError> {
+    pub fn inner_mut(&mut self) -> &mut C {
+        &mut self.inner
+    }
+
+    /// Starts the wrapped controller on its first frame and clears any stop.
+    pub fn begin(&mut self, initial: &Observation<'_>) -> Result<(), ControlError> {
         self.last = None;
         self.misses = 0;
         self.stopped = None;
@@ -99,7 +102,7 @@ impl<C: Controller> FailSafe<C> {
     pub fn update(
         &mut self,
         t: f64,
-        tensor: Result<&Tensor1D, Miss>,
+        frame: Result<&Observation<'_>, Miss>,
     ) -> (Velocity, Option<ControlOutput>, SafetyState) {
         if let Some(reason) = &self.stopped {
             let state = SafetyState::Stopped {
@@ -107,7 +110,12 @@ impl<C: Controller> FailSafe<C> {
             };
             return (Velocity::ZERO, None, state);
         }
-        let result = tensor.and_then(|tn| self.inner.update(t, tn).map_err(Miss::Control));
+        let result = frame.and_then(|f| {
+            self.inner.update(t, f).map_err(|e| match e {
+                ControlError::Estimate(reason) => Miss::Estimate(reason),
+                e => Miss::Control(e),
+            })
+        });
         match result {
             Ok(out) => {
                 self.last = Some((t, out));

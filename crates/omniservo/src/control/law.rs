@@ -1,4 +1,7 @@
-use super::{ControlError, ControlOutput, Controller, CosineReference, LawParams, Mode, StopRule};
+use super::{
+    tensor_of, ControlError, ControlOutput, Controller, CosineReference, LawParams, Mode,
+    Observation, StopRule,
+};
 use crate::geometry::Velocity;
 use crate::tensor::Tensor1D;
 use nalgebra::{Matrix2, Vector2};
@@ -118,7 +121,8 @@ impl TwoStepLaw {
 }
 
 impl Controller for TwoStepLaw {
-    fn begin(&mut self, initial: &Tensor1D) -> Result<(), ControlError> {
+    fn begin(&mut self, initial: &Observation<'_>) -> Result<(), ControlError> {
+        let initial = tensor_of(initial)?;
         if !initial.is_finite() {
             return Err(ControlError::NonFiniteTensor);
         }
@@ -130,7 +134,8 @@ impl Controller for TwoStepLaw {
         Ok(())
     }
 
-    fn update(&mut self, t: f64, tensor: &Tensor1D) -> Result<ControlOutput, ControlError> {
+    fn update(&mut self, t: f64, frame: &Observation<'_>) -> Result<ControlOutput, ControlError> {
+        let tensor = &tensor_of(frame)?;
         let refs = self.references.ok_or(ControlError::NotStarted)?;
         if !tensor.is_finite() {
             return Err(ControlError::NonFiniteTensor);
@@ -145,7 +150,7 @@ impl Controller for TwoStepLaw {
             Mode::Decoupling => self.decoupling(outputs, s, rate),
             Mode::Bounded => self.bounded(outputs, s),
             Mode::Orientation => self.orientation(tensor, s)?,
-            Mode::Done => Velocity::ZERO,
+            _ => Velocity::ZERO,
         };
         Ok(ControlOutput {
             command,
@@ -153,6 +158,11 @@ impl Controller for TwoStepLaw {
             outputs,
             references,
             det,
+            belief: None,
         })
+    }
+
+    fn horizon_s(&self) -> f64 {
+        self.params.tau + self.params.stop.max_seconds()
     }
 }

@@ -3,14 +3,20 @@
 mod failsafe;
 mod law;
 mod limiter;
+mod localize;
+mod observation;
 mod params;
 mod reference;
+mod robust_law;
 
 pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState};
 pub use law::TwoStepLaw;
 pub use limiter::CommandLimiter;
+pub use localize::{Localizer, LocalizerParams};
+pub use observation::Observation;
 pub use params::{LawParams, ParamError, Saturation, StopRule};
 pub use reference::CosineReference;
+pub use robust_law::{RobustLaw, RobustLawParams};
 
 use crate::geometry::Velocity;
 use crate::tensor::Tensor1D;
@@ -27,6 +33,12 @@ pub enum Mode {
     Bounded,
     /// Step 2, orientation correction (18) with v_b of (16).
     Orientation,
+    /// Robust law: turning in place toward the target position.
+    Align,
+    /// Robust law: driving to the target position while steering at it.
+    Drive,
+    /// Robust law: on the target position, turning in place to the target heading.
+    Rotate,
     /// The stop rule fired: zero command from now on.
     Done,
 }
@@ -37,6 +49,9 @@ impl Mode {
             Self::Decoupling => "decoupling",
             Self::Bounded => "bounded",
             Self::Orientation => "orientation",
+            Self::Align => "align",
+            Self::Drive => "drive",
+            Self::Rotate => "rotate",
             Self::Done => "done",
         }
     }
@@ -53,6 +68,8 @@ pub struct ControlOutput {
     pub references: [f64; 2],
     /// The scale-free determinant sin φ1·ξ2 − cos φ1·ξ1 tested against T_h in (20).
     pub det: f64,
+    /// Where the controller believes the robot is, metres, target frame (laws that localize).
+    pub belief: Option<crate::geometry::Pose2>,
 }
 
 /// Why a controller could not produce a command.
@@ -64,14 +81,43 @@ pub enum ControlError {
     NonFiniteTensor,
     #[error("T112 = {value:.3e} is too close to 0 to divide by in (18)")]
     NearZeroT112 { value: f64 },
+    /// The frame had no tensor and the law needs one; the estimator's reason.
+    #[error("{0}")]
+    Estimate(String),
+    #[error("cannot localize: {0}")]
+    Localize(String),
 }
 
-/// A visual controller fed by the normalized 1D trifocal tensor. It never sees a pose, so the
-/// same object drives a simulated or a real robot.
+/// A visual controller fed by the normalized 1D trifocal tensor and the bearings behind it.
+/// It never sees a pose, so the same object drives a simulated or a real robot.
 pub trait Controller {
-    /// Fixes the references from the tensor at the start of control, T^ini.
-    fn begin(&mut self, initial: &Tensor1D) -> Result<(), ControlError>;
+    /// Starts control on the first frame after the pre-motion (T^ini for the paper's law).
+    fn begin(&mut self, initial: &Observation<'_>) -> Result<(), ControlError>;
 
-    /// The command at time `t` (seconds since `begin`) for the current normalized tensor.
-    fn update(&mut self, t: f64, tensor: &Tensor1D) -> Result<ControlOutput, ControlError>;
+    /// The command at time `t` (seconds since `begin`) for this frame.
+    fn update(&mut self, t: f64, frame: &Observation<'_>) -> Result<ControlOutput, ControlError>;
+
+    /// The longest the law may take to finish, seconds since `begin`.
+    fn horizon_s(&self) -> f64;
+}
+
+/// The tensor of a frame, or the estimator's reason as a control error.
+fn tensor_of(frame: &Observation<'_>) -> Result<Tensor1D, ControlError> {
+    frame
+        .tensor
+        .map_err(|e| ControlError::Estimate(e.to_string()))
+}
+
+impl<C: Controller + ?Sized> Controller for Box<C> {
+    fn begin(&mut self, initial: &Observation<'_>) -> Result<(), ControlError> {
+        (**self).begin(initial)
+    }
+
+    fn update(&mut self, t: f64, frame: &Observation<'_>) -> Result<ControlOutput, ControlError> {
+        (**self).update(t, frame)
+    }
+
+    fn horizon_s(&self) -> f64 {
+        (**self).horizon_s()
+    }
 }

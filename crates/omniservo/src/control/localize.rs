@@ -1,0 +1,308 @@
+//! Where the robot is, from images alone: the initial camera's pose from the tensor's
+//! decomposition (a constant of the run, averaged over well-conditioned frames), the scene
+//! triangulated from the initial and target rays, and the current pose resected from the
+//! current bearings, fused with the robot's own commands.
+//!
+//! Why resection and not the tensor near the target: where the current and target centres
+//! meet, the tensor degenerates (DESIGN.md, "Degeneracy") but the resection does not. And
+//! since every triangulated point lies exactly on its target ray, the resected pose is zero
+//! exactly where the current bearings best match the target image, whatever the errors of
+//! the depths: the loop's fixed point is the accuracy floor's best-fit pose, to first order.
+
+use super::Observation;
+use crate::bearing::{ray_direction, refine_three_view, resect, triangulate, Loss};
+use crate::geometry::{wrap_angle, Pose2, Velocity};
+use crate::robot::Unicycle;
+use crate::tensor::{score_cheirality, TensorGeometry};
+use nalgebra::{Matrix2, Point2, Vector2};
+
+/// Tuning of the [`Localizer`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct LocalizerParams {
+    /// Weight of each frame's resected pose against the pose predicted from the commands.
+    pub gain: f64,
+    /// Scale of the Cauchy loss on bearing residuals, radians.
+    pub cauchy_rad: f64,
+    /// Frames whose current camera is closer than this (units of the initial distance) to
+    /// the initial or target camera do not update the initial pose: the tensor degenerates.
+    pub min_separation: f64,
+}
+
+impl Default for LocalizerParams {
+    fn default() -> Self {
+        Self {
+            gain: 0.05,
+            cauchy_rad: 0.01,
+            min_separation: 0.15,
+        }
+    }
+}
+
+/// |sin| of the angle between the initial and target rays below which a point is not
+/// triangulated (rays closer than ~1.7° to parallel).
+const MIN_RAY_ANGLE: f64 = 0.03;
+
+/// The initial pose as an information-weighted mean of its two free parameters (direction
+/// β from the target, heading φ1): a constant of the run, seen better from some places than
+/// others (three collinear centres leave one combination almost free).
+#[derive(Debug, Clone, Copy)]
+struct InitialMean {
+    information: Matrix2<f64>,
+    weighted: Vector2<f64>,
+}
+
+impl InitialMean {
+    /// Information of the decomposition's first guess (about one radian).
+    const PRIOR: f64 = 1.0;
+
+    fn new(guess: &Pose2) -> Self {
+        let information = Matrix2::identity() * Self::PRIOR;
+        Self {
+            information,
+            weighted: information * Self::params(guess, guess),
+        }
+    }
+
+    /// (β, φ1) of `p`, unwrapped to lie within π of `near`.
+    fn params(p: &Pose2, near: &Pose2) -> Vector2<f64> {
+        let beta = |q: &Pose2| q.y.atan2(q.x);
+        Vector2::new(
+            beta(near) + wrap_angle(beta(p) - beta(near)),
+            near.phi + wrap_angle(p.phi - near.phi),
+        )
+    }
+
+    fn add(&mut self, p: &Pose2, information: &Matrix2<f64>) {
+        let mean = self.mean();
+        self.information += information;
+        self.weighted += information * Self::params(p, &mean);
+    }
+
+    fn mean(&self) -> Pose2 {
+        let x = self
+            .information
+            .cholesky()
+            .map_or(Vector2::zeros(), |c| c.solve(&self.weighted));
+        let (s, c) = x[0].sin_cos();
+        Pose2::new(c, s, wrap_angle(x[1]))
+    }
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct ScalarMean {
+    w: f64,
+    sum: f64,
+}
+
+impl ScalarMean {
+    fn add(&mut self, v: f64, w: f64) {
+        self.w += w;
+        self.sum += w * v;
+    }
+    fn mean(&self) -> f64 {
+        self.sum / self.w
+    }
+}
+
+/// The robot's belief about its pose in the target frame (see the module doc).
+#[derive(Debug, Clone)]
+pub struct Localizer {
+    params: LocalizerParams,
+    initial: InitialMean,
+    /// The current pose in units of the initial distance.
+    pose: Pose2,
+    /// Metres per unit, from the pre-motion and then from the commands driven.
+    scale: ScalarMean,
+    /// The robot's dead-reckoned pose in the initial camera's frame, metres.
+    odometry: Pose2,
+}
+
+fn pose_gap(a: &Pose2, b: &Pose2) -> f64 {
+    (a.position() - b.position()).norm() + wrap_angle(a.phi - b.phi).abs()
+}
+
+/// The cheirality winners among a tensor's geometries (all of them without bearings).
+fn plausible(frame: &Observation<'_>) -> Vec<TensorGeometry> {
+    let Some(tensor) = frame.any_tensor() else {
+        return Vec::new();
+    };
+    let all = tensor.decompose();
+    if frame.triplets.is_empty() {
+        return all;
+    }
+    let scores: Vec<usize> = all
+        .iter()
+        .map(|g| score_cheirality(g, frame.triplets))
+        .collect();
+    let best = scores.iter().copied().max().unwrap_or(0);
+    all.into_iter()
+        .zip(scores)
+        .filter(|&(_, s)| s == best && s > 0)
+        .map(|(g, _)| g)
+        .collect()
+}
+
+/// Largest jump (units of the initial distance, plus radians) between the predicted pose
+/// and a frame's refined one that is believed.
+const GATE: f64 = 0.3;
+
+impl Localizer {
+    /// Starts from the first frame after the pre-motion, which took the robot to `odometry`
+    /// (metres, in the initial camera's frame): of the tensor's geometries, the one whose
+    /// current camera sits where the motion says, refined against the bearings.
+    pub fn begin(
+        params: LocalizerParams,
+        frame: &Observation<'_>,
+        odometry: Pose2,
+    ) -> Result<Self, String> {
+        if frame.any_tensor().is_none() {
+            let e = frame.tensor.err().unwrap_or("none");
+            return Err(format!("no initial tensor: {e}"));
+        }
+        let driven = odometry.position().coords;
+        let prior = |g: &TensorGeometry| {
+            let d = g.initial.to_local(&g.current.position());
+            let along = d.dot(&driven) / (d.norm() * driven.norm()).max(f64::MIN_POSITIVE);
+            wrap_angle(g.current.phi - g.initial.phi - odometry.phi).abs() + (1.0 - along)
+        };
+        let mut g = plausible(frame)
+            .into_iter()
+            .min_by(|a, b| prior(a).total_cmp(&prior(b)))
+            .ok_or("the initial tensor fits no geometry")?;
+        let mut initial = InitialMean::new(&g.initial);
+        let cauchy = params.cauchy_rad;
+        if let Some(r) = refine_three_view(&g.initial, &g.current, frame.triplets, cauchy)
+            .filter(|r| pose_gap(&r.initial, &g.initial) + pose_gap(&r.current, &g.current) < GATE)
+        {
+            initial.add(&r.initial, &r.information);
+            g.current = r.current;
+        }
+        let baseline = (g.current.position() - initial.mean().position()).norm();
+        let premotion_m = driven.norm();
+        if !(premotion_m > 0.0 && baseline > 0.0) {
+            return Err("no baseline between the initial and first images".into());
+        }
+        let mut scale = ScalarMean::default();
+        scale.add(premotion_m / baseline, premotion_m * premotion_m);
+        let mut me = Self {
+            params,
+            initial,
+            pose: g.current,
+            scale,
+            odometry,
+        };
+        if let Some(p) = me.resect(frame, g.current) {
+            me.pose = p;
+        }
+        Ok(me)
+    }
+
+    /// The believed pose in metres.
+    pub fn pose_m(&self) -> Pose2 {
+        let k = self.scale.mean();
+        Pose2::new(self.pose.x * k, self.pose.y * k, self.pose.phi)
+    }
+
+    /// The believed initial pose in metres.
+    pub fn initial_m(&self) -> Pose2 {
+        let (p, k) = (self.initial.mean(), self.scale.mean());
+        Pose2::new(p.x * k, p.y * k, p.phi)
+    }
+
+    /// Moves the belief by the command sent over the last `dt` seconds, then corrects it
+    /// with this frame. `Err` when the frame could not be used (the prediction stands).
+    pub fn update(
+        &mut self,
+        frame: &Observation<'_>,
+        sent: Velocity,
+        dt: f64,
+    ) -> Result<(), String> {
+        self.odometry = Unicycle::step(&self.odometry, sent, dt);
+        let k = self.scale.mean();
+        let predicted = Unicycle::step(&self.pose, Velocity::new(sent.v / k, sent.omega), dt);
+        self.pose = predicted;
+        let measured = if frame.triplets.is_empty() {
+            self.closest_geometry(frame, &predicted).map(|g| g.current)
+        } else {
+            self.learn_initial(frame, &predicted);
+            self.resect(frame, predicted)
+        }
+        .filter(|m| pose_gap(m, &predicted) < GATE)
+        .ok_or("no pose fits this frame")?;
+        let a = self.params.gain;
+        self.pose = Pose2::new(
+            predicted.x + a * (measured.x - predicted.x),
+            predicted.y + a * (measured.y - predicted.y),
+            wrap_angle(predicted.phi + a * wrap_angle(measured.phi - predicted.phi)),
+        );
+        self.learn_scale();
+        Ok(())
+    }
+
+    fn closest_geometry(&self, frame: &Observation<'_>, near: &Pose2) -> Option<TensorGeometry> {
+        let initial = self.initial.mean();
+        plausible(frame).into_iter().min_by(|a, b| {
+            let cost =
+                |g: &TensorGeometry| pose_gap(&g.initial, &initial) + pose_gap(&g.current, near);
+            cost(a).total_cmp(&cost(b))
+        })
+    }
+
+    /// Refines the initial pose against this frame's bearings and adds it to the mean, with
+    /// the information the frame carries about it.
+    fn learn_initial(&mut self, frame: &Observation<'_>, predicted: &Pose2) {
+        let mean = self.initial.mean();
+        let cauchy = self.params.cauchy_rad;
+        let Some(r) = refine_three_view(&mean, predicted, frame.triplets, cauchy) else {
+            return;
+        };
+        let separation = r
+            .current
+            .distance_to_origin()
+            .min((r.current.position() - r.initial.position()).norm());
+        let jump = pose_gap(&r.current, predicted) + pose_gap(&r.initial, &mean);
+        if separation < self.params.min_separation || jump > GATE {
+            return;
+        }
+        self.initial.add(&r.initial, &r.information);
+    }
+
+    /// Metres per unit from the distance driven (dead reckoning) over the believed one.
+    fn learn_scale(&mut self) {
+        let driven = self.odometry.position().coords.norm();
+        let believed = (self.pose.position() - self.initial.mean().position()).norm();
+        if driven > 0.5 && believed > self.params.min_separation {
+            self.scale.add(driven / believed, driven * driven);
+        }
+    }
+
+    /// The current pose from the current bearings of points triangulated from the initial
+    /// and target rays.
+    fn resect(&self, frame: &Observation<'_>, start: Pose2) -> Option<Pose2> {
+        let initial = self.initial.mean();
+        let (points, bearings): (Vec<Point2<f64>>, Vec<_>) = frame
+            .triplets
+            .iter()
+            .filter_map(|t| {
+                let p = triangulate((&Pose2::ORIGIN, t.target), (&initial, t.initial))?;
+                let (a, b) = (
+                    ray_direction(&Pose2::ORIGIN, t.target),
+                    ray_direction(&initial, t.initial),
+                );
+                let sin = cross(a, b).abs();
+                (p.depths[0] > 0.0 && p.depths[1] > 0.0 && sin > MIN_RAY_ANGLE)
+                    .then_some((p.point, t.current))
+            })
+            .unzip();
+        let loss = Loss::Cauchy {
+            scale: self.params.cauchy_rad,
+        };
+        resect(&points, &bearings, start, loss).map(|r| r.pose)
+    }
+}
+
+fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    a.x * b.y - a.y * b.x
+}

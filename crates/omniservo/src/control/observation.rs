@@ -1,0 +1,30 @@
+use crate::bearing::BearingTriplet;
+use crate::tensor::Tensor1D;
+
+/// What one frame gives a controller: the normalized tensor (or why there is none) and the
+/// bearing triplets it was estimated from. The paper's law needs only the tensor; ours also
+/// uses the bearings, which stay informative where the tensor degenerates (at the target).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation<'a> {
+    pub tensor: Result<Tensor1D, &'a str>,
+    /// The estimate before normalization, when there is one: a law that needs no T121
+    /// (ours) can still use a tensor with the target abeam.
+    pub raw: Option<Tensor1D>,
+    pub triplets: &'a [BearingTriplet],
+}
+
+impl<'a> Observation<'a> {
+    /// The tensor up to scale, normalized or not, for laws that do not need T121.
+    pub fn any_tensor(&self) -> Option<Tensor1D> {
+        self.tensor.ok().or(self.raw)
+    }
+
+    /// A frame known only by its tensor (the oracle, or a caller without bearings).
+    pub fn tensor_only(tensor: Tensor1D) -> Self {
+        Self {
+            tensor: Ok(tensor),
+            raw: Some(tensor),
+            triplets: &[],
+        }
+    }
+}

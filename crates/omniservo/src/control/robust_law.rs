@@ -1,0 +1,222 @@
+//! Our law ("robust"): localize from the images (see [`Localizer`]), turn toward the target
+//! position, drive to it steering at it, then turn in place to the target heading. It starts
+//! from any heading, needs no φ1, and its end point is the image-matching pose.
+
+use super::{
+    ControlError, ControlOutput, Controller, Localizer, LocalizerParams, Mode, Observation,
+};
+use crate::geometry::{wrap_angle, Pose2, Velocity};
+
+/// Every parameter of the robust law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct RobustLawParams {
+    /// Cruise speed, m/s.
+    pub v_max: f64,
+    /// Largest turn rate, rad/s.
+    pub omega_max: f64,
+    /// Turn-rate gain on the bearing of the target position, 1/s.
+    pub k_alpha: f64,
+    /// Turn-rate gain on the heading error in the final rotation, 1/s.
+    pub k_phi: f64,
+    /// Below this distance the speed falls in proportion, metres.
+    pub slow_radius_m: f64,
+    /// Turn in place when the target position lies further off the heading than this, °.
+    pub align_deg: f64,
+    /// ... and drive again once it lies within this, °.
+    pub drive_deg: f64,
+    /// The position counts as reached within this distance, metres.
+    pub position_tolerance_m: f64,
+    /// The heading counts as reached within this, °.
+    pub heading_tolerance_deg: f64,
+    /// After the final rotation, approach again if the believed distance exceeds this, metres.
+    pub reapproach_m: f64,
+    /// Give up after this long, seconds.
+    pub max_seconds: f64,
+    /// The distance driven straight before control (the simulator sets it from its
+    /// pre-motion; on a robot, whatever it drove): the metric scale.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub premotion_m: f64,
+    pub localizer: LocalizerParams,
+}
+
+impl Default for RobustLawParams {
+    fn default() -> Self {
+        Self {
+            v_max: 0.3,
+            omega_max: 0.6,
+            k_alpha: 1.0,
+            k_phi: 0.8,
+            slow_radius_m: 1.0,
+            align_deg: 45.0,
+            drive_deg: 5.0,
+            position_tolerance_m: 0.003,
+            heading_tolerance_deg: 0.05,
+            reapproach_m: 0.03,
+            max_seconds: 600.0,
+            premotion_m: 0.1,
+            localizer: LocalizerParams::default(),
+        }
+    }
+}
+
+/// Final approaches allowed before the law settles for where it is.
+const MAX_APPROACHES: usize = 3;
+
+/// When the first frame fits no geometry (too short a baseline, or the pre-motion ran along
+/// the line to the target, where the three centres are collinear and the decomposition
+/// has a double root), the law drives on along an arc — v m/s, ω rad/s — for at most
+/// this far (m), retrying every frame.
+const EXTRA_PREMOTION: (f64, f64, f64) = (0.1, 0.15, 1.5);
+
+/// The robust law's state (see the module doc).
+#[derive(Debug, Clone)]
+pub struct RobustLaw {
+    params: RobustLawParams,
+    localizer: Option<Localizer>,
+    mode: Mode,
+    last: Option<(f64, Velocity)>,
+    approaches: usize,
+    /// Where the robot went (initial camera's frame, metres) while the localizer could not
+    /// start: the straight pre-motion, then the arc.
+    odometry: Pose2,
+}
+
+impl RobustLaw {
+    pub fn new(params: RobustLawParams) -> Self {
+        Self {
+            params,
+            localizer: None,
+            mode: Mode::Align,
+            last: None,
+            approaches: 0,
+            odometry: Pose2::ORIGIN,
+        }
+    }
+
+    pub fn params(&self) -> &RobustLawParams {
+        &self.params
+    }
+
+    /// The next mode from the believed pose (metres).
+    fn next_mode(&mut self, pose: &Pose2, alpha: f64) -> Mode {
+        let p = &self.params;
+        let rho = pose.distance_to_origin();
+        let heading_ok = wrap_angle(pose.phi).abs() < p.heading_tolerance_deg.to_radians();
+        match self.mode {
+            Mode::Align | Mode::Drive if rho < p.position_tolerance_m => Mode::Rotate,
+            Mode::Align if alpha.abs() < p.drive_deg.to_radians() => Mode::Drive,
+            Mode::Drive if alpha.abs() > p.align_deg.to_radians() => Mode::Align,
+            Mode::Rotate if heading_ok => {
+                self.approaches += 1;
+                if rho > p.reapproach_m && self.approaches < MAX_APPROACHES {
+                    Mode::Align
+                } else {
+                    Mode::Done
+                }
+            }
+            m => m,
+        }
+    }
+
+    fn command(&self, pose: &Pose2, alpha: f64) -> Velocity {
+        let p = &self.params;
+        let rho = pose.distance_to_origin();
+        let turn = |w: f64| w.clamp(-p.omega_max, p.omega_max);
+        match self.mode {
+            Mode::Align => Velocity::new(0.0, turn(-p.k_alpha * alpha)),
+            Mode::Drive => {
+                let v = p.v_max * (rho / p.slow_radius_m).min(1.0) * alpha.cos().max(0.0);
+                Velocity::new(v, turn(-p.k_alpha * alpha))
+            }
+            Mode::Rotate => Velocity::new(0.0, turn(-p.k_phi * wrap_angle(pose.phi))),
+            _ => Velocity::ZERO,
+        }
+    }
+}
+
+/// The bearing of the target position from `pose`: 0 dead ahead, positive to the right.
+fn target_bearing(pose: &Pose2) -> f64 {
+    let t = pose.target_in_frame();
+    t.x.atan2(t.y)
+}
+
+impl Controller for RobustLaw {
+    fn begin(&mut self, initial: &Observation<'_>) -> Result<(), ControlError> {
+        self.mode = Mode::Align;
+        self.last = None;
+        self.approaches = 0;
+        self.odometry = Pose2::new(0.0, self.params.premotion_m, 0.0);
+        self.localizer = Localizer::begin(self.params.localizer, initial, self.odometry).ok();
+        Ok(())
+    }
+
+    fn update(&mut self, t: f64, frame: &Observation<'_>) -> Result<ControlOutput, ControlError> {
+        let (t0, sent) = self.last.unwrap_or((t, Velocity::ZERO));
+        if self.localizer.is_none() {
+            return self.start_late(t, t - t0, sent, frame);
+        }
+        let localizer = self.localizer.as_mut().ok_or(ControlError::NotStarted)?;
+        localizer
+            .update(frame, sent, t - t0)
+            .map_err(ControlError::Localize)?;
+        let pose = localizer.pose_m();
+        let alpha = target_bearing(&pose);
+        if t > self.params.max_seconds {
+            self.mode = Mode::Done;
+        }
+        self.mode = self.next_mode(&pose, alpha);
+        let command = self.command(&pose, alpha);
+        self.last = Some((t, command));
+        let outputs = frame
+            .tensor
+            .map_or([f64::NAN; 2], |tensor| tensor.outputs());
+        Ok(ControlOutput {
+            command,
+            mode: self.mode,
+            outputs,
+            references: [f64::NAN; 2],
+            det: f64::NAN,
+            belief: Some(pose),
+        })
+    }
+
+    fn horizon_s(&self) -> f64 {
+        self.params.max_seconds
+    }
+}
+
+impl RobustLaw {
+    /// Extends the pre-motion until a frame fits a geometry (see [`EXTRA_PREMOTION`]).
+    fn start_late(
+        &mut self,
+        t: f64,
+        dt: f64,
+        sent: Velocity,
+        frame: &Observation<'_>,
+    ) -> Result<ControlOutput, ControlError> {
+        self.odometry = crate::robot::Unicycle::step(&self.odometry, sent, dt);
+        let extra = self.odometry.distance_to_origin() - self.params.premotion_m;
+        match Localizer::begin(self.params.localizer, frame, self.odometry) {
+            Ok(l) => {
+                self.localizer = Some(l);
+                self.last = None;
+                self.update(t, frame)
+            }
+            Err(e) if extra >= EXTRA_PREMOTION.2 => Err(ControlError::Localize(e)),
+            Err(_) => {
+                let command = Velocity::new(EXTRA_PREMOTION.0, EXTRA_PREMOTION.1);
+                self.last = Some((t, command));
+                Ok(ControlOutput {
+                    command,
+                    mode: Mode::Drive,
+                    outputs: frame.tensor.map_or([f64::NAN; 2], |t| t.outputs()),
+                    references: [f64::NAN; 2],
+                    det: f64::NAN,
+                    belief: None,
+                })
+            }
+        }
+    }
+}
