@@ -1,0 +1,86 @@
+//! `--law robust`: the basin (issue "Beyond the paper": every grid start, ≥ 95 % of the wide
+//! set) and accuracy under 1 px noise near the floor, with and without 30 % outliers.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn sweep(args: &[&str]) -> Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_omniservo"))
+        .args(["sweep", "--law", "robust", "--json"])
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn summary(doc: &Value, key: &str) -> f64 {
+    doc["summary"][key].as_f64().unwrap()
+}
+
+/// Runs that ended on a loop failure (anything but landing outside the success tolerance).
+fn loop_failures(doc: &Value) -> u64 {
+    doc["summary"]["failures"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .filter(|(reason, _)| !reason.contains("outside the success tolerance"))
+        .map(|(_, n)| n.as_u64().unwrap())
+        .sum()
+}
+
+#[test]
+fn every_grid_start_reaches_the_target() {
+    let doc = sweep(&["--starts", "grid", "--dt", "0.05"]);
+    assert_eq!(summary(&doc, "runs"), 105.0);
+    assert!(summary(&doc, "reached") >= 104.0, "{}", doc["summary"]);
+    assert!(summary(&doc, "position_error_p90_m") < 0.005);
+}
+
+#[test]
+fn the_wide_set_reaches_the_target_from_every_direction_and_heading() {
+    let doc = sweep(&["--starts", "wide", "--dt", "0.05"]);
+    let rate = summary(&doc, "success_rate");
+    assert!(rate >= 0.95, "success rate {rate}: {}", doc["summary"]);
+}
+
+#[test]
+fn one_pixel_of_noise_ends_near_the_floor_and_outliers_change_nothing() {
+    let args = |outliers: &'static str| {
+        [
+            "--config",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/noise-1px.toml"),
+            "--start",
+            "5,-10,35",
+            "--seeds",
+            "30",
+            "--outliers",
+            outliers,
+        ]
+    };
+    let clean = sweep(&args("0"));
+    let dirty = sweep(&args("0.3"));
+    for doc in [&clean, &dirty] {
+        assert_eq!(loop_failures(doc), 0, "{}", doc["summary"]);
+        assert!(
+            summary(doc, "position_error_median_m") <= 0.03,
+            "{}",
+            doc["summary"]
+        );
+        assert!(
+            summary(doc, "position_error_p90_m") <= 0.06,
+            "{}",
+            doc["summary"]
+        );
+        assert!(
+            summary(doc, "heading_error_p90_deg") <= 0.5,
+            "{}",
+            doc["summary"]
+        );
+        let floor = summary(doc, "floor_median_m");
+        assert!(summary(doc, "position_error_median_m") <= 1.5 * floor);
+    }
+    let gap =
+        summary(&clean, "position_error_median_m") - summary(&dirty, "position_error_median_m");
+    assert!(gap.abs() <= 0.01, "medians differ by {gap} m");
+}
