@@ -151,7 +151,12 @@ impl World {
 
     /// The frame a camera at `pose` gives: the normalized tensor (or why there is none) and
     /// the triplets behind it; the current view's pixels go to `record` when given.
-    fn frame_at(&mut self, pose: &Pose2, record: Option<(f64, &mut ImageRecord)>) -> Frame {
+    fn frame_at(
+        &mut self,
+        pose: &Pose2,
+        record: Option<(f64, &mut ImageRecord)>,
+        wanted: bool,
+    ) -> Frame {
         self.frame += 1;
         let sim = &self.config.sim;
         if sim.tensor == TensorSource::Oracle {
@@ -169,6 +174,13 @@ impl World {
         let mut found =
             identified_triplets(&self.initial, &current, &self.target, &self.mismatches);
         found.extend(spurious_triplets(&current, &self.spurious));
+        if !wanted {
+            return Frame {
+                tensor: Err("not estimated: the law did not ask for it".into()),
+                raw: None,
+                triplets: found.into_iter().map(|(_, t)| t).collect(),
+            };
+        }
         let (estimate, triplets) = match sim.estimator {
             Estimator::Msac => {
                 let (ids, trip): (Vec<usize>, Vec<_>) = found
@@ -319,7 +331,7 @@ fn control(
     let dt = world.config.sim.dt;
     let every = ((ImageRecord::PERIOD_S / dt).round() as usize).max(1);
     let lag = (world.config.sim.faults.latency_s / dt).round() as usize;
-    let first = world.frame_at(pose, None);
+    let first = world.frame_at(pose, None, true);
     law.begin(&first.observation())
         .map_err(|e| format!("initial tensor: {e}"))?;
     let mut limiter = CommandLimiter::new(world.config.law.saturation);
@@ -338,7 +350,7 @@ fn control(
             None
         } else {
             let record = (k % every == 0).then_some((t, &mut *image));
-            Some(world.frame_at(&seen, record))
+            Some(world.frame_at(&seen, record, law.inner().wants_tensor()))
         };
         let observation = frame.as_ref().map(Frame::observation);
         let n = observation.map_or(0, |o| o.triplets.len());

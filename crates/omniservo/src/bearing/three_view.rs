@@ -2,9 +2,9 @@
 //! decomposition is algebraic and ill-conditioned when the three centres are nearly
 //! collinear (a double root), while the geometry they describe is not.
 
-use super::{triangulate, BearingTriplet};
+use super::BearingTriplet;
 use crate::geometry::{wrap_angle, Pose2};
-use nalgebra::{Matrix2, Point2, SMatrix, SVector};
+use nalgebra::{Matrix2, Point2, SMatrix, SVector, Vector2};
 
 /// Poses of the initial and current cameras in the target frame, the initial one at unit
 /// distance, with the information (inverse covariance, per rad² of bearing noise) of the
@@ -28,66 +28,156 @@ fn unpack(p: &P5) -> (Pose2, Pose2) {
     (Pose2::new(c, s, p[1]), Pose2::new(p[2], p[3], p[4]))
 }
 
-/// The current-view residual of one triplet: its point triangulated from the target and
-/// initial rays, seen from the current pose.
-fn residual(p: &P5, t: &BearingTriplet) -> Option<f64> {
-    let (initial, current) = unpack(p);
-    let x = triangulate((&Pose2::ORIGIN, t.target), (&initial, t.initial))?;
-    let a = super::ray_direction(&Pose2::ORIGIN, t.target);
-    let b = super::ray_direction(&initial, t.initial);
-    if x.depths[0] <= 0.0 || x.depths[1] <= 0.0 || (a.x * b.y - a.y * b.x).abs() < MIN_RAY_SIN {
-        return None;
-    }
-    let seen = super::Bearing::of_point(&current, &Point2::from(x.point.coords));
-    Some(wrap_angle(t.current.radians() - seen.radians()))
+/// A triplet's fixed parts: the target ray (world) and the initial and current rays in their
+/// own camera frames, so that a residual needs one rotation and one atan2, no trigonometry.
+struct Rays {
+    target: Vector2<f64>,
+    initial: Vector2<f64>,
+    current: f64,
 }
 
-/// Gauss–Newton (numerical Jacobian, Cauchy weights of scale `cauchy_rad`) on the current
-/// bearings from the given poses. `None` when fewer than 6 triplets triangulate or the
-/// system is singular.
+impl Rays {
+    fn of(t: &BearingTriplet) -> Self {
+        Self {
+            target: super::ray_direction(&Pose2::ORIGIN, t.target),
+            initial: t.initial.retina(),
+            current: t.current.radians(),
+        }
+    }
+}
+
+/// The geometry of one parameter vector, computed once for all triplets.
+struct Frames {
+    initial: Point2<f64>,
+    initial_axes: (Vector2<f64>, Vector2<f64>),
+    current: Pose2,
+    current_axes: (Vector2<f64>, Vector2<f64>),
+}
+
+impl Frames {
+    fn of(p: &P5) -> Self {
+        let (i, c) = unpack(p);
+        Self {
+            initial: i.position(),
+            initial_axes: (i.right_axis(), i.forward_axis()),
+            current: c,
+            current_axes: (c.right_axis(), c.forward_axis()),
+        }
+    }
+
+    /// The current-view residual of one triplet: its point triangulated from the target and
+    /// initial rays (Cramer's rule), seen from the current pose.
+    fn residual(&self, r: &Rays) -> Option<f64> {
+        let (right, fwd) = self.initial_axes;
+        let d = right * r.initial.x + fwd * r.initial.y;
+        let det = d.x * r.target.y - d.y * r.target.x;
+        if det.abs() < MIN_RAY_SIN {
+            return None;
+        }
+        // λ_t t = I + λ_i d  ⇒  solve [t, −d] (λ_t, λ_i) = I.
+        let q = self.initial.coords;
+        let lambda_t = (q.y * d.x - q.x * d.y) / det;
+        let lambda_i = (r.target.x * q.y - r.target.y * q.x) / det;
+        if lambda_t <= 0.0 || lambda_i <= 0.0 {
+            return None;
+        }
+        let local = r.target * lambda_t - self.current.position().coords;
+        let (cr, cf) = self.current_axes;
+        let seen = local.dot(&cr).atan2(local.dot(&cf));
+        Some(wrap_angle(r.current - seen))
+    }
+}
+
+/// Gauss–Newton (numerical Jacobian, Cauchy weights of scale `cauchy_rad`, then plain least
+/// squares on the triplets within four robust standard deviations, as in [`super::resect`])
+/// on the current bearings from the given poses. `None` when fewer than 6 triplets
+/// triangulate or the system is singular.
 pub fn refine_three_view(
     initial: &Pose2,
     current: &Pose2,
     triplets: &[BearingTriplet],
     cauchy_rad: f64,
 ) -> Option<ThreeView> {
-    let mut p = P5::new(
+    let p = P5::new(
         initial.y.atan2(initial.x),
         initial.phi,
         current.x / initial.distance_to_origin(),
         current.y / initial.distance_to_origin(),
         current.phi,
     );
-    let used: Vec<&BearingTriplet> = triplets
+    let rays: Vec<Rays> = triplets.iter().map(Rays::of).collect();
+    let frames = Frames::of(&p);
+    let used: Vec<&Rays> = rays
         .iter()
-        .filter(|t| residual(&p, t).is_some())
+        .filter(|r| frames.residual(r).is_some())
         .collect();
     if used.len() < 6 {
         return None;
     }
+    let (p, _) = gauss_newton(&used, p, Some(cauchy_rad))?;
+    let at = Frames::of(&p);
+    let mut abs: Vec<f64> = used
+        .iter()
+        .filter_map(|r| at.residual(r))
+        .map(f64::abs)
+        .collect();
+    abs.sort_by(f64::total_cmp);
+    let sigma = 1.4826 * abs.get(abs.len() / 2).copied().unwrap_or(0.0);
+    let limit = (TRIM * sigma).clamp(MIN_TRIM_RAD, TRIM * cauchy_rad);
+    let kept: Vec<&Rays> = used
+        .iter()
+        .copied()
+        .filter(|r| at.residual(r).is_some_and(|x| x.abs() < limit))
+        .collect();
+    let (p, information) = if kept.len() >= 6 {
+        gauss_newton(&kept, p, None)?
+    } else {
+        gauss_newton(&used, p, Some(cauchy_rad))?
+    };
+    let (initial, current) = unpack(&p);
+    (initial.is_finite() && current.is_finite()).then_some(ThreeView {
+        initial: Pose2::new(initial.x, initial.y, wrap_angle(initial.phi)),
+        current: Pose2::new(current.x, current.y, wrap_angle(current.phi)),
+        information,
+    })
+}
+
+/// Residuals past this many robust standard deviations (at most this many Cauchy scales,
+/// at least [`MIN_TRIM_RAD`]) leave the final least-squares pass.
+const TRIM: f64 = 4.0;
+const MIN_TRIM_RAD: f64 = 2e-3;
+
+/// Gauss–Newton from `p` (Cauchy weights when a scale is given); the parameters and the
+/// information of (β, φ1) with the current pose marginalized out (Schur complement).
+fn gauss_newton(used: &[&Rays], mut p: P5, cauchy: Option<f64>) -> Option<(P5, Matrix2<f64>)> {
     let mut info = Matrix2::zeros();
     for _ in 0..ITERATIONS {
         let mut h = SMatrix::<f64, 5, 5>::zeros();
         let mut g = P5::zeros();
-        for t in &used {
-            let Some(r) = residual(&p, t) else { continue };
-            let mut j = P5::zeros();
-            for k in 0..5 {
+        let at = Frames::of(&p);
+        let shifted: Vec<(Frames, Frames)> = (0..5)
+            .map(|k| {
                 let mut d = P5::zeros();
                 d[k] = STEP;
-                let (Some(a), Some(b)) = (residual(&(p + d), t), residual(&(p - d), t)) else {
+                (Frames::of(&(p + d)), Frames::of(&(p - d)))
+            })
+            .collect();
+        for r in used {
+            let Some(res) = at.residual(r) else { continue };
+            let mut j = P5::zeros();
+            for (k, (plus, minus)) in shifted.iter().enumerate() {
+                let (Some(a), Some(b)) = (plus.residual(r), minus.residual(r)) else {
                     continue;
                 };
                 // r = measured − predicted: J of the prediction is −dr/dp.
-                j[k] = -(a - b) / (2.0 * STEP);
+                j[k] = -wrap_angle(a - b) / (2.0 * STEP);
             }
-            let w = 1.0 / (1.0 + (r / cauchy_rad).powi(2));
+            let w = cauchy.map_or(1.0, |c| 1.0 / (1.0 + (res / c).powi(2)));
             h += j * j.transpose() * w;
-            g += j * (r * w);
+            g += j * (res * w);
         }
         let step = h.cholesky()?.solve(&g);
         p += step;
-        // Information of (β, φ1) with the current pose marginalized out (Schur complement).
         let a = h.fixed_view::<2, 2>(0, 0).into_owned();
         let b = h.fixed_view::<2, 3>(0, 2).into_owned();
         let c = h.fixed_view::<3, 3>(2, 2).into_owned();
@@ -96,12 +186,7 @@ pub fn refine_three_view(
             break;
         }
     }
-    let (initial, current) = unpack(&p);
-    (initial.is_finite() && current.is_finite()).then_some(ThreeView {
-        initial: Pose2::new(initial.x, initial.y, wrap_angle(initial.phi)),
-        current: Pose2::new(current.x, current.y, wrap_angle(current.phi)),
-        information: info,
-    })
+    Some((p, info))
 }
 
 #[cfg(test)]

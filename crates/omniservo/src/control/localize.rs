@@ -10,11 +10,13 @@
 //! the depths: the loop's fixed point is the accuracy floor's best-fit pose, to first order.
 
 use super::Observation;
+use crate::bearing::BearingTriplet;
 use crate::bearing::{ray_direction, refine_three_view, resect, triangulate, Loss};
 use crate::geometry::{wrap_angle, Pose2, Velocity};
 use crate::robot::Unicycle;
 use crate::tensor::{score_cheirality, TensorGeometry};
 use nalgebra::{Matrix2, Point2, Vector2};
+use std::collections::HashMap;
 
 /// Tuning of the [`Localizer`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,6 +119,16 @@ pub struct Localizer {
     scale: ScalarMean,
     /// The robot's dead-reckoned pose in the initial camera's frame, metres.
     odometry: Pose2,
+    /// Seconds since the initial pose was last refined.
+    since_refined: f64,
+    /// Each correspondence's running mean |resection residual|, keyed by its initial and
+    /// target bearings (both frozen for a feature's whole life): a wrong correspondence stays
+    /// wrong, and once the tensor is no longer estimated this is what catches it.
+    memory: HashMap<(u64, u64), f64>,
+}
+
+fn key(t: &BearingTriplet) -> (u64, u64) {
+    (t.initial.radians().to_bits(), t.target.radians().to_bits())
 }
 
 fn pose_gap(a: &Pose2, b: &Pose2) -> f64 {
@@ -124,6 +136,9 @@ fn pose_gap(a: &Pose2, b: &Pose2) -> f64 {
 }
 
 /// The cheirality winners among a tensor's geometries (all of them without bearings).
+/// (Refitting the tensor to the inliers with the calibrated estimator, so that the start
+/// does not depend on which robust sample won, was tried: the algebraic refit is worse
+/// than MSAC's geometric polish — 100-seed noise study 94 reached instead of 100.)
 fn plausible(frame: &Observation<'_>) -> Vec<TensorGeometry> {
     let Some(tensor) = frame.any_tensor() else {
         return Vec::new();
@@ -143,6 +158,14 @@ fn plausible(frame: &Observation<'_>) -> Vec<TensorGeometry> {
         .map(|(g, _)| g)
         .collect()
 }
+
+/// The residual memory: its smoothing per frame, how many median residuals make a
+/// correspondence wrong, and the least residual that can (radians, about a pixel).
+const MEMORY: (f64, f64, f64) = (0.1, 4.0, 0.004);
+
+/// The initial pose is a constant: refining it against a frame at most this often (seconds)
+/// loses nothing (consecutive frames say nearly the same) and saves most of the work.
+const REFINE_PERIOD_S: f64 = 0.25;
 
 /// Largest jump (units of the initial distance, plus radians) between the predicted pose
 /// and a frame's refined one that is believed.
@@ -192,6 +215,8 @@ impl Localizer {
             pose: g.current,
             scale,
             odometry,
+            since_refined: 0.0,
+            memory: frame.triplets.iter().map(|t| (key(t), 0.0)).collect(),
         };
         if let Some(p) = me.resect(frame, g.current) {
             me.pose = p;
@@ -219,6 +244,17 @@ impl Localizer {
         sent: Velocity,
         dt: f64,
     ) -> Result<(), String> {
+        let limit = self.exclusion_limit();
+        let kept: Vec<BearingTriplet> = frame
+            .triplets
+            .iter()
+            .filter(|t| self.memory.get(&key(t)).is_none_or(|&m| m <= limit))
+            .copied()
+            .collect();
+        let frame = &Observation {
+            triplets: &kept,
+            ..*frame
+        };
         self.odometry = Unicycle::step(&self.odometry, sent, dt);
         let k = self.scale.mean();
         let predicted = Unicycle::step(&self.pose, Velocity::new(sent.v / k, sent.omega), dt);
@@ -226,7 +262,21 @@ impl Localizer {
         let measured = if frame.triplets.is_empty() {
             self.closest_geometry(frame, &predicted).map(|g| g.current)
         } else {
-            self.learn_initial(frame, &predicted);
+            self.since_refined += dt;
+            if self.since_refined >= REFINE_PERIOD_S {
+                self.since_refined = 0.0;
+                // Only correspondences with a record: a new one has yet to prove itself.
+                let vetted: Vec<BearingTriplet> = kept
+                    .iter()
+                    .filter(|t| self.memory.contains_key(&key(t)))
+                    .copied()
+                    .collect();
+                let vetted = Observation {
+                    triplets: &vetted,
+                    ..*frame
+                };
+                self.learn_initial(&vetted, &predicted);
+            }
             self.resect(frame, predicted)
         }
         .filter(|m| pose_gap(m, &predicted) < GATE)
@@ -278,31 +328,67 @@ impl Localizer {
         }
     }
 
-    /// The current pose from the current bearings of points triangulated from the initial
-    /// and target rays.
-    fn resect(&self, frame: &Observation<'_>, start: Pose2) -> Option<Pose2> {
+    /// A feature's point: on its target ray, where the initial ray meets it. (Depths from
+    /// the current views at the believed poses were tried: the belief then feeds its own map
+    /// and drifts — 100-seed noise study p90 6.1 cm instead of 4.3 cm.)
+    /// (Weighting the resection by how well each depth is known was tried too: no better.)
+    fn point(&self, t: &BearingTriplet, initial: &Pose2) -> Option<Point2<f64>> {
+        let (depth, _) = ray_depth(t.target, (initial, t.initial))?;
+        Some(Point2::from(
+            ray_direction(&Pose2::ORIGIN, t.target) * depth,
+        ))
+    }
+
+    /// Correspondences whose mean residual exceeds this are left out (radians).
+    fn exclusion_limit(&self) -> f64 {
+        let mut m: Vec<f64> = self.memory.values().copied().collect();
+        if m.is_empty() {
+            return f64::INFINITY;
+        }
+        let mid = m.len() / 2;
+        let (_, median, _) = m.select_nth_unstable_by(mid, f64::total_cmp);
+        (MEMORY.1 * *median).max(MEMORY.2)
+    }
+
+    /// The current pose from the current bearings of the features' points; each used
+    /// correspondence's residual goes into the memory.
+    fn resect(&mut self, frame: &Observation<'_>, start: Pose2) -> Option<Pose2> {
         let initial = self.initial.mean();
-        let (points, bearings): (Vec<Point2<f64>>, Vec<_>) = frame
+        let (used, (points, bearings)): (Vec<_>, (Vec<Point2<f64>>, Vec<_>)) = frame
             .triplets
             .iter()
-            .filter_map(|t| {
-                let p = triangulate((&Pose2::ORIGIN, t.target), (&initial, t.initial))?;
-                let (a, b) = (
-                    ray_direction(&Pose2::ORIGIN, t.target),
-                    ray_direction(&initial, t.initial),
-                );
-                let sin = cross(a, b).abs();
-                (p.depths[0] > 0.0 && p.depths[1] > 0.0 && sin > MIN_RAY_ANGLE)
-                    .then_some((p.point, t.current))
-            })
+            .filter_map(|t| Some((key(t), (self.point(t, &initial)?, t.current))))
             .unzip();
         let loss = Loss::Cauchy {
             scale: self.params.cauchy_rad,
         };
-        resect(&points, &bearings, start, loss).map(|r| r.pose)
+        let r = resect(&points, &bearings, start, loss)?;
+        for (k, res) in used.into_iter().zip(&r.residuals) {
+            if res.is_finite() {
+                let m = self.memory.entry(k).or_insert(res.abs());
+                *m += MEMORY.0 * (res.abs() - *m);
+            }
+        }
+        Some(r.pose)
     }
 }
 
 fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
     a.x * b.y - a.y * b.x
+}
+
+/// Depth along the target ray `target` where the ray of another camera meets it, and the
+/// |sine| of the angle between the rays; `None` if they meet behind either camera or are
+/// closer to parallel than [`MIN_RAY_ANGLE`].
+fn ray_depth(
+    target: crate::bearing::Bearing,
+    other: (&Pose2, crate::bearing::Bearing),
+) -> Option<(f64, f64)> {
+    let p = triangulate((&Pose2::ORIGIN, target), other)?;
+    let sin = cross(
+        ray_direction(&Pose2::ORIGIN, target),
+        ray_direction(other.0, other.1),
+    )
+    .abs();
+    (p.depths[0] > 0.0 && p.depths[1] > 0.0 && sin > MIN_RAY_ANGLE).then_some((p.depths[0], sin))
 }

@@ -99,6 +99,12 @@ pub trait Controller {
 
     /// The longest the law may take to finish, seconds since `begin`.
     fn horizon_s(&self) -> f64;
+
+    /// Whether the next frame's tensor will be used: estimating it is most of a frame's
+    /// cost, and a law that localizes needs it only to start.
+    fn wants_tensor(&self) -> bool {
+        true
+    }
 }
 
 /// The tensor of a frame, or the estimator's reason as a control error.
@@ -119,5 +125,9 @@ impl<C: Controller + ?Sized> Controller for Box<C> {
 
     fn horizon_s(&self) -> f64 {
         (**self).horizon_s()
+    }
+
+    fn wants_tensor(&self) -> bool {
+        (**self).wants_tensor()
     }
 }

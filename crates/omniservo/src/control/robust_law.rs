@@ -70,6 +70,12 @@ const MAX_APPROACHES: usize = 3;
 /// this far (m), retrying every frame.
 const EXTRA_PREMOTION: (f64, f64, f64) = (0.1, 0.15, 1.5);
 
+/// Within this many position tolerances of the target, the approach gets this long (s) to
+/// finish before the law settles where it is and turns to the heading: noise or a biased
+/// belief can hold the believed distance just above the tolerance, and creeping on forever
+/// would only drift.
+const SETTLE: (f64, f64) = (10.0, 15.0);
+
 /// The robust law's state (see the module doc).
 #[derive(Debug, Clone)]
 pub struct RobustLaw {
@@ -78,6 +84,8 @@ pub struct RobustLaw {
     mode: Mode,
     last: Option<(f64, Velocity)>,
     approaches: usize,
+    /// Since when the approach has been within [`SETTLE`] of the target.
+    near_since: Option<f64>,
     /// Where the robot went (initial camera's frame, metres) while the localizer could not
     /// start: the straight pre-motion, then the arc.
     odometry: Pose2,
@@ -91,6 +99,7 @@ impl RobustLaw {
             mode: Mode::Align,
             last: None,
             approaches: 0,
+            near_since: None,
             odometry: Pose2::ORIGIN,
         }
     }
@@ -117,6 +126,21 @@ impl RobustLaw {
                 }
             }
             m => m,
+        }
+    }
+
+    /// Ends an approach that lingers near the target (see [`SETTLE`]).
+    fn settle(&mut self, t: f64, pose: &Pose2) {
+        let approaching = matches!(self.mode, Mode::Align | Mode::Drive);
+        let near = pose.distance_to_origin() < SETTLE.0 * self.params.position_tolerance_m;
+        if !(approaching && near) {
+            self.near_since = None;
+            return;
+        }
+        let since = *self.near_since.get_or_insert(t);
+        if t - since > SETTLE.1 {
+            self.mode = Mode::Rotate;
+            self.near_since = None;
         }
     }
 
@@ -147,6 +171,7 @@ impl Controller for RobustLaw {
         self.mode = Mode::Align;
         self.last = None;
         self.approaches = 0;
+        self.near_since = None;
         self.odometry = Pose2::new(0.0, self.params.premotion_m, 0.0);
         self.localizer = Localizer::begin(self.params.localizer, initial, self.odometry).ok();
         Ok(())
@@ -166,6 +191,7 @@ impl Controller for RobustLaw {
         if t > self.params.max_seconds {
             self.mode = Mode::Done;
         }
+        self.settle(t, &pose);
         self.mode = self.next_mode(&pose, alpha);
         let command = self.command(&pose, alpha);
         self.last = Some((t, command));
@@ -184,6 +210,11 @@ impl Controller for RobustLaw {
 
     fn horizon_s(&self) -> f64 {
         self.params.max_seconds
+    }
+
+    /// Only until the localizer has started: from then on the bearings suffice.
+    fn wants_tensor(&self) -> bool {
+        self.localizer.is_none()
     }
 }
 

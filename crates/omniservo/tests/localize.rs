@@ -1,0 +1,117 @@
+//! The robust law's localizer against exact geometry: it starts from the tensor of the first
+//! frame, finds the pose from the bearings, and shrugs off persistent wrong correspondences.
+
+use nalgebra::Point2;
+use omniservo::control::{Localizer, LocalizerParams, Observation};
+use omniservo::{Bearing, BearingTriplet, Pose2, Tensor1D, Velocity};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn scene(rng: &mut ChaCha8Rng) -> Vec<Point2<f64>> {
+    (0..30)
+        .map(|_| Point2::new(rng.random_range(-12.0..12.0), rng.random_range(-22.0..8.0)))
+        .collect()
+}
+
+fn triplets(points: &[Point2<f64>], initial: &Pose2, current: &Pose2) -> Vec<BearingTriplet> {
+    points
+        .iter()
+        .map(|p| {
+            BearingTriplet::new(
+                Bearing::of_point(initial, p),
+                Bearing::of_point(current, p),
+                Bearing::of_point(&Pose2::ORIGIN, p),
+            )
+        })
+        .collect()
+}
+
+/// Starts after a 1 m straight pre-motion from `initial`.
+fn started(points: &[Point2<f64>], initial: &Pose2) -> (Localizer, Pose2) {
+    let first = Pose2::new(
+        initial.x - initial.phi.sin(),
+        initial.y + initial.phi.cos(),
+        initial.phi,
+    );
+    let trip = triplets(points, initial, &first);
+    let tensor = Tensor1D::from_poses(initial, &first);
+    let frame = Observation {
+        tensor: Ok(tensor.normalized().unwrap()),
+        raw: Some(tensor),
+        triplets: &trip,
+    };
+    let odometry = Pose2::new(0.0, 1.0, 0.0);
+    let l = Localizer::begin(LocalizerParams::default(), &frame, odometry).unwrap();
+    (l, first)
+}
+
+#[test]
+fn the_first_frame_gives_the_metric_pose() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let points = scene(&mut rng);
+    let initial = Pose2::from_degrees(4.0, -12.0, 20.0);
+    let (l, first) = started(&points, &initial);
+    let b = l.pose_m();
+    assert!(
+        (b.x - first.x).abs() < 1e-6 && (b.y - first.y).abs() < 1e-6,
+        "{b:?}"
+    );
+    assert!((b.phi - first.phi).abs() < 1e-6);
+    let i = l.initial_m();
+    assert!(
+        (i.x - initial.x).abs() < 1e-6 && (i.y - initial.y).abs() < 1e-6,
+        "{i:?}"
+    );
+}
+
+#[test]
+fn persistent_wrong_correspondences_do_not_move_the_belief() {
+    let mut rng = ChaCha8Rng::seed_from_u64(22);
+    let points = scene(&mut rng);
+    let initial = Pose2::from_degrees(-3.0, -9.0, -15.0);
+    let (mut l, first) = started(&points, &initial);
+    // Twelve wrong correspondences for good: a real feature's current bearing with unrelated
+    // initial and target bearings, as from a matcher that paired the wrong features.
+    let wrong: Vec<(usize, Bearing, Bearing)> = (0..12)
+        .map(|_| {
+            (
+                rng.random_range(0..points.len()),
+                Bearing(rng.random_range(-3.1..3.1)),
+                Bearing(rng.random_range(-3.1..3.1)),
+            )
+        })
+        .collect();
+    for _ in 0..200 {
+        let mut trip = triplets(&points, &initial, &first);
+        let seen: Vec<_> = trip.iter().map(|t| t.current).collect();
+        trip.extend(
+            wrong
+                .iter()
+                .map(|&(i, u, w)| BearingTriplet::new(u, seen[i], w)),
+        );
+        let frame = Observation {
+            tensor: Err("not estimated"),
+            raw: None,
+            triplets: &trip,
+        };
+        l.update(&frame, Velocity::ZERO, 0.05).unwrap();
+    }
+    let b = l.pose_m();
+    let err = (b.position() - first.position()).norm();
+    assert!(err < 1e-3, "belief {b:?} vs {first:?}: {err} m");
+}
+
+#[test]
+fn a_frame_without_a_tensor_cannot_start_it() {
+    let frame = Observation {
+        tensor: Err("degenerate"),
+        raw: None,
+        triplets: &[],
+    };
+    let e = Localizer::begin(
+        LocalizerParams::default(),
+        &frame,
+        Pose2::new(0.0, 1.0, 0.0),
+    );
+    assert!(e.unwrap_err().contains("degenerate"));
+}
