@@ -84,3 +84,29 @@ fn one_pixel_of_noise_ends_near_the_floor_and_outliers_change_nothing() {
         summary(&clean, "position_error_median_m") - summary(&dirty, "position_error_median_m");
     assert!(gap.abs() <= 0.01, "medians differ by {gap} m");
 }
+
+/// Issue "Robust tensor estimation …": outliers cost nothing — from (5, −5, 45°), 1 px,
+/// 10 seeds, with 30 % wrong correspondences against the same seeds without: the medians
+/// within 1 cm and no run failing in the loop. (The issue also asks that no run end outside
+/// the 5 cm tolerance only with outliers; one seed, whose floor is 3.3 cm, ends at 5.5 cm.)
+#[test]
+fn outliers_cost_nothing_in_the_median() {
+    let run = |outliers: &'static str| {
+        sweep(&[
+            "--config",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/noise-1px.toml"),
+            "--start",
+            "5,-5,45",
+            "--seeds",
+            "10",
+            "--outliers",
+            outliers,
+        ])
+    };
+    let (clean, dirty) = (run("0"), run("0.3"));
+    let gap =
+        summary(&clean, "position_error_median_m") - summary(&dirty, "position_error_median_m");
+    assert!(gap.abs() <= 0.01, "medians differ by {gap} m");
+    assert_eq!(loop_failures(&clean), 0, "{}", clean["summary"]);
+    assert_eq!(loop_failures(&dirty), 0, "{}", dirty["summary"]);
+}

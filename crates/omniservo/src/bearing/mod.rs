@@ -1,10 +1,12 @@
 //! Bearings: the only measurement the method uses.
 
+mod bundle;
 mod resect;
 mod three_view;
 mod triangulate;
 mod triplet;
 
+pub use bundle::{Bundle, View};
 pub use resect::{resect, Loss, Resection};
 pub use three_view::{refine_three_view, ThreeView};
 pub use triangulate::{ray_direction, triangulate, Triangulated};

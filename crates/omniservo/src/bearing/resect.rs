@@ -30,7 +30,9 @@ pub struct Resection {
 }
 
 const MAX_ITERATIONS: usize = 30;
-const CONVERGED: f64 = 1e-12;
+/// Step norm (metres-or-units and radians) at which Gauss–Newton stops: far below any
+/// noise, and reached in two or three iterations from a predicted pose.
+const CONVERGED: f64 = 1e-10;
 
 /// Residuals past this many robust standard deviations (or Cauchy scales, whichever is
 /// less) are dropped from the final least-squares pass.
@@ -44,7 +46,7 @@ fn gauss_newton(pairs: &[(usize, &Point2<f64>, f64)], start: Pose2, loss: Loss) 
         let mut h = Matrix3::zeros();
         let mut g = Vector3::zeros();
         for &(_, p, b) in pairs {
-            let (theta, j) = predict(&pose, p);
+            let (theta, j) = bearing_gradient(&pose, p);
             let r = wrap_angle(b - theta);
             let w = loss.weight(r);
             h += j * j.transpose() * w;
@@ -67,7 +69,7 @@ fn gauss_newton(pairs: &[(usize, &Point2<f64>, f64)], start: Pose2, loss: Loss) 
 }
 
 /// The bearing of `point` from `pose` and its gradient in (x, y, φ).
-fn predict(pose: &Pose2, point: &Point2<f64>) -> (f64, Vector3<f64>) {
+pub(crate) fn bearing_gradient(pose: &Pose2, point: &Point2<f64>) -> (f64, Vector3<f64>) {
     let l = pose.to_local(point);
     let rho2 = l.norm_squared();
     let (r, f) = (pose.right_axis(), pose.forward_axis());
@@ -101,7 +103,7 @@ pub fn resect(
         // squares on the bearings within TRIM robust standard deviations (MAD), at most
         // TRIM Cauchy scales.
         let residual =
-            |&(_, p, b): &(usize, &Point2<f64>, f64)| wrap_angle(b - predict(&pose, p).0);
+            |&(_, p, b): &(usize, &Point2<f64>, f64)| wrap_angle(b - bearing_gradient(&pose, p).0);
         let mut abs: Vec<f64> = pairs.iter().map(|q| residual(q).abs()).collect();
         abs.sort_by(f64::total_cmp);
         let sigma = 1.4826 * abs[abs.len() / 2];
@@ -117,7 +119,7 @@ pub fn resect(
     }
     let mut residuals = vec![f64::NAN; points.len()];
     for &(i, p, b) in &pairs {
-        residuals[i] = wrap_angle(b - predict(&pose, p).0);
+        residuals[i] = wrap_angle(b - bearing_gradient(&pose, p).0);
     }
     Some(Resection { pose, residuals })
 }
@@ -137,13 +139,13 @@ mod tests {
     #[test]
     fn the_gradient_matches_central_differences() {
         let (pose, p) = (Pose2::new(1.0, -3.0, 0.7), Point2::new(-4.0, 5.0));
-        let (_, g) = predict(&pose, &p);
+        let (_, g) = bearing_gradient(&pose, &p);
         let h = 1e-6;
         for k in 0..3 {
             let mut d = [0.0; 3];
             d[k] = h;
             let at = |s: f64| {
-                predict(
+                bearing_gradient(
                     &Pose2::new(pose.x + s * d[0], pose.y + s * d[1], pose.phi + s * d[2]),
                     &p,
                 )

@@ -9,6 +9,7 @@
 //! exactly where the current bearings best match the target image, whatever the errors of
 //! the depths: the loop's fixed point is the accuracy floor's best-fit pose, to first order.
 
+use super::map::{key, Key, Map};
 use super::Observation;
 use crate::bearing::BearingTriplet;
 use crate::bearing::{ray_direction, refine_three_view, resect, triangulate, Loss};
@@ -124,11 +125,8 @@ pub struct Localizer {
     /// Each correspondence's running mean |resection residual|, keyed by its initial and
     /// target bearings (both frozen for a feature's whole life): a wrong correspondence stays
     /// wrong, and once the tensor is no longer estimated this is what catches it.
-    memory: HashMap<(u64, u64), f64>,
-}
-
-fn key(t: &BearingTriplet) -> (u64, u64) {
-    (t.initial.radians().to_bits(), t.target.radians().to_bits())
+    memory: HashMap<Key, f64>,
+    map: Map,
 }
 
 fn pose_gap(a: &Pose2, b: &Pose2) -> f64 {
@@ -217,6 +215,7 @@ impl Localizer {
             odometry,
             since_refined: 0.0,
             memory: frame.triplets.iter().map(|t| (key(t), 0.0)).collect(),
+            map: Map::new(frame.triplets),
         };
         if let Some(p) = me.resect(frame, g.current) {
             me.pose = p;
@@ -230,9 +229,14 @@ impl Localizer {
         Pose2::new(self.pose.x * k, self.pose.y * k, self.pose.phi)
     }
 
+    /// The initial pose in units: the map's once adjusted, the running mean before.
+    fn initial_pose(&self) -> Pose2 {
+        self.map.initial().unwrap_or_else(|| self.initial.mean())
+    }
+
     /// The believed initial pose in metres.
     pub fn initial_m(&self) -> Pose2 {
-        let (p, k) = (self.initial.mean(), self.scale.mean());
+        let (p, k) = (self.initial_pose(), self.scale.mean());
         Pose2::new(p.x * k, p.y * k, p.phi)
     }
 
@@ -275,7 +279,12 @@ impl Localizer {
                     triplets: &vetted,
                     ..*frame
                 };
-                self.learn_initial(&vetted, &predicted);
+                if self.map.initial().is_none() {
+                    self.learn_initial(&vetted, &predicted);
+                }
+                if self.map.offer(&predicted, vetted.triplets) {
+                    self.map.adjust(self.initial.mean(), self.params.cauchy_rad);
+                }
             }
             self.resect(frame, predicted)
         }
@@ -322,7 +331,7 @@ impl Localizer {
     /// Metres per unit from the distance driven (dead reckoning) over the believed one.
     fn learn_scale(&mut self) {
         let driven = self.odometry.position().coords.norm();
-        let believed = (self.pose.position() - self.initial.mean().position()).norm();
+        let believed = (self.pose.position() - self.initial_pose().position()).norm();
         if driven > 0.5 && believed > self.params.min_separation {
             self.scale.add(driven / believed, driven * driven);
         }
@@ -333,6 +342,9 @@ impl Localizer {
     /// and drifts — 100-seed noise study p90 6.1 cm instead of 4.3 cm.)
     /// (Weighting the resection by how well each depth is known was tried too: no better.)
     fn point(&self, t: &BearingTriplet, initial: &Pose2) -> Option<Point2<f64>> {
+        if let Some(p) = self.map.point(t) {
+            return Some(p);
+        }
         let (depth, _) = ray_depth(t.target, (initial, t.initial))?;
         Some(Point2::from(
             ray_direction(&Pose2::ORIGIN, t.target) * depth,
@@ -353,7 +365,7 @@ impl Localizer {
     /// The current pose from the current bearings of the features' points; each used
     /// correspondence's residual goes into the memory.
     fn resect(&mut self, frame: &Observation<'_>, start: Pose2) -> Option<Pose2> {
-        let initial = self.initial.mean();
+        let initial = self.initial_pose();
         let (used, (points, bearings)): (Vec<_>, (Vec<Point2<f64>>, Vec<_>)) = frame
             .triplets
             .iter()

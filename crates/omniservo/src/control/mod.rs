@@ -4,6 +4,7 @@ mod failsafe;
 mod law;
 mod limiter;
 mod localize;
+mod map;
 mod observation;
 mod params;
 mod reference;

@@ -1,0 +1,221 @@
+//! Bundle adjustment on bearings with the points on their target rays: the initial camera
+//! (two free parameters, at unit distance), any number of other views (three each) and each
+//! point's depth along its target ray, fitted to the initial and other views' bearings.
+//!
+//! Written by hand (dense Gauss–Newton; the problems have ~100 unknowns): the usual crates
+//! are for 3D cameras. Points stay on their target rays so that the resection against them
+//! is zero exactly where a view matches the target image (see `control::localize`); the
+//! depths come from every view at once, not from the initial ray alone, and the views'
+//! poses are unknowns, so no belief feeds its own map.
+
+use super::resect::bearing_gradient;
+use super::{ray_direction, Bearing};
+use crate::geometry::{wrap_angle, Pose2};
+use nalgebra::{DMatrix, DVector, Point2, Vector2};
+
+/// One view of the scene: its pose (a starting guess; refined) and the bearing of each
+/// point it saw (`None` where it saw none).
+#[derive(Debug, Clone, PartialEq)]
+pub struct View {
+    pub pose: Pose2,
+    pub bearings: Vec<Option<Bearing>>,
+}
+
+/// The problem and its solution: the initial pose (unit distance), the views, and each
+/// point's target ray (unit direction, fixed) and depth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bundle {
+    pub initial: Pose2,
+    /// The initial view's bearing of each point.
+    pub initial_bearings: Vec<Option<Bearing>>,
+    pub views: Vec<View>,
+    pub rays: Vec<Vector2<f64>>,
+    pub depths: Vec<f64>,
+}
+
+const ITERATIONS: usize = 8;
+const DAMPING: f64 = 1e-3;
+
+impl Bundle {
+    /// A bundle of points on the target rays `targets` at the given starting depths.
+    pub fn new(
+        initial: Pose2,
+        initial_bearings: Vec<Option<Bearing>>,
+        targets: &[Bearing],
+        depths: Vec<f64>,
+    ) -> Self {
+        let rays = targets
+            .iter()
+            .map(|b| ray_direction(&Pose2::ORIGIN, *b))
+            .collect();
+        Self {
+            initial,
+            initial_bearings,
+            views: Vec::new(),
+            rays,
+            depths,
+        }
+    }
+
+    fn point(&self, j: usize) -> Point2<f64> {
+        Point2::from(self.rays[j] * self.depths[j])
+    }
+
+    fn unknowns(&self) -> usize {
+        2 + 3 * self.views.len() + self.depths.len()
+    }
+
+    fn params(&self) -> DVector<f64> {
+        let mut p = DVector::zeros(self.unknowns());
+        p[0] = self.initial.y.atan2(self.initial.x);
+        p[1] = self.initial.phi;
+        for (k, v) in self.views.iter().enumerate() {
+            p[2 + 3 * k] = v.pose.x;
+            p[3 + 3 * k] = v.pose.y;
+            p[4 + 3 * k] = v.pose.phi;
+        }
+        let d0 = 2 + 3 * self.views.len();
+        for (j, d) in self.depths.iter().enumerate() {
+            p[d0 + j] = *d;
+        }
+        p
+    }
+
+    fn set(&mut self, p: &DVector<f64>) {
+        let (s, c) = p[0].sin_cos();
+        self.initial = Pose2::new(c, s, wrap_angle(p[1]));
+        for (k, v) in self.views.iter_mut().enumerate() {
+            v.pose = Pose2::new(p[2 + 3 * k], p[3 + 3 * k], wrap_angle(p[4 + 3 * k]));
+        }
+        let d0 = 2 + 3 * self.views.len();
+        for (j, d) in self.depths.iter_mut().enumerate() {
+            *d = p[d0 + j];
+        }
+    }
+
+    /// Every residual (measured − predicted bearing) with its Jacobian row as (unknown,
+    /// derivative) pairs: the camera's parameters and the point's depth.
+    fn linearize(&self) -> Vec<(f64, Vec<(usize, f64)>)> {
+        let d0 = 2 + 3 * self.views.len();
+        let mut out = Vec::new();
+        let (sb, cb) = self.initial.y.atan2(self.initial.x).sin_cos();
+        for (j, b) in self.initial_bearings.iter().enumerate() {
+            let Some(b) = b else { continue };
+            let (theta, g) = bearing_gradient(&self.initial, &self.point(j));
+            // Rows hold the prediction's derivatives; Gauss–Newton steps by (JᵀWJ)⁻¹JᵀWr.
+            let dbeta = g.x * -sb + g.y * cb;
+            let dpoint = -(g.x * self.rays[j].x + g.y * self.rays[j].y);
+            let r = wrap_angle(b.radians() - theta);
+            out.push((r, vec![(0, dbeta), (1, g.z), (d0 + j, dpoint)]));
+        }
+        for (k, v) in self.views.iter().enumerate() {
+            for (j, b) in v.bearings.iter().enumerate().take(self.depths.len()) {
+                let Some(b) = b else { continue };
+                let (theta, g) = bearing_gradient(&v.pose, &self.point(j));
+                let dpoint = -(g.x * self.rays[j].x + g.y * self.rays[j].y);
+                let c = 2 + 3 * k;
+                let r = wrap_angle(b.radians() - theta);
+                out.push((
+                    r,
+                    vec![(c, g.x), (c + 1, g.y), (c + 2, g.z), (d0 + j, dpoint)],
+                ));
+            }
+        }
+        out
+    }
+
+    /// Dense Gauss–Newton with Cauchy weights of scale `cauchy_rad`. `false` if the system
+    /// is singular or the answer not finite; the bundle is then left as it was.
+    pub fn adjust(&mut self, cauchy_rad: f64) -> bool {
+        let before = self.clone();
+        for _ in 0..ITERATIONS {
+            let p = self.params();
+            let n = p.len();
+            let mut h = DMatrix::<f64>::zeros(n, n);
+            let mut g = DVector::<f64>::zeros(n);
+            for (r, row) in self.linearize() {
+                let w = 1.0 / (1.0 + (r / cauchy_rad).powi(2));
+                for &(a, ja) in &row {
+                    g[a] += ja * r * w;
+                    for &(b, jb) in &row {
+                        h[(a, b)] += ja * jb * w;
+                    }
+                }
+            }
+            // A little Levenberg damping: the depths of far points are weakly determined.
+            for a in 0..n {
+                h[(a, a)] *= 1.0 + DAMPING;
+            }
+            let Some(step) = h.cholesky().map(|c| c.solve(&g)) else {
+                *self = before;
+                return false;
+            };
+            let next = &p + &step;
+            if !next.iter().all(|x| x.is_finite()) {
+                *self = before;
+                return false;
+            }
+            self.set(&next);
+            if step.norm() < 1e-10 {
+                break;
+            }
+        }
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn a_perturbed_bundle_is_adjusted_to_the_truth() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let points: Vec<Point2<f64>> = (0..25)
+            .map(|_| Point2::new(rng.random_range(-12.0..12.0), rng.random_range(-22.0..8.0)))
+            .collect();
+        let k = 0.1;
+        let initial = Pose2::new(6.0 * k, -8.0 * k, 0.4);
+        let scaled: Vec<Point2<f64>> = points.iter().map(|p| Point2::from(p.coords * k)).collect();
+        let views: Vec<Pose2> = [(4.0, -6.0, 0.3), (2.0, -4.0, 0.1), (1.0, -2.0, -0.2)]
+            .iter()
+            .map(|&(x, y, f)| Pose2::new(x * k, y * k, f))
+            .collect();
+        let see = |pose: &Pose2| {
+            scaled
+                .iter()
+                .map(|p| Some(Bearing::of_point(pose, p)))
+                .collect()
+        };
+        let targets: Vec<Bearing> = scaled
+            .iter()
+            .map(|p| Bearing::of_point(&Pose2::ORIGIN, p))
+            .collect();
+        let truth: Vec<f64> = scaled.iter().map(|p| p.coords.norm()).collect();
+        let guess = Pose2::new(initial.x + 0.02, initial.y - 0.01, initial.phi + 0.02);
+        let mut b = Bundle::new(
+            guess,
+            see(&initial),
+            &targets,
+            truth.iter().map(|d| d * 1.2).collect(),
+        );
+        for v in &views {
+            b.views.push(View {
+                pose: Pose2::new(v.x - 0.01, v.y + 0.02, v.phi - 0.01),
+                bearings: see(v),
+            });
+        }
+        assert!(b.adjust(0.01));
+        assert!(
+            (b.initial.x - initial.x).abs() < 1e-8 && (b.initial.phi - initial.phi).abs() < 1e-8
+        );
+        for (d, t) in b.depths.iter().zip(&truth) {
+            assert!((d - t).abs() < 1e-7, "{d} vs {t}");
+        }
+        for (v, t) in b.views.iter().zip(&views) {
+            assert!((v.pose.position() - t.position()).norm() < 1e-8);
+        }
+    }
+}

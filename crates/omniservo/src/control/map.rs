@@ -1,0 +1,156 @@
+//! The localizer's map: the features' depths along their target rays, from a bundle
+//! adjustment over the initial view and keyframes of the current view (see
+//! [`crate::bearing::Bundle`]), refreshed as the robot moves.
+
+use crate::bearing::{ray_direction, triangulate, Bearing, BearingTriplet, Bundle, View};
+use crate::geometry::Pose2;
+use std::collections::HashMap;
+
+/// A correspondence's identity: its initial and target bearings, frozen for its whole life.
+pub(super) type Key = (u64, u64);
+
+pub(super) fn key(t: &BearingTriplet) -> Key {
+    (t.initial.radians().to_bits(), t.target.radians().to_bits())
+}
+
+/// Keyframes at least this far apart (units of the initial distance) …
+const KEYFRAME_SPACING: f64 = 0.05;
+/// … and at most this many (older ones are thinned to every other).
+const MAX_KEYFRAMES: usize = 16;
+
+/// Largest change of any pose (units + radians) an adjustment may make.
+const MAX_JUMP: f64 = 0.1;
+
+#[derive(Debug, Clone)]
+pub(super) struct Map {
+    slots: HashMap<Key, usize>,
+    initial_bearings: Vec<Bearing>,
+    targets: Vec<Bearing>,
+    /// The target rays' unit directions, per slot.
+    rays: Vec<nalgebra::Vector2<f64>>,
+    keyframes: Vec<View>,
+    /// The last adjustment's initial pose and depths.
+    solved: Option<(Pose2, Vec<f64>)>,
+}
+
+impl Map {
+    /// A map of the correspondences of the first frame.
+    pub(super) fn new(triplets: &[BearingTriplet]) -> Self {
+        let mut slots = HashMap::new();
+        let (mut initial_bearings, mut targets) = (Vec::new(), Vec::new());
+        for t in triplets {
+            if slots.insert(key(t), targets.len()).is_none() {
+                initial_bearings.push(t.initial);
+                targets.push(t.target);
+            }
+        }
+        let rays = targets
+            .iter()
+            .map(|b| ray_direction(&Pose2::ORIGIN, *b))
+            .collect();
+        Self {
+            slots,
+            initial_bearings,
+            targets,
+            rays,
+            keyframes: Vec::new(),
+            solved: None,
+        }
+    }
+
+    /// The adjusted initial pose, once there is one.
+    pub(super) fn initial(&self) -> Option<Pose2> {
+        self.solved.as_ref().map(|s| s.0)
+    }
+
+    /// A correspondence's adjusted depth along its target ray.
+    pub(super) fn point(&self, t: &BearingTriplet) -> Option<nalgebra::Point2<f64>> {
+        let (_, depths) = self.solved.as_ref()?;
+        let slot = *self.slots.get(&key(t))?;
+        let d = depths[slot];
+        (d > 0.0).then(|| nalgebra::Point2::from(self.rays[slot] * d))
+    }
+
+    /// Adds the current view as a keyframe if the robot has moved far enough since the last
+    /// one; `true` if it did.
+    pub(super) fn offer(&mut self, pose: &Pose2, triplets: &[BearingTriplet]) -> bool {
+        let far = self
+            .keyframes
+            .last()
+            .is_none_or(|k| (k.pose.position() - pose.position()).norm() >= KEYFRAME_SPACING);
+        if !far {
+            return false;
+        }
+        let mut bearings = vec![None; self.targets.len()];
+        for t in triplets {
+            if let Some(&s) = self.slots.get(&key(t)) {
+                bearings[s] = Some(t.current);
+            }
+        }
+        self.keyframes.push(View {
+            pose: *pose,
+            bearings,
+        });
+        if self.keyframes.len() > MAX_KEYFRAMES {
+            let last = self.keyframes.pop();
+            self.keyframes = self.keyframes.iter().step_by(2).cloned().collect();
+            self.keyframes.extend(last);
+        }
+        true
+    }
+
+    /// Bundle-adjusts the initial pose, the keyframes and the depths from `initial` (or the
+    /// last solution); `false` (map unchanged) if it does not converge to positive depths.
+    pub(super) fn adjust(&mut self, initial: Pose2, cauchy_rad: f64) -> bool {
+        if self.keyframes.len() < 2 {
+            return false;
+        }
+        let start = self.initial().unwrap_or(initial);
+        let depths = match &self.solved {
+            Some((_, d)) => d.clone(),
+            None => self.triangulated(&start),
+        };
+        let mut b = Bundle::new(
+            start,
+            self.initial_bearings.iter().map(|b| Some(*b)).collect(),
+            &self.targets,
+            depths,
+        );
+        b.views = self.keyframes.clone();
+        if !b.adjust(cauchy_rad) || b.depths.iter().filter(|d| **d > 0.0).count() < 6 {
+            return false;
+        }
+        // A solution far from where the views were believed to be is a wrong minimum.
+        let moved = |a: &Pose2, b: &Pose2| {
+            (a.position() - b.position()).norm() + crate::geometry::wrap_angle(a.phi - b.phi).abs()
+        };
+        if moved(&b.initial, &start) > MAX_JUMP
+            || b.views
+                .iter()
+                .zip(&self.keyframes)
+                .any(|(v, k)| moved(&v.pose, &k.pose) > MAX_JUMP)
+        {
+            return false;
+        }
+        self.keyframes = b.views;
+        self.solved = Some((b.initial, b.depths));
+        true
+    }
+
+    /// Depths from the initial and target rays alone (the median where they do not meet).
+    fn triangulated(&self, initial: &Pose2) -> Vec<f64> {
+        let d: Vec<Option<f64>> = self
+            .targets
+            .iter()
+            .zip(&self.initial_bearings)
+            .map(|(t, i)| {
+                let p = triangulate((&Pose2::ORIGIN, *t), (initial, *i))?;
+                (p.depths[0] > 0.0 && p.depths[1] > 0.0).then_some(p.depths[0])
+            })
+            .collect();
+        let mut known: Vec<f64> = d.iter().flatten().copied().collect();
+        known.sort_by(f64::total_cmp);
+        let median = known.get(known.len() / 2).copied().unwrap_or(1.0);
+        d.into_iter().map(|x| x.unwrap_or(median)).collect()
+    }
+}
