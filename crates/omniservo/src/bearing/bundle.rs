@@ -142,9 +142,12 @@ impl Bundle {
                     }
                 }
             }
-            // A little Levenberg damping: the depths of far points are weakly determined.
+            // A little Levenberg damping: the depths of far points are weakly determined,
+            // and a point on the line through the initial and target centres not at all
+            // (the absolute term keeps the system positive definite).
+            let floor = DAMPING * h.trace() / n as f64 * 1e-6;
             for a in 0..n {
-                h[(a, a)] *= 1.0 + DAMPING;
+                h[(a, a)] = h[(a, a)] * (1.0 + DAMPING) + floor;
             }
             let Some(step) = h.cholesky().map(|c| c.solve(&g)) else {
                 *self = before;

@@ -19,7 +19,7 @@ const KEYFRAME_SPACING: f64 = 0.05;
 const MAX_KEYFRAMES: usize = 16;
 
 /// Largest change of any pose (units + radians) an adjustment may make.
-const MAX_JUMP: f64 = 0.1;
+const MAX_JUMP: f64 = 0.3;
 
 #[derive(Debug, Clone)]
 pub(super) struct Map {
