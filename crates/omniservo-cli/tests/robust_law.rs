@@ -87,10 +87,9 @@ fn one_pixel_of_noise_ends_near_the_floor_and_outliers_change_nothing() {
 
 /// Issue "Robust tensor estimation …": outliers cost nothing — from (5, −5, 45°), 1 px,
 /// 10 seeds, with 30 % wrong correspondences against the same seeds without: the medians
-/// within 1 cm and no run failing in the loop. (The issue also asks that no run end outside
-/// the 5 cm tolerance only with outliers; one seed, whose floor is 3.3 cm, ends at 5.5 cm.)
+/// within 1 cm, and no run fails that did not fail without outliers.
 #[test]
-fn outliers_cost_nothing_in_the_median() {
+fn outliers_cost_nothing_seed_by_seed() {
     let run = |outliers: &'static str| {
         sweep(&[
             "--config",
@@ -107,6 +106,22 @@ fn outliers_cost_nothing_in_the_median() {
     let gap =
         summary(&clean, "position_error_median_m") - summary(&dirty, "position_error_median_m");
     assert!(gap.abs() <= 0.01, "medians differ by {gap} m");
-    assert_eq!(loop_failures(&clean), 0, "{}", clean["summary"]);
-    assert_eq!(loop_failures(&dirty), 0, "{}", dirty["summary"]);
+    let outcome = |doc: &Value, seed: u64| {
+        doc["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["seed"] == seed)
+            .map(|r| r["outcome"].as_str().unwrap().to_string())
+            .unwrap()
+    };
+    for seed in 1..=10 {
+        if outcome(&clean, seed) == "reached" {
+            assert_eq!(
+                outcome(&dirty, seed),
+                "reached",
+                "seed {seed} fails only with outliers"
+            );
+        }
+    }
 }

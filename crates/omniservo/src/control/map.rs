@@ -18,6 +18,11 @@ const KEYFRAME_SPACING: f64 = 0.05;
 /// … and at most this many (older ones are thinned to every other).
 const MAX_KEYFRAMES: usize = 16;
 
+/// The first adjustment waits for this many keyframes spanning this far (units): two
+/// views a few centimetres apart pull the map anywhere.
+const MIN_KEYFRAMES: usize = 3;
+const MIN_SPAN: f64 = 0.15;
+
 /// Largest change of any pose (units + radians) an adjustment may make.
 const MAX_JUMP: f64 = 0.3;
 
@@ -81,6 +86,13 @@ impl Map {
         if !far {
             return false;
         }
+        // Correspondences first seen (or first trusted) now join the map: the first frame's
+        // robust estimate may have rejected good ones on a short baseline.
+        for t in triplets {
+            if !self.slots.contains_key(&key(t)) {
+                self.join(t);
+            }
+        }
         let mut bearings = vec![None; self.targets.len()];
         for t in triplets {
             if let Some(&s) = self.slots.get(&key(t)) {
@@ -99,15 +111,35 @@ impl Map {
         true
     }
 
+    fn join(&mut self, t: &BearingTriplet) {
+        self.slots.insert(key(t), self.targets.len());
+        self.initial_bearings.push(t.initial);
+        self.targets.push(t.target);
+        self.rays.push(ray_direction(&Pose2::ORIGIN, t.target));
+        for k in &mut self.keyframes {
+            k.bearings.push(None);
+        }
+        if let Some((initial, depths)) = &mut self.solved {
+            let d = triangulate((&Pose2::ORIGIN, t.target), (initial, t.initial))
+                .filter(|p| p.depths[0] > 0.0 && p.depths[1] > 0.0)
+                .map_or(f64::NAN, |p| p.depths[0]);
+            depths.push(d);
+        }
+    }
+
     /// Bundle-adjusts the initial pose, the keyframes and the depths from `initial` (or the
     /// last solution); `false` (map unchanged) if it does not converge to positive depths.
     pub(super) fn adjust(&mut self, initial: Pose2, cauchy_rad: f64) -> bool {
-        if self.keyframes.len() < 2 {
+        let span = match (self.keyframes.first(), self.keyframes.last()) {
+            (Some(a), Some(b)) => (a.pose.position() - b.pose.position()).norm(),
+            _ => 0.0,
+        };
+        if self.keyframes.len() < MIN_KEYFRAMES || span < MIN_SPAN {
             return false;
         }
         let start = self.initial().unwrap_or(initial);
         let depths = match &self.solved {
-            Some((_, d)) => d.clone(),
+            Some((_, d)) => with_median(d),
             None => self.triangulated(&start),
         };
         let mut b = Bundle::new(
@@ -153,4 +185,14 @@ impl Map {
         let median = known.get(known.len() / 2).copied().unwrap_or(1.0);
         d.into_iter().map(|x| x.unwrap_or(median)).collect()
     }
+}
+
+/// `d` with its non-finite entries (points that did not triangulate) set to the median.
+fn with_median(d: &[f64]) -> Vec<f64> {
+    let mut known: Vec<f64> = d.iter().copied().filter(|x| x.is_finite()).collect();
+    known.sort_by(f64::total_cmp);
+    let median = known.get(known.len() / 2).copied().unwrap_or(1.0);
+    d.iter()
+        .map(|&x| if x.is_finite() { x } else { median })
+        .collect()
 }
