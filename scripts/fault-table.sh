@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Each measurement fault alone on the four Table 1 starts (φ1 known, no image noise):
 # final position error (cm) and heading error (°) per start, as a Markdown table.
-# Usage: scripts/fault-table.sh [path/to/omniservo]
+# Usage: scripts/fault-table.sh [path/to/omniservo] [extra flags, e.g. --law robust]
 set -euo pipefail
 bin=${1:-target/release/omniservo}
+shift || true
+extra=("$@")
 faults=(
   "none|"
   "10 Hz control|--dt 0.1"
@@ -22,7 +24,7 @@ for f in "${faults[@]}"; do
   name=${f%%|*}
   flags=${f#*|}
   # shellcheck disable=SC2086
-  "$bin" sweep --json $flags | python3 -c '
+  "$bin" sweep --json $flags "${extra[@]}" | python3 -c '
 import json, sys
 name = sys.argv[1]
 runs = json.load(sys.stdin)["runs"]
