@@ -125,3 +125,39 @@ fn outliers_cost_nothing_seed_by_seed() {
         }
     }
 }
+
+/// With the robust law, `--out` draws its localization error in place of the tensor and
+/// determinant figures (the tensor only starts it, the switching test never applies).
+#[test]
+fn the_robust_law_report_shows_its_localization() {
+    let dir = std::env::temp_dir().join(format!("omniservo-robust-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = Command::new(env!("CARGO_BIN_EXE_omniservo"))
+        .args([
+            "simulate",
+            "--law",
+            "robust",
+            "--start=0,-8,0",
+            "--dt",
+            "0.1",
+        ])
+        .args(["--noise-px", "0.5", "--out", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_to_string(dir.join("figures/belief_1.svg")).unwrap();
+    assert!(
+        svg.contains("Position belief − truth"),
+        "belief figure lacks its panel"
+    );
+    assert!(!dir.join("figures/det_1.svg").exists());
+    let csv = std::fs::read_to_string(dir.join("run1_0_-8_0_phi1-known.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "belief_x").unwrap();
+    let last = csv.lines().last().unwrap().split(',').nth(col).unwrap();
+    assert!(
+        last.parse::<f64>().unwrap().abs() < 0.05,
+        "final belief_x {last}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,5 +1,6 @@
 //! The figures of the paper's §5.1 built from runs: paths (Fig. 4b), states (4c), outputs
-//! (5a), velocities (5b), tensor elements (6), image points (7), and |det M| against T_h.
+//! (5a), velocities (5b), tensor elements (6), image points (7), and |det M| against T_h;
+//! for the robust law, its localization error instead of the last two.
 
 use crate::figure::{Figure, Glyph, Panel, Rule, Series, Style};
 use omniservo::{Mode, Tensor1D};
@@ -231,6 +232,49 @@ pub fn determinant(r: &RunResult, config: &Config, index: usize) -> Figure {
     }
 }
 
+/// How well a localizing law knew where it was: its belief minus the true pose over time.
+pub fn localization(r: &RunResult, index: usize) -> Figure {
+    let with: Vec<(f64, f64, f64, f64)> = thin(&r.samples)
+        .filter_map(|s| {
+            let b = s.belief?;
+            let dphi = omniservo::geometry::wrap_angle(b.phi - s.pose.phi).to_degrees();
+            Some((
+                s.t,
+                100.0 * (b.x - s.pose.x),
+                100.0 * (b.y - s.pose.y),
+                dphi,
+            ))
+        })
+        .collect();
+    let mut pos = panel("Position belief − truth", "t (s)", "error (cm)");
+    pos.series.push(series(
+        "x".into(),
+        0,
+        Style::Line,
+        with.iter().map(|w| (w.0, w.1)).collect(),
+    ));
+    pos.series.push(series(
+        "y".into(),
+        1,
+        Style::Line,
+        with.iter().map(|w| (w.0, w.2)).collect(),
+    ));
+    let mut head = panel("Heading belief − truth", "t (s)", "error (°)");
+    head.series.push(series(
+        "φ".into(),
+        2,
+        Style::Line,
+        with.iter().map(|w| (w.0, w.3)).collect(),
+    ));
+    Figure {
+        name: format!("belief_{}", index + 1),
+        title: format!("Localization from the images, {}", run_label(r)),
+        panels: vec![pos, head],
+        columns: 1,
+        size: (1000, 700),
+    }
+}
+
 /// Image-point motion (Fig. 7): initial points, current tracks, target points.
 pub fn image_points(r: &RunResult, index: usize) -> Figure {
     let im = &r.image;
@@ -283,8 +327,13 @@ pub fn all(runs: &[RunResult], config: &Config) -> Vec<Figure> {
     let mut figs = vec![paths(runs), states(runs), outputs(runs)];
     for (i, r) in runs.iter().enumerate() {
         figs.push(velocities(r, config, i));
-        figs.push(tensor(r, i));
-        figs.push(determinant(r, config, i));
+        if r.samples.iter().any(|s| s.belief.is_some()) {
+            // A localizing law: the tensor only started it, the determinant never applied.
+            figs.push(localization(r, i));
+        } else {
+            figs.push(tensor(r, i));
+            figs.push(determinant(r, config, i));
+        }
         if !r.image.current.is_empty() {
             figs.push(image_points(r, i));
         }

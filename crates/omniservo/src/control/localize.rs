@@ -77,7 +77,13 @@ impl InitialMean {
         )
     }
 
+    /// Adds a pose with its information; an information matrix that is not positive
+    /// definite (a refinement that did not converge, or lost precision in the Schur
+    /// complement) would throw the mean anywhere, and is refused.
     fn add(&mut self, p: &Pose2, information: &Matrix2<f64>) {
+        if !information.iter().all(|x| x.is_finite()) || information.cholesky().is_none() {
+            return;
+        }
         let mean = self.mean();
         self.information += information;
         self.weighted += information * Self::params(p, &mean);
