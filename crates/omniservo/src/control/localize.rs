@@ -64,17 +64,23 @@ impl InitialMean {
         let information = Matrix2::identity() * Self::PRIOR;
         Self {
             information,
-            weighted: information * Self::params(guess, guess),
+            weighted: information * Vector2::new(guess.y.atan2(guess.x), guess.phi),
         }
     }
 
-    /// (β, φ1) of `p`, unwrapped to lie within π of `near`.
-    fn params(p: &Pose2, near: &Pose2) -> Vector2<f64> {
-        let beta = |q: &Pose2| q.y.atan2(q.x);
+    /// (β, φ1) of `p`, unwrapped to lie within π of the mean's own (unwrapped) parameters —
+    /// not of a pose rebuilt from them, whose β may come back on the other side of ±π.
+    fn params(p: &Pose2, near: &Vector2<f64>) -> Vector2<f64> {
         Vector2::new(
-            beta(near) + wrap_angle(beta(p) - beta(near)),
-            near.phi + wrap_angle(p.phi - near.phi),
+            near.x + wrap_angle(p.y.atan2(p.x) - near.x),
+            near.y + wrap_angle(p.phi - near.y),
         )
+    }
+
+    fn mean_params(&self) -> Vector2<f64> {
+        self.information
+            .cholesky()
+            .map_or(Vector2::zeros(), |c| c.solve(&self.weighted))
     }
 
     /// Adds a pose with its information; an information matrix that is not positive
@@ -84,16 +90,13 @@ impl InitialMean {
         if !information.iter().all(|x| x.is_finite()) || information.cholesky().is_none() {
             return;
         }
-        let mean = self.mean();
+        let near = self.mean_params();
         self.information += information;
-        self.weighted += information * Self::params(p, &mean);
+        self.weighted += information * Self::params(p, &near);
     }
 
     fn mean(&self) -> Pose2 {
-        let x = self
-            .information
-            .cholesky()
-            .map_or(Vector2::zeros(), |c| c.solve(&self.weighted));
+        let x = self.mean_params();
         let (s, c) = x[0].sin_cos();
         Pose2::new(c, s, wrap_angle(x[1]))
     }

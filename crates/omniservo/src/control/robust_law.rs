@@ -70,6 +70,11 @@ const MAX_APPROACHES: usize = 3;
 /// this far (m), retrying every frame.
 const EXTRA_PREMOTION: (f64, f64, f64) = (0.1, 0.15, 1.5);
 
+/// The law starts only once the robot has driven straight this far (m), at this speed
+/// (m/s) past a shorter pre-motion: under 1 px of noise the first tensor from a 10 cm
+/// baseline can put the belief metres off (DESIGN.md asks ≥ 1 m for the same reason).
+const MIN_BASELINE: (f64, f64) = (0.2, 1.0);
+
 /// Within this many position tolerances of the target, the approach gets this long (s) to
 /// finish before the law settles where it is and turns to the heading: noise or a biased
 /// belief can hold the believed distance just above the tolerance, and creeping on forever
@@ -173,7 +178,11 @@ impl Controller for RobustLaw {
         self.approaches = 0;
         self.near_since = None;
         self.odometry = Pose2::new(0.0, self.params.premotion_m, 0.0);
-        self.localizer = Localizer::begin(self.params.localizer, initial, self.odometry).ok();
+        self.localizer = if self.params.premotion_m >= MIN_BASELINE.1 {
+            Localizer::begin(self.params.localizer, initial, self.odometry).ok()
+        } else {
+            None
+        };
         Ok(())
     }
 
@@ -228,8 +237,14 @@ impl RobustLaw {
         frame: &Observation<'_>,
     ) -> Result<ControlOutput, ControlError> {
         self.odometry = crate::robot::Unicycle::step(&self.odometry, sent, dt);
-        let extra = self.odometry.distance_to_origin() - self.params.premotion_m;
-        match Localizer::begin(self.params.localizer, frame, self.odometry) {
+        let driven = self.odometry.distance_to_origin();
+        let extra = driven - self.params.premotion_m.max(MIN_BASELINE.1);
+        let started = if driven < MIN_BASELINE.1 {
+            Err(String::new())
+        } else {
+            Localizer::begin(self.params.localizer, frame, self.odometry)
+        };
+        match started {
             Ok(l) => {
                 self.localizer = Some(l);
                 self.last = None;
@@ -237,7 +252,11 @@ impl RobustLaw {
             }
             Err(e) if extra >= EXTRA_PREMOTION.2 => Err(ControlError::Localize(e)),
             Err(_) => {
-                let command = Velocity::new(EXTRA_PREMOTION.0, EXTRA_PREMOTION.1);
+                let command = if driven < MIN_BASELINE.1 {
+                    Velocity::new(MIN_BASELINE.0, 0.0)
+                } else {
+                    Velocity::new(EXTRA_PREMOTION.0, EXTRA_PREMOTION.1)
+                };
                 self.last = Some((t, command));
                 Ok(ControlOutput {
                     command,
