@@ -1,30 +1,13 @@
 //! The robust law's localizer against exact geometry: it starts from the tensor of the first
 //! frame, finds the pose from the bearings, and shrugs off persistent wrong correspondences.
 
+mod common;
+
+use common::{random_points, rng, triplets};
 use nalgebra::Point2;
 use omniservo::control::{Localizer, LocalizerParams, Observation};
 use omniservo::{Bearing, BearingTriplet, Pose2, Tensor1D, Velocity};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
-fn scene(rng: &mut ChaCha8Rng) -> Vec<Point2<f64>> {
-    (0..30)
-        .map(|_| Point2::new(rng.random_range(-12.0..12.0), rng.random_range(-22.0..8.0)))
-        .collect()
-}
-
-fn triplets(points: &[Point2<f64>], initial: &Pose2, current: &Pose2) -> Vec<BearingTriplet> {
-    points
-        .iter()
-        .map(|p| {
-            BearingTriplet::new(
-                Bearing::of_point(initial, p),
-                Bearing::of_point(current, p),
-                Bearing::of_point(&Pose2::ORIGIN, p),
-            )
-        })
-        .collect()
-}
+use rand::Rng;
 
 /// Starts after a 1 m straight pre-motion from `initial`.
 fn started(points: &[Point2<f64>], initial: &Pose2) -> (Localizer, Pose2) {
@@ -33,7 +16,7 @@ fn started(points: &[Point2<f64>], initial: &Pose2) -> (Localizer, Pose2) {
         initial.y + initial.phi.cos(),
         initial.phi,
     );
-    let trip = triplets(points, initial, &first);
+    let trip = triplets(initial, &first, points);
     let tensor = Tensor1D::from_poses(initial, &first);
     let frame = Observation {
         tensor: Ok(tensor.normalized().unwrap()),
@@ -47,8 +30,7 @@ fn started(points: &[Point2<f64>], initial: &Pose2) -> (Localizer, Pose2) {
 
 #[test]
 fn the_first_frame_gives_the_metric_pose() {
-    let mut rng = ChaCha8Rng::seed_from_u64(21);
-    let points = scene(&mut rng);
+    let points = random_points(&mut rng(21), 30);
     let initial = Pose2::from_degrees(4.0, -12.0, 20.0);
     let (l, first) = started(&points, &initial);
     let b = l.pose_m();
@@ -66,8 +48,8 @@ fn the_first_frame_gives_the_metric_pose() {
 
 #[test]
 fn persistent_wrong_correspondences_do_not_move_the_belief() {
-    let mut rng = ChaCha8Rng::seed_from_u64(22);
-    let points = scene(&mut rng);
+    let mut rng = rng(22);
+    let points = random_points(&mut rng, 30);
     let initial = Pose2::from_degrees(-3.0, -9.0, -15.0);
     let (mut l, first) = started(&points, &initial);
     // Twelve wrong correspondences for good: a real feature's current bearing with unrelated
@@ -82,7 +64,7 @@ fn persistent_wrong_correspondences_do_not_move_the_belief() {
         })
         .collect();
     for _ in 0..200 {
-        let mut trip = triplets(&points, &initial, &first);
+        let mut trip = triplets(&initial, &first, &points);
         let seen: Vec<_> = trip.iter().map(|t| t.current).collect();
         trip.extend(
             wrong
