@@ -239,9 +239,11 @@ pub fn run(args: &TrackArgs) -> Result<(), CliError> {
         max_corners: args.max_corners.max(1),
         ..CornerParams::default()
     };
-    let clock = std::time::Instant::now();
-    let tracks = track_sequence(&frames, &corners, &LkParams::default(), valid);
-    let track_ms = clock.elapsed().as_secs_f64() * 1e3 / (frames.len() - 1) as f64;
+    let mut elapsed = std::time::Duration::ZERO;
+    let tracks = track_sequence(&frames, &corners, &LkParams::default(), valid, |d| {
+        elapsed += d
+    });
+    let track_ms = elapsed.as_secs_f64() * 1e3 / (frames.len() - 1) as f64;
     let estimates = estimate_frames(args, &tracks, frames.len(), target);
     if let Some(out) = &args.out {
         write_outputs(out, &tracks, &estimates)?;

@@ -38,7 +38,7 @@ fn track_100_corners(bencher: divan::Bencher) {
     );
     let cam = r.scene.camera;
     let valid = |x: f64, y: f64| cam.unproject(&nalgebra::Point2::new(x, y)).is_some();
-    let pts = shi_tomasi(&pa.levels[0].image, &CornerParams::default(), valid);
+    let pts = shi_tomasi(&pa.levels[0], &CornerParams::default(), valid);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()

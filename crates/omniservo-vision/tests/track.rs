@@ -38,7 +38,7 @@ fn run(poses: &[Pose2], params: &LkParams) -> Vec<Vec<f64>> {
         .iter()
         .all(|(dx, dy)| cam.unproject(&Point2::new(x + dx, y + dy)).is_some())
     };
-    let img0: &Image32 = &frames[0].levels[0].image;
+    let img0: &Image32 = &frames[0].levels[0];
     let start = shi_tomasi(img0, &CornerParams::default(), valid);
     assert!(start.len() >= 80, "{} corners", start.len());
     let mut pts: Vec<Option<Point2<f64>>> = start.iter().map(|p| Some(*p)).collect();

@@ -8,6 +8,9 @@ pub struct Image32 {
     pub data: Vec<f32>,
 }
 
+/// The binomial kernel (1 4 6 4 1)/16 of the pyramid.
+const KERNEL: [f32; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
+
 impl Image32 {
     pub fn from_gray(img: &GrayImage) -> Self {
         Self {
@@ -26,7 +29,7 @@ impl Image32 {
         x >= m && y >= m && x <= (self.width - 1) as f64 - m && y <= (self.height - 1) as f64 - m
     }
 
-    /// Bilinear value at (x, y); the caller keeps (x, y) inside.
+    /// Bilinear value at (x, y); coordinates outside are clamped to the border.
     pub fn sample(&self, x: f64, y: f64) -> f64 {
         let (x0, y0) = (x.floor().max(0.0), y.floor().max(0.0));
         let (ix, iy) = (
@@ -41,36 +44,57 @@ impl Image32 {
         a * (1.0 - fx) * (1.0 - fy) + b * fx * (1.0 - fy) + c * (1.0 - fx) * fy + d * fx * fy
     }
 
-    /// Central-difference gradient at (x, y), bilinearly interpolated.
-    pub fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
-        (
-            0.5 * (self.sample(x + 1.0, y) - self.sample(x - 1.0, y)),
-            0.5 * (self.sample(x, y + 1.0) - self.sample(x, y - 1.0)),
-        )
-    }
-
-    /// Binomial blur (1 4 6 4 1)/16 in both directions, then every second pixel.
-    pub fn half(&self) -> Self {
-        let k = [1.0f32, 4.0, 6.0, 4.0, 1.0];
-        let (w, h) = (self.width, self.height);
-        let clamp = |v: isize, n: usize| v.clamp(0, n as isize - 1) as usize;
-        let mut tmp = vec![0.0f32; w * h];
-        for y in 0..h {
-            for x in 0..w {
-                let s: f32 = (0..5)
-                    .map(|i| k[i] * self.at(clamp(x as isize + i as isize - 2, w), y))
-                    .sum();
-                tmp[y * w + x] = s / 16.0;
+    /// Samples the n × n grid (x + i, y + j) with one set of bilinear weights into `out`; the
+    /// caller keeps the grid at least one pixel inside the border.
+    pub(crate) fn window(&self, x: f64, y: f64, n: usize, out: &mut [f32]) {
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
+        let (w00, w10, w01, w11) = (
+            (1.0 - fx) * (1.0 - fy),
+            fx * (1.0 - fy),
+            (1.0 - fx) * fy,
+            fx * fy,
+        );
+        let (x0, y0, w) = (x0 as usize, y0 as usize, self.width);
+        for (j, row) in out.chunks_exact_mut(n).take(n).enumerate() {
+            let top = &self.data[(y0 + j) * w + x0..(y0 + j) * w + x0 + n + 1];
+            let bottom = &self.data[(y0 + j + 1) * w + x0..(y0 + j + 1) * w + x0 + n + 1];
+            for (i, o) in row.iter_mut().enumerate() {
+                *o = w00 * top[i] + w10 * top[i + 1] + w01 * bottom[i] + w11 * bottom[i + 1];
             }
         }
+    }
+
+    /// Binomial blur in both directions, then every second pixel (the pyramid's next level).
+    pub fn half(&self) -> Self {
+        let (w, h) = (self.width, self.height);
         let (hw, hh) = (w.div_ceil(2), h.div_ceil(2));
+        let clamp = |v: isize, n: usize| v.clamp(0, n as isize - 1) as usize;
+        // Horizontal pass, only at the even columns the vertical pass reads.
+        let mut tmp = vec![0.0f32; hw * h];
+        for y in 0..h {
+            let row = &self.data[y * w..(y + 1) * w];
+            for (xo, out) in tmp[y * hw..(y + 1) * hw].iter_mut().enumerate() {
+                let x = 2 * xo;
+                *out = if x >= 2 && x + 2 < w {
+                    KERNEL
+                        .iter()
+                        .zip(&row[x - 2..x + 3])
+                        .map(|(k, v)| k * v)
+                        .sum()
+                } else {
+                    (0..5)
+                        .map(|i| KERNEL[i] * row[clamp(x as isize + i as isize - 2, w)])
+                        .sum()
+                };
+            }
+        }
         let mut out = vec![0.0f32; hw * hh];
-        for y in 0..hh {
-            for x in 0..hw {
-                let s: f32 = (0..5)
-                    .map(|i| k[i] * tmp[clamp(2 * y as isize + i as isize - 2, h) * w + 2 * x])
-                    .sum();
-                out[y * hw + x] = s / 16.0;
+        for yo in 0..hh {
+            let rows: [usize; 5] =
+                std::array::from_fn(|i| clamp(2 * yo as isize + i as isize - 2, h) * hw);
+            for (x, o) in out[yo * hw..(yo + 1) * hw].iter_mut().enumerate() {
+                *o = (0..5).map(|i| KERNEL[i] * tmp[rows[i] + x]).sum();
             }
         }
         Self {
@@ -81,41 +105,10 @@ impl Image32 {
     }
 }
 
-impl Image32 {
-    /// Central-difference gradient images (x, y), computed once per level.
-    pub fn gradients(&self) -> (Image32, Image32) {
-        let (w, h) = (self.width, self.height);
-        let mut gx = vec![0.0f32; w * h];
-        let mut gy = vec![0.0f32; w * h];
-        for y in 0..h {
-            for x in 0..w {
-                let (xl, xr) = (x.saturating_sub(1), (x + 1).min(w - 1));
-                let (yu, yd) = (y.saturating_sub(1), (y + 1).min(h - 1));
-                gx[y * w + x] = (self.at(xr, y) - self.at(xl, y)) / (xr - xl).max(1) as f32;
-                gy[y * w + x] = (self.at(x, yd) - self.at(x, yu)) / (yd - yu).max(1) as f32;
-            }
-        }
-        let img = |data| Image32 {
-            width: w,
-            height: h,
-            data,
-        };
-        (img(gx), img(gy))
-    }
-}
-
-/// One pyramid level: the image and its gradient images.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Level {
-    pub image: Image32,
-    pub gx: Image32,
-    pub gy: Image32,
-}
-
 /// Image pyramid: level 0 is the image, each next level half the size.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pyramid {
-    pub levels: Vec<Level>,
+    pub levels: Vec<Image32>,
 }
 
 impl Pyramid {
@@ -128,13 +121,6 @@ impl Pyramid {
             }
             v.push(next);
         }
-        let levels = v
-            .into_iter()
-            .map(|image| {
-                let (gx, gy) = image.gradients();
-                Level { image, gx, gy }
-            })
-            .collect();
-        Self { levels }
+        Self { levels: v }
     }
 }

@@ -1,5 +1,5 @@
-use super::image32::{Image32, Level, Pyramid};
-use nalgebra::{Matrix2, Point2, SMatrix, SVector, Vector2};
+use super::image32::{Image32, Pyramid};
+use nalgebra::{Matrix2, Matrix6, Point2, Vector2, Vector6};
 
 /// Parameters of the pyramidal tracker (the names of OpenCV's calcOpticalFlowPyrLK where
 /// they exist, so that comparisons use the same settings).
@@ -26,7 +26,7 @@ impl Default for LkParams {
             levels: 3,
             iterations: 30,
             epsilon: 0.01,
-            affine_levels: 2,
+            affine_levels: 1,
             max_fb_error: 0.5,
         }
     }
@@ -55,163 +55,284 @@ pub struct Track {
     pub fb_error: f64,
 }
 
-/// Gauss–Newton on one level: the window around `x0` in `a` is found at `c` with warp `m` in
-/// `b` (forward additive; 6 parameters, or the 2 of a shift).
+/// Largest mean absolute intensity difference of a kept window (gray levels).
+const MAX_WINDOW_ERROR: f32 = 25.0;
+/// Smallest mean squared gradient of a trackable window (smaller eigenvalue).
+const MIN_EIGEN: f64 = 1e-2;
+
+/// Partial sums per reduction; the windows are zero-padded to a multiple of it.
+const LANES: usize = 8;
+
+/// Σ a·b over zero-padded vectors, in lanes the compiler vectorizes.
+fn dot(a: &[f32], b: &[f32]) -> f64 {
+    let mut acc = [0.0f32; LANES];
+    for (x, y) in a.chunks_exact(LANES).zip(b.chunks_exact(LANES)) {
+        for k in 0..LANES {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    acc.iter().map(|&v| f64::from(v)).sum()
+}
+
+/// The template window of a point on one level (inverse compositional LK, Baker–Matthews):
+/// its intensities and gradients and the inverse Gauss–Newton matrices, computed once so
+/// that each iteration only samples the other image.
+struct Template {
+    /// Pixels in the window (the vectors are padded with zeros beyond).
+    count: usize,
+    values: Vec<f32>,
+    /// The steepest-descent images of the affine warp: gx, gy, gx·dx, gx·dy, gy·dx, gy·dy.
+    steepest: [Vec<f32>; 6],
+    shift_inverse: Matrix2<f64>,
+    affine_inverse: Option<Matrix6<f64>>,
+}
+
+impl Template {
+    /// Samples the window around `x0` (and a one-pixel rim for central-difference gradients).
+    fn new(img: &Image32, x0: Vector2<f64>, h: usize, affine: bool) -> Result<Self, TrackStatus> {
+        let (n, side) = (2 * h + 3, 2 * h + 1);
+        let mut grid = vec![0.0f32; n * n];
+        let corner = x0.add_scalar(-(h as f64 + 1.0));
+        img.window(corner.x, corner.y, n, &mut grid);
+        let cap = side * side;
+        let mut values = Vec::with_capacity(cap);
+        let mut steepest: [Vec<f32>; 6] = std::array::from_fn(|_| Vec::with_capacity(cap));
+        for j in 1..=side {
+            for i in 1..=side {
+                let k = j * n + i;
+                let (x, y) = (
+                    0.5 * (grid[k + 1] - grid[k - 1]),
+                    0.5 * (grid[k + n] - grid[k - n]),
+                );
+                let (dx, dy) = (i as f32 - (h + 1) as f32, j as f32 - (h + 1) as f32);
+                values.push(grid[k]);
+                for (q, v) in [x, y, x * dx, x * dy, y * dx, y * dy]
+                    .into_iter()
+                    .enumerate()
+                {
+                    steepest[q].push(v);
+                }
+            }
+        }
+        let padded = cap.next_multiple_of(LANES);
+        values.resize(padded, 0.0);
+        for v in &mut steepest {
+            v.resize(padded, 0.0);
+        }
+        let params = if affine { 6 } else { 2 };
+        let mut hessian = Matrix6::<f64>::zeros();
+        for q in 0..params {
+            for r in 0..=q {
+                hessian[(q, r)] = dot(&steepest[q], &steepest[r]);
+                hessian[(r, q)] = hessian[(q, r)];
+            }
+        }
+        let shift: Matrix2<f64> = hessian.fixed_view::<2, 2>(0, 0).into_owned();
+        if shift.symmetric_eigenvalues().min() / (cap as f64) < MIN_EIGEN {
+            return Err(TrackStatus::Flat);
+        }
+        Ok(Self {
+            count: cap,
+            values,
+            steepest,
+            shift_inverse: shift.try_inverse().ok_or(TrackStatus::Flat)?,
+            affine_inverse: if affine { hessian.try_inverse() } else { None },
+        })
+    }
+
+    /// Σ steepestᵀ · (I − T) over the window from the warped samples `warped` of the other
+    /// image, and the mean absolute residual. Eight lanes of partial sums let the compiler
+    /// vectorize the reductions (it may not reorder floating-point sums itself).
+    fn residual_sum(&self, warped: &[f32]) -> ([f64; 6], f32) {
+        let mut acc = [[0.0f32; LANES]; 7];
+        let pairs = warped
+            .chunks_exact(LANES)
+            .zip(self.values.chunks_exact(LANES));
+        for (c, (w, t)) in pairs.enumerate() {
+            let e: [f32; LANES] = std::array::from_fn(|k| w[k] - t[k]);
+            for (a, sd) in acc.iter_mut().zip(&self.steepest) {
+                let sd = &sd[c * LANES..(c + 1) * LANES];
+                for k in 0..LANES {
+                    a[k] += sd[k] * e[k];
+                }
+            }
+            for k in 0..LANES {
+                acc[6][k] += e[k].abs();
+            }
+        }
+        let sums = acc.map(|lanes| lanes.iter().map(|&v| f64::from(v)).sum::<f64>());
+        (
+            [sums[0], sums[1], sums[2], sums[3], sums[4], sums[5]],
+            sums[6] as f32 / self.count as f32,
+        )
+    }
+}
+
+/// The other image sampled on the warped window c + M d (d on the (2h + 1)² grid); a pure
+/// shift samples with one set of bilinear weights.
+fn warp_window(img: &Image32, c: Vector2<f64>, m: &Matrix2<f64>, h: usize, out: &mut [f32]) {
+    let side = 2 * h + 1;
+    if *m == Matrix2::identity() {
+        img.window(c.x - h as f64, c.y - h as f64, side, out);
+        return;
+    }
+    // Along a row the warp steps by the first column of M: 16.16 fixed point keeps the inner
+    // loop free of float-to-int conversions (rounding error < 2e-4 px over a row).
+    const ONE: f64 = 65536.0;
+    let (hf, w, d) = (h as f64, img.width, &img.data);
+    let (sx, sy) = (
+        (m[(0, 0)] * ONE).round() as i64,
+        (m[(1, 0)] * ONE).round() as i64,
+    );
+    for j in 0..side {
+        let dy = j as f64 - hf;
+        let x = c.x + m[(0, 1)] * dy - m[(0, 0)] * hf;
+        let y = c.y + m[(1, 1)] * dy - m[(1, 0)] * hf;
+        let (mut xf, mut yf) = ((x * ONE).round() as i64, (y * ONE).round() as i64);
+        for o in &mut out[j * side..(j + 1) * side] {
+            let (ix, iy) = ((xf >> 16) as usize, (yf >> 16) as usize);
+            let fx = (xf & 0xFFFF) as f32 * (1.0 / 65536.0);
+            let fy = (yf & 0xFFFF) as f32 * (1.0 / 65536.0);
+            let i = iy * w + ix;
+            let top = d[i] + fx * (d[i + 1] - d[i]);
+            let bottom = d[i + w] + fx * (d[i + w + 1] - d[i + w]);
+            *o = top + fy * (bottom - top);
+            xf += sx;
+            yf += sy;
+        }
+    }
+}
+
+/// Inverse-compositional Gauss–Newton on one level: the window around `x0` in `a` found at
+/// `c` with warp `m` in `b` (6 parameters, or the 2 of a shift); returns the last mean
+/// absolute residual too.
+#[allow(clippy::too_many_arguments)]
 fn solve_level(
     a: &Image32,
-    b: &Level,
+    b: &Image32,
     x0: Vector2<f64>,
     mut c: Vector2<f64>,
     mut m: Matrix2<f64>,
     affine: bool,
     p: &LkParams,
-) -> Result<(Vector2<f64>, Matrix2<f64>), TrackStatus> {
-    let h = p.half_window as isize;
-    let margin = 1.5 + (p.half_window as f64) * 1.5;
-    if !a.inside(x0.x, x0.y, margin) {
+) -> Result<(Vector2<f64>, Matrix2<f64>, f32), TrackStatus> {
+    let h = p.half_window;
+    if !a.inside(x0.x, x0.y, h as f64 + 3.0) {
         return Err(TrackStatus::OutOfImage);
     }
-    let offsets: Vec<Vector2<f64>> = (-h..=h)
-        .flat_map(|v| (-h..=h).map(move |u| Vector2::new(u as f64, v as f64)))
-        .collect();
-    let template: Vec<f64> = offsets
-        .iter()
-        .map(|d| a.sample(x0.x + d.x, x0.y + d.y))
-        .collect();
-    let (gxi, gyi, b) = (&b.gx, &b.gy, &b.image);
+    let t = Template::new(a, x0, h, affine)?;
+    // Shift-only levels ignore the guessed warp, as the coarse levels only seed the fine one.
+    let guess = m;
+    if !affine {
+        m = Matrix2::identity();
+    }
+    let mut warped = vec![0.0f32; t.values.len()];
+    let mut error = f32::INFINITY;
     for _ in 0..p.iterations {
-        if !b.inside(c.x, c.y, margin) {
+        // The warped window's reach: |M|∞ · h from the centre, plus the bilinear pixel.
+        let reach = (m[(0, 0)].abs() + m[(0, 1)].abs()).max(m[(1, 0)].abs() + m[(1, 1)].abs());
+        if !(reach < 4.0 && b.inside(c.x, c.y, reach * h as f64 + 2.0)) {
             return Err(TrackStatus::OutOfImage);
         }
-        let mut hess = SMatrix::<f64, 6, 6>::zeros();
-        let mut grad = SVector::<f64, 6>::zeros();
-        for (d, t) in offsets.iter().zip(&template) {
-            let w = c + m * d;
-            let r = b.sample(w.x, w.y) - t;
-            let (gx, gy) = (gxi.sample(w.x, w.y), gyi.sample(w.x, w.y));
-            let j = SVector::<f64, 6>::from([gx, gy, gx * d.x, gx * d.y, gy * d.x, gy * d.y]);
-            hess.syger(1.0, &j, &j, 1.0);
-            grad += j * r;
+        warp_window(b, c, &m, h, &mut warped);
+        let (g, e) = t.residual_sum(&warped);
+        error = e;
+        let g = Vector6::from(g);
+        let (dc, dm) = match (&t.affine_inverse, affine) {
+            (Some(inv), true) => {
+                let s = inv * g;
+                (
+                    Vector2::new(s[0], s[1]),
+                    Matrix2::new(s[2], s[3], s[4], s[5]),
+                )
+            }
+            _ => (t.shift_inverse * Vector2::new(g[0], g[1]), Matrix2::zeros()),
+        };
+        // W ← W ∘ W(Δ)⁻¹: M' = M (I + ΔM)⁻¹, c' = c − M' Δc.
+        let inc = (Matrix2::identity() + dm)
+            .try_inverse()
+            .ok_or(TrackStatus::Diverged)?;
+        m *= inc;
+        let step = m * dc;
+        c -= step;
+        let moved = step.norm() + (p.half_window as f64) * dm.abs().max();
+        if !moved.is_finite() {
+            return Err(TrackStatus::Diverged);
         }
-        let n = offsets.len() as f64;
-        let shift = hess.fixed_view::<2, 2>(0, 0).into_owned();
-        let min_eig = shift.symmetric_eigenvalues().min() / n;
-        if min_eig < 1e-2 {
-            return Err(TrackStatus::Flat);
-        }
-        let step = if affine {
-            hess.cholesky().map(|ch| ch.solve(&(-grad)))
-        } else {
-            let g2 = Vector2::new(grad[0], grad[1]);
-            shift.cholesky().map(|ch| {
-                let s = ch.solve(&(-g2));
-                SVector::<f64, 6>::from([s.x, s.y, 0.0, 0.0, 0.0, 0.0])
-            })
-        }
-        .ok_or(TrackStatus::Flat)?;
-        c += Vector2::new(step[0], step[1]);
-        m += Matrix2::new(step[2], step[3], step[4], step[5]);
-        let moved = (step[0].powi(2) + step[1].powi(2)).sqrt()
-            + (p.half_window as f64)
-                * (step[2].abs() + step[3].abs() + step[4].abs() + step[5].abs());
         if moved < p.epsilon {
             break;
         }
     }
-    Ok((c, m))
+    Ok((c, if affine { m } else { guess }, error))
 }
 
-/// Tracks one point from `from` to `to` through the pyramids, coarse to fine.
+/// Tracks one point from `from` to `to` through the pyramids, coarse to fine; returns the
+/// position, the warp and the finest level's mean absolute residual.
 fn track_one(
     from: &Pyramid,
     to: &Pyramid,
     p0: Point2<f64>,
     guess: Matrix2<f64>,
     p: &LkParams,
-) -> Result<(Point2<f64>, Matrix2<f64>), TrackStatus> {
+) -> Result<(Point2<f64>, Matrix2<f64>, f32), TrackStatus> {
     let levels = from.levels.len().min(to.levels.len());
-    let (mut c, mut m) = (p0.coords, guess);
+    let (mut c, mut m, mut error) = (p0.coords, guess, f32::INFINITY);
     for level in (0..levels).rev() {
         let s = f64::from(1u32 << level);
-        let affine = level < p.affine_levels;
-        let (cl, ml) = solve_level(
-            &from.levels[level].image,
+        let (cl, ml, e) = solve_level(
+            &from.levels[level],
             &to.levels[level],
             p0.coords / s,
             c / s,
             m,
-            affine,
+            level < p.affine_levels,
             p,
         )?;
-        (c, m) = (cl * s, ml);
+        (c, m, error) = (cl * s, ml, e);
     }
-    Ok((Point2::from(c), m))
+    Ok((Point2::from(c), m, error))
 }
 
-/// Mean absolute intensity difference between the windows, the divergence test.
-fn window_error(
-    a: &Image32,
-    b: &Image32,
-    p0: Point2<f64>,
-    p1: Point2<f64>,
-    m: &Matrix2<f64>,
-    h: isize,
-) -> f64 {
-    let mut sum = 0.0;
-    let mut n = 0.0;
-    for v in -h..=h {
-        for u in -h..=h {
-            let d = Vector2::new(u as f64, v as f64);
-            let w = p1.coords + m * d;
-            sum += (b.sample(w.x, w.y) - a.sample(p0.x + d.x, p0.y + d.y)).abs();
-            n += 1.0;
-        }
-    }
-    sum / n
-}
-
-/// Tracks points from one image to the next with a forward–backward check.
+/// Tracks points from one image to the next with a forward–backward check, one thread (run
+/// several calls in parallel for more).
 pub fn track(from: &Pyramid, to: &Pyramid, points: &[Point2<f64>], p: &LkParams) -> Vec<Track> {
     points
         .iter()
-        .map(|&p0| {
-            let failed = |status| Track {
-                position: p0,
-                affine: Matrix2::identity(),
-                status,
-                fb_error: f64::NAN,
-            };
-            let (p1, m) = match track_one(from, to, p0, Matrix2::identity(), p) {
-                Ok(r) => r,
-                Err(s) => return failed(s),
-            };
-            if window_error(
-                &from.levels[0].image,
-                &to.levels[0].image,
-                p0,
-                p1,
-                &m,
-                p.half_window as isize,
-            ) > 25.0
-            {
-                return failed(TrackStatus::Diverged);
-            }
-            let inv = m.try_inverse().unwrap_or_else(Matrix2::identity);
-            let fb = match track_one(to, from, p1, inv, p) {
-                Ok((back, _)) => (back - p0).norm(),
-                Err(_) => f64::INFINITY,
-            };
-            let status = if fb <= p.max_fb_error {
-                TrackStatus::Tracked
-            } else {
-                TrackStatus::ForwardBackward
-            };
-            Track {
-                position: p1,
-                affine: m,
-                status,
-                fb_error: fb,
-            }
-        })
+        .map(|&p0| track_point(from, to, p0, p))
         .collect()
+}
+
+fn track_point(from: &Pyramid, to: &Pyramid, p0: Point2<f64>, p: &LkParams) -> Track {
+    let failed = |status| Track {
+        position: p0,
+        affine: Matrix2::identity(),
+        status,
+        fb_error: f64::NAN,
+    };
+    if !(p0.x.is_finite() && p0.y.is_finite()) {
+        return failed(TrackStatus::OutOfImage);
+    }
+    let (p1, m, error) = match track_one(from, to, p0, Matrix2::identity(), p) {
+        Ok(r) => r,
+        Err(s) => return failed(s),
+    };
+    if error > MAX_WINDOW_ERROR {
+        return failed(TrackStatus::Diverged);
+    }
+    let inv = m.try_inverse().unwrap_or_else(Matrix2::identity);
+    let fb = match track_one(to, from, p1, inv, p) {
+        Ok((back, _, _)) => (back - p0).norm(),
+        Err(_) => f64::INFINITY,
+    };
+    let status = if fb <= p.max_fb_error {
+        TrackStatus::Tracked
+    } else {
+        TrackStatus::ForwardBackward
+    };
+    Track {
+        position: p1,
+        affine: m,
+        status,
+        fb_error: fb,
+    }
 }

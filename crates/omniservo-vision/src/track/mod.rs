@@ -2,6 +2,10 @@
 //! affine at the fine levels, so that the image rotation of a robot turning in place does
 //! not bias the tracks (a translation-only window drifts by ~0.1 px per 1.5°).
 //!
+//! The solver is inverse compositional (Baker–Matthews): the template's gradients and
+//! Gauss–Newton matrix are computed once per level, each iteration only resamples the other
+//! image, and a pure shift samples with one set of bilinear weights.
+//!
 //! Written by hand: kornia-imgproc's LK takes only a translation model in a fixed 21-px
 //! window, and imageproc has no pyramids or optical flow.
 
@@ -11,6 +15,6 @@ mod lk;
 mod sequence;
 
 pub use corners::{shi_tomasi, CornerParams};
-pub use image32::{Image32, Level, Pyramid};
+pub use image32::{Image32, Pyramid};
 pub use lk::{track, LkParams, Track, TrackStatus};
-pub use sequence::{track_sequence, Tracks};
+pub use sequence::{track_sequence, SequenceTracker, Tracks};
