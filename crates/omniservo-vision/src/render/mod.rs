@@ -1,9 +1,11 @@
 //! Ray casting: a ray per (sub-)pixel through the inverse camera model, intersected with the
 //! room's planes and boxes, shaded by a procedural texture.
 
+mod rays;
 mod room;
 mod texture;
 
+use rays::RayTable;
 pub use room::{Hit, Room3, Slab};
 pub use texture::texture;
 
@@ -21,16 +23,22 @@ pub struct RenderedScene {
     pub camera_height: f64,
 }
 
-/// Renders [`RenderedScene`]s: `samples`² rays per pixel (antialiasing), deterministic.
+/// Renders [`RenderedScene`]s, deterministic; pixels that straddle a texture edge, an
+/// occlusion or the mirror's rim are antialiased with `samples`² rays.
 #[derive(Debug, Clone)]
 pub struct Renderer {
     pub scene: RenderedScene,
     pub samples: u32,
+    table: std::sync::OnceLock<RayTable>,
 }
 
 impl Renderer {
     pub fn new(scene: RenderedScene) -> Self {
-        Self { scene, samples: 3 }
+        Self {
+            scene,
+            samples: 3,
+            table: std::sync::OnceLock::new(),
+        }
     }
 
     /// The camera centre in the world at a robot pose.
@@ -52,38 +60,127 @@ impl Renderer {
             .cast(&self.centre(pose), &Self::to_world(pose, &ray))
     }
 
-    /// Mean texture over the pixel's sub-samples, 0 outside the valid image region.
-    fn shade(&self, pose: &Pose2, u: u32, v: u32) -> u8 {
-        let n = self.samples.max(1);
-        let mut sum = 0.0;
-        let mut count = 0;
-        for i in 0..n {
-            for j in 0..n {
-                let du = (f64::from(i) + 0.5) / f64::from(n) - 0.5;
-                let dv = (f64::from(j) + 0.5) / f64::from(n) - 0.5;
-                let px = Point2::new(f64::from(u) + du, f64::from(v) + dv);
-                if let Some(h) = self.hit(pose, &px) {
-                    sum += texture(&h);
-                    count += 1;
-                }
-            }
-        }
-        if count == 0 {
-            0
+    /// The robot-frame rays through the pixel corners, computed once per camera.
+    fn table(&self) -> std::borrow::Cow<'_, RayTable> {
+        let cached = self.table.get_or_init(|| RayTable::new(&self.scene.camera));
+        if cached.camera == self.scene.camera {
+            std::borrow::Cow::Borrowed(cached)
         } else {
-            // Partly covered pixels at the mirror's rim fade to black.
-            (255.0 * sum / f64::from(n * n)).round().clamp(0.0, 255.0) as u8
+            // The scene's camera was changed after the first render: build afresh.
+            std::borrow::Cow::Owned(RayTable::new(&self.scene.camera))
         }
     }
 
-    /// The image seen from `pose`, rows in parallel.
+    /// What a robot-frame ray from `pose` sees: the texture's gray level and the cell it lies
+    /// in (equal cells on all four corners of a pixel mean one uniform gray inside it).
+    fn look(&self, pose: &Pose2, ray: &Vector3<f64>) -> Option<(f64, u64)> {
+        let hit = self
+            .scene
+            .room
+            .cast(&self.centre(pose), &Self::to_world(pose, ray))?;
+        Some(texture::shade(&hit))
+    }
+
+    /// Mean texture over `samples`² sub-samples of pixel (u, v): rays interpolated between
+    /// the corner rays, or through the exact model at the mirror's rim; 0 where unlit.
+    fn supersample(&self, pose: &Pose2, table: &RayTable, u: u32, v: u32) -> f64 {
+        let n = self.samples.max(1);
+        let corners = table.corners(u, v);
+        let mut sum = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                let a = (f64::from(i) + 0.5) / f64::from(n);
+                let b = (f64::from(j) + 0.5) / f64::from(n);
+                let ray = match corners {
+                    Some([c00, c10, c01, c11]) => Some(
+                        (c00 * ((1.0 - a) * (1.0 - b))
+                            + c10 * (a * (1.0 - b))
+                            + c01 * ((1.0 - a) * b)
+                            + c11 * (a * b))
+                            .normalize(),
+                    ),
+                    None => {
+                        let px = Point2::new(f64::from(u) + a - 0.5, f64::from(v) + b - 0.5);
+                        self.scene.camera.unproject(&px).map(|r| r.into_inner())
+                    }
+                };
+                if let Some((g, _)) = ray.and_then(|r| self.look(pose, &r)) {
+                    sum += g;
+                }
+            }
+        }
+        // Partly covered pixels at the mirror's rim fade to black.
+        sum / f64::from(n * n)
+    }
+
+    /// The image seen from `pose`, rows of blocks in parallel, deterministic. Rays go through
+    /// the corners of 4×4-pixel blocks first: a block whose four corners see one texture cell
+    /// (cells are convex, and far larger than a block) takes its gray; any other block is
+    /// resolved pixel by pixel in the same way, and a pixel that straddles an edge, an
+    /// occlusion or the mirror's rim is supersampled.
     pub fn render(&self, pose: &Pose2) -> GrayImage {
+        let table = self.table();
         let (w, h) = (self.scene.camera.width, self.scene.camera.height);
-        let rows: Vec<Vec<u8>> = (0..h)
+        let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
+        let coarse: Vec<Option<(f64, u64)>> = (0..=bh)
             .into_par_iter()
-            .map(|v| (0..w).map(|u| self.shade(pose, u, v)).collect())
+            .flat_map_iter(|j| {
+                let table = &table;
+                (0..=bw).map(move |i| {
+                    let (u, v) = ((i * BLOCK).min(w), (j * BLOCK).min(h));
+                    table.ray(u, v).and_then(|r| self.look(pose, &r))
+                })
+            })
             .collect();
-        GrayImage::from_raw(w, h, rows.concat()).expect("buffer has width × height bytes")
+        let stride = (bw + 1) as usize;
+        let bands: Vec<Vec<u8>> = (0..bh)
+            .into_par_iter()
+            .map(|j| {
+                let v0 = j * BLOCK;
+                let mut band = vec![0u8; (BLOCK.min(h - v0) * w) as usize];
+                for i in 0..bw {
+                    let k = j as usize * stride + i as usize;
+                    let quad = [
+                        coarse[k],
+                        coarse[k + 1],
+                        coarse[k + stride],
+                        coarse[k + stride + 1],
+                    ];
+                    let block = Block {
+                        u0: i * BLOCK,
+                        v0,
+                        cols: BLOCK.min(w - i * BLOCK),
+                        rows: BLOCK.min(h - v0),
+                    };
+                    match uniform(&quad) {
+                        Some(gray) => block.fill(&mut band, w, |_, _| gray),
+                        None if quad.iter().all(Option::is_none)
+                            && block.all(|u, v| table.dark(u, v)) => {}
+                        None => self.resolve(pose, &table, &block, &mut band, w),
+                    }
+                }
+                band
+            })
+            .collect();
+        GrayImage::from_raw(w, h, bands.concat()).expect("buffer has width × height bytes")
+    }
+
+    /// A block pixel by pixel: rays through its pixel corners, supersampling where needed.
+    fn resolve(&self, pose: &Pose2, table: &RayTable, b: &Block, band: &mut [u8], width: u32) {
+        let n = (b.cols + 1) as usize;
+        let seen: Vec<Option<(f64, u64)>> = (0..=b.rows)
+            .flat_map(|dv| (0..=b.cols).map(move |du| (b.u0 + du, b.v0 + dv)))
+            .map(|(u, v)| table.ray(u, v).and_then(|r| self.look(pose, &r)))
+            .collect();
+        b.fill(band, width, |u, v| {
+            let k = (v - b.v0) as usize * n + (u - b.u0) as usize;
+            let quad = [seen[k], seen[k + 1], seen[k + n], seen[k + n + 1]];
+            match uniform(&quad) {
+                Some(gray) => gray,
+                None if quad.iter().all(Option::is_none) && table.dark(u, v) => 0.0,
+                None => self.supersample(pose, table, u, v),
+            }
+        });
     }
 
     /// Where the scene point seen at `pixel` from `from` appears from `to`: the exact image
@@ -101,5 +198,43 @@ impl Renderer {
         self.scene
             .camera
             .project(&Vector3::new(local.x, local.y, d.z))
+    }
+}
+
+/// Side of the blocks the renderer first tries to fill uniformly, pixels.
+const BLOCK: u32 = 4;
+
+/// The gray of four corner looks that all see the same texture cell.
+fn uniform(quad: &[Option<(f64, u64)>; 4]) -> Option<f64> {
+    let first = quad[0]?;
+    quad.iter()
+        .all(|q| q.is_some_and(|q| q.1 == first.1))
+        .then_some(first.0)
+}
+
+/// A rectangle of pixels inside a band of `BLOCK` image rows starting at row `v0`.
+struct Block {
+    u0: u32,
+    v0: u32,
+    cols: u32,
+    rows: u32,
+}
+
+impl Block {
+    fn pixels(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        (self.v0..self.v0 + self.rows)
+            .flat_map(move |v| (self.u0..self.u0 + self.cols).map(move |u| (u, v)))
+    }
+
+    fn all(&self, f: impl Fn(u32, u32) -> bool) -> bool {
+        self.pixels().all(|(u, v)| f(u, v))
+    }
+
+    /// Writes gray levels in [0, 1] into the band (rows `v0`.., `width` pixels each).
+    fn fill(&self, band: &mut [u8], width: u32, gray: impl Fn(u32, u32) -> f64) {
+        for (u, v) in self.pixels() {
+            let k = ((v - self.v0) * width + u) as usize;
+            band[k] = (255.0 * gray(u, v)).round().clamp(0.0, 255.0) as u8;
+        }
     }
 }

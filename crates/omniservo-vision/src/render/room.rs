@@ -50,27 +50,33 @@ impl Default for Room3 {
     }
 }
 
-/// Entry distance of a ray into a box (slab test), if it enters in front of the origin.
-fn enter_box(o: &Point3<f64>, d: &Vector3<f64>, s: &Slab) -> Option<(f64, usize)> {
-    let (mut t0, mut t1, mut axis) = (f64::NEG_INFINITY, f64::INFINITY, 0);
+/// Entry distance and face of a ray into a box (slab test with the ray's inverse direction
+/// `inv`, zero components marked by `None`), if it enters in front of the origin and before
+/// `limit`.
+fn enter_box(o: &Point3<f64>, inv: &[Option<f64>; 3], s: &Slab, limit: f64) -> Option<(f64, u32)> {
+    let (mut t0, mut t1, mut face) = (f64::NEG_INFINITY, limit, 0);
     for k in 0..3 {
-        if d[k].abs() < 1e-15 {
+        let Some(inv) = inv[k] else {
             if o[k] < s.min[k] || o[k] > s.max[k] {
                 return None;
             }
             continue;
-        }
-        let (a, b) = ((s.min[k] - o[k]) / d[k], (s.max[k] - o[k]) / d[k]);
-        let (near, far) = if a < b { (a, b) } else { (b, a) };
+        };
+        let (a, b) = ((s.min[k] - o[k]) * inv, (s.max[k] - o[k]) * inv);
+        let (near, far, f) = if a < b {
+            (a, b, 2 * k)
+        } else {
+            (b, a, 2 * k + 1)
+        };
         if near > t0 {
-            (t0, axis) = (near, k);
+            (t0, face) = (near, f as u32);
         }
         t1 = t1.min(far);
+        if t0 > t1 {
+            return None;
+        }
     }
-    (t0 <= t1 && t0 > 1e-9).then(|| {
-        let face = 2 * axis + usize::from(d[axis] < 0.0);
-        (t0, face)
-    })
+    (t0 > 1e-9).then_some((t0, face))
 }
 
 /// The two coordinates spanning a face perpendicular to `axis`.
@@ -86,55 +92,38 @@ impl Room3 {
     /// The first surface a ray from inside the room meets.
     pub fn cast(&self, o: &Point3<f64>, d: &Vector3<f64>) -> Option<Hit> {
         let d = d.try_normalize(1e-15)?;
-        let mut best = self.exit(o, &d)?;
+        let inv: [Option<f64>; 3] =
+            std::array::from_fn(|k| (d[k].abs() > 1e-15).then(|| 1.0 / d[k]));
+        let (mut t, mut surface, mut axis) = self.exit(o, &inv)?;
         for (k, s) in self.boxes.iter().enumerate() {
-            if let Some((t, face)) = enter_box(o, &d, s) {
-                if t < best.t {
-                    let point = o + d * t;
-                    best = Hit {
-                        point,
-                        t,
-                        surface: 6 + 6 * k as u32 + face as u32,
-                        uv: face_uv(&point, face / 2),
-                    };
+            if let Some((tb, face)) = enter_box(o, &inv, s, t) {
+                if tb < t {
+                    (t, surface, axis) = (tb, 6 + 6 * k as u32 + face, face as usize / 2);
                 }
             }
         }
-        Some(best)
-    }
-
-    /// Where the ray leaves the room's box (walls, floor, ceiling).
-    fn exit(&self, o: &Point3<f64>, d: &Vector3<f64>) -> Option<Hit> {
-        let bounds = [self.x, self.y, (0.0, self.height)];
-        let mut best: Option<(f64, usize, bool)> = None;
-        for (k, (lo, hi)) in bounds.iter().enumerate() {
-            let (plane, high) = if d[k] > 1e-15 {
-                (*hi, true)
-            } else if d[k] < -1e-15 {
-                (*lo, false)
-            } else {
-                continue;
-            };
-            let t = (plane - o[k]) / d[k];
-            if t > 1e-9 && best.is_none_or(|b| t < b.0) {
-                best = Some((t, k, high));
-            }
-        }
-        let (t, k, high) = best?;
         let point = o + d * t;
-        let surface = match (k, high) {
-            (0, false) => 0,
-            (0, true) => 1,
-            (1, false) => 2,
-            (1, true) => 3,
-            (_, false) => 4,
-            (_, true) => 5,
-        };
         Some(Hit {
             point,
             t,
             surface,
-            uv: face_uv(&point, k),
+            uv: face_uv(&point, axis),
         })
+    }
+
+    /// Where the ray leaves the room's box (walls, floor, ceiling): distance, surface, axis.
+    fn exit(&self, o: &Point3<f64>, inv: &[Option<f64>; 3]) -> Option<(f64, u32, usize)> {
+        let bounds = [self.x, self.y, (0.0, self.height)];
+        let mut best: Option<(f64, u32, usize)> = None;
+        for (k, (lo, hi)) in bounds.iter().enumerate() {
+            let Some(inv) = inv[k] else { continue };
+            let (plane, high) = if inv > 0.0 { (*hi, 1) } else { (*lo, 0) };
+            let t = (plane - o[k]) * inv;
+            if t > 1e-9 && best.is_none_or(|b| t < b.0) {
+                // Walls 0–3 (x low, x high, y low, y high), floor 4, ceiling 5.
+                best = Some((t, 2 * k as u32 + high, k));
+            }
+        }
+        best
     }
 }

@@ -12,12 +12,29 @@ fn hash(a: u64, b: i64, c: i64) -> f64 {
     (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// Gray level in [0, 1] of a surface point: cells of 0.4 m with a random gray each (corners
-/// everywhere, for trackers), modulated by 1.6 m cells so that no two patches look alike.
-pub fn texture(h: &Hit) -> f64 {
+/// ⌊x⌋ without a libm call (baseline x86-64 has no rounding instruction); |x| < 2⁶³.
+fn floor(x: f64) -> i64 {
+    let t = x as i64;
+    t - i64::from((t as f64) > x)
+}
+
+/// Side of the fine texture cells, metres; the coarse cells are four of them.
+const CELL: f64 = 0.4;
+
+/// Gray level in [0, 1] of a surface point and its 0.4 m texture cell (points in equal cells
+/// have equal gray): each cell a random gray (corners everywhere, for trackers), modulated
+/// by 1.6 m cells so that no two patches look alike.
+pub fn shade(h: &Hit) -> (f64, u64) {
     let (a, b) = h.uv;
+    let (i, j) = (floor(a / CELL), floor(b / CELL));
     let s = u64::from(h.surface);
-    let fine = hash(s, (a / 0.4).floor() as i64, (b / 0.4).floor() as i64);
-    let coarse = hash(s + 1000, (a / 1.6).floor() as i64, (b / 1.6).floor() as i64);
-    0.1 + 0.8 * (0.7 * fine + 0.3 * coarse)
+    let fine = hash(s, i, j);
+    let coarse = hash(s + 1000, i.div_euclid(4), j.div_euclid(4));
+    let cell = (s << 48) ^ ((i as u64 & 0xFF_FFFF) << 24) ^ (j as u64 & 0xFF_FFFF);
+    (0.1 + 0.8 * (0.7 * fine + 0.3 * coarse), cell)
+}
+
+/// Gray level in [0, 1] of a surface point (see [`shade`]).
+pub fn texture(h: &Hit) -> f64 {
+    shade(h).0
 }
