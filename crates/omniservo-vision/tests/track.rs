@@ -137,3 +137,39 @@ fn turning_in_place_does_not_drift() {
         "the rotation test does not exercise the warp: {s:.3} vs {a:.3}"
     );
 }
+
+#[test]
+fn long_slow_sequences_do_not_drift() {
+    // 60 frames of 2 cm and 0.2° each, as the loop sees at 10 Hz: the keyframe tracker stays
+    // within a tenth of a pixel of the truth where chaining frame to frame would accumulate.
+    use omniservo_vision::track::SequenceTracker;
+    let poses: Vec<Pose2> = (0..=60)
+        .map(|k| Pose2::from_degrees(0.5, -7.0 + 0.02 * k as f64, 10.0 + 0.2 * k as f64))
+        .collect();
+    let r = renderer();
+    let cam = r.scene.camera;
+    let frames: Vec<_> = poses.iter().map(|p| r.render(p)).collect();
+    let valid = omniservo_vision::frontend::window_inside(&cam, 16.0);
+    let mut tracker = SequenceTracker::from_corners(
+        &frames[0],
+        &CornerParams::default(),
+        LkParams::default(),
+        valid,
+    );
+    let start: Vec<Point2<f64>> = tracker.current.iter().flatten().copied().collect();
+    for f in &frames[1..] {
+        tracker.push(f);
+    }
+    let e: Vec<f64> = start
+        .iter()
+        .zip(&tracker.current)
+        .filter_map(|(p0, p)| Some((r.motion(&poses[0], &poses[60], p0)? - (*p)?).norm()))
+        .collect();
+    let m = median(&e);
+    eprintln!(
+        "after 60 frames: {} tracked, median error {m:.4} px",
+        e.len()
+    );
+    assert!(e.len() >= 70, "{} tracked", e.len());
+    assert!(m <= 0.1, "median error {m:.3} px after 60 frames");
+}

@@ -57,6 +57,8 @@ pub struct Track {
 
 /// Largest mean absolute intensity difference of a kept window (gray levels).
 const MAX_WINDOW_ERROR: f32 = 25.0;
+/// Largest deviation from the identity of a warp that shift-only levels treat as none.
+const NEAR_IDENTITY: f64 = 0.05;
 /// Smallest mean squared gradient of a trackable window (smaller eigenvalue).
 const MIN_EIGEN: f64 = 1e-2;
 
@@ -221,9 +223,10 @@ fn solve_level(
         return Err(TrackStatus::OutOfImage);
     }
     let t = Template::new(a, x0, h, affine)?;
-    // Shift-only levels ignore the guessed warp, as the coarse levels only seed the fine one.
+    // Shift-only levels keep a guessed warp only when it matters (a guided search under a
+    // known rotation); a near-identity one is dropped for the one-weight sampling path.
     let guess = m;
-    if !affine {
+    if !affine && (m - Matrix2::identity()).abs().max() < NEAR_IDENTITY {
         m = Matrix2::identity();
     }
     let mut warped = vec![0.0f32; t.values.len()];
@@ -272,11 +275,12 @@ fn track_one(
     from: &Pyramid,
     to: &Pyramid,
     p0: Point2<f64>,
+    at: Point2<f64>,
     guess: Matrix2<f64>,
     p: &LkParams,
 ) -> Result<(Point2<f64>, Matrix2<f64>, f32), TrackStatus> {
     let levels = from.levels.len().min(to.levels.len());
-    let (mut c, mut m, mut error) = (p0.coords, guess, f32::INFINITY);
+    let (mut c, mut m, mut error) = (at.coords, guess, f32::INFINITY);
     for level in (0..levels).rev() {
         let s = f64::from(1u32 << level);
         let (cl, ml, e) = solve_level(
@@ -293,26 +297,57 @@ fn track_one(
     Ok((Point2::from(c), m, error))
 }
 
+/// Where to look for a point in the other image: a position and local warp to start from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Guess {
+    pub from: Point2<f64>,
+    pub at: Point2<f64>,
+    pub warp: Matrix2<f64>,
+}
+
+impl Guess {
+    /// No motion expected.
+    pub fn still(p: Point2<f64>) -> Self {
+        Self {
+            from: p,
+            at: p,
+            warp: Matrix2::identity(),
+        }
+    }
+}
+
 /// Tracks points from one image to the next with a forward–backward check, one thread (run
 /// several calls in parallel for more).
 pub fn track(from: &Pyramid, to: &Pyramid, points: &[Point2<f64>], p: &LkParams) -> Vec<Track> {
     points
         .iter()
-        .map(|&p0| track_point(from, to, p0, p))
+        .map(|&p0| track_point(from, to, Guess::still(p0), p))
         .collect()
 }
 
-fn track_point(from: &Pyramid, to: &Pyramid, p0: Point2<f64>, p: &LkParams) -> Track {
+/// [`track`] from guessed positions and warps (a predicted motion, a rotation about the
+/// projection centre).
+pub fn track_guided(from: &Pyramid, to: &Pyramid, guesses: &[Guess], p: &LkParams) -> Vec<Track> {
+    guesses
+        .iter()
+        .map(|g| track_point(from, to, *g, p))
+        .collect()
+}
+
+fn track_point(from: &Pyramid, to: &Pyramid, g: Guess, p: &LkParams) -> Track {
+    let p0 = g.from;
     let failed = |status| Track {
         position: p0,
         affine: Matrix2::identity(),
         status,
         fb_error: f64::NAN,
     };
-    if !(p0.x.is_finite() && p0.y.is_finite()) {
+    let finite = [p0.x, p0.y, g.at.x, g.at.y].iter().all(|v| v.is_finite())
+        && g.warp.iter().all(|v| v.is_finite());
+    if !finite {
         return failed(TrackStatus::OutOfImage);
     }
-    let (p1, m, error) = match track_one(from, to, p0, Matrix2::identity(), p) {
+    let (p1, m, error) = match track_one(from, to, p0, g.at, g.warp, p) {
         Ok(r) => r,
         Err(s) => return failed(s),
     };
@@ -320,7 +355,10 @@ fn track_point(from: &Pyramid, to: &Pyramid, p0: Point2<f64>, p: &LkParams) -> T
         return failed(TrackStatus::Diverged);
     }
     let inv = m.try_inverse().unwrap_or_else(Matrix2::identity);
-    let fb = match track_one(to, from, p1, inv, p) {
+    // Back from where the prior's inverse puts p1 (p1 itself when no motion was guessed).
+    let prior = g.warp.try_inverse().unwrap_or_else(Matrix2::identity);
+    let back_at = g.from + prior * (p1 - g.at);
+    let fb = match track_one(to, from, p1, back_at, inv, p) {
         Ok((back, _, _)) => (back - p0).norm(),
         Err(_) => f64::INFINITY,
     };

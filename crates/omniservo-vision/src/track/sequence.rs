@@ -1,6 +1,6 @@
-use super::{shi_tomasi, track, CornerParams, LkParams, Pyramid, TrackStatus};
+use super::{shi_tomasi, track_guided, CornerParams, Guess, LkParams, Pyramid, TrackStatus};
 use image::GrayImage;
-use nalgebra::Point2;
+use nalgebra::{Matrix2, Point2};
 
 /// Feature tracks through a sequence: `positions[id][frame]`, `None` once lost.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,22 +22,38 @@ impl Tracks {
 }
 
 /// Tracks a fixed set of features frame by frame (a lost track stays lost): the incremental
-/// form used in the loop, one pyramid per frame.
+/// form used in the loop, one pyramid per frame. Each frame is matched against a keyframe,
+/// not the previous frame, with the last position and warp as the guess: a template resampled
+/// every frame would add its interpolation error at every frame (drift over a thousand frames
+/// of slow motion); the keyframe moves on only when the warps grow or after a while.
 #[derive(Debug, Clone)]
 pub struct SequenceTracker {
     params: LkParams,
-    previous: Pyramid,
+    key: Pyramid,
+    key_positions: Vec<Option<Point2<f64>>>,
+    /// Keyframe → latest frame, per feature.
+    warps: Vec<Matrix2<f64>>,
+    since_key: usize,
     /// Where each feature is in the latest frame, `None` once lost.
     pub current: Vec<Option<Point2<f64>>>,
 }
 
+/// Frames matched against one keyframe at most.
+const KEY_FRAMES: usize = 20;
+/// Largest deviation from the identity of a feature's warp before the keyframe moves on.
+const KEY_WARP: f64 = 0.1;
+
 impl SequenceTracker {
     /// Starts from given points in the first frame.
     pub fn new(first: &GrayImage, points: &[Point2<f64>], params: LkParams) -> Self {
+        let current: Vec<Option<Point2<f64>>> = points.iter().map(|p| Some(*p)).collect();
         Self {
             params,
-            previous: Pyramid::new(first, params.levels),
-            current: points.iter().map(|p| Some(*p)).collect(),
+            key: Pyramid::new(first, params.levels),
+            key_positions: current.clone(),
+            warps: vec![Matrix2::identity(); points.len()],
+            since_key: 0,
+            current,
         }
     }
 
@@ -48,29 +64,51 @@ impl SequenceTracker {
         params: LkParams,
         valid: impl Fn(f64, f64) -> bool,
     ) -> Self {
+        let key = Pyramid::new(first, params.levels);
+        let points = shi_tomasi(&key.levels[0], corners, valid);
         let mut t = Self::new(first, &[], params);
-        t.current = shi_tomasi(&t.previous.levels[0], corners, valid)
-            .into_iter()
-            .map(Some)
-            .collect();
+        t.current = points.iter().map(|p| Some(*p)).collect();
+        t.key_positions = t.current.clone();
+        t.warps = vec![Matrix2::identity(); points.len()];
+        t.key = key;
         t
     }
 
     /// Tracks every live feature into the next frame; returns the new positions.
     pub fn push(&mut self, frame: &GrayImage) -> &[Option<Point2<f64>>] {
         let next = Pyramid::new(frame, self.params.levels);
-        let alive: Vec<(usize, Point2<f64>)> = self
-            .current
-            .iter()
-            .enumerate()
-            .filter_map(|(i, p)| Some((i, (*p)?)))
+        let alive: Vec<(usize, Guess)> = (0..self.current.len())
+            .filter_map(|i| {
+                Some((
+                    i,
+                    Guess {
+                        from: self.key_positions[i]?,
+                        at: self.current[i]?,
+                        warp: self.warps[i],
+                    },
+                ))
+            })
             .collect();
-        let points: Vec<Point2<f64>> = alive.iter().map(|a| a.1).collect();
-        let result = track(&self.previous, &next, &points, &self.params);
+        let guesses: Vec<Guess> = alive.iter().map(|a| a.1).collect();
+        let result = track_guided(&self.key, &next, &guesses, &self.params);
         for ((i, _), t) in alive.iter().zip(&result) {
-            self.current[*i] = (t.status == TrackStatus::Tracked).then_some(t.position);
+            let ok = t.status == TrackStatus::Tracked;
+            self.current[*i] = ok.then_some(t.position);
+            if ok {
+                self.warps[*i] = t.affine;
+            }
         }
-        self.previous = next;
+        self.since_key += 1;
+        let warped = (0..self.current.len()).any(|i| {
+            self.current[i].is_some()
+                && (self.warps[i] - Matrix2::identity()).abs().max() > KEY_WARP
+        });
+        if warped || self.since_key >= KEY_FRAMES {
+            self.key = next;
+            self.key_positions = self.current.clone();
+            self.warps.iter_mut().for_each(|w| *w = Matrix2::identity());
+            self.since_key = 0;
+        }
         &self.current
     }
 }

@@ -1,0 +1,305 @@
+//! The image front end of the loop: the target and initial images matched once (descriptors,
+//! ratio test, planar two-view geometry), the matched features tracked into every current
+//! image, and each target position refined by tracking once the current view is close
+//! enough to the target for it. Its output is what the estimator needs: per feature, the
+//! pixel in the initial, current and target images.
+
+use crate::features::{
+    describe, match_features, planar_motion, refine_matches, DescriptorParams, MatchParams,
+};
+use crate::track::{
+    shi_tomasi, track_guided, CornerParams, Guess, LkParams, Pyramid, SequenceTracker, TrackStatus,
+};
+use image::GrayImage;
+use nalgebra::{Matrix2, Point2};
+use omniservo::{CameraModel, UnifiedCamera};
+use thiserror::Error;
+
+/// Everything the front end can be tuned by.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontendParams {
+    pub corners: CornerParams,
+    pub descriptor: DescriptorParams,
+    pub matching: MatchParams,
+    /// Largest |b · (t̂ × R a)| of a match kept by the two-view check (≈ radians).
+    pub epipolar_threshold: f64,
+    pub lk: LkParams,
+    /// Farthest a match's refined position may be from the matched corner, pixels.
+    pub match_radius: f64,
+    /// Farthest a refined target position may be from the matched one, pixels.
+    pub refine_radius: f64,
+    /// Target positions are refined only once the current view is this close to the target
+    /// view: the median distance, pixels, between the features' target positions and their
+    /// current ones turned by the median turn.
+    pub refine_gate: f64,
+    /// Try refining target positions every this many frames.
+    pub refine_every: usize,
+}
+
+impl Default for FrontendParams {
+    fn default() -> Self {
+        Self {
+            corners: CornerParams {
+                max_corners: 300,
+                min_distance: 8.0,
+                ..CornerParams::default()
+            },
+            descriptor: DescriptorParams::default(),
+            matching: MatchParams::default(),
+            epipolar_threshold: 0.01,
+            lk: LkParams::default(),
+            match_radius: 6.0,
+            refine_radius: 4.0,
+            refine_gate: 3.0,
+            refine_every: 5,
+        }
+    }
+}
+
+#[derive(Debug, Error, PartialEq)]
+pub enum FrontendError {
+    #[error("the {which} image is {got:?}, the camera's is {want:?}")]
+    Size {
+        which: &'static str,
+        got: (u32, u32),
+        want: (u32, u32),
+    },
+    #[error("only {0} features matched between the initial and target images (need 5)")]
+    TooFewMatches(usize),
+}
+
+/// One feature in the three images.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Correspondence {
+    pub id: usize,
+    pub initial: Point2<f64>,
+    pub current: Point2<f64>,
+    pub target: Point2<f64>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Feature {
+    initial: Point2<f64>,
+    target: Point2<f64>,
+    refined: bool,
+}
+
+/// The front end; see the module documentation.
+#[derive(Debug, Clone)]
+pub struct Frontend {
+    params: FrontendParams,
+    camera: UnifiedCamera,
+    target: Pyramid,
+    features: Vec<Feature>,
+    tracker: SequenceTracker,
+    frames: usize,
+}
+
+impl Frontend {
+    /// Matches `initial` to `target` through the (believed) `camera`, and starts tracking the
+    /// matched features from `initial`.
+    pub fn new(
+        target: &GrayImage,
+        initial: &GrayImage,
+        camera: &UnifiedCamera,
+        params: FrontendParams,
+    ) -> Result<Self, FrontendError> {
+        let want = (camera.width, camera.height);
+        for (which, img) in [("target", target), ("initial", initial)] {
+            if img.dimensions() != want {
+                return Err(FrontendError::Size {
+                    which,
+                    got: img.dimensions(),
+                    want,
+                });
+            }
+        }
+        let levels = params.lk.levels.max(4);
+        let (pt, pi) = (Pyramid::new(target, levels), Pyramid::new(initial, levels));
+        let centre = Point2::new(camera.u0, camera.v0);
+        let valid = window_inside(camera, params.lk.half_window as f64 + 4.0);
+        let describe_all = |p: &Pyramid| {
+            let corners = shi_tomasi(&p.levels[0], &params.corners, &valid);
+            describe(p, centre, &corners, &params.descriptor)
+        };
+        let (dt, di) = (describe_all(&pt), describe_all(&pi));
+        let mut matches = match_features(&di, &dt, &params.matching);
+        refine_matches(
+            &pi,
+            &pt,
+            centre,
+            &mut matches,
+            &params.lk,
+            params.match_radius,
+        );
+        let rays = |p: &Point2<f64>| camera.unproject(p).map(|r| r.into_inner());
+        let pairs: Vec<_> = matches
+            .iter()
+            .filter_map(|m| Some((m, rays(&m.pa)?, rays(&m.pb)?)))
+            .collect();
+        let (ra, rb): (Vec<_>, Vec<_>) = pairs.iter().map(|(_, a, b)| (*a, *b)).unzip();
+        let keep = planar_motion(&ra, &rb, params.epipolar_threshold)
+            .map_or_else(|| vec![false; pairs.len()], |g| g.inliers);
+        let features: Vec<Feature> = pairs
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|((m, _, _), _)| Feature {
+                initial: m.pa,
+                target: m.pb,
+                refined: false,
+            })
+            .collect();
+        if features.len() < 5 {
+            return Err(FrontendError::TooFewMatches(features.len()));
+        }
+        let start: Vec<Point2<f64>> = features.iter().map(|f| f.initial).collect();
+        let mut pyramid_target = pt;
+        pyramid_target.levels.truncate(params.lk.levels.max(1));
+        Ok(Self {
+            tracker: SequenceTracker::new(initial, &start, params.lk),
+            camera: *camera,
+            target: pyramid_target,
+            features,
+            params,
+            frames: 0,
+        })
+    }
+
+    /// Features matched at the start.
+    pub fn matched(&self) -> usize {
+        self.features.len()
+    }
+
+    /// The matched features' pixels in the initial and target images (by id; the target
+    /// positions as matched, before any refinement).
+    pub fn matched_pixels(&self) -> (Vec<Point2<f64>>, Vec<Point2<f64>>) {
+        self.features.iter().map(|f| (f.initial, f.target)).unzip()
+    }
+
+    /// Target positions refined by tracking so far.
+    pub fn refined(&self) -> usize {
+        self.features.iter().filter(|f| f.refined).count()
+    }
+
+    /// Tracks into the next current image; returns the features seen in all three images.
+    pub fn push(&mut self, current: &GrayImage) -> Result<Vec<Correspondence>, FrontendError> {
+        let want = (self.camera.width, self.camera.height);
+        if current.dimensions() != want {
+            return Err(FrontendError::Size {
+                which: "current",
+                got: current.dimensions(),
+                want,
+            });
+        }
+        self.tracker.push(current);
+        self.frames += 1;
+        if self.frames % self.params.refine_every.max(1) == 0 {
+            self.refine_targets(current);
+        }
+        Ok(self.correspondences())
+    }
+
+    fn correspondences(&self) -> Vec<Correspondence> {
+        self.tracker
+            .current
+            .iter()
+            .zip(&self.features)
+            .enumerate()
+            .filter_map(|(id, (c, f))| {
+                Some(Correspondence {
+                    id,
+                    initial: f.initial,
+                    current: (*c)?,
+                    target: f.target,
+                })
+            })
+            .collect()
+    }
+
+    /// Tracks unrefined features from the current image into the target image, starting
+    /// from the current position turned about the projection centre by the features' median
+    /// turn — near the target the views differ mostly by the robot's heading — once the
+    /// turned current view lies within `refine_gate` of the target view. A result within
+    /// `refine_radius` of the matched position replaces it for good.
+    fn refine_targets(&mut self, current: &GrayImage) {
+        let c = Point2::new(self.camera.u0, self.camera.v0);
+        let angle = |p: &Point2<f64>| (p.y - c.y).atan2(p.x - c.x);
+        let live: Vec<(usize, Point2<f64>)> = self
+            .tracker
+            .current
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| Some((i, (*p)?)))
+            .collect();
+        let mut turns: Vec<f64> = live
+            .iter()
+            .map(|(i, p)| {
+                omniservo::geometry::wrap_angle(angle(&self.features[*i].target) - angle(p))
+            })
+            .collect();
+        if turns.is_empty() {
+            return;
+        }
+        turns.sort_by(f64::total_cmp);
+        let turn = turns[turns.len() / 2];
+        let (s, co) = turn.sin_cos();
+        let rot = Matrix2::new(co, -s, s, co);
+        let mut apart: Vec<f64> = live
+            .iter()
+            .map(|(i, p)| (c + rot * (p - c) - self.features[*i].target).norm())
+            .collect();
+        apart.sort_by(f64::total_cmp);
+        if apart[apart.len() / 2] > self.params.refine_gate {
+            return;
+        }
+        let todo: Vec<(usize, Guess)> = live
+            .iter()
+            .filter(|(i, _)| !self.features[*i].refined)
+            .map(|&(i, p)| {
+                (
+                    i,
+                    Guess {
+                        from: p,
+                        at: c + rot * (p - c),
+                        warp: rot,
+                    },
+                )
+            })
+            .collect();
+        if todo.is_empty() {
+            return;
+        }
+        let pyramid = Pyramid::new(current, self.params.lk.levels);
+        let guesses: Vec<Guess> = todo.iter().map(|t| t.1).collect();
+        for ((i, _), t) in todo.iter().zip(track_guided(
+            &pyramid,
+            &self.target,
+            &guesses,
+            &self.params.lk,
+        )) {
+            let f = &mut self.features[*i];
+            if t.status == TrackStatus::Tracked
+                && (t.position - f.target).norm() <= self.params.refine_radius
+            {
+                f.target = t.position;
+                f.refined = true;
+            }
+        }
+    }
+}
+
+/// Pixels whose tracking window lies inside the mirror (corners and centre unproject).
+pub fn window_inside(camera: &UnifiedCamera, half: f64) -> impl Fn(f64, f64) -> bool + '_ {
+    move |x, y| {
+        [
+            (-half, -half),
+            (half, -half),
+            (-half, half),
+            (half, half),
+            (0.0, 0.0),
+        ]
+        .iter()
+        .all(|(dx, dy)| camera.unproject(&Point2::new(x + dx, y + dy)).is_some())
+    }
+}
