@@ -23,6 +23,100 @@ pub enum Command {
     Render(RenderArgs),
     /// Track features through a folder of images and estimate the tensor per frame (§5.2).
     Track(TrackArgs),
+    /// The servo node on ROS 2: images in, geometry_msgs/Twist out (feature `ros2`).
+    #[cfg(feature = "ros2")]
+    Ros(Box<RosArgs>),
+    /// A simulated robot on ROS 2: Twist in, rendered images and odometry out (feature `ros2`).
+    #[cfg(feature = "ros2")]
+    RosSim(Box<RosSimArgs>),
+}
+
+/// Where a ROS 2 node joins the graph.
+#[cfg(feature = "ros2")]
+#[derive(Debug, Args)]
+pub struct RosNetworkArgs {
+    /// ROS_DOMAIN_ID (default: the environment's, else 0).
+    #[arg(long)]
+    pub domain: Option<u16>,
+    /// Only the loopback interface (127.0.0.1): both nodes on this machine.
+    #[arg(long)]
+    pub localhost: bool,
+    /// TOML file setting any parameter ([law], [sim], [failsafe]); flags override it.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Camera preset (with --config, the file's camera unless given).
+    #[arg(long)]
+    pub camera: Option<CameraArg>,
+    /// Topic of the camera images (sensor_msgs/Image).
+    #[arg(long, default_value = "/camera/image_raw")]
+    pub image_topic: String,
+    /// Topic of the velocity commands (geometry_msgs/Twist).
+    #[arg(long, default_value = "/cmd_vel")]
+    pub cmd_vel_topic: String,
+    /// Topic of the odometry (nav_msgs/Odometry).
+    #[arg(long, default_value = "/odom")]
+    pub odom_topic: String,
+}
+
+#[cfg(feature = "ros2")]
+#[derive(Debug, Args)]
+pub struct RosArgs {
+    #[command(flatten)]
+    pub net: RosNetworkArgs,
+    /// Target image (PNG, JPEG or PGM). Without it, send "teach" on the command topic and
+    /// the next image becomes the target.
+    #[arg(long, value_name = "FILE")]
+    pub target: Option<PathBuf>,
+    /// Duration of step 1, seconds.
+    #[arg(long, value_name = "SECONDS")]
+    pub tau: Option<f64>,
+    /// What the controller takes for the initial heading, degrees (0 works: §5.1).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub phi1_deg: f64,
+    /// Stop (one zero Twist) after this long without an image while moving, seconds.
+    #[arg(long, default_value_t = 1.0)]
+    pub image_timeout: f64,
+    /// Topic of the node's JSON status (std_msgs/String).
+    #[arg(long, default_value = "/omniservo/status")]
+    pub status_topic: String,
+    /// Topic of commands (std_msgs/String: "teach", "stop").
+    #[arg(long, default_value = "/omniservo/command")]
+    pub command_topic: String,
+    /// Log odometry in the report (never used for control).
+    #[arg(long)]
+    pub log_odom: bool,
+    /// Leave once done or stopped, printing the report as JSON.
+    #[arg(long)]
+    pub exit_when_finished: bool,
+}
+
+#[cfg(feature = "ros2")]
+#[derive(Debug, Args)]
+pub struct RosSimArgs {
+    #[command(flatten)]
+    pub net: RosNetworkArgs,
+    /// Start pose X,Y,PHI_DEG in the target frame.
+    #[arg(long, value_name = "X,Y,PHI_DEG", value_parser = parse_start, allow_hyphen_values = true)]
+    pub start: StartArg,
+    /// Images per simulated second.
+    #[arg(long, default_value_t = 10.0)]
+    pub camera_hz: f64,
+    /// Unicycle integration steps per simulated second.
+    #[arg(long, default_value_t = 100.0)]
+    pub rate_hz: f64,
+    /// Seconds to wait for a command after each image (lockstep), or the base's command
+    /// timeout (real time).
+    #[arg(long, default_value_t = 1.0)]
+    pub reply_timeout: f64,
+    /// Pace by the wall clock instead of lockstep.
+    #[arg(long)]
+    pub realtime: bool,
+    /// Leave after this many seconds without a command once commands have come.
+    #[arg(long, default_value_t = 3.0)]
+    pub quit_after: f64,
+    /// Leave after this much simulated time in any case, seconds.
+    #[arg(long, default_value_t = 600.0)]
+    pub max_time: f64,
 }
 
 #[derive(Debug, Args)]
@@ -41,6 +135,10 @@ pub struct TrackArgs {
     /// Corners detected in the first frame, at most.
     #[arg(long, default_value_t = 100)]
     pub max_corners: usize,
+    /// How features are followed: tracked frame to frame (LK), or matched afresh in every
+    /// frame against the first (descriptors and ratio test; §5.2's SIFT comparison).
+    #[arg(long, default_value = "track")]
+    pub features: FeatureArg,
     /// Estimator.
     #[arg(long, default_value = "msac")]
     pub estimator: EstimatorArg,
@@ -147,6 +245,22 @@ pub enum CameraArg {
 pub enum Phi1Arg {
     Known,
     Zero,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FeatureArg {
+    /// Pyramidal Lucas–Kanade tracking from frame to frame.
+    Track,
+    /// Descriptor matching of every frame against the first.
+    Match,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MeasureArg {
+    /// Scene points projected through the camera.
+    Points,
+    /// The room rendered at every control period, features matched and tracked.
+    Images,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -260,6 +374,11 @@ pub struct SimulateArgs {
     /// Where the tensor comes from.
     #[arg(long)]
     pub tensor: Option<TensorArg>,
+    /// What the current view is measured with: projected points (correspondences known) or
+    /// rendered images (matched once, then tracked). With `images` the estimator defaults
+    /// to msac and the pre-motion to 1 m.
+    #[arg(long)]
+    pub measure: Option<MeasureArg>,
     /// Fraction of all correspondences that are wrong, added to the true ones (fault).
     #[arg(long, value_name = "F")]
     pub outliers: Option<f64>,

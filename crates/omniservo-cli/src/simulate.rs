@@ -1,8 +1,9 @@
-use crate::args::{CameraArg, EstimatorArg, LawArg, Phi1Arg, SimulateArgs, TensorArg};
+use crate::args::{CameraArg, EstimatorArg, LawArg, MeasureArg, Phi1Arg, SimulateArgs, TensorArg};
 use crate::error::CliError;
 use crate::output::{csv, figures, json, table};
 use omniservo::{CameraPreset, Estimator, Pose2};
-use omniservo_sim::{Config, LawKind, PaperCell, Phi1Mode, RunResult, TensorSource};
+use omniservo_sim::config::Premotion;
+use omniservo_sim::{Config, LawKind, Measure, PaperCell, Phi1Mode, RunResult, TensorSource};
 use rayon::prelude::*;
 
 /// One run to do, and the paper's cell when it is one of Table 1's.
@@ -59,6 +60,9 @@ pub fn build_config(args: &SimulateArgs) -> Result<Config, CliError> {
     Ok(config)
 }
 
+/// Pre-motion with `--measure images` unless the configuration sets one, metres.
+pub const IMAGES_PREMOTION_M: f64 = 1.0;
+
 fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     if let Some(cam) = args.camera {
         c.sim.camera = match cam {
@@ -93,6 +97,22 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
         };
         if law == LawArg::Robust && args.estimator.is_none() {
             c.sim.estimator = Estimator::Msac;
+        }
+    }
+    if let Some(m) = args.measure {
+        c.sim.measure = match m {
+            MeasureArg::Points => Measure::Points,
+            MeasureArg::Images => Measure::Images,
+        };
+        // Wide-baseline matches always hold some wrong ones, and are not exact: MSAC, and
+        // the 1 m pre-motion DESIGN.md asks for when the images are not exact (unless set).
+        if m == MeasureArg::Images {
+            if args.estimator.is_none() {
+                c.sim.estimator = Estimator::Msac;
+            }
+            if c.sim.premotion == Premotion::default() {
+                c.sim.premotion.distance = IMAGES_PREMOTION_M;
+            }
         }
     }
     if let Some(e) = args.estimator {

@@ -2,7 +2,7 @@
 //! through the sequence, the tensor estimated per frame against the first (initial) and the
 //! target frame, and the controller's outputs and velocities.
 
-use crate::args::{EstimatorArg, TrackArgs};
+use crate::args::{EstimatorArg, FeatureArg, TrackArgs};
 use crate::error::CliError;
 use image::GrayImage;
 use nalgebra::Point2;
@@ -11,7 +11,10 @@ use omniservo::{
     control::Observation, Bearing, BearingTriplet, Controller, Estimator, LawParams, RobustParams,
     Tensor1D, TwoStepLaw,
 };
-use omniservo_vision::track::{track_sequence, CornerParams, LkParams, Tracks};
+use omniservo_vision::features::{describe, match_features, DescriptorParams, MatchParams};
+use omniservo_vision::track::{
+    shi_tomasi, track_sequence, CornerParams, LkParams, Pyramid, Tracks,
+};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -90,6 +93,41 @@ fn target_index(spec: &str, n: usize) -> Result<usize, CliError> {
         )));
     }
     Ok(k)
+}
+
+/// Corners of the first frame matched afresh in every frame (descriptors aligned with the
+/// radial direction, ratio test, mutual check): `positions[id][k]` is where corner `id` of
+/// the first frame was matched in frame k. `on_frame` sees each frame's detection,
+/// description and matching time.
+fn match_sequence(
+    frames: &[GrayImage],
+    corners: &CornerParams,
+    centre: Point2<f64>,
+    valid: impl Fn(f64, f64) -> bool,
+    mut on_frame: impl FnMut(std::time::Duration),
+) -> Tracks {
+    let params = DescriptorParams::default();
+    let side = |img: &GrayImage| {
+        let pyr = Pyramid::new(img, 4);
+        let c = shi_tomasi(&pyr.levels[0], corners, &valid);
+        describe(&pyr, centre, &c, &params)
+    };
+    let first = side(&frames[0]);
+    let mut positions: Vec<Vec<Option<Point2<f64>>>> =
+        first.iter().map(|d| vec![Some(d.position)]).collect();
+    for frame in &frames[1..] {
+        let clock = std::time::Instant::now();
+        let found = match_features(&first, &side(frame), &MatchParams::default());
+        on_frame(clock.elapsed());
+        let mut now = vec![None; positions.len()];
+        for m in found {
+            now[m.a] = Some(m.pb);
+        }
+        for (p, n) in positions.iter_mut().zip(now) {
+            p.push(n);
+        }
+    }
+    Tracks { positions }
 }
 
 /// One frame's estimate and the controller's response.
@@ -240,9 +278,14 @@ pub fn run(args: &TrackArgs) -> Result<(), CliError> {
         ..CornerParams::default()
     };
     let mut elapsed = std::time::Duration::ZERO;
-    let tracks = track_sequence(&frames, &corners, &LkParams::default(), valid, |d| {
-        elapsed += d
-    });
+    let tracks = match args.features {
+        FeatureArg::Track => track_sequence(&frames, &corners, &LkParams::default(), valid, |d| {
+            elapsed += d
+        }),
+        FeatureArg::Match => {
+            match_sequence(&frames, &corners, Point2::from(c), valid, |d| elapsed += d)
+        }
+    };
     let track_ms = elapsed.as_secs_f64() * 1e3 / (frames.len() - 1) as f64;
     let estimates = estimate_frames(args, &tracks, frames.len(), target);
     if let Some(out) = &args.out {

@@ -32,3 +32,67 @@ fn robust_law_run_20hz() -> f64 {
     c.sim.estimator = omniservo::Estimator::Msac;
     run(black_box(&c), Pose2::from_degrees(-5.0, -12.0, -30.0)).position_error()
 }
+
+/// One period of `--measure images` after rendering: the current image's pyramid and the
+/// tracking of the matched features (with the occasional target refinement), bearings, MSAC
+/// on the tensor and the paper law — everything a robot does per camera frame. One thread.
+#[divan::bench(sample_count = 40)]
+fn frame_pipeline_1024x768(bencher: divan::Bencher) {
+    use omniservo::control::Observation;
+    use omniservo::tensor::msac_from;
+    use omniservo::{Bearing, BearingTriplet, CameraPreset, Controller, LawParams, RobustParams};
+    use omniservo_vision::frontend::{Frontend, FrontendParams};
+    use omniservo_vision::{RenderedScene, Renderer, Room3};
+    let camera = CameraPreset::Hyper.camera();
+    let mut renderer = Renderer::new(RenderedScene {
+        room: Room3::default(),
+        camera,
+        camera_height: 1.0,
+    });
+    renderer.samples = 2;
+    let start = Pose2::from_degrees(0.0, -8.0, 0.0);
+    let frames = [
+        renderer.render(&Pose2::from_degrees(0.0, -7.0, 1.0)),
+        renderer.render(&Pose2::from_degrees(0.0, -6.99, 1.1)),
+    ];
+    let mut frontend = Frontend::new(
+        &renderer.render(&Pose2::ORIGIN),
+        &renderer.render(&start),
+        &camera,
+        FrontendParams::default(),
+    )
+    .unwrap();
+    let _ = frontend.push(&frames[0]);
+    let mut law = omniservo::TwoStepLaw::new(LawParams::default());
+    let mut k = 0usize;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let b = |p| Bearing::from_pixel(&camera, p);
+    let mut begun = false;
+    bencher.bench_local(|| {
+        pool.install(|| {
+            k += 1;
+            let found = frontend.push(&frames[k % 2]).unwrap();
+            let trip: Vec<BearingTriplet> = found
+                .iter()
+                .filter_map(|c| {
+                    Some(BearingTriplet::new(
+                        b(&c.initial)?,
+                        b(&c.current)?,
+                        b(&c.target)?,
+                    ))
+                })
+                .collect();
+            let est = msac_from(&trip, &RobustParams::default(), None).unwrap();
+            let t = est.estimate.tensor.normalized().unwrap();
+            let obs = Observation::tensor_only(t);
+            if !begun {
+                law.begin(&obs).unwrap();
+                begun = true;
+            }
+            black_box(law.update(1.0 + k as f64 * 0.1, &obs).map(|o| o.command))
+        })
+    });
+}

@@ -1,5 +1,6 @@
-use crate::config::{Config, LawKind, Phi1Mode, TensorSource};
+use crate::config::{Config, LawKind, Measure, Phi1Mode, TensorSource};
 use crate::faults::{Mismatch, Spurious};
+use crate::images::ImageSource;
 use crate::measure::{identified_triplets, spurious_triplets, MeasurementModel, View};
 use crate::record::{Phase, Sample};
 use crate::scene::Scene;
@@ -94,6 +95,8 @@ struct World {
     previous: Option<Tensor1D>,
     /// Which features the robust estimator keeps finding wrong.
     memory: InlierMemory,
+    /// Rendered pictures and their front end (`measure = "images"`).
+    images: Option<ImageSource>,
 }
 
 impl World {
@@ -130,17 +133,49 @@ impl World {
             spurious,
             previous: None,
             memory: InlierMemory::new(),
+            images: None,
         }
     }
 
     fn image_record(&self) -> ImageRecord {
+        let (initial, target) = match &self.images {
+            Some(src) => (
+                src.initial.iter().map(|p| Some(*p)).collect(),
+                src.target.iter().map(|p| Some(*p)).collect(),
+            ),
+            None => (self.initial.pixels.clone(), self.target.pixels.clone()),
+        };
         ImageRecord {
             width: self.model.camera.width,
             height: self.model.camera.height,
-            initial: self.initial.pixels.clone(),
-            target: self.target.pixels.clone(),
+            initial,
+            target,
             current: Vec::new(),
         }
+    }
+
+    /// This period's correspondences with their ids: tracked in rendered images, or from the
+    /// projected points (with the configured faults).
+    fn correspondences(
+        &mut self,
+        pose: &Pose2,
+        record: Option<(f64, &mut ImageRecord)>,
+    ) -> Result<Vec<(usize, BearingTriplet)>, String> {
+        if let Some(src) = &mut self.images {
+            let (found, pixels) = src.observe(pose)?;
+            if let Some((t, rec)) = record {
+                rec.current.push((t, pixels));
+            }
+            return Ok(found);
+        }
+        let current = self.model.observe(pose, &self.scene, &mut self.rng);
+        if let Some((t, rec)) = record {
+            rec.current.push((t, current.pixels.clone()));
+        }
+        let mut found =
+            identified_triplets(&self.initial, &current, &self.target, &self.mismatches);
+        found.extend(spurious_triplets(&current, &self.spurious));
+        Ok(found)
     }
 
     /// Whether this period's frame is lost.
@@ -167,13 +202,17 @@ impl World {
                 triplets: Vec::new(),
             };
         }
-        let current = self.model.observe(pose, &self.scene, &mut self.rng);
-        if let Some((t, rec)) = record {
-            rec.current.push((t, current.pixels.clone()));
-        }
-        let mut found =
-            identified_triplets(&self.initial, &current, &self.target, &self.mismatches);
-        found.extend(spurious_triplets(&current, &self.spurious));
+        let found = match self.correspondences(pose, record) {
+            Ok(found) => found,
+            Err(e) => {
+                return Frame {
+                    tensor: Err(e),
+                    raw: None,
+                    triplets: Vec::new(),
+                }
+            }
+        };
+        let sim = &self.config.sim;
         if !wanted {
             return Frame {
                 tensor: Err("not estimated: the law did not ask for it".into()),
@@ -310,6 +349,12 @@ fn controller(config: &Config, start: Pose2) -> Box<dyn Controller + Send> {
 /// fires or the fail-safe stops the robot.
 pub fn run(config: &Config, start: Pose2) -> RunResult {
     let mut world = World::new(config, start);
+    if config.sim.measure == Measure::Images {
+        match ImageSource::new(config, start) {
+            Ok(src) => world.images = Some(src),
+            Err(e) => return score(config, start, start, Vec::new(), Some(e)),
+        }
+    }
     let mut law = FailSafe::new(controller(config, start), config.failsafe);
     let mut samples = Vec::new();
     let mut pose = premotion(config, start, &mut samples);

@@ -17,6 +17,26 @@ pub enum TensorSource {
     Oracle,
 }
 
+/// What the loop measures the current view with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Measure {
+    /// Scene points projected through the camera, with their correspondences known.
+    #[default]
+    Points,
+    /// Rendered pictures: matched once, then tracked (`omniservo_vision::frontend`).
+    Images,
+}
+
+impl Measure {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Points => "points",
+            Self::Images => "images",
+        }
+    }
+}
+
 /// Which control law drives the robot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -113,6 +133,10 @@ pub struct SimParams {
     /// The control law; its parameters are `[law]` (paper) or `[robust]` (robust).
     pub controller: LawKind,
     pub tensor: TensorSource,
+    /// Projected points or rendered images.
+    pub measure: Measure,
+    /// Rays per pixel side where rendered pixels straddle an edge (`measure = "images"`).
+    pub render_samples: u32,
     pub phi1: Phi1Mode,
     pub premotion: Premotion,
     pub room: Room,
@@ -136,6 +160,8 @@ impl Default for SimParams {
             estimator: Estimator::Calibrated,
             controller: LawKind::Paper,
             tensor: TensorSource::Images,
+            measure: Measure::Points,
+            render_samples: 2,
             phi1: Phi1Mode::Known,
             premotion: Premotion::default(),
             room: Room::default(),
@@ -204,6 +230,39 @@ fn toml_error(text: &str, e: &toml::de::Error) -> ConfigError {
 }
 
 impl Config {
+    /// With rendered images the correspondences are found, not simulated: the faults and
+    /// noise that act on simulated correspondences do not apply.
+    fn validate_images(&self) -> Result<(), ConfigError> {
+        let s = &self.sim;
+        let f = &s.faults;
+        let rule = "must be 0 with measure = \"images\" (it acts on simulated correspondences)";
+        for (name, v) in [
+            ("noise_px", s.noise_px),
+            ("faults.outliers", f.outliers),
+            ("faults.mismatches", f.mismatches),
+            ("faults.dropout", f.dropout),
+        ] {
+            if v != 0.0 {
+                return Err(sim_err(name, v, rule));
+            }
+        }
+        if s.tensor == TensorSource::Oracle {
+            return Err(sim_err(
+                "tensor",
+                "oracle",
+                "must be \"images\" with measure = \"images\"",
+            ));
+        }
+        if !(1..=8).contains(&s.render_samples) {
+            return Err(sim_err(
+                "render_samples",
+                s.render_samples,
+                "must be 1 to 8",
+            ));
+        }
+        Ok(())
+    }
+
     /// Parses TOML text, then validates it.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
         let config: Config = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
@@ -262,6 +321,9 @@ impl Config {
         }
         if let Err(reason) = s.msac.validate() {
             return Err(sim_err("msac", "", reason));
+        }
+        if s.measure == Measure::Images {
+            self.validate_images()?;
         }
         let hold = self.failsafe.hold_s;
         if !(hold.is_finite() && hold >= 0.0) {

@@ -5,13 +5,14 @@ pub mod closed_loop;
 pub mod config;
 pub mod faults;
 pub mod floor;
+pub mod images;
 pub mod measure;
 pub mod record;
 pub mod scene;
 pub mod study;
 
 pub use closed_loop::{accuracy_floor, run, ImageRecord, Outcome, RunResult};
-pub use config::{Config, ConfigError, LawKind, Phi1Mode, SimParams, TensorSource};
+pub use config::{Config, ConfigError, LawKind, Measure, Phi1Mode, SimParams, TensorSource};
 pub use faults::Faults;
 pub use measure::{MeasurementModel, View};
 pub use record::{Phase, Sample};

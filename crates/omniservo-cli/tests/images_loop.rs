@@ -1,0 +1,60 @@
+//! `--measure images`: the room rendered at every control period, the initial and target
+//! images matched, the features tracked — no simulator correspondence — and the paper's law
+//! at 10 Hz still ends within 3 cm and 0.5° from every Table 1 start (the paper's real
+//! robot: 2–3 cm).
+
+use serde_json::Value;
+use std::process::Command;
+
+fn omniservo(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_omniservo"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn table1_starts_reach_the_target_through_pictures() {
+    let o = omniservo(&[
+        "sweep",
+        "--starts",
+        "table1",
+        "--measure",
+        "images",
+        "--dt",
+        "0.1",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let runs = doc["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 4);
+    for r in runs {
+        let (e, h) = (
+            r["position_error_m"].as_f64().unwrap(),
+            r["heading_error_deg"].as_f64().unwrap(),
+        );
+        eprintln!(
+            "({}, {}, {}°): {:.2} cm, {:.3}°",
+            r["start_x"],
+            r["start_y"],
+            r["start_phi_deg"],
+            100.0 * e,
+            h
+        );
+        assert_eq!(r["outcome"], "reached", "{r}");
+        assert!(e <= 0.03 && h <= 0.5, "{r}");
+    }
+}
+
+#[test]
+fn point_faults_are_refused_with_images() {
+    for flags in [["--noise-px", "1"], ["--outliers", "0.2"]] {
+        let mut args = vec!["simulate", "--start", "0,-8,0", "--measure", "images"];
+        args.extend(flags);
+        let o = omniservo(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("images") && err.lines().count() == 1, "{err}");
+    }
+}
