@@ -5,6 +5,8 @@ mod error;
 mod estimate;
 mod output;
 mod render;
+#[cfg(feature = "ros2")]
+mod ros;
 mod simulate;
 mod sweep;
 mod track;
@@ -26,6 +28,10 @@ fn main() -> ExitCode {
         args::Command::Sweep(a) => sweep::run_sweep(&a),
         args::Command::Render(a) => render::run(&a),
         args::Command::Track(a) => track::run(&a),
+        #[cfg(feature = "ros2")]
+        args::Command::Ros(a) => ros::run_servo(&a),
+        #[cfg(feature = "ros2")]
+        args::Command::RosSim(a) => ros::run_sim(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

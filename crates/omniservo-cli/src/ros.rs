@@ -1,0 +1,182 @@
+//! `omniservo ros` and `omniservo ros-sim` (feature `ros2`): the configuration of the two
+//! ROS 2 nodes from the same TOML and flags as `simulate`, and their reports as JSON.
+
+use crate::args::{CameraArg, RosArgs, RosNetworkArgs, RosSimArgs};
+use crate::error::CliError;
+use omniservo::control::Saturation;
+use omniservo::{CameraPreset, Pose2};
+use omniservo_ros::{Network, RosError, ServoNode, ServoOptions, ServoParams, SimOptions};
+use omniservo_sim::Config;
+use omniservo_vision::frontend::FrontendParams;
+use omniservo_vision::{RenderedScene, Renderer};
+use std::time::Duration;
+
+/// Velocity and acceleration limits are always on: a configured limit, else these.
+const DEFAULT_LIMITS: Saturation = Saturation {
+    v_max: Some(0.5),
+    omega_max: Some(1.0),
+    accel_max: Some(0.5),
+    alpha_max: Some(1.0),
+};
+
+fn config(net: &RosNetworkArgs) -> Result<Config, CliError> {
+    let mut c = match &net.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                CliError::bad(format!("cannot read config file '{}': {e}", path.display()))
+            })?;
+            Config::from_toml(&text)
+                .map_err(|e| CliError::bad(format!("config file '{}': {e}", path.display())))?
+        }
+        None => Config::default(),
+    };
+    if let Some(cam) = net.camera {
+        c.sim.camera = match cam {
+            CameraArg::Hyper => CameraPreset::Hyper,
+            CameraArg::Para => CameraPreset::Para,
+            CameraArg::Fisheye => CameraPreset::Fisheye,
+        };
+        c.sim.camera_model = None;
+    }
+    let s = &mut c.law.saturation;
+    s.v_max = s.v_max.or(DEFAULT_LIMITS.v_max);
+    s.omega_max = s.omega_max.or(DEFAULT_LIMITS.omega_max);
+    s.accel_max = s.accel_max.or(DEFAULT_LIMITS.accel_max);
+    s.alpha_max = s.alpha_max.or(DEFAULT_LIMITS.alpha_max);
+    c.validate()?;
+    Ok(c)
+}
+
+fn network(net: &RosNetworkArgs) -> Network {
+    let env = std::env::var("ROS_DOMAIN_ID")
+        .ok()
+        .and_then(|d| d.parse().ok());
+    Network {
+        domain: net.domain.or(env).unwrap_or(0),
+        only: if net.localhost {
+            vec![std::net::Ipv4Addr::LOCALHOST.into()]
+        } else {
+            Vec::new()
+        },
+    }
+}
+
+fn ros_error(e: RosError) -> CliError {
+    match e {
+        RosError::Input(m) | RosError::Name(m, _) => CliError::bad(m),
+        e => CliError::Failed(e.to_string()),
+    }
+}
+
+fn seconds(name: &str, v: f64) -> Result<Duration, CliError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(Duration::from_secs_f64(v))
+    } else {
+        Err(CliError::bad(format!("--{name} {v}: must be > 0 s")))
+    }
+}
+
+fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
+    let text =
+        serde_json::to_string_pretty(value).map_err(|e| CliError::io("cannot encode JSON", e))?;
+    println!("{text}");
+    Ok(())
+}
+
+/// `omniservo ros`.
+pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
+    let mut c = config(&a.net)?;
+    if let Some(t) = a.tau {
+        c.law.tau = t;
+        c.validate()?;
+    }
+    if !a.phi1_deg.is_finite() {
+        return Err(CliError::bad(format!(
+            "--phi1-deg {}: must be finite",
+            a.phi1_deg
+        )));
+    }
+    c.law.phi1 = a.phi1_deg.to_radians();
+    let camera = c.sim.faults.believed_camera(&c.sim.camera());
+    let target = match &a.target {
+        Some(path) => {
+            let img = image::open(path)
+                .map_err(|e| {
+                    CliError::bad(format!(
+                        "cannot read target image '{}': {e}",
+                        path.display()
+                    ))
+                })?
+                .to_luma8();
+            if img.dimensions() != (camera.width, camera.height) {
+                return Err(CliError::bad(format!(
+                    "target image '{}' is {}×{}, the camera's images are {}×{}",
+                    path.display(),
+                    img.width(),
+                    img.height(),
+                    camera.width,
+                    camera.height
+                )));
+            }
+            Some(img)
+        }
+        None => None,
+    };
+    // Matched images are not exact: the 1 m pre-motion of `--measure images`, unless set.
+    if c.sim.premotion == omniservo_sim::config::Premotion::default() {
+        c.sim.premotion.distance = crate::simulate::IMAGES_PREMOTION_M;
+    }
+    let params = ServoParams {
+        camera,
+        law: c.law,
+        failsafe: c.failsafe,
+        msac: c.sim.msac,
+        frontend: FrontendParams::default(),
+        premotion_m: c.sim.premotion.distance,
+        premotion_speed: c.sim.premotion.speed,
+    };
+    let opt = ServoOptions {
+        network: network(&a.net),
+        image_topic: a.net.image_topic.clone(),
+        cmd_vel_topic: a.net.cmd_vel_topic.clone(),
+        status_topic: a.status_topic.clone(),
+        command_topic: a.command_topic.clone(),
+        odom_topic: a.log_odom.then(|| a.net.odom_topic.clone()),
+        image_timeout: seconds("image-timeout", a.image_timeout)?,
+        exit_when_finished: a.exit_when_finished,
+    };
+    let report =
+        omniservo_ros::run_servo(ServoNode::new(params), target, &opt).map_err(ros_error)?;
+    print_json(&report)
+}
+
+/// `omniservo ros-sim`.
+pub fn run_sim(a: &RosSimArgs) -> Result<(), CliError> {
+    let c = config(&a.net)?;
+    let mut renderer = Renderer::new(RenderedScene {
+        room: omniservo_sim::images::room3(&c),
+        camera: c.sim.camera(),
+        camera_height: c.sim.camera_height,
+    });
+    renderer.samples = c.sim.render_samples;
+    let s = a.start;
+    let start = Pose2::from_degrees(s.x, s.y, s.phi_deg);
+    if !start.is_finite() {
+        return Err(CliError::bad("--start: must be finite".to_string()));
+    }
+    let opt = SimOptions {
+        network: network(&a.net),
+        start,
+        image_topic: a.net.image_topic.clone(),
+        cmd_vel_topic: a.net.cmd_vel_topic.clone(),
+        odom_topic: a.net.odom_topic.clone(),
+        camera_hz: a.camera_hz,
+        rate_hz: a.rate_hz,
+        reply_timeout: seconds("reply-timeout", a.reply_timeout)?,
+        realtime: a.realtime,
+        quit_after: seconds("quit-after", a.quit_after)?,
+        max_time_s: a.max_time,
+    };
+    let report = omniservo_ros::run_sim(&renderer, &opt).map_err(ros_error)?;
+    print_json(&report)
+}

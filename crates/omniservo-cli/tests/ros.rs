@@ -1,0 +1,240 @@
+//! `omniservo ros` and `omniservo ros-sim` (feature `ros2`) in separate processes over DDS on
+//! loopback: the pair reaches the target from a Table 1 start, a cut image stream stops the
+//! robot with one zero Twist, and malformed images are refused with a logged reason.
+//! Each test has its own ROS domain so that they can run at the same time.
+
+use omniservo_ros::msgs::{Header, Image, Twist};
+use omniservo_ros::transport::{reliable, sensor, Network, RosNode};
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_omniservo"))
+}
+
+fn tmp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("omniservo-ros-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// The target image: the room from the origin, as ros-sim renders it.
+fn target_png(tag: &str) -> PathBuf {
+    let dir = tmp(tag);
+    let o = bin()
+        .args(["render", "--pose", "0,0,0", "--samples", "2", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    dir.join("frame_0000.png")
+}
+
+fn spawn(args: &[&str]) -> Child {
+    bin()
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits for a process at most `limit`, killing it after; its stdout as JSON and stderr.
+fn finish(mut child: Child, limit: Duration) -> (Option<Value>, String) {
+    let start = Instant::now();
+    while start.elapsed() < limit {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let _ = child.kill();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    (serde_json::from_slice(&out.stdout).ok(), err)
+}
+
+#[test]
+fn the_pair_reaches_the_target_on_loopback() {
+    let target = target_png("pair");
+    let domain = "41";
+    let sim = spawn(&[
+        "ros-sim",
+        "--localhost",
+        "--domain",
+        domain,
+        "--start",
+        "0,-8,0",
+        "--quit-after",
+        "3",
+    ]);
+    let node = spawn(&[
+        "ros",
+        "--localhost",
+        "--domain",
+        domain,
+        "--target",
+        target.to_str().unwrap(),
+        "--tau",
+        "40",
+        "--exit-when-finished",
+    ]);
+    let (report, err) = finish(node, Duration::from_secs(900));
+    let report = report.unwrap_or_else(|| panic!("the node gave no report: {err}"));
+    eprintln!("node: {report}");
+    let (sim, err) = finish(sim, Duration::from_secs(30));
+    let sim = sim.unwrap_or_else(|| panic!("the simulator gave no report: {err}"));
+    eprintln!("sim: {sim}");
+    assert_eq!(report["phase"], "done", "{report}");
+    let e = sim["position_error_m"].as_f64().unwrap();
+    assert!(e <= 0.03, "ended {:.2} cm from the target", 100.0 * e);
+    assert!(sim["heading_error_deg"].as_f64().unwrap() <= 0.5, "{sim}");
+    assert!(report["latency_ms_median"].as_f64().is_some());
+}
+
+#[test]
+fn a_cut_image_stream_stops_the_robot() {
+    let target = target_png("cut");
+    let domain = "42";
+    let mut net = RosNode::new(
+        "watcher",
+        &Network {
+            domain: 42,
+            only: vec![std::net::Ipv4Addr::LOCALHOST.into()],
+        },
+    )
+    .unwrap();
+    let twists = net
+        .subscription::<Twist>("/cmd_vel", "geometry_msgs", "Twist", &reliable())
+        .unwrap();
+    let images = net
+        .subscription::<Image>("/camera/image_raw", "sensor_msgs", "Image", &sensor())
+        .unwrap();
+    // Five simulated seconds of images, then the simulator leaves: the stream is cut.
+    let sim = spawn(&[
+        "ros-sim",
+        "--localhost",
+        "--domain",
+        domain,
+        "--start",
+        "0,-8,0",
+        "--max-time",
+        "5",
+    ]);
+    let node = spawn(&[
+        "ros",
+        "--localhost",
+        "--domain",
+        domain,
+        "--target",
+        target.to_str().unwrap(),
+        "--image-timeout",
+        "0.5",
+        "--exit-when-finished",
+    ]);
+    let (mut last_image, mut last_twist): (Option<Instant>, Option<(Instant, Twist)>) =
+        (None, None);
+    let mut moving = false;
+    let start = Instant::now();
+    let mut node = Some(node);
+    while start.elapsed() < Duration::from_secs(120) {
+        while let Ok(Some(_)) = images.take() {
+            last_image = Some(Instant::now());
+        }
+        while let Ok(Some((t, _))) = twists.take() {
+            moving |= t.linear.x != 0.0;
+            last_twist = Some((Instant::now(), t));
+        }
+        if node.as_mut().unwrap().try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    while let Ok(Some((t, _))) = twists.take() {
+        last_twist = Some((Instant::now(), t));
+    }
+    let (report, err) = finish(node.take().unwrap(), Duration::from_secs(5));
+    let _ = finish(sim, Duration::from_secs(10));
+    let report = report.unwrap_or_else(|| panic!("no report: {err}"));
+    eprintln!("{report}");
+    assert!(moving, "the robot never moved");
+    assert_eq!(report["phase"], "stopped", "{report}");
+    assert!(
+        report["reason"].as_str().unwrap().contains("no image"),
+        "{report}"
+    );
+    let (at, twist) = last_twist.expect("no Twist seen");
+    assert_eq!(twist, Twist::planar(0.0, 0.0), "the last command moves");
+    let gap = at
+        .duration_since(last_image.expect("no image seen"))
+        .as_secs_f64();
+    assert!(
+        gap < 0.5 + 0.5,
+        "zero Twist {gap:.2} s after the last image"
+    );
+}
+
+#[test]
+fn malformed_images_are_refused_with_a_reason() {
+    let target = target_png("bad");
+    let domain = "43";
+    let mut net = RosNode::new(
+        "feeder",
+        &Network {
+            domain: 43,
+            only: vec![std::net::Ipv4Addr::LOCALHOST.into()],
+        },
+    )
+    .unwrap();
+    let images = net
+        .publisher::<Image>("/camera/image_raw", "sensor_msgs", "Image", &sensor())
+        .unwrap();
+    let commands = net
+        .publisher::<String>("/omniservo/command", "std_msgs", "String", &reliable())
+        .unwrap();
+    let node = spawn(&[
+        "ros",
+        "--localhost",
+        "--domain",
+        domain,
+        "--target",
+        target.to_str().unwrap(),
+        "--exit-when-finished",
+    ]);
+    std::thread::sleep(Duration::from_secs(2));
+    let bad = |encoding: &str, data: usize| Image {
+        header: Header::default(),
+        height: 768,
+        width: 1024,
+        encoding: encoding.into(),
+        is_bigendian: 0,
+        step: 1024,
+        data: vec![0; data],
+    };
+    for _ in 0..5 {
+        let _ = images.publish(bad("32FC1", 1024 * 768));
+        std::thread::sleep(Duration::from_millis(100));
+        let _ = images.publish(bad("mono8", 1000));
+        std::thread::sleep(Duration::from_millis(100));
+        let small = Image {
+            height: 10,
+            width: 10,
+            step: 10,
+            ..bad("mono8", 100)
+        };
+        let _ = images.publish(small);
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let _ = commands.publish("stop".to_string());
+    let (report, err) = finish(node, Duration::from_secs(20));
+    let report = report.unwrap_or_else(|| panic!("the node gave no report: {err}"));
+    eprintln!("{report}\n{err}");
+    assert!(report["rejected"].as_u64().unwrap() >= 3, "{report}");
+    assert_eq!(report["phase"], "stopped");
+    assert!(err.contains("encoding '32FC1' is not supported"), "{err}");
+    assert!(err.contains("data holds 1000 bytes"), "{err}");
+    assert!(err.contains("the camera's is (1024, 768)"), "{err}");
+}

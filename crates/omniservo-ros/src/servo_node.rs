@@ -1,0 +1,171 @@
+//! `omniservo ros`: the servo node on ROS 2. Images in (sensor_msgs/Image, mono8 / rgb8 /
+//! bgr8), `geometry_msgs/Twist` out on the command topic after every image, a JSON status
+//! (std_msgs/String) beside it; "teach" and "stop" arrive as std_msgs/String commands.
+//! Images that stop arriving for `image_timeout` while the robot moves: one zero Twist, stop.
+
+use crate::convert::{to_gray, ImageError};
+use crate::msgs::{Image, Odometry, Twist};
+use crate::servo::{Phase, ServoNode};
+use crate::transport::{reliable, sensor, Network, RosError, RosNode};
+use image::GrayImage;
+use serde::Serialize;
+use std::time::{Duration, Instant};
+
+/// Topics and timing of the node.
+#[derive(Debug, Clone)]
+pub struct ServoOptions {
+    pub network: Network,
+    pub image_topic: String,
+    pub cmd_vel_topic: String,
+    pub status_topic: String,
+    pub command_topic: String,
+    /// Odometry, logged in the status only (never used for control).
+    pub odom_topic: Option<String>,
+    /// Longest gap between images while moving before the node stops.
+    pub image_timeout: Duration,
+    /// Leave once done or stopped (after the zero Twist), instead of staying up.
+    pub exit_when_finished: bool,
+}
+
+/// What the node measured of itself, printed when it leaves.
+#[derive(Debug, Clone, Serialize)]
+pub struct ServoReport {
+    pub phase: Phase,
+    pub reason: Option<String>,
+    pub images: usize,
+    pub rejected: usize,
+    pub commands: usize,
+    /// From taking an image off the topic to publishing its Twist, milliseconds.
+    pub latency_ms_median: Option<f64>,
+    pub latency_ms_p90: Option<f64>,
+    /// Commands per second of wall time while controlling.
+    pub control_rate_hz: Option<f64>,
+    pub last_odometry: Option<[f64; 3]>,
+}
+
+fn quantile(v: &mut [f64], q: f64) -> Option<f64> {
+    v.sort_by(f64::total_cmp);
+    (!v.is_empty()).then(|| v[((v.len() - 1) as f64 * q).round() as usize])
+}
+
+/// Runs the node until it finishes (with `exit_when_finished`) or forever.
+pub fn run_servo(
+    mut servo: ServoNode,
+    target: Option<GrayImage>,
+    opt: &ServoOptions,
+) -> Result<ServoReport, RosError> {
+    let mut ros = RosNode::new("omniservo", &opt.network)?;
+    let images = ros.subscription::<Image>(&opt.image_topic, "sensor_msgs", "Image", &sensor())?;
+    let commands =
+        ros.subscription::<String>(&opt.command_topic, "std_msgs", "String", &reliable())?;
+    let odom = match &opt.odom_topic {
+        Some(t) => Some(ros.subscription::<Odometry>(t, "nav_msgs", "Odometry", &reliable())?),
+        None => None,
+    };
+    let cmd_vel =
+        ros.publisher::<Twist>(&opt.cmd_vel_topic, "geometry_msgs", "Twist", &reliable())?;
+    let status = ros.publisher::<String>(&opt.status_topic, "std_msgs", "String", &reliable())?;
+    if let Some(t) = target {
+        servo.set_target(t);
+    }
+    let mut report = ServoReport {
+        phase: servo.phase(),
+        reason: None,
+        images: 0,
+        rejected: 0,
+        commands: 0,
+        latency_ms_median: None,
+        latency_ms_p90: None,
+        control_rate_hz: None,
+        last_odometry: None,
+    };
+    let (mut latencies, mut first_command, mut last_image) = (Vec::new(), None, Instant::now());
+    let log = |text: &str| eprintln!("omniservo ros: {text}");
+    loop {
+        while let Ok(Some((cmd, _))) = commands.take() {
+            match cmd.trim() {
+                "teach" => servo.teach(),
+                "stop" => {
+                    if let Some(v) = servo.stop("stop requested") {
+                        let _ = cmd_vel.publish(Twist::planar(v.v, v.omega));
+                    }
+                }
+                other => log(&format!("unknown command '{other}' (teach, stop)")),
+            }
+        }
+        if let Some(o) = &odom {
+            while let Ok(Some((m, _))) = o.take() {
+                let p = m.pose.pose;
+                report.last_odometry = Some([p.position.x, p.position.y, p.orientation.to_yaw()]);
+            }
+        }
+        // The newest image only: a late one is worth nothing to a controller.
+        let mut newest = None;
+        while let Ok(Some((m, _))) = images.take() {
+            newest = Some((m, Instant::now()));
+        }
+        let moving = matches!(
+            servo.phase(),
+            Phase::Premotion | Phase::Step1 | Phase::Step2
+        );
+        match newest {
+            Some((msg, received)) => {
+                last_image = received;
+                report.images += 1;
+                match to_gray(&msg).and_then(|g| check_size(&g, &servo)) {
+                    Err(e) => {
+                        report.rejected += 1;
+                        log(&format!("image rejected: {e}"));
+                        let _ = status.publish(format!("{{\"rejected\": {:?}}}", e.to_string()));
+                    }
+                    Ok(gray) => {
+                        let stamp = msg.header.stamp.seconds();
+                        if let Some(v) = servo.on_image(&gray, stamp) {
+                            let _ = cmd_vel.publish(Twist::planar(v.v, v.omega));
+                            latencies.push(received.elapsed().as_secs_f64() * 1e3);
+                            report.commands += 1;
+                            first_command.get_or_insert_with(Instant::now);
+                        }
+                        let text = serde_json::to_string(servo.status()).unwrap_or_default();
+                        let _ = status.publish(text);
+                    }
+                }
+            }
+            None if moving && last_image.elapsed() > opt.image_timeout => {
+                let reason = format!("no image for {:.2} s", opt.image_timeout.as_secs_f64());
+                log(&reason);
+                if let Some(v) = servo.stop(&reason) {
+                    let _ = cmd_vel.publish(Twist::planar(v.v, v.omega));
+                    report.commands += 1;
+                }
+                let text = serde_json::to_string(servo.status()).unwrap_or_default();
+                let _ = status.publish(text);
+            }
+            None => std::thread::sleep(Duration::from_millis(1)),
+        }
+        if opt.exit_when_finished && matches!(servo.phase(), Phase::Done | Phase::Stopped) {
+            // Let the last messages reach their readers.
+            std::thread::sleep(Duration::from_millis(500));
+            break;
+        }
+    }
+    report.phase = servo.phase();
+    report.reason = servo.status().reason.clone();
+    report.latency_ms_median = quantile(&mut latencies, 0.5);
+    report.latency_ms_p90 = quantile(&mut latencies, 0.9);
+    report.control_rate_hz = first_command.map(|t: Instant| {
+        report.commands.saturating_sub(1) as f64 / t.elapsed().as_secs_f64().max(1e-9)
+    });
+    Ok(report)
+}
+
+fn check_size(img: &GrayImage, servo: &ServoNode) -> Result<GrayImage, ImageError> {
+    let want = servo.image_size();
+    if img.dimensions() != want {
+        return Err(ImageError::Dimensions {
+            got: img.dimensions(),
+            want,
+        });
+    }
+    Ok(img.clone())
+}
