@@ -69,7 +69,7 @@ fn frame_pipeline_1024x768(bencher: divan::Bencher) {
         .num_threads(1)
         .build()
         .unwrap();
-    let b = |p| Bearing::from_pixel(&camera, p);
+    let b = |p: &nalgebra::Point2<f64>| Bearing::from_pixel(&camera, p);
     let mut begun = false;
     bencher.bench_local(|| {
         pool.install(|| {

@@ -9,6 +9,9 @@ use omniservo_vision::frontend::{Frontend, FrontendParams};
 use omniservo_vision::render::Slab;
 use omniservo_vision::{RenderedScene, Renderer, Room3};
 
+/// One period's correspondences (with feature ids) and the current pixels by id.
+pub type Observed = (Vec<(usize, BearingTriplet)>, Vec<Option<Point2<f64>>>);
+
 /// Rendered pictures and the front end that reads them.
 pub struct ImageSource {
     renderer: Renderer,
@@ -61,10 +64,7 @@ impl ImageSource {
 
     /// Renders the view from `pose` and returns its correspondences with their ids, and the
     /// current pixels by id (for the record).
-    pub fn observe(
-        &mut self,
-        pose: &Pose2,
-    ) -> Result<(Vec<(usize, BearingTriplet)>, Vec<Option<Point2<f64>>>), String> {
+    pub fn observe(&mut self, pose: &Pose2) -> Result<Observed, String> {
         let image = self.renderer.render(pose);
         let found = self.frontend.push(&image).map_err(|e| e.to_string())?;
         let mut pixels = vec![None; self.initial.len()];
