@@ -123,9 +123,14 @@ pub struct RosSimArgs {
 pub struct TrackArgs {
     /// Folder of PNG/JPEG/PGM images, taken in file-name order (other files are ignored).
     pub dir: PathBuf,
-    /// Projection centre of the images, U0,V0 (pixels, top-left pixel centre at (0, 0)).
+    /// Projection centre of the images, U0,V0 (pixels, top-left pixel centre at (0, 0)):
+    /// bearings θ = atan2(u − u0, v − v0). Needed unless --config gives a camera model.
     #[arg(long, value_name = "U0,V0", value_parser = parse_pair)]
-    pub centre: [f64; 2],
+    pub centre: Option<[f64; 2]>,
+    /// TOML whose `[sim] camera` or `[sim.camera_model]` is the calibration: bearings through
+    /// the full model (distortion, image axes), its centre unless --centre is given.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
     /// Which frame is the target image: "first", "last" or a 0-based index.
     #[arg(long, default_value = "last")]
     pub target: String,

@@ -9,7 +9,7 @@ use nalgebra::Point2;
 use omniservo::tensor::msac;
 use omniservo::{
     control::Observation, Bearing, BearingTriplet, Controller, Estimator, LawParams, RobustParams,
-    Tensor1D, TwoStepLaw,
+    Tensor1D, TwoStepLaw, UnifiedCamera,
 };
 use omniservo_vision::features::{describe, match_features, DescriptorParams, MatchParams};
 use omniservo_vision::track::{
@@ -160,12 +160,51 @@ struct Summary<'a> {
     estimates: &'a [FrameEstimate],
 }
 
-fn bearing(p: &Point2<f64>, c: [f64; 2]) -> Bearing {
-    Bearing((p.x - c[0]).atan2(p.y - c[1]))
+/// How pixels become bearings: from a projection centre alone, or through a camera model.
+enum Bearings {
+    Centre([f64; 2]),
+    Camera(Box<UnifiedCamera>),
+}
+
+impl Bearings {
+    fn bearing(&self, p: &Point2<f64>) -> Option<Bearing> {
+        match self {
+            Self::Centre(c) => Some(Bearing((p.x - c[0]).atan2(p.y - c[1]))),
+            Self::Camera(cam) => Bearing::from_pixel(cam.as_ref(), p),
+        }
+    }
+}
+
+/// The bearing model and the projection centre from --centre and --config.
+fn bearings(args: &TrackArgs, size: (u32, u32)) -> Result<(Bearings, [f64; 2]), CliError> {
+    let Some(path) = &args.config else {
+        let c = args.centre.ok_or_else(|| {
+            CliError::bad("--centre U0,V0 or --config FILE (a camera model) is required")
+        })?;
+        return Ok((Bearings::Centre(c), c));
+    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::bad(format!("cannot read config file '{}': {e}", path.display())))?;
+    let config = omniservo_sim::Config::from_toml(&text)
+        .map_err(|e| CliError::bad(format!("config file '{}': {e}", path.display())))?;
+    let cam = config.sim.camera();
+    if (cam.width, cam.height) != size {
+        return Err(CliError::bad(format!(
+            "config file '{}': the camera's images are {}×{}, the folder's {}×{}",
+            path.display(),
+            cam.width,
+            cam.height,
+            size.0,
+            size.1
+        )));
+    }
+    let c = args.centre.unwrap_or([cam.u0, cam.v0]);
+    Ok((Bearings::Camera(Box::new(cam)), c))
 }
 
 fn estimate_frames(
     args: &TrackArgs,
+    model: &Bearings,
     tracks: &Tracks,
     n: usize,
     target: usize,
@@ -182,13 +221,9 @@ fn estimate_frames(
             let ids = tracks.alive_in(&[0, k, target]);
             let trip: Vec<BearingTriplet> = ids
                 .iter()
-                .map(|&i| {
-                    let at = |f: usize| tracks.positions[i][f].unwrap_or(Point2::origin());
-                    BearingTriplet::new(
-                        bearing(&at(0), args.centre),
-                        bearing(&at(k), args.centre),
-                        bearing(&at(target), args.centre),
-                    )
+                .filter_map(|&i| {
+                    let at = |f: usize| model.bearing(&tracks.positions[i][f]?);
+                    Some(BearingTriplet::new(at(0)?, at(k)?, at(target)?))
                 })
                 .collect();
             let mut row = FrameEstimate {
@@ -257,7 +292,7 @@ pub fn run(args: &TrackArgs) -> Result<(), CliError> {
     let files = image_files(&args.dir)?;
     let frames = load(&files)?;
     let target = target_index(&args.target, frames.len())?;
-    let c = args.centre;
+    let (model, c) = bearings(args, frames[0].dimensions())?;
     let (r0, r1) = args.radii.map_or((0.0, f64::INFINITY), |r| (r[0], r[1]));
     let first = &frames[0];
     // Features where the whole window is away from the centre's blind spot, inside the ring
@@ -287,7 +322,7 @@ pub fn run(args: &TrackArgs) -> Result<(), CliError> {
         }
     };
     let track_ms = elapsed.as_secs_f64() * 1e3 / (frames.len() - 1) as f64;
-    let estimates = estimate_frames(args, &tracks, frames.len(), target);
+    let estimates = estimate_frames(args, &model, &tracks, frames.len(), target);
     if let Some(out) = &args.out {
         write_outputs(out, &tracks, &estimates)?;
     }

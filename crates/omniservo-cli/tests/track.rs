@@ -158,3 +158,36 @@ fn bad_folders_name_the_file_and_exit_2() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("empty.pgm"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn real_images_through_their_calibration() {
+    // The VMR set's cv2.omnidir calibration (calibration.json) as a TOML camera model.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/real-omni/vmr-catadioptric");
+    let cal: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("calibration.json")).unwrap())
+            .unwrap();
+    let f = |k: &str| cal[k].as_f64().unwrap();
+    let d = |i: usize| cal["k1k2p1p2"][i].as_f64().unwrap();
+    let toml = format!(
+        "[sim.camera_model]\nxi = {}\ngamma_u = {}\ngamma_v = {}\nu0 = {}\nv0 = {}\nwidth = 1024\nheight = 768\nmin_elevation = -1.55\nmax_elevation = 1.56\ndistortion = {{ k1 = {}, k2 = {}, p1 = {}, p2 = {} }}\n",
+        f("xi"), f("gamma1"), f("gamma2"), f("u0"), f("v0"), d(0), d(1), d(2), d(3)
+    );
+    let cfg = tmp("vmr").with_extension("toml");
+    std::fs::write(&cfg, toml).unwrap();
+    let o = bin()
+        .arg("track")
+        .arg(&dir)
+        .args(["--target", "1", "--json", "--config"])
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(doc["features"].as_u64().unwrap() >= 50);
+    // Without --centre and --config there is no way to read bearings: exit 2, one line.
+    let o = bin().arg("track").arg(&dir).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--centre"));
+    let _ = std::fs::remove_file(&cfg);
+}

@@ -76,18 +76,28 @@ fn the_two_view_check_recovers_the_turn_between_the_images() {
         }
     }
     let n = a.len();
+    let mut wrong = vec![false; n];
     for k in (0..n).step_by(10) {
         b.swap(k, (k + n / 2) % n);
+        wrong[k] = true;
+        wrong[(k + n / 2) % n] = true;
     }
     let g = omniservo_vision::features::planar_motion(&a, &b, 0.005).unwrap();
     let turn = g.psi.to_degrees();
-    let kept = g.inliers.iter().filter(|k| **k).count();
-    eprintln!("{n} pairs, ψ = {turn:.2}°, {kept} kept");
+    eprintln!("{n} pairs, ψ = {turn:.2}°");
     // Rays turn by the start's heading between the two robot frames (45°, either sign
     // convention within a quarter degree of the search step).
     assert!(
         (turn.rem_euclid(360.0) - 45.0).abs() < 0.5 || (turn.rem_euclid(360.0) - 315.0).abs() < 0.5,
         "{turn}"
     );
-    assert!(kept >= n * 8 / 10 && kept < n, "{kept} of {n}");
+    let right_kept = (0..n).filter(|&i| !wrong[i] && g.inliers[i]).count();
+    let wrong_kept = (0..n).filter(|&i| wrong[i] && g.inliers[i]).count();
+    let n_wrong = wrong.iter().filter(|w| **w).count();
+    assert_eq!(right_kept, n - n_wrong, "exact matches dropped");
+    // A wrong partner passes only when it happens to lie on the epipolar curve.
+    assert!(
+        wrong_kept * 5 <= n_wrong,
+        "{wrong_kept} of {n_wrong} wrong ones kept"
+    );
 }

@@ -171,5 +171,23 @@ fn long_slow_sequences_do_not_drift() {
         e.len()
     );
     assert!(e.len() >= 70, "{} tracked", e.len());
+    // The same features chained frame to frame, for comparison.
+    let pyr: Vec<Pyramid> = frames.iter().map(|f| Pyramid::new(f, 3)).collect();
+    let mut pts: Vec<Option<Point2<f64>>> = start.iter().map(|p| Some(*p)).collect();
+    for k in 1..frames.len() {
+        let alive: Vec<usize> = (0..pts.len()).filter(|&i| pts[i].is_some()).collect();
+        let from: Vec<Point2<f64>> = alive.iter().filter_map(|&i| pts[i]).collect();
+        let t = track(&pyr[k - 1], &pyr[k], &from, &LkParams::default());
+        for (&i, t) in alive.iter().zip(&t) {
+            pts[i] = (t.status == TrackStatus::Tracked).then_some(t.position);
+        }
+    }
+    let chained: Vec<f64> = start
+        .iter()
+        .zip(&pts)
+        .filter_map(|(p0, p)| Some((r.motion(&poses[0], &poses[60], p0)? - (*p)?).norm()))
+        .collect();
+    let mc = median(&chained);
+    eprintln!("chained: {} tracked, median error {mc:.4} px", chained.len());
     assert!(m <= 0.1, "median error {m:.3} px after 60 frames");
 }

@@ -11,7 +11,8 @@ pub struct PlanarMotion {
     pub inliers: Vec<bool>,
 }
 
-/// Exhaustive search (ψ in 0.25° steps; for each, the α stabbing most tolerance intervals):
+/// Exhaustive search (ψ in 0.25° steps; for each, the α stabbing most tolerance intervals,
+/// scored by the MSAC cost):
 /// no sampling, deterministic, and cheap for the few hundred matches of two images.
 /// `threshold` bounds |b · (t̂ × R a)| (≈ the angular error in radians). `None` with fewer
 /// than three matches.
@@ -24,12 +25,20 @@ pub fn planar_motion(
         return None;
     }
     let steps = 1440;
-    let mut best: Option<(usize, f64, f64)> = None;
+    // MSAC cost Σ min(r², thr²) at the best direction of each ψ: among equal counts it
+    // prefers the tighter fit, so the estimate sits inside the plateau, not at its edge.
+    let cost = |psi: f64, alpha: f64| -> f64 {
+        residuals(a, b, psi, alpha)
+            .map(|r| r.min(threshold).powi(2))
+            .sum()
+    };
+    let mut best: Option<(f64, f64, f64)> = None;
     for s in 0..steps {
         let psi = std::f64::consts::TAU * s as f64 / steps as f64;
-        let (count, alpha) = best_direction(a, b, psi, threshold);
-        if best.is_none_or(|(c, _, _)| count > c) {
-            best = Some((count, psi, alpha));
+        let (_, alpha) = best_direction(a, b, psi, threshold);
+        let c = cost(psi, alpha);
+        if best.is_none_or(|(b, _, _)| c < b) {
+            best = Some((c, psi, alpha));
         }
     }
     let (_, psi, alpha) = best?;
@@ -93,11 +102,13 @@ fn best_direction(
         }
     }
     events.sort_by(|x, y| x.0.total_cmp(&y.0).then(y.1.cmp(&x.1)));
+    // The middle of the deepest stretch, not its edge, so that the fit is centred.
     let (mut depth, mut best, mut at) = (0i32, 0i32, 0.0);
-    for (x, d) in events {
+    for (k, &(x, d)) in events.iter().enumerate() {
         depth += d;
         if depth > best {
-            (best, at) = (depth, x);
+            let end = events.get(k + 1).map_or(x, |e| e.0);
+            (best, at) = (depth, 0.5 * (x + end));
         }
     }
     (always + best as usize, at)

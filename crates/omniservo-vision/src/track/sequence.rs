@@ -39,9 +39,9 @@ pub struct SequenceTracker {
 }
 
 /// Frames matched against one keyframe at most.
-const KEY_FRAMES: usize = 20;
+const KEY_FRAMES: usize = 200;
 /// Largest deviation from the identity of a feature's warp before the keyframe moves on.
-const KEY_WARP: f64 = 0.1;
+const KEY_WARP: f64 = 0.3;
 
 impl SequenceTracker {
     /// Starts from given points in the first frame.
