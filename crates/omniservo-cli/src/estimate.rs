@@ -37,7 +37,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), CliError> {
     if args.json {
         let json = serde_json::to_string_pretty(&report)
             .map_err(|e| CliError::io("cannot encode JSON", e))?;
-        println!("{json}");
+        crate::output::print_document(&json)?;
     } else {
         print_text(&report);
     }

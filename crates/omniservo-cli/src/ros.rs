@@ -79,8 +79,7 @@ fn seconds(name: &str, v: f64) -> Result<Duration, CliError> {
 fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
     let text =
         serde_json::to_string_pretty(value).map_err(|e| CliError::io("cannot encode JSON", e))?;
-    println!("{text}");
-    Ok(())
+    crate::output::print_document(&text)
 }
 
 /// `omniservo ros`.

@@ -239,7 +239,7 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))?;
     }
     if args.sim.json {
-        println!("{text}");
+        crate::output::print_document(&text)?;
     } else {
         print_summary(&summary);
     }

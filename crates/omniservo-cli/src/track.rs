@@ -157,6 +157,10 @@ struct Summary<'a> {
     /// Median |Δξ| between consecutive estimated frames: the §5.2 stability figure.
     xi1_jitter: Option<f64>,
     xi2_jitter: Option<f64>,
+    /// Median |ξ[k+1] − 2ξ[k] + ξ[k−1]|: the jitter with the steady trend of the motion
+    /// taken out.
+    xi1_roughness: Option<f64>,
+    xi2_roughness: Option<f64>,
     estimates: &'a [FrameEstimate],
 }
 
@@ -284,6 +288,15 @@ fn jitter(est: &[FrameEstimate], pick: fn(&FrameEstimate) -> Option<f64>) -> Opt
     d.get(d.len() / 2).copied()
 }
 
+fn roughness(est: &[FrameEstimate], pick: fn(&FrameEstimate) -> Option<f64>) -> Option<f64> {
+    let mut d: Vec<f64> = est
+        .windows(3)
+        .filter_map(|w| Some((pick(&w[2])? - 2.0 * pick(&w[1])? + pick(&w[0])?).abs()))
+        .collect();
+    d.sort_by(f64::total_cmp);
+    d.get(d.len() / 2).copied()
+}
+
 /// `omniservo track DIR`.
 pub fn run(args: &TrackArgs) -> Result<(), CliError> {
     if !(args.dt.is_finite() && args.dt > 0.0) {
@@ -335,12 +348,14 @@ pub fn run(args: &TrackArgs) -> Result<(), CliError> {
         track_ms_per_frame: track_ms,
         xi1_jitter: jitter(&estimates, |e| e.xi1),
         xi2_jitter: jitter(&estimates, |e| e.xi2),
+        xi1_roughness: roughness(&estimates, |e| e.xi1),
+        xi2_roughness: roughness(&estimates, |e| e.xi2),
         estimates: &estimates,
     };
     if args.json {
         let text = serde_json::to_string_pretty(&summary)
             .map_err(|e| CliError::io("cannot encode JSON", e))?;
-        println!("{text}");
+        crate::output::print_document(&text)?;
     } else {
         let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.4}"));
         println!(

@@ -191,3 +191,44 @@ fn real_images_through_their_calibration() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--centre"));
     let _ = std::fs::remove_file(&cfg);
 }
+
+#[test]
+fn tracking_is_steadier_than_matching_every_frame() {
+    // §5.2: the tensor from tracked features varies smoothly, from per-frame matches it jumps.
+    let frames = tmp("steady");
+    let o = bin()
+        .args([
+            "render",
+            "--from",
+            "1,-6,20",
+            "--to",
+            "0.6,-4,15",
+            "--frames",
+            "11",
+        ])
+        .args(["--samples", "2", "--out"])
+        .arg(&frames)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let run = |mode: &str| -> Value {
+        let o = bin()
+            .arg("track")
+            .arg(&frames)
+            .args(["--centre", "512,384", "--json", "--features", mode])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let (t, m) = (run("track"), run("match"));
+    let r = |d: &Value, k: &str| d[k].as_f64().unwrap();
+    eprintln!(
+        "roughness ξ2: tracking {:.5}, matching {:.5}",
+        r(&t, "xi2_roughness"),
+        r(&m, "xi2_roughness")
+    );
+    assert!(r(&t, "xi2_roughness") * 5.0 < r(&m, "xi2_roughness"));
+    assert!(r(&t, "xi1_roughness") * 5.0 < r(&m, "xi1_roughness"));
+    let _ = std::fs::remove_dir_all(&frames);
+}

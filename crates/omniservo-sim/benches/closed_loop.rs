@@ -71,6 +71,7 @@ fn frame_pipeline_1024x768(bencher: divan::Bencher) {
         .unwrap();
     let b = |p: &nalgebra::Point2<f64>| Bearing::from_pixel(&camera, p);
     let mut begun = false;
+    let mut previous = None;
     bencher.bench_local(|| {
         pool.install(|| {
             k += 1;
@@ -85,7 +86,9 @@ fn frame_pipeline_1024x768(bencher: divan::Bencher) {
                     ))
                 })
                 .collect();
-            let est = msac_from(&trip, &RobustParams::default(), None).unwrap();
+            // Warm-started from the last estimate, as the loop does.
+            let est = msac_from(&trip, &RobustParams::default(), previous.as_ref()).unwrap();
+            previous = Some(est.estimate.tensor);
             let t = est.estimate.tensor.normalized().unwrap();
             let obs = Observation::tensor_only(t);
             if !begun {

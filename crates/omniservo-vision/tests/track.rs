@@ -188,6 +188,9 @@ fn long_slow_sequences_do_not_drift() {
         .filter_map(|(p0, p)| Some((r.motion(&poses[0], &poses[60], p0)? - (*p)?).norm()))
         .collect();
     let mc = median(&chained);
-    eprintln!("chained: {} tracked, median error {mc:.4} px", chained.len());
+    eprintln!(
+        "chained: {} tracked, median error {mc:.4} px",
+        chained.len()
+    );
     assert!(m <= 0.1, "median error {m:.3} px after 60 frames");
 }

@@ -27,8 +27,7 @@ fn encode(doc: &Summary) -> Result<String, CliError> {
 
 /// Prints the one JSON document of `--json` on stdout.
 pub fn print(doc: &Summary) -> Result<(), CliError> {
-    println!("{}", encode(doc)?);
-    Ok(())
+    super::print_document(&encode(doc)?)
 }
 
 /// Writes the document to a file.

@@ -4,3 +4,16 @@ pub mod csv;
 pub mod figures;
 pub mod json;
 pub mod table;
+
+/// Writes a document and a newline to stdout. A reader that has gone away (`| head`) ends
+/// the output quietly instead of panicking as `println!` does.
+pub fn print_document(text: &str) -> Result<(), crate::error::CliError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(crate::error::CliError::io("cannot write to stdout", e))
+        }
+        _ => Ok(()),
+    }
+}

@@ -77,11 +77,8 @@ impl Image32 {
             for (xo, out) in tmp[y * hw..(y + 1) * hw].iter_mut().enumerate() {
                 let x = 2 * xo;
                 *out = if x >= 2 && x + 2 < w {
-                    KERNEL
-                        .iter()
-                        .zip(&row[x - 2..x + 3])
-                        .map(|(k, v)| k * v)
-                        .sum()
+                    let r = &row[x - 2..x + 3];
+                    KERNEL[0] * (r[0] + r[4]) + KERNEL[1] * (r[1] + r[3]) + KERNEL[2] * r[2]
                 } else {
                     (0..5)
                         .map(|i| KERNEL[i] * row[clamp(x as isize + i as isize - 2, w)])
@@ -90,11 +87,15 @@ impl Image32 {
             }
         }
         let mut out = vec![0.0f32; hw * hh];
-        for yo in 0..hh {
-            let rows: [usize; 5] =
-                std::array::from_fn(|i| clamp(2 * yo as isize + i as isize - 2, h) * hw);
-            for (x, o) in out[yo * hw..(yo + 1) * hw].iter_mut().enumerate() {
-                *o = (0..5).map(|i| KERNEL[i] * tmp[rows[i] + x]).sum();
+        for (yo, line) in out.chunks_exact_mut(hw).enumerate() {
+            let row = |i: usize| {
+                let y = clamp(2 * yo as isize + i as isize - 2, h);
+                &tmp[y * hw..(y + 1) * hw]
+            };
+            let (r0, r1, r2, r3, r4) = (row(0), row(1), row(2), row(3), row(4));
+            // Five whole rows at a time: the compiler vectorizes this along x.
+            for (x, o) in line.iter_mut().enumerate() {
+                *o = KERNEL[0] * (r0[x] + r4[x]) + KERNEL[1] * (r1[x] + r3[x]) + KERNEL[2] * r2[x];
             }
         }
         Self {
