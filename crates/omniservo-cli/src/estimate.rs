@@ -88,29 +88,32 @@ fn estimate(args: &EstimateArgs, triplets: &[BearingTriplet]) -> Result<Report, 
 }
 
 fn print_text(r: &Report) {
-    println!(
+    crate::outln!(
         "estimator {}, {} triplets, {} inliers",
         r.estimator,
         r.triplets,
         r.inliers.len()
     );
-    println!("{:>6} {:>14} {:>14}", "", "unit norm", "÷ T121");
+    crate::outln!("{:>6} {:>14} {:>14}", "", "unit norm", "÷ T121");
     for (k, name) in Tensor1D::NAMES.iter().enumerate() {
         let n = r
             .normalized
             .map_or("-".to_string(), |t| format!("{:.6}", t[k]));
-        println!("{:>6} {:>14.6} {:>14}", name, r.tensor[k], n);
+        crate::outln!("{:>6} {:>14.6} {:>14}", name, r.tensor[k], n);
     }
     if let Some([a, b]) = r.outputs {
-        println!("xi1 = {a:.6}, xi2 = {b:.6}");
+        crate::outln!("xi1 = {a:.6}, xi2 = {b:.6}");
     }
-    println!(
+    crate::outln!(
         "singular values (largest, second, smallest) {:.3e} {:.3e} {:.3e}; null ratio {:.3e}",
-        r.singular_values[0], r.singular_values[1], r.singular_values[2], r.null_ratio
+        r.singular_values[0],
+        r.singular_values[1],
+        r.singular_values[2],
+        r.null_ratio
     );
     let mut inl: Vec<f64> = r.inliers.iter().map(|&i| r.residuals[i]).collect();
     inl.sort_by(f64::total_cmp);
     if let Some(med) = inl.get(inl.len() / 2) {
-        println!("median inlier residual {:.3e} rad", med);
+        crate::outln!("median inlier residual {:.3e} rad", med);
     }
 }

@@ -47,7 +47,7 @@ fn report(a: &args::ReportArgs) -> Result<(), CliError> {
     use omniservo_report::html::{write_report, ReportError};
     match write_report(&a.dir) {
         Ok(path) => {
-            println!("{}", path.display());
+            crate::outln!("{}", path.display());
             Ok(())
         }
         Err(e @ (ReportError::Read { .. } | ReportError::BadSummary { .. })) => {

@@ -91,7 +91,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     if let Some(points) = &args.truth {
         write_truth(&renderer, &poses, points, &args.out)?;
     }
-    println!("{} frame(s) in {}", poses.len(), args.out.display());
+    crate::outln!("{} frame(s) in {}", poses.len(), args.out.display());
     Ok(())
 }
 

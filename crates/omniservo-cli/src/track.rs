@@ -358,7 +358,7 @@ pub fn run(args: &TrackArgs) -> Result<(), CliError> {
         crate::output::print_document(&text)?;
     } else {
         let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.4}"));
-        println!(
+        crate::outln!(
             "{} frames, target frame {}, {} features, {} tracked from the first to the target frame, tensor estimated in {} frames; median frame-to-frame |Δξ1| {}, |Δξ2| {}",
             summary.frames, target, summary.features, summary.tracked_to_target, summary.estimated_frames, f(summary.xi1_jitter), f(summary.xi2_jitter)
         );

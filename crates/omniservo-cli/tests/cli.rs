@@ -171,3 +171,26 @@ fn bad_input_is_one_line_naming_the_value_with_exit_2() {
     }
     let _ = std::fs::remove_file(&bad_cfg);
 }
+
+#[test]
+fn a_reader_that_goes_away_ends_the_output_quietly() {
+    // `omniservo simulate | true`: the reader is gone before the first line is written, for
+    // the table and for the JSON document.
+    for json in [false, true] {
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_omniservo"));
+        cmd.arg("simulate");
+        if json {
+            cmd.arg("--json");
+        }
+        let mut child = cmd
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{err}");
+        assert_eq!(out.status.code(), Some(0), "{err}");
+    }
+}

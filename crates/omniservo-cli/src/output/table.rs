@@ -4,7 +4,7 @@ use omniservo_sim::{Config, RunResult};
 /// Prints one row per run; Table 1 runs carry the paper's final location beside ours.
 pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
     let s = &config.sim;
-    println!(
+    crate::outln!(
         "omniservo simulate — camera {}, {} points, noise {} px, dt {} s, tau {} s, estimator {}, tensor {}",
         s.camera_model.map_or(s.camera.name(), |_| "custom"),
         s.points,
@@ -16,9 +16,9 @@ pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
     );
     let paper = jobs.iter().any(|j| j.paper.is_some());
     if paper {
-        println!("Final location (Table 1 of the paper, §5.1): ours | paper");
+        crate::outln!("Final location (Table 1 of the paper, §5.1): ours | paper");
     }
-    println!(
+    crate::outln!(
         "{:<18} {:<6} {:>8} {:>8} {:>7}{} {:>9} {:>9}  outcome",
         "start (m, m, °)",
         "φ1",
@@ -43,7 +43,7 @@ pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
             None if paper => " |                      ".to_string(),
             None => String::new(),
         };
-        println!(
+        crate::outln!(
             "{:<18} {:<6} {:>8.2} {:>8.2} {:>7.2}{} {:>9} {:>9.1e}  {}{}",
             format!(
                 "({}, {}, {})",
