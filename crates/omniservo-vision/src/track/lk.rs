@@ -82,6 +82,8 @@ fn dot(a: &[f32], b: &[f32]) -> f64 {
 struct Template {
     /// Pixels in the window (the vectors are padded with zeros beyond).
     count: usize,
+    /// Warp parameters solved for: 2 (shift) or 6 (affine); only their images are kept.
+    params: usize,
     values: Vec<f32>,
     /// The steepest-descent images of the affine warp: gx, gy, gx·dx, gx·dy, gy·dx, gy·dy.
     steepest: [Vec<f32>; 6],
@@ -97,8 +99,10 @@ impl Template {
         let corner = x0.add_scalar(-(h as f64 + 1.0));
         img.window(corner.x, corner.y, n, &mut grid);
         let cap = side * side;
+        let params = if affine { 6 } else { 2 };
         let mut values = Vec::with_capacity(cap);
-        let mut steepest: [Vec<f32>; 6] = std::array::from_fn(|_| Vec::with_capacity(cap));
+        let mut steepest: [Vec<f32>; 6] =
+            std::array::from_fn(|q| Vec::with_capacity(if q < params { cap } else { 0 }));
         for j in 1..=side {
             for i in 1..=side {
                 let k = j * n + i;
@@ -108,9 +112,11 @@ impl Template {
                 );
                 let (dx, dy) = (i as f32 - (h + 1) as f32, j as f32 - (h + 1) as f32);
                 values.push(grid[k]);
+                // A shift needs only the gradient images.
                 for (q, v) in [x, y, x * dx, x * dy, y * dx, y * dy]
                     .into_iter()
                     .enumerate()
+                    .take(params)
                 {
                     steepest[q].push(v);
                 }
@@ -118,10 +124,9 @@ impl Template {
         }
         let padded = cap.next_multiple_of(LANES);
         values.resize(padded, 0.0);
-        for v in &mut steepest {
+        for v in &mut steepest[..params] {
             v.resize(padded, 0.0);
         }
-        let params = if affine { 6 } else { 2 };
         let mut hessian = Matrix6::<f64>::zeros();
         for q in 0..params {
             for r in 0..=q {
@@ -135,6 +140,7 @@ impl Template {
         }
         Ok(Self {
             count: cap,
+            params,
             values,
             steepest,
             shift_inverse: shift.try_inverse().ok_or(TrackStatus::Flat)?,
@@ -152,7 +158,7 @@ impl Template {
             .zip(self.values.chunks_exact(LANES));
         for (c, (w, t)) in pairs.enumerate() {
             let e: [f32; LANES] = std::array::from_fn(|k| w[k] - t[k]);
-            for (a, sd) in acc.iter_mut().zip(&self.steepest) {
+            for (a, sd) in acc.iter_mut().zip(&self.steepest[..self.params]) {
                 let sd = &sd[c * LANES..(c + 1) * LANES];
                 for k in 0..LANES {
                     a[k] += sd[k] * e[k];
