@@ -21,13 +21,7 @@ const DEFAULT_LIMITS: Saturation = Saturation {
 
 fn config(net: &RosNetworkArgs) -> Result<Config, CliError> {
     let mut c = match &net.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                CliError::bad(format!("cannot read config file '{}': {e}", path.display()))
-            })?;
-            Config::from_toml(&text)
-                .map_err(|e| CliError::bad(format!("config file '{}': {e}", path.display())))?
-        }
+        Some(path) => crate::simulate::load_config(path)?,
         None => Config::default(),
     };
     if let Some(cam) = net.camera {

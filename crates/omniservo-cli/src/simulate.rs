@@ -43,16 +43,18 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// A TOML configuration file, validated; errors name the file.
+pub fn load_config(path: &std::path::Path) -> Result<Config, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::bad(format!("cannot read config file '{}': {e}", path.display())))?;
+    Config::from_toml(&text)
+        .map_err(|e| CliError::bad(format!("config file '{}': {e}", path.display())))
+}
+
 /// The config file (if any), then the flags over it, validated.
 pub fn build_config(args: &SimulateArgs) -> Result<Config, CliError> {
     let mut config = match &args.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                CliError::bad(format!("cannot read config file '{}': {e}", path.display()))
-            })?;
-            Config::from_toml(&text)
-                .map_err(|e| CliError::bad(format!("config file '{}': {e}", path.display())))?
-        }
+        Some(path) => load_config(path)?,
         None => Config::default(),
     };
     apply_flags(args, &mut config);

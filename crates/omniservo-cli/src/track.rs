@@ -187,10 +187,7 @@ fn bearings(args: &TrackArgs, size: (u32, u32)) -> Result<(Bearings, [f64; 2]), 
         })?;
         return Ok((Bearings::Centre(c), c));
     };
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::bad(format!("cannot read config file '{}': {e}", path.display())))?;
-    let config = omniservo_sim::Config::from_toml(&text)
-        .map_err(|e| CliError::bad(format!("config file '{}': {e}", path.display())))?;
+    let config = crate::simulate::load_config(path)?;
     let cam = config.sim.camera();
     if (cam.width, cam.height) != size {
         return Err(CliError::bad(format!(

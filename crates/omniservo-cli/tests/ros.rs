@@ -32,6 +32,15 @@ fn target_png(tag: &str) -> PathBuf {
     dir.join("frame_0000.png")
 }
 
+/// The test's own node on the loopback interface of `domain`.
+fn loopback(name: &str, domain: u16) -> RosNode {
+    let net = Network {
+        domain,
+        only: vec![std::net::Ipv4Addr::LOCALHOST.into()],
+    };
+    RosNode::new(name, &net).unwrap()
+}
+
 fn spawn(args: &[&str]) -> Child {
     bin()
         .args(args)
@@ -98,14 +107,7 @@ fn the_pair_reaches_the_target_on_loopback() {
 fn a_cut_image_stream_stops_the_robot() {
     let target = target_png("cut");
     let domain = "42";
-    let mut net = RosNode::new(
-        "watcher",
-        &Network {
-            domain: 42,
-            only: vec![std::net::Ipv4Addr::LOCALHOST.into()],
-        },
-    )
-    .unwrap();
+    let mut net = loopback("watcher", 42);
     let twists = net
         .subscription::<Twist>("/cmd_vel", "geometry_msgs", "Twist", &reliable())
         .unwrap();
@@ -181,14 +183,7 @@ fn a_cut_image_stream_stops_the_robot() {
 fn malformed_images_are_refused_with_a_reason() {
     let target = target_png("bad");
     let domain = "43";
-    let mut net = RosNode::new(
-        "feeder",
-        &Network {
-            domain: 43,
-            only: vec![std::net::Ipv4Addr::LOCALHOST.into()],
-        },
-    )
-    .unwrap();
+    let mut net = loopback("feeder", 43);
     let images = net
         .publisher::<Image>("/camera/image_raw", "sensor_msgs", "Image", &sensor())
         .unwrap();
