@@ -112,7 +112,7 @@ pub fn run_servo(
             Some((msg, received)) => {
                 last_image = received;
                 report.images += 1;
-                match to_gray(&msg).and_then(|g| check_size(&g, &servo)) {
+                match to_gray(&msg).and_then(|g| check_size(g, &servo)) {
                     Err(e) => {
                         report.rejected += 1;
                         log(&format!("image rejected: {e}"));
@@ -159,7 +159,8 @@ pub fn run_servo(
     Ok(report)
 }
 
-fn check_size(img: &GrayImage, servo: &ServoNode) -> Result<GrayImage, ImageError> {
+/// The picture, if it has the camera model's size.
+fn check_size(img: GrayImage, servo: &ServoNode) -> Result<GrayImage, ImageError> {
     let want = servo.image_size();
     if img.dimensions() != want {
         return Err(ImageError::Dimensions {
@@ -167,5 +168,5 @@ fn check_size(img: &GrayImage, servo: &ServoNode) -> Result<GrayImage, ImageErro
             want,
         });
     }
-    Ok(img.clone())
+    Ok(img)
 }
