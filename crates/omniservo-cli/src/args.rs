@@ -104,9 +104,9 @@ pub struct RosSimArgs {
     /// Unicycle integration steps per simulated second.
     #[arg(long, default_value_t = 100.0)]
     pub rate_hz: f64,
-    /// Seconds to wait for a command after each image (lockstep), or the base's command
-    /// timeout (real time).
-    #[arg(long, default_value_t = 1.0)]
+    /// Seconds to wait for a command before sending the same image again (lockstep; keep it
+    /// under the node's --image-timeout), or the base's command timeout (real time).
+    #[arg(long, default_value_t = 0.3)]
     pub reply_timeout: f64,
     /// Pace by the wall clock instead of lockstep.
     #[arg(long)]

@@ -76,6 +76,9 @@ pub struct ServoNode {
     memory: InlierMemory,
     frame: u64,
     status: Status,
+    /// The last image and its stamp: the same image again (a resend) is answered once only —
+    /// a second answer would be taken for the answer to the next image.
+    last_frame: Option<(f64, GrayImage)>,
 }
 
 impl ServoNode {
@@ -107,6 +110,7 @@ impl ServoNode {
                 v: 0.0,
                 omega: 0.0,
             },
+            last_frame: None,
         }
     }
 
@@ -151,6 +155,17 @@ impl ServoNode {
 
     /// One camera image taken at `stamp` seconds: the command to send, if any.
     pub fn on_image(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
+        if let Some((last, previous)) = &self.last_frame {
+            if *last == stamp && previous == img && !self.teach {
+                return None;
+            }
+        }
+        let command = self.process(img, stamp);
+        self.last_frame = Some((stamp, img.clone()));
+        command
+    }
+
+    fn process(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
         self.frame += 1;
         self.status.reason = None;
         if self.teach {

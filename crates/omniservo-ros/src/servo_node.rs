@@ -110,7 +110,6 @@ pub fn run_servo(
         );
         match newest {
             Some((msg, received)) => {
-                last_image = received;
                 report.images += 1;
                 match to_gray(&msg).and_then(|g| check_size(g, &servo)) {
                     Err(e) => {
@@ -130,6 +129,9 @@ pub fn run_servo(
                         let _ = status.publish(text);
                     }
                 }
+                // The watchdog counts from when the node is ready for the next image: a long
+                // first frame (matching) is not a gap in the stream.
+                last_image = Instant::now();
             }
             None if moving && last_image.elapsed() > opt.image_timeout => {
                 let reason = format!("no image for {:.2} s", opt.image_timeout.as_secs_f64());

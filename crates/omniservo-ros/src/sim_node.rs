@@ -1,9 +1,10 @@
 //! `omniservo ros-sim`: a simulated robot on ROS 2. It takes `geometry_msgs/Twist` on the
 //! command topic, integrates the unicycle at its own rate, renders the omnidirectional image
 //! at its pose and publishes it (mono8) with `nav_msgs/Odometry`. In lockstep (the default)
-//! simulated time advances one camera period per command received — or per `reply_timeout`
-//! without one, with the robot's own command timeout stopping it — so the pair runs as fast
-//! as rendering and control allow and the result does not depend on the machine's load.
+//! simulated time advances one camera period per command received; without an answer within
+//! `reply_timeout` the same instant's image goes out again. So the pair runs as fast as
+//! rendering and control allow, and neither the machine's load nor a lost image changes the
+//! result.
 
 use crate::convert::from_gray;
 use crate::msgs::{Header, Image, Odometry, Point, Pose, Quaternion, Time, Twist};
@@ -24,8 +25,8 @@ pub struct SimOptions {
     pub camera_hz: f64,
     /// Integration steps per simulated second.
     pub rate_hz: f64,
-    /// Wall time to wait for a command after each image (lockstep), or the command timeout
-    /// after which the robot stops (real time).
+    /// Wall time to wait for a command before sending the image again (lockstep), or the
+    /// command timeout after which the robot stops (real time).
     pub reply_timeout: Duration,
     /// Pace by the wall clock instead of lockstep.
     pub realtime: bool,
@@ -77,7 +78,7 @@ pub fn run_sim(renderer: &Renderer, opt: &SimOptions) -> Result<SimReport, RosEr
         let _ = images.publish(from_gray(&renderer.render(&pose), header.clone()));
         let _ = odom.publish(odometry(&pose, command, header));
         n_images += 1;
-        // Wait for the reply to this image (lockstep) or until the next camera period.
+        // Lockstep: wait for the reply to this image; real time: until the next period.
         let wait = if opt.realtime {
             Duration::from_secs_f64(period).saturating_sub(wall.elapsed())
         } else {
@@ -97,12 +98,17 @@ pub fn run_sim(renderer: &Renderer, opt: &SimOptions) -> Result<SimReport, RosEr
             }
             std::thread::sleep(Duration::from_micros(500));
         }
+        if n_commands > 0 && last_command.elapsed() > opt.quit_after {
+            break;
+        }
+        if !opt.realtime && !replied {
+            // No answer (the node is busy, not there yet, or the image was lost): the same
+            // instant again, so that a slow or lossy link never changes the simulation.
+            continue;
+        }
         // A base stops on its own when commands stop coming.
         if last_command.elapsed() > opt.reply_timeout {
             command = Velocity::ZERO;
-        }
-        if n_commands > 0 && last_command.elapsed() > opt.quit_after {
-            break;
         }
         for _ in 0..substeps {
             pose = Unicycle::step(&pose, command, period / substeps as f64);

@@ -128,3 +128,19 @@ fn the_node_waits_for_a_target_and_stops_once() {
     assert_eq!(n.on_image(&img, 0.3), None);
     assert_eq!(n.stop("again"), None);
 }
+
+#[test]
+fn a_resent_image_is_answered_once() {
+    let mut n = node();
+    let img = GrayImage::new(1024, 768);
+    n.teach();
+    assert_eq!(n.on_image(&img, 0.0), None);
+    assert_eq!(n.phase(), Phase::WaitingForStart);
+    // The same stamp and picture again: no second step of the node, no second answer.
+    assert_eq!(n.on_image(&img, 0.0), None);
+    assert_eq!(n.phase(), Phase::WaitingForStart);
+    // A new image (same stamp, other pixels: a driver that does not stamp) is processed.
+    let other = GrayImage::from_pixel(1024, 768, image::Luma([1]));
+    assert_eq!(n.on_image(&other, 0.0), Some(Velocity::ZERO));
+    assert_eq!(n.phase(), Phase::Stopped);
+}
