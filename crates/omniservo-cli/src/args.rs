@@ -246,6 +246,18 @@ pub enum CameraArg {
     Fisheye,
 }
 
+impl CameraArg {
+    /// The simulator's preset of that name.
+    pub fn preset(self) -> omniservo::CameraPreset {
+        use omniservo::CameraPreset;
+        match self {
+            Self::Hyper => CameraPreset::Hyper,
+            Self::Para => CameraPreset::Para,
+            Self::Fisheye => CameraPreset::Fisheye,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Phi1Arg {
     Known,

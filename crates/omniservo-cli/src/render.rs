@@ -1,7 +1,7 @@
-use crate::args::{CameraArg, RenderArgs, StartArg};
+use crate::args::{RenderArgs, StartArg};
 use crate::error::CliError;
 use nalgebra::Point2;
-use omniservo::{CameraPreset, Pose2};
+use omniservo::Pose2;
 use omniservo_vision::{RenderedScene, Renderer, Room3};
 use std::io::Write;
 
@@ -61,12 +61,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             )));
         }
     }
-    let camera = match args.camera {
-        CameraArg::Hyper => CameraPreset::Hyper,
-        CameraArg::Para => CameraPreset::Para,
-        CameraArg::Fisheye => CameraPreset::Fisheye,
-    }
-    .camera();
+    let camera = args.camera.preset().camera();
     let mut renderer = Renderer::new(RenderedScene {
         room,
         camera,

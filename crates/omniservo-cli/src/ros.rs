@@ -1,10 +1,10 @@
 //! `omniservo ros` and `omniservo ros-sim` (feature `ros2`): the configuration of the two
 //! ROS 2 nodes from the same TOML and flags as `simulate`, and their reports as JSON.
 
-use crate::args::{CameraArg, RosArgs, RosNetworkArgs, RosSimArgs};
+use crate::args::{RosArgs, RosNetworkArgs, RosSimArgs};
 use crate::error::CliError;
 use omniservo::control::Saturation;
-use omniservo::{CameraPreset, Pose2};
+use omniservo::Pose2;
 use omniservo_ros::{Network, RosError, ServoNode, ServoOptions, ServoParams, SimOptions};
 use omniservo_sim::Config;
 use omniservo_vision::frontend::FrontendParams;
@@ -25,11 +25,7 @@ fn config(net: &RosNetworkArgs) -> Result<Config, CliError> {
         None => Config::default(),
     };
     if let Some(cam) = net.camera {
-        c.sim.camera = match cam {
-            CameraArg::Hyper => CameraPreset::Hyper,
-            CameraArg::Para => CameraPreset::Para,
-            CameraArg::Fisheye => CameraPreset::Fisheye,
-        };
+        c.sim.camera = cam.preset();
         c.sim.camera_model = None;
     }
     let s = &mut c.law.saturation;

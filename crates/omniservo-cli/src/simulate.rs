@@ -1,7 +1,7 @@
-use crate::args::{CameraArg, EstimatorArg, LawArg, MeasureArg, Phi1Arg, SimulateArgs, TensorArg};
+use crate::args::{EstimatorArg, LawArg, MeasureArg, Phi1Arg, SimulateArgs, TensorArg};
 use crate::error::CliError;
 use crate::output::{csv, figures, json, table};
-use omniservo::{CameraPreset, Estimator, Pose2};
+use omniservo::{Estimator, Pose2};
 use omniservo_sim::config::Premotion;
 use omniservo_sim::{Config, LawKind, Measure, PaperCell, Phi1Mode, RunResult, TensorSource};
 use rayon::prelude::*;
@@ -67,11 +67,7 @@ pub const IMAGES_PREMOTION_M: f64 = 1.0;
 
 fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     if let Some(cam) = args.camera {
-        c.sim.camera = match cam {
-            CameraArg::Hyper => CameraPreset::Hyper,
-            CameraArg::Para => CameraPreset::Para,
-            CameraArg::Fisheye => CameraPreset::Fisheye,
-        };
+        c.sim.camera = cam.preset();
         c.sim.camera_model = None;
     }
     if let Some(n) = args.noise_px {
