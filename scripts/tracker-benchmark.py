@@ -2,7 +2,9 @@
 """Side-by-side tracker benchmark: omniservo's pyramidal LK against OpenCV's
 calcOpticalFlowPyrLK on the same rendered frames, start points and parameters (21x21 window,
 3 levels, 30 iterations, epsilon 0.01, forward-backward check 0.5 px), one thread each, errors
-against the renderer's exact image motion.
+against the renderer's exact image motion. Each tracker runs REPEATS times, interleaved, and
+the median of the runs' mean time per frame pair is printed (this machine's speed varies from
+minute to minute; interleaving gives both the same conditions).
 
     pip install opencv-python-headless numpy
     cargo build --release
@@ -20,6 +22,7 @@ import cv2
 import numpy as np
 
 BIN = sys.argv[1] if len(sys.argv) > 1 else "target/release/omniservo"
+REPEATS = 5
 SEQUENCES = {
     "forward (steps up to ~29 px)": ["--from", "1,-6,20", "--to", "0.4,-5.2,28", "--frames", "5"],
     "turn in place 30 deg, 1.5 deg steps": ["--from", "1,-6,20", "--to", "1,-6,50", "--frames", "21"],
@@ -73,7 +76,8 @@ def main():
         with tempfile.TemporaryDirectory() as d:
             d = Path(d)
             run("render", *traj, "--out", str(d / "frames"))
-            ours = json.loads(run("track", str(d / "frames"), "--centre", "512,384", "--json", "--out", str(d / "ours")))
+            track = ["track", str(d / "frames"), "--centre", "512,384", "--json", "--out", str(d / "ours")]
+            ours = json.loads(run(*track))
             tracks = read_tracks(d / "ours" / "tracks.csv")
             start = {i: p for (k, i), p in tracks.items() if k == 0}
             with open(d / "corners.csv", "w") as f:
@@ -83,10 +87,16 @@ def main():
             files = sorted((d / "frames").glob("frame_*.png"))
             frames = [cv2.imread(str(f), cv2.IMREAD_GRAYSCALE) for f in files]
             ids = list(start)
-            cv_tracks, cv_times = opencv_tracks(frames, ids, [start[i] for i in ids])
+            ours_ms, cv_ms = [], []
+            for _ in range(REPEATS):
+                ours_ms.append(json.loads(run(*track))["track_ms_per_frame"])
+                cv_tracks, cv_times = opencv_tracks(frames, ids, [start[i] for i in ids])
+                cv_ms.append(np.mean(cv_times))
             print(f"\n{name}: {len(ids)} start points, {len(frames)} frames")
-            print(f"  time per frame pair (forward + backward, one thread): omniservo "
-                  f"{ours['track_ms_per_frame']:.1f} ms, OpenCV {np.mean(cv_times):.1f} ms")
+            print(f"  time per frame pair (forward + backward, one thread), median of {REPEATS} "
+                  f"interleaved runs [fastest, slowest]: omniservo {np.median(ours_ms):.2f} ms "
+                  f"[{min(ours_ms):.2f}, {max(ours_ms):.2f}], OpenCV {np.median(cv_ms):.2f} ms "
+                  f"[{min(cv_ms):.2f}, {max(cv_ms):.2f}]")
             print("  frame | omniservo median / p90 (tracked) | OpenCV median / p90 (tracked)   [px]")
             for k in range(1, len(frames)):
                 a, b = errors(tracks, truth, k), errors(cv_tracks, truth, k)

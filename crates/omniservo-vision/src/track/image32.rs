@@ -66,36 +66,38 @@ impl Image32 {
     }
 
     /// Binomial blur in both directions, then every second pixel (the pyramid's next level).
+    /// The vertical pass comes first, on whole rows (vectorized) and only at the even rows
+    /// kept, so the strided horizontal pass sees half the image.
     pub fn half(&self) -> Self {
         let (w, h) = (self.width, self.height);
         let (hw, hh) = (w.div_ceil(2), h.div_ceil(2));
         let clamp = |v: isize, n: usize| v.clamp(0, n as isize - 1) as usize;
-        // Horizontal pass, only at the even columns the vertical pass reads.
-        let mut tmp = vec![0.0f32; hw * h];
-        for y in 0..h {
-            let row = &self.data[y * w..(y + 1) * w];
-            for (xo, out) in tmp[y * hw..(y + 1) * hw].iter_mut().enumerate() {
-                let x = 2 * xo;
-                *out = if x >= 2 && x + 2 < w {
-                    let r = &row[x - 2..x + 3];
-                    KERNEL[0] * (r[0] + r[4]) + KERNEL[1] * (r[1] + r[3]) + KERNEL[2] * r[2]
-                } else {
-                    (0..5)
-                        .map(|i| KERNEL[i] * row[clamp(x as isize + i as isize - 2, w)])
-                        .sum()
-                };
+        let mut tmp = vec![0.0f32; w * hh];
+        for (yo, line) in tmp.chunks_exact_mut(w).enumerate() {
+            let row = |i: usize| {
+                let y = clamp(2 * yo as isize + i as isize - 2, h);
+                &self.data[y * w..(y + 1) * w]
+            };
+            let (r0, r1, r2, r3, r4) = (row(0), row(1), row(2), row(3), row(4));
+            for (x, o) in line.iter_mut().enumerate() {
+                *o = KERNEL[0] * (r0[x] + r4[x]) + KERNEL[1] * (r1[x] + r3[x]) + KERNEL[2] * r2[x];
             }
         }
         let mut out = vec![0.0f32; hw * hh];
-        for (yo, line) in out.chunks_exact_mut(hw).enumerate() {
-            let row = |i: usize| {
-                let y = clamp(2 * yo as isize + i as isize - 2, h);
-                &tmp[y * hw..(y + 1) * hw]
+        for (row, line) in tmp.chunks_exact(w).zip(out.chunks_exact_mut(hw)) {
+            let at = |x: usize| {
+                (0..5)
+                    .map(|i| KERNEL[i] * row[clamp(x as isize + i as isize - 2, w)])
+                    .sum()
             };
-            let (r0, r1, r2, r3, r4) = (row(0), row(1), row(2), row(3), row(4));
-            // Five whole rows at a time: the compiler vectorizes this along x.
-            for (x, o) in line.iter_mut().enumerate() {
-                *o = KERNEL[0] * (r0[x] + r4[x]) + KERNEL[1] * (r1[x] + r3[x]) + KERNEL[2] * r2[x];
+            let inner = (w.saturating_sub(3) / 2).max(1);
+            line[0] = at(0);
+            for (xo, o) in line.iter_mut().enumerate().take(inner).skip(1) {
+                let r = &row[2 * xo - 2..2 * xo + 3];
+                *o = KERNEL[0] * (r[0] + r[4]) + KERNEL[1] * (r[1] + r[3]) + KERNEL[2] * r[2];
+            }
+            for (xo, o) in line.iter_mut().enumerate().skip(inner) {
+                *o = at(2 * xo);
             }
         }
         Self {

@@ -79,6 +79,7 @@ fn dot(a: &[f32], b: &[f32]) -> f64 {
 /// The template window of a point on one level (inverse compositional LK, Baker–Matthews):
 /// its intensities and gradients and the inverse Gauss–Newton matrices, computed once so
 /// that each iteration only samples the other image.
+#[derive(Debug, Clone)]
 struct Template {
     /// Pixels in the window (the vectors are padded with zeros beyond).
     count: usize,
@@ -94,38 +95,40 @@ struct Template {
 impl Template {
     /// Samples the window around `x0` (and a one-pixel rim for central-difference gradients).
     fn new(img: &Image32, x0: Vector2<f64>, h: usize, affine: bool) -> Result<Self, TrackStatus> {
+        if !img.inside(x0.x, x0.y, h as f64 + 3.0) {
+            return Err(TrackStatus::OutOfImage);
+        }
         let (n, side) = (2 * h + 3, 2 * h + 1);
         let mut grid = vec![0.0f32; n * n];
         let corner = x0.add_scalar(-(h as f64 + 1.0));
         img.window(corner.x, corner.y, n, &mut grid);
         let cap = side * side;
         let params = if affine { 6 } else { 2 };
-        let mut values = Vec::with_capacity(cap);
+        let padded = cap.next_multiple_of(LANES);
+        let mut values = vec![0.0f32; padded];
         let mut steepest: [Vec<f32>; 6] =
-            std::array::from_fn(|q| Vec::with_capacity(if q < params { cap } else { 0 }));
-        for j in 1..=side {
-            for i in 1..=side {
-                let k = j * n + i;
-                let (x, y) = (
-                    0.5 * (grid[k + 1] - grid[k - 1]),
-                    0.5 * (grid[k + n] - grid[k - n]),
-                );
-                let (dx, dy) = (i as f32 - (h + 1) as f32, j as f32 - (h + 1) as f32);
-                values.push(grid[k]);
-                // A shift needs only the gradient images.
-                for (q, v) in [x, y, x * dx, x * dy, y * dx, y * dy]
-                    .into_iter()
-                    .enumerate()
-                    .take(params)
-                {
-                    steepest[q].push(v);
+            std::array::from_fn(|q| vec![0.0f32; if q < params { padded } else { 0 }]);
+        // Row by row over slices, so that the compiler vectorizes along x.
+        for j in 0..side {
+            let (up, row, down) = (&grid[j * n..], &grid[(j + 1) * n..], &grid[(j + 2) * n..]);
+            let out = j * side..(j + 1) * side;
+            values[out.clone()].copy_from_slice(&row[1..=side]);
+            let [gx, gy, gxx, gxy, gyx, gyy] = &mut steepest;
+            for i in 0..side {
+                gx[out.start + i] = 0.5 * (row[i + 2] - row[i]);
+                gy[out.start + i] = 0.5 * (down[i + 1] - up[i + 1]);
+            }
+            if affine {
+                // Offsets from the window centre: dx along the row, dy of the row.
+                let dy = j as f32 - h as f32;
+                for i in 0..side {
+                    let (x, y, dx) = (gx[out.start + i], gy[out.start + i], i as f32 - h as f32);
+                    gxx[out.start + i] = x * dx;
+                    gxy[out.start + i] = x * dy;
+                    gyx[out.start + i] = y * dx;
+                    gyy[out.start + i] = y * dy;
                 }
             }
-        }
-        let padded = cap.next_multiple_of(LANES);
-        values.resize(padded, 0.0);
-        for v in &mut steepest[..params] {
-            v.resize(padded, 0.0);
         }
         let mut hessian = Matrix6::<f64>::zeros();
         for q in 0..params {
@@ -211,24 +214,17 @@ fn warp_window(img: &Image32, c: Vector2<f64>, m: &Matrix2<f64>, h: usize, out: 
     }
 }
 
-/// Inverse-compositional Gauss–Newton on one level: the window around `x0` in `a` found at
-/// `c` with warp `m` in `b` (6 parameters, or the 2 of a shift); returns the last mean
-/// absolute residual too.
-#[allow(clippy::too_many_arguments)]
+/// Inverse-compositional Gauss–Newton on one level: the template's window found at `c` with
+/// warp `m` in `b` (6 parameters, or the 2 of a shift); returns the last mean absolute
+/// residual too.
 fn solve_level(
-    a: &Image32,
+    t: &Template,
     b: &Image32,
-    x0: Vector2<f64>,
     mut c: Vector2<f64>,
     mut m: Matrix2<f64>,
-    affine: bool,
     p: &LkParams,
 ) -> Result<(Vector2<f64>, Matrix2<f64>, f32), TrackStatus> {
-    let h = p.half_window;
-    if !a.inside(x0.x, x0.y, h as f64 + 3.0) {
-        return Err(TrackStatus::OutOfImage);
-    }
-    let t = Template::new(a, x0, h, affine)?;
+    let (h, affine) = (p.half_window, t.params == 6);
     // Shift-only levels keep a guessed warp only when it matters (a guided search under a
     // known rotation); a near-identity one is dropped for the one-weight sampling path.
     let guess = m;
@@ -275,12 +271,36 @@ fn solve_level(
     Ok((c, if affine { m } else { guess }, error))
 }
 
-/// Tracks one point from `from` to `to` through the pyramids, coarse to fine; returns the
-/// position, the warp and the finest level's mean absolute residual.
+/// A point's template windows on every level of the pyramid it comes from: built once, they
+/// serve every image tracked against that one (a keyframe).
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    pub point: Point2<f64>,
+    levels: Vec<Result<Template, TrackStatus>>,
+}
+
+impl Prepared {
+    pub fn new(from: &Pyramid, point: Point2<f64>, p: &LkParams) -> Self {
+        let levels = (from.levels.iter().enumerate())
+            .map(|(level, img)| {
+                let s = f64::from(1u32 << level);
+                Template::new(
+                    img,
+                    point.coords / s,
+                    p.half_window,
+                    level < p.affine_levels,
+                )
+            })
+            .collect();
+        Self { point, levels }
+    }
+}
+
+/// Tracks a prepared point into `to` through the pyramid, coarse to fine, from position `at`
+/// and warp `m`; returns the position, the warp and the finest level's mean absolute residual.
 fn track_one(
-    from: &Pyramid,
+    from: &Prepared,
     to: &Pyramid,
-    p0: Point2<f64>,
     at: Point2<f64>,
     guess: Matrix2<f64>,
     p: &LkParams,
@@ -289,15 +309,8 @@ fn track_one(
     let (mut c, mut m, mut error) = (at.coords, guess, f32::INFINITY);
     for level in (0..levels).rev() {
         let s = f64::from(1u32 << level);
-        let (cl, ml, e) = solve_level(
-            &from.levels[level],
-            &to.levels[level],
-            p0.coords / s,
-            c / s,
-            m,
-            level < p.affine_levels,
-            p,
-        )?;
+        let t = from.levels[level].as_ref().map_err(|e| *e)?;
+        let (cl, ml, e) = solve_level(t, &to.levels[level], c / s, m, p)?;
         (c, m, error) = (cl * s, ml, e);
     }
     Ok((Point2::from(c), m, error))
@@ -341,7 +354,27 @@ pub fn track_guided(from: &Pyramid, to: &Pyramid, guesses: &[Guess], p: &LkParam
 }
 
 fn track_point(from: &Pyramid, to: &Pyramid, g: Guess, p: &LkParams) -> Track {
-    let p0 = g.from;
+    track_from(from, &Prepared::new(from, g.from, p), to, g.at, g.warp, p)
+}
+
+/// Tracks a prepared point of `from` into `to` from position `at` and warp `warp` (a guess, as
+/// in [`Guess`]), with the forward–backward check.
+pub fn track_from(
+    from: &Pyramid,
+    prepared: &Prepared,
+    to: &Pyramid,
+    at: Point2<f64>,
+    warp: Matrix2<f64>,
+    p: &LkParams,
+) -> Track {
+    let (p0, g) = (
+        prepared.point,
+        Guess {
+            from: prepared.point,
+            at,
+            warp,
+        },
+    );
     let failed = |status| Track {
         position: p0,
         affine: Matrix2::identity(),
@@ -353,7 +386,7 @@ fn track_point(from: &Pyramid, to: &Pyramid, g: Guess, p: &LkParams) -> Track {
     if !finite {
         return failed(TrackStatus::OutOfImage);
     }
-    let (p1, m, error) = match track_one(from, to, p0, g.at, g.warp, p) {
+    let (p1, m, error) = match track_one(prepared, to, g.at, g.warp, p) {
         Ok(r) => r,
         Err(s) => return failed(s),
     };
@@ -364,7 +397,7 @@ fn track_point(from: &Pyramid, to: &Pyramid, g: Guess, p: &LkParams) -> Track {
     // Back from where the prior's inverse puts p1 (p1 itself when no motion was guessed).
     let prior = g.warp.try_inverse().unwrap_or_else(Matrix2::identity);
     let back_at = g.from + prior * (p1 - g.at);
-    let fb = match track_one(to, from, p1, back_at, inv, p) {
+    let fb = match track_one(&Prepared::new(to, p1, p), from, back_at, inv, p) {
         Ok((back, _, _)) => (back - p0).norm(),
         Err(_) => f64::INFINITY,
     };

@@ -16,5 +16,5 @@ mod sequence;
 
 pub use corners::{shi_tomasi, CornerParams};
 pub use image32::{Image32, Pyramid};
-pub use lk::{track, track_guided, Guess, LkParams, Track, TrackStatus};
+pub use lk::{track, track_from, track_guided, Guess, LkParams, Prepared, Track, TrackStatus};
 pub use sequence::{track_sequence, SequenceTracker, Tracks};

@@ -1,6 +1,6 @@
-use super::{shi_tomasi, track_guided, CornerParams, Guess, LkParams, Pyramid, TrackStatus};
+use super::{shi_tomasi, track_from, CornerParams, LkParams, Prepared, Pyramid, TrackStatus};
 use image::GrayImage;
-use nalgebra::{Matrix2, Point2};
+use nalgebra::{Matrix2, Point2, Vector2};
 
 /// Feature tracks through a sequence: `positions[id][frame]`, `None` once lost.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,9 +30,14 @@ impl Tracks {
 pub struct SequenceTracker {
     params: LkParams,
     key: Pyramid,
-    key_positions: Vec<Option<Point2<f64>>>,
+    /// The live features' template windows in the keyframe, built when it was taken.
+    key_templates: Vec<Option<Prepared>>,
     /// Keyframe → latest frame, per feature.
     warps: Vec<Matrix2<f64>>,
+    /// The last frame-to-frame motion per feature (shift, and warp left-multiplied): the
+    /// guess for the next frame is the last position and warp moved once more by it, which
+    /// saves the coarse levels' iterations on smooth motion.
+    motion: Vec<(Vector2<f64>, Matrix2<f64>)>,
     since_key: usize,
     /// Where each feature is in the latest frame, `None` once lost.
     pub current: Vec<Option<Point2<f64>>>,
@@ -46,15 +51,30 @@ const KEY_WARP: f64 = 0.3;
 impl SequenceTracker {
     /// Starts from given points in the first frame.
     pub fn new(first: &GrayImage, points: &[Point2<f64>], params: LkParams) -> Self {
-        let current: Vec<Option<Point2<f64>>> = points.iter().map(|p| Some(*p)).collect();
-        Self {
+        Self::start(Pyramid::new(first, params.levels), points, params)
+    }
+
+    fn start(key: Pyramid, points: &[Point2<f64>], params: LkParams) -> Self {
+        let mut t = Self {
             params,
-            key: Pyramid::new(first, params.levels),
-            key_positions: current.clone(),
+            key,
+            key_templates: Vec::new(),
             warps: vec![Matrix2::identity(); points.len()],
+            motion: vec![(Vector2::zeros(), Matrix2::identity()); points.len()],
             since_key: 0,
-            current,
-        }
+            current: points.iter().map(|p| Some(*p)).collect(),
+        };
+        t.prepare_key();
+        t
+    }
+
+    /// Templates of the live features in the keyframe, built once for every frame tracked
+    /// against it.
+    fn prepare_key(&mut self) {
+        let (key, p) = (&self.key, &self.params);
+        self.key_templates = (self.current.iter())
+            .map(|c| c.map(|c| Prepared::new(key, c, p)))
+            .collect();
     }
 
     /// Starts from the corners of the first frame that `valid` accepts.
@@ -66,36 +86,30 @@ impl SequenceTracker {
     ) -> Self {
         let key = Pyramid::new(first, params.levels);
         let points = shi_tomasi(&key.levels[0], corners, valid);
-        let mut t = Self::new(first, &[], params);
-        t.current = points.iter().map(|p| Some(*p)).collect();
-        t.key_positions = t.current.clone();
-        t.warps = vec![Matrix2::identity(); points.len()];
-        t.key = key;
-        t
+        Self::start(key, &points, params)
     }
 
     /// Tracks every live feature into the next frame; returns the new positions.
     pub fn push(&mut self, frame: &GrayImage) -> &[Option<Point2<f64>>] {
         let next = Pyramid::new(frame, self.params.levels);
-        let alive: Vec<(usize, Guess)> = (0..self.current.len())
-            .filter_map(|i| {
-                Some((
-                    i,
-                    Guess {
-                        from: self.key_positions[i]?,
-                        at: self.current[i]?,
-                        warp: self.warps[i],
-                    },
-                ))
-            })
-            .collect();
-        let guesses: Vec<Guess> = alive.iter().map(|a| a.1).collect();
-        let result = track_guided(&self.key, &next, &guesses, &self.params);
-        for ((i, _), t) in alive.iter().zip(&result) {
+        for i in 0..self.current.len() {
+            let (Some(at), Some(key)) = (self.current[i], &self.key_templates[i]) else {
+                continue;
+            };
+            let (shift, turn) = self.motion[i];
+            let warp = self.warps[i];
+            let mut t = track_from(&self.key, key, &next, at + shift, turn * warp, &self.params);
+            // A motion that reversed (a chattering command) puts the prediction twice as far
+            // off as no prediction: then the last position is tried.
+            if t.status != TrackStatus::Tracked && shift != Vector2::zeros() {
+                t = track_from(&self.key, key, &next, at, warp, &self.params);
+            }
             let ok = t.status == TrackStatus::Tracked;
-            self.current[*i] = ok.then_some(t.position);
+            self.current[i] = ok.then_some(t.position);
             if ok {
-                self.warps[*i] = t.affine;
+                let turn = t.affine * warp.try_inverse().unwrap_or_else(Matrix2::identity);
+                self.motion[i] = (t.position - at, turn);
+                self.warps[i] = t.affine;
             }
         }
         self.since_key += 1;
@@ -105,7 +119,7 @@ impl SequenceTracker {
         });
         if warped || self.since_key >= KEY_FRAMES {
             self.key = next;
-            self.key_positions = self.current.clone();
+            self.prepare_key();
             self.warps.iter_mut().for_each(|w| *w = Matrix2::identity());
             self.since_key = 0;
         }
