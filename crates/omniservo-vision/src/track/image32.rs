@@ -12,6 +12,7 @@ pub struct Image32 {
 const KERNEL: [f32; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
 
 impl Image32 {
+    #[inline(always)]
     pub fn from_gray(img: &GrayImage) -> Self {
         Self {
             width: img.width() as usize,
@@ -46,6 +47,7 @@ impl Image32 {
 
     /// Samples the n × n grid (x + i, y + j) with one set of bilinear weights into `out`; the
     /// caller keeps the grid at least one pixel inside the border.
+    #[inline(always)]
     pub(crate) fn window(&self, x: f64, y: f64, n: usize, out: &mut [f32]) {
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
@@ -65,46 +67,64 @@ impl Image32 {
         }
     }
 
-    /// Binomial blur in both directions, then every second pixel (the pyramid's next level).
-    /// The vertical pass comes first, on whole rows (vectorized) and only at the even rows
-    /// kept, so the strided horizontal pass sees half the image.
+    /// Binomial blur in both directions, then every second pixel (the pyramid's next level),
+    /// row by row: the vertical pass over whole rows at the even rows only, then the
+    /// horizontal pass over that row's even and odd columns.
+    #[inline(always)]
     pub fn half(&self) -> Self {
         let (w, h) = (self.width, self.height);
         let (hw, hh) = (w.div_ceil(2), h.div_ceil(2));
         let clamp = |v: isize, n: usize| v.clamp(0, n as isize - 1) as usize;
-        let mut tmp = vec![0.0f32; w * hh];
-        for (yo, line) in tmp.chunks_exact_mut(w).enumerate() {
+        let mut out = Self {
+            width: hw,
+            height: hh,
+            data: vec![0.0f32; hw * hh],
+        };
+        // The vertically blurred row, split into its even and odd columns so that the
+        // horizontal pass reads them contiguously: out[i] = k0 (e[i-1] + e[i+1]) +
+        // k1 (o[i-1] + o[i]) + k2 e[i], with the border clamped.
+        let (mut even, mut odd) = (vec![0.0f32; hw + 1], vec![0.0f32; hw + 1]);
+        for (yo, line) in out.data.chunks_exact_mut(hw).enumerate() {
             let row = |i: usize| {
                 let y = clamp(2 * yo as isize + i as isize - 2, h);
                 &self.data[y * w..(y + 1) * w]
             };
-            let (r0, r1, r2, r3, r4) = (row(0), row(1), row(2), row(3), row(4));
-            for (x, o) in line.iter_mut().enumerate() {
-                *o = KERNEL[0] * (r0[x] + r4[x]) + KERNEL[1] * (r1[x] + r3[x]) + KERNEL[2] * r2[x];
-            }
-        }
-        let mut out = vec![0.0f32; hw * hh];
-        for (row, line) in tmp.chunks_exact(w).zip(out.chunks_exact_mut(hw)) {
-            let at = |x: usize| {
-                (0..5)
-                    .map(|i| KERNEL[i] * row[clamp(x as isize + i as isize - 2, w)])
-                    .sum()
+            let blur = |a: f32, b: f32, c: f32, d: f32, e: f32| {
+                KERNEL[0] * (a + e) + KERNEL[1] * (b + d) + KERNEL[2] * c
             };
-            let inner = (w.saturating_sub(3) / 2).max(1);
-            line[0] = at(0);
-            for (xo, o) in line.iter_mut().enumerate().take(inner).skip(1) {
-                let r = &row[2 * xo - 2..2 * xo + 3];
-                *o = KERNEL[0] * (r[0] + r[4]) + KERNEL[1] * (r[1] + r[3]) + KERNEL[2] * r[2];
+            let (r0, r1, r2, r3, r4) = (row(0), row(1), row(2), row(3), row(4));
+            let pairs = (r0.chunks_exact(2).zip(r1.chunks_exact(2))).zip(
+                r2.chunks_exact(2)
+                    .zip(r3.chunks_exact(2))
+                    .zip(r4.chunks_exact(2)),
+            );
+            for ((((a, b), ((c, d), e)), ev), od) in pairs.zip(&mut even).zip(&mut odd) {
+                *ev = blur(a[0], b[0], c[0], d[0], e[0]);
+                *od = blur(a[1], b[1], c[1], d[1], e[1]);
             }
-            for (xo, o) in line.iter_mut().enumerate().skip(inner) {
-                *o = at(2 * xo);
+            if w % 2 == 1 {
+                let x = w - 1;
+                even[hw - 1] = blur(r0[x], r1[x], r2[x], r3[x], r4[x]);
+            }
+            // Clamped border: column −1 and −2 are column 0, column w and w + 1 are w − 1.
+            let last = if w % 2 == 1 {
+                even[hw - 1]
+            } else {
+                odd[hw - 1]
+            };
+            if w % 2 == 1 {
+                (odd[hw - 1], even[hw]) = (last, last);
+            } else {
+                even[hw] = last;
+            }
+            let e0 = even[0];
+            line[0] = blur(e0, e0, e0, odd[0], even[1]);
+            let inner = (even.windows(3).zip(odd.windows(2))).zip(&mut line[1..]);
+            for ((e, o), out) in inner {
+                *out = blur(e[0], o[0], e[1], o[1], e[2]);
             }
         }
-        Self {
-            width: hw,
-            height: hh,
-            data: out,
-        }
+        out
     }
 }
 
@@ -115,15 +135,65 @@ pub struct Pyramid {
 }
 
 impl Pyramid {
-    pub fn new(img: &GrayImage, levels: usize) -> Self {
-        let mut v = vec![Image32::from_gray(img)];
-        while v.len() < levels.max(1) {
-            let next = v[v.len() - 1].half();
-            if next.width < 16 || next.height < 16 {
-                break;
-            }
-            v.push(next);
+    pub fn new(img: &GrayImage, levels: usize) -> Pyramid {
+        Pyramid {
+            levels: build(img, levels),
         }
-        Self { levels: v }
+    }
+}
+
+/// The pyramid's levels, compiled for AVX2 too (the blur loops vectorize 8 wide).
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+fn build(img: &GrayImage, levels: usize) -> Vec<Image32> {
+    let mut v = vec![Image32::from_gray(img)];
+    while v.len() < levels.max(1) {
+        let last = &v[v.len() - 1];
+        if last.width.div_ceil(2) < 16 || last.height.div_ceil(2) < 16 {
+            break;
+        }
+        v.push(last.half());
+    }
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The blur straight from its definition: 5 × 5 binomial weights, the border clamped.
+    fn half_by_definition(img: &Image32) -> Vec<f32> {
+        let (w, h) = (img.width as isize, img.height as isize);
+        let mut out = Vec::new();
+        for yo in 0..img.height.div_ceil(2) as isize {
+            for xo in 0..img.width.div_ceil(2) as isize {
+                let mut v = 0.0f64;
+                for (j, kj) in KERNEL.iter().enumerate() {
+                    for (i, ki) in KERNEL.iter().enumerate() {
+                        let y = (2 * yo + j as isize - 2).clamp(0, h - 1);
+                        let x = (2 * xo + i as isize - 2).clamp(0, w - 1);
+                        v += f64::from(kj * ki) * f64::from(img.at(x as usize, y as usize));
+                    }
+                }
+                out.push(v as f32);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn half_is_the_clamped_binomial_blur_at_even_pixels() {
+        for (w, h) in [(37, 24), (36, 25), (1, 1), (2, 3), (64, 48)] {
+            let data = (0..w * h).map(|k| ((k * 7919) % 251) as f32).collect();
+            let img = Image32 {
+                width: w,
+                height: h,
+                data,
+            };
+            let half = img.half();
+            assert_eq!((half.width, half.height), (w.div_ceil(2), h.div_ceil(2)));
+            for (a, b) in half.data.iter().zip(half_by_definition(&img)) {
+                assert!((a - b).abs() < 1e-3, "{w}×{h}: {a} vs {b}");
+            }
+        }
     }
 }

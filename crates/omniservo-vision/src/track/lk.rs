@@ -66,6 +66,7 @@ const MIN_EIGEN: f64 = 1e-2;
 const LANES: usize = 8;
 
 /// Σ a·b over zero-padded vectors, in lanes the compiler vectorizes.
+#[inline(always)]
 fn dot(a: &[f32], b: &[f32]) -> f64 {
     let mut acc = [0.0f32; LANES];
     for (x, y) in a.chunks_exact(LANES).zip(b.chunks_exact(LANES)) {
@@ -94,6 +95,7 @@ struct Template {
 
 impl Template {
     /// Samples the window around `x0` (and a one-pixel rim for central-difference gradients).
+    #[inline(always)]
     fn new(img: &Image32, x0: Vector2<f64>, h: usize, affine: bool) -> Result<Self, TrackStatus> {
         if !img.inside(x0.x, x0.y, h as f64 + 3.0) {
             return Err(TrackStatus::OutOfImage);
@@ -154,6 +156,7 @@ impl Template {
     /// Σ steepestᵀ · (I − T) over the window from the warped samples `warped` of the other
     /// image, and the mean absolute residual. Eight lanes of partial sums let the compiler
     /// vectorize the reductions (it may not reorder floating-point sums itself).
+    #[inline(always)]
     fn residual_sum(&self, warped: &[f32]) -> ([f64; 6], f32) {
         let mut acc = [[0.0f32; LANES]; 7];
         let pairs = warped
@@ -181,6 +184,7 @@ impl Template {
 
 /// The other image sampled on the warped window c + M d (d on the (2h + 1)² grid); a pure
 /// shift samples with one set of bilinear weights.
+#[inline(always)]
 fn warp_window(img: &Image32, c: Vector2<f64>, m: &Matrix2<f64>, h: usize, out: &mut [f32]) {
     let side = 2 * h + 1;
     if *m == Matrix2::identity() {
@@ -188,28 +192,139 @@ fn warp_window(img: &Image32, c: Vector2<f64>, m: &Matrix2<f64>, h: usize, out: 
         return;
     }
     // Along a row the warp steps by the first column of M: 16.16 fixed point keeps the inner
-    // loop free of float-to-int conversions (rounding error < 2e-4 px over a row).
+    // loop free of float-to-int conversions (rounding error < 2e-4 px over a row), in i32
+    // lanes the compiler can vectorize (gathers where the CPU has them).
     const ONE: f64 = 65536.0;
     let (hf, w, d) = (h as f64, img.width, &img.data);
     let (sx, sy) = (
-        (m[(0, 0)] * ONE).round() as i64,
-        (m[(1, 0)] * ONE).round() as i64,
+        (m[(0, 0)] * ONE).round() as i32,
+        (m[(1, 0)] * ONE).round() as i32,
     );
-    for j in 0..side {
+    // The caller keeps the window inside the image; the clamp only lets the compiler drop
+    // its bounds checks from the loop.
+    let last = d.len().saturating_sub(w + 2);
+    for (j, row) in out.chunks_exact_mut(side).take(side).enumerate() {
         let dy = j as f64 - hf;
         let x = c.x + m[(0, 1)] * dy - m[(0, 0)] * hf;
         let y = c.y + m[(1, 1)] * dy - m[(1, 0)] * hf;
-        let (mut xf, mut yf) = ((x * ONE).round() as i64, (y * ONE).round() as i64);
-        for o in &mut out[j * side..(j + 1) * side] {
-            let (ix, iy) = ((xf >> 16) as usize, (yf >> 16) as usize);
-            let fx = (xf & 0xFFFF) as f32 * (1.0 / 65536.0);
-            let fy = (yf & 0xFFFF) as f32 * (1.0 / 65536.0);
-            let i = iy * w + ix;
-            let top = d[i] + fx * (d[i + 1] - d[i]);
-            let bottom = d[i + w] + fx * (d[i + w + 1] - d[i + w]);
-            *o = top + fy * (bottom - top);
-            xf += sx;
-            yf += sy;
+        let (xf, yf) = ((x * ONE).round() as i32, (y * ONE).round() as i32);
+        sample_row(d, w, last, (xf, yf), (sx, sy), row);
+    }
+}
+
+/// One row of the warped window: pixel k at (xf + k sx, yf + k sy) in 16.16 fixed point,
+/// bilinear, every index clamped to `last` (≤ len − w − 2).
+#[inline(always)]
+fn sample_row(d: &[f32], w: usize, last: usize, at: (i32, i32), step: (i32, i32), row: &mut [f32]) {
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && d.len() < i32::MAX as usize {
+        // SAFETY: the CPU has AVX2, the indices fit in i32, and the gathers read d at
+        // indices clamped to [0, last] plus at most w + 1 < d.len() − last.
+        done = unsafe { gather_rows::sample_row_avx2(d, w, last, at, step, row) };
+    }
+    sample_row_scalar(d, w, last, at, step, &mut row[done..], done);
+}
+
+/// [`sample_row`] without SIMD, from pixel `first` of the row on.
+#[inline(always)]
+fn sample_row_scalar(
+    d: &[f32],
+    w: usize,
+    last: usize,
+    at: (i32, i32),
+    step: (i32, i32),
+    row: &mut [f32],
+    first: usize,
+) {
+    for (k, o) in (first..).zip(row.iter_mut()) {
+        let (xk, yk) = (at.0 + k as i32 * step.0, at.1 + k as i32 * step.1);
+        let i = ((yk >> 16) as usize * w + (xk >> 16) as usize).min(last);
+        let fx = (xk & 0xFFFF) as f32 * (1.0 / 65536.0);
+        let fy = (yk & 0xFFFF) as f32 * (1.0 / 65536.0);
+        let top = d[i] + fx * (d[i + 1] - d[i]);
+        let bottom = d[i + w] + fx * (d[i + w + 1] - d[i + w]);
+        *o = top + fy * (bottom - top);
+    }
+}
+
+/// The warped row eight pixels at a time with AVX2 gathers, the same arithmetic as the
+/// scalar loop (no fused multiply-adds), so both give the same bits. Written by hand: the
+/// compiler does not vectorize the scalar loop's indexed loads.
+#[cfg(target_arch = "x86_64")]
+mod gather_rows {
+    use std::arch::x86_64::*;
+
+    /// Fills the first multiple of eight pixels of `row`; returns how many.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2, `last + w + 1 < d.len()` and `d.len() < 2³¹`.
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn sample_row_avx2(
+        d: &[f32],
+        w: usize,
+        last: usize,
+        at: (i32, i32),
+        step: (i32, i32),
+        row: &mut [f32],
+    ) -> usize {
+        let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let (sx, sy) = (_mm256_set1_epi32(step.0), _mm256_set1_epi32(step.1));
+        let (width, limit) = (_mm256_set1_epi32(w as i32), _mm256_set1_epi32(last as i32));
+        let (mask, scale) = (_mm256_set1_epi32(0xFFFF), _mm256_set1_ps(1.0 / 65536.0));
+        let p = d.as_ptr();
+        let chunks = row.len() / 8;
+        for c in 0..chunks {
+            let k = _mm256_add_epi32(lanes, _mm256_set1_epi32(8 * c as i32));
+            let xk = _mm256_add_epi32(_mm256_set1_epi32(at.0), _mm256_mullo_epi32(k, sx));
+            let yk = _mm256_add_epi32(_mm256_set1_epi32(at.1), _mm256_mullo_epi32(k, sy));
+            let i = _mm256_add_epi32(
+                _mm256_mullo_epi32(_mm256_srai_epi32::<16>(yk), width),
+                _mm256_srai_epi32::<16>(xk),
+            );
+            let i = _mm256_max_epi32(_mm256_min_epi32(i, limit), _mm256_setzero_si256());
+            let fx = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(xk, mask)), scale);
+            let fy = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(yk, mask)), scale);
+            let a = _mm256_i32gather_ps::<4>(p, i);
+            let b = _mm256_i32gather_ps::<4>(p.add(1), i);
+            let c0 = _mm256_i32gather_ps::<4>(p.add(w), i);
+            let d0 = _mm256_i32gather_ps::<4>(p.add(w + 1), i);
+            let top = _mm256_add_ps(a, _mm256_mul_ps(fx, _mm256_sub_ps(b, a)));
+            let bottom = _mm256_add_ps(c0, _mm256_mul_ps(fx, _mm256_sub_ps(d0, c0)));
+            let v = _mm256_add_ps(top, _mm256_mul_ps(fy, _mm256_sub_ps(bottom, top)));
+            _mm256_storeu_ps(row.as_mut_ptr().add(8 * c), v);
+        }
+        8 * chunks
+    }
+
+    #[cfg(test)]
+    mod tests {
+        #[test]
+        fn gathers_give_the_scalar_bits() {
+            if !std::arch::is_x86_feature_detected!("avx2") {
+                return;
+            }
+            let (w, h) = (64usize, 48usize);
+            let d: Vec<f32> = (0..w * h)
+                .map(|k| ((k * 7919) % 251) as f32 * 0.37)
+                .collect();
+            let last = d.len() - w - 2;
+            // Rotated and scaled steps, starts on and off the pixel grid.
+            for (at, step) in [
+                ((10 << 16) + 123, (7 << 16) + 40_000),
+                ((20 << 16) + 65_535, (30 << 16) + 1),
+            ]
+            .into_iter()
+            .flat_map(|a| [(65_536, 3_000), (60_000, -9_000), (70_000, 20_000)].map(|s| (a, s)))
+            {
+                let (mut simd, mut scalar) = (vec![0.0f32; 21], vec![0.0f32; 21]);
+                // SAFETY: AVX2 checked above; the 64 × 48 image holds every index.
+                let n = unsafe { super::sample_row_avx2(&d, w, last, at, step, &mut simd) };
+                assert_eq!(n, 16);
+                super::super::sample_row_scalar(&d, w, last, at, step, &mut simd[n..], n);
+                super::super::sample_row_scalar(&d, w, last, at, step, &mut scalar, 0);
+                assert_eq!(simd, scalar, "start {at:?}, step {step:?}");
+            }
         }
     }
 }
@@ -217,6 +332,7 @@ fn warp_window(img: &Image32, c: Vector2<f64>, m: &Matrix2<f64>, h: usize, out: 
 /// Inverse-compositional Gauss–Newton on one level: the template's window found at `c` with
 /// warp `m` in `b` (6 parameters, or the 2 of a shift); returns the last mean absolute
 /// residual too.
+#[inline(always)]
 fn solve_level(
     t: &Template,
     b: &Image32,
@@ -280,6 +396,7 @@ pub struct Prepared {
 }
 
 impl Prepared {
+    #[inline(always)]
     pub fn new(from: &Pyramid, point: Point2<f64>, p: &LkParams) -> Self {
         let levels = (from.levels.iter().enumerate())
             .map(|(level, img)| {
@@ -298,6 +415,7 @@ impl Prepared {
 
 /// Tracks a prepared point into `to` through the pyramid, coarse to fine, from position `at`
 /// and warp `m`; returns the position, the warp and the finest level's mean absolute residual.
+#[inline(always)]
 fn track_one(
     from: &Prepared,
     to: &Pyramid,
@@ -359,6 +477,7 @@ fn track_point(from: &Pyramid, to: &Pyramid, g: Guess, p: &LkParams) -> Track {
 
 /// Tracks a prepared point of `from` into `to` from position `at` and warp `warp` (a guess, as
 /// in [`Guess`]), with the forward–backward check.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
 pub fn track_from(
     from: &Pyramid,
     prepared: &Prepared,
