@@ -216,13 +216,19 @@ fn warp_window(img: &Image32, c: Vector2<f64>, m: &Matrix2<f64>, h: usize, out: 
 /// bilinear, every index clamped to `last` (≤ len − w − 2).
 #[inline(always)]
 fn sample_row(d: &[f32], w: usize, last: usize, at: (i32, i32), step: (i32, i32), row: &mut [f32]) {
-    let mut done = 0;
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && d.len() < i32::MAX as usize {
-        // SAFETY: the CPU has AVX2, the indices fit in i32, and the gathers read d at
-        // indices clamped to [0, last] plus at most w + 1 < d.len() − last.
-        done = unsafe { gather_rows::sample_row_avx2(d, w, last, at, step, row) };
-    }
+    let done = {
+        let fits = last + w + 1 < d.len() && d.len() < i32::MAX as usize;
+        if fits && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, the indices fit in i32, and the gathers read d at
+            // indices clamped to [0, last] plus at most w + 1, inside d as just checked.
+            unsafe { gather_rows::sample_row_avx2(d, w, last, at, step, row) }
+        } else {
+            0
+        }
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let done = 0;
     sample_row_scalar(d, w, last, at, step, &mut row[done..], done);
 }
 
