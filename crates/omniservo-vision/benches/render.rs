@@ -7,13 +7,18 @@ fn main() {
     divan::main();
 }
 
-#[divan::bench(sample_count = 10)]
-fn render_1024x768_hyper(bencher: divan::Bencher) {
-    let r = Renderer::new(RenderedScene {
+/// The reference room through the hyperbolic mirror, the camera 1 m above the floor.
+fn room_renderer() -> Renderer {
+    Renderer::new(RenderedScene {
         room: Room3::default(),
         camera: CameraPreset::Hyper.camera(),
         camera_height: 1.0,
-    });
+    })
+}
+
+#[divan::bench(sample_count = 10)]
+fn render_1024x768_hyper(bencher: divan::Bencher) {
+    let r = room_renderer();
     bencher.bench(|| r.render(divan::black_box(&Pose2::from_degrees(5.0, -5.0, 45.0))));
 }
 
@@ -22,11 +27,7 @@ fn render_1024x768_hyper(bencher: divan::Bencher) {
 fn track_100_corners(bencher: divan::Bencher) {
     use omniservo::CameraModel;
     use omniservo_vision::track::{shi_tomasi, track, CornerParams, LkParams, Pyramid};
-    let r = Renderer::new(RenderedScene {
-        room: Room3::default(),
-        camera: CameraPreset::Hyper.camera(),
-        camera_height: 1.0,
-    });
+    let r = room_renderer();
     let (a, b) = (
         Pose2::from_degrees(1.0, -6.0, 20.0),
         Pose2::from_degrees(0.9, -5.8, 21.5),
@@ -54,11 +55,7 @@ fn sequence_turn_per_frame(bencher: divan::Bencher) {
     use omniservo::CameraModel;
     use omniservo_vision::track::{CornerParams, LkParams, SequenceTracker};
     const FRAMES: usize = 8;
-    let r = Renderer::new(RenderedScene {
-        room: Room3::default(),
-        camera: CameraPreset::Hyper.camera(),
-        camera_height: 1.0,
-    });
+    let r = room_renderer();
     let pose = |k: usize| Pose2::from_degrees(1.0, -6.0, 20.0 + 1.5 * k as f64);
     let first = r.render(&pose(0));
     let frames: Vec<_> = (1..=FRAMES).map(|k| r.render(&pose(k))).collect();
@@ -86,11 +83,7 @@ fn sequence_turn_per_frame(bencher: divan::Bencher) {
 #[divan::bench(sample_count = 40)]
 fn pyramid_1024x768(bencher: divan::Bencher) {
     use omniservo_vision::track::Pyramid;
-    let r = Renderer::new(RenderedScene {
-        room: Room3::default(),
-        camera: CameraPreset::Hyper.camera(),
-        camera_height: 1.0,
-    });
+    let r = room_renderer();
     let img = r.render(&Pose2::from_degrees(1.0, -6.0, 20.0));
     bencher.bench(|| Pyramid::new(divan::black_box(&img), 3));
 }
