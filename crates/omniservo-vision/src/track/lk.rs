@@ -492,26 +492,19 @@ pub fn track_from(
     warp: Matrix2<f64>,
     p: &LkParams,
 ) -> Track {
-    let (p0, g) = (
-        prepared.point,
-        Guess {
-            from: prepared.point,
-            at,
-            warp,
-        },
-    );
+    let p0 = prepared.point;
     let failed = |status| Track {
         position: p0,
         affine: Matrix2::identity(),
         status,
         fb_error: f64::NAN,
     };
-    let finite = [p0.x, p0.y, g.at.x, g.at.y].iter().all(|v| v.is_finite())
-        && g.warp.iter().all(|v| v.is_finite());
+    let finite = [p0.x, p0.y, at.x, at.y].iter().all(|v| v.is_finite())
+        && warp.iter().all(|v| v.is_finite());
     if !finite {
         return failed(TrackStatus::OutOfImage);
     }
-    let (p1, m, error) = match track_one(prepared, to, g.at, g.warp, p) {
+    let (p1, m, error) = match track_one(prepared, to, at, warp, p) {
         Ok(r) => r,
         Err(s) => return failed(s),
     };
@@ -520,8 +513,8 @@ pub fn track_from(
     }
     let inv = m.try_inverse().unwrap_or_else(Matrix2::identity);
     // Back from where the prior's inverse puts p1 (p1 itself when no motion was guessed).
-    let prior = g.warp.try_inverse().unwrap_or_else(Matrix2::identity);
-    let back_at = g.from + prior * (p1 - g.at);
+    let prior = warp.try_inverse().unwrap_or_else(Matrix2::identity);
+    let back_at = p0 + prior * (p1 - at);
     let fb = match track_one(&Prepared::new(to, p1, p), from, back_at, inv, p) {
         Ok((back, _, _)) => (back - p0).norm(),
         Err(_) => f64::INFINITY,
