@@ -162,11 +162,13 @@ fn long_slow_sequences_do_not_drift() {
     for f in &frames[1..] {
         tracker.push(f);
     }
-    let e: Vec<f64> = start
-        .iter()
-        .zip(&tracker.current)
-        .filter_map(|(p0, p)| Some((r.motion(&poses[0], &poses[60], p0)? - (*p)?).norm()))
-        .collect();
+    // Distances from the true positions in the last frame of the features still tracked.
+    let errors = |now: &[Option<Point2<f64>>]| -> Vec<f64> {
+        (start.iter().zip(now))
+            .filter_map(|(p0, p)| Some((r.motion(&poses[0], &poses[60], p0)? - (*p)?).norm()))
+            .collect()
+    };
+    let e = errors(&tracker.current);
     let m = median(&e);
     eprintln!(
         "after 60 frames: {} tracked, median error {m:.4} px",
@@ -184,11 +186,7 @@ fn long_slow_sequences_do_not_drift() {
             pts[i] = (t.status == TrackStatus::Tracked).then_some(t.position);
         }
     }
-    let chained: Vec<f64> = start
-        .iter()
-        .zip(&pts)
-        .filter_map(|(p0, p)| Some((r.motion(&poses[0], &poses[60], p0)? - (*p)?).norm()))
-        .collect();
+    let chained = errors(&pts);
     let mc = median(&chained);
     eprintln!(
         "chained: {} tracked, median error {mc:.4} px",
