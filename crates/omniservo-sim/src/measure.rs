@@ -1,6 +1,6 @@
 use crate::faults::{Mismatch, Spurious};
 use crate::scene::Scene;
-use nalgebra::{Point2, Vector3};
+use nalgebra::{Point2, Vector2, Vector3};
 use omniservo::{Bearing, BearingTriplet, CameraModel, Pose2, UnifiedCamera};
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -37,8 +37,18 @@ pub struct MeasurementModel {
 impl MeasurementModel {
     /// A scene point in the robot frame (x right, y forward, z up from the camera centre).
     pub fn to_camera(&self, pose: &Pose2, p: &nalgebra::Point3<f64>) -> Vector3<f64> {
-        let local = pose.to_local(&Point2::new(p.x, p.y));
-        Vector3::new(local.x, local.y, p.z - self.camera_height)
+        self.to_camera_along(pose, pose.axes(), p)
+    }
+
+    /// [`Self::to_camera`] with the pose's axes given (computed once per view).
+    fn to_camera_along(
+        &self,
+        pose: &Pose2,
+        (right, forward): (Vector2<f64>, Vector2<f64>),
+        p: &nalgebra::Point3<f64>,
+    ) -> Vector3<f64> {
+        let d = Point2::new(p.x, p.y) - pose.position();
+        Vector3::new(d.dot(&right), d.dot(&forward), p.z - self.camera_height)
     }
 
     /// The view from `pose`.
@@ -46,10 +56,11 @@ impl MeasurementModel {
         let noise = Normal::new(0.0, self.noise_px.max(0.0)).ok();
         let mut pixels = Vec::with_capacity(scene.points.len());
         let mut bearings = Vec::with_capacity(scene.points.len());
+        let axes = pose.axes();
         for p in &scene.points {
             let pixel = self
                 .camera
-                .project(&self.to_camera(pose, p))
+                .project(&self.to_camera_along(pose, axes, p))
                 .and_then(|px| {
                     let px = match noise {
                         Some(n) if self.noise_px > 0.0 => {

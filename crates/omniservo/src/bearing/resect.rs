@@ -1,6 +1,6 @@
 use super::Bearing;
-use crate::geometry::{wrap_angle, Pose2};
-use nalgebra::{Matrix3, Point2, Vector3};
+use crate::geometry::{angle_atan2, wrap_angle, Pose2};
+use nalgebra::{Matrix3, Point2, Vector2, Vector3};
 
 /// How bearing residuals are weighted in [`resect`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,14 +40,60 @@ const TRIM: f64 = 4.0;
 /// ... but the trim never goes below this, radians (clean data has a tiny MAD).
 const MIN_TRIM_RAD: f64 = 2e-3;
 
-fn gauss_newton(pairs: &[(usize, &Point2<f64>, f64)], start: Pose2, loss: Loss) -> Option<Pose2> {
+/// One point with its measured bearing, kept as the unit vector (sin b, cos b): residuals
+/// then need no trigonometry but a small-angle arctangent.
+#[derive(Debug, Clone, Copy)]
+struct Pair<'a> {
+    index: usize,
+    point: &'a Point2<f64>,
+    measured: Vector2<f64>,
+}
+
+/// A pose's centre and axes, the rotation computed once for every point.
+struct Frame {
+    centre: Point2<f64>,
+    right: Vector2<f64>,
+    forward: Vector2<f64>,
+}
+
+impl Frame {
+    fn new(pose: &Pose2) -> Self {
+        let (right, forward) = pose.axes();
+        Self {
+            centre: pose.position(),
+            right,
+            forward,
+        }
+    }
+
+    fn local(&self, p: &Point2<f64>) -> Vector2<f64> {
+        let d = p - self.centre;
+        Vector2::new(d.dot(&self.right), d.dot(&self.forward))
+    }
+
+    /// Measured minus predicted bearing: atan2 of sin and cos of their difference.
+    fn residual(&self, q: &Pair<'_>) -> f64 {
+        let (l, m) = (self.local(q.point), q.measured);
+        angle_atan2(m.x * l.y - m.y * l.x, m.x * l.x + m.y * l.y)
+    }
+
+    /// The residual and the predicted bearing's gradient in (x, y, φ) (see [`bearing_gradient`]).
+    fn linearize(&self, q: &Pair<'_>) -> (f64, Vector3<f64>) {
+        let (l, m) = (self.local(q.point), q.measured);
+        let g = -(self.right * l.y - self.forward * l.x) / l.norm_squared();
+        let r = angle_atan2(m.x * l.y - m.y * l.x, m.x * l.x + m.y * l.y);
+        (r, Vector3::new(g.x, g.y, 1.0))
+    }
+}
+
+fn gauss_newton(pairs: &[Pair<'_>], start: Pose2, loss: Loss) -> Option<Pose2> {
     let mut pose = start;
     for _ in 0..MAX_ITERATIONS {
+        let frame = Frame::new(&pose);
         let mut h = Matrix3::zeros();
         let mut g = Vector3::zeros();
-        for &(_, p, b) in pairs {
-            let (theta, j) = bearing_gradient(&pose, p);
-            let r = wrap_angle(b - theta);
+        for q in pairs {
+            let (r, j) = frame.linearize(q);
             let w = loss.weight(r);
             h += j * j.transpose() * w;
             g += j * (r * w);
@@ -72,7 +118,7 @@ fn gauss_newton(pairs: &[(usize, &Point2<f64>, f64)], start: Pose2, loss: Loss) 
 pub(crate) fn bearing_gradient(pose: &Pose2, point: &Point2<f64>) -> (f64, Vector3<f64>) {
     let l = pose.to_local(point);
     let rho2 = l.norm_squared();
-    let (r, f) = (pose.right_axis(), pose.forward_axis());
+    let (r, f) = pose.axes();
     // dθ = (l_y dl_x − l_x dl_y)/ρ², dl = (r·dd, f·dd) with dd = −dC; ∂θ/∂φ = 1.
     let g = -(r * l.y - f * l.x) / rho2;
     (l.x.atan2(l.y), Vector3::new(g.x, g.y, 1.0))
@@ -87,12 +133,16 @@ pub fn resect(
     start: Pose2,
     loss: Loss,
 ) -> Option<Resection> {
-    let pairs: Vec<(usize, &Point2<f64>, f64)> = points
+    let pairs: Vec<Pair<'_>> = points
         .iter()
         .zip(bearings)
         .enumerate()
         .filter(|(_, (p, b))| p.x.is_finite() && p.y.is_finite() && b.is_finite())
-        .map(|(i, (p, b))| (i, p, b.radians()))
+        .map(|(index, (point, b))| Pair {
+            index,
+            point,
+            measured: b.retina(),
+        })
         .collect();
     if pairs.len() < 3 || !start.is_finite() {
         return None;
@@ -102,24 +152,26 @@ pub fn resect(
         // The Cauchy loss never quite lets go of a wrong bearing: finish with plain least
         // squares on the bearings within TRIM robust standard deviations (MAD), at most
         // TRIM Cauchy scales.
-        let residual =
-            |&(_, p, b): &(usize, &Point2<f64>, f64)| wrap_angle(b - bearing_gradient(&pose, p).0);
-        let mut abs: Vec<f64> = pairs.iter().map(|q| residual(q).abs()).collect();
-        abs.sort_by(f64::total_cmp);
-        let sigma = 1.4826 * abs[abs.len() / 2];
+        let frame = Frame::new(&pose);
+        let residuals: Vec<f64> = pairs.iter().map(|q| frame.residual(q)).collect();
+        let mut abs: Vec<f64> = residuals.iter().map(|r| r.abs()).collect();
+        let mid = abs.len() / 2;
+        let sigma = 1.4826 * *abs.select_nth_unstable_by(mid, f64::total_cmp).1;
         let limit = (TRIM * sigma).clamp(MIN_TRIM_RAD, TRIM * scale);
-        let kept: Vec<_> = pairs
+        let kept: Vec<Pair<'_>> = pairs
             .iter()
-            .copied()
-            .filter(|q| residual(q).abs() < limit)
+            .zip(&residuals)
+            .filter(|(_, r)| r.abs() < limit)
+            .map(|(q, _)| *q)
             .collect();
         if kept.len() >= 3 {
             pose = gauss_newton(&kept, pose, Loss::Squared)?;
         }
     }
     let mut residuals = vec![f64::NAN; points.len()];
-    for &(i, p, b) in &pairs {
-        residuals[i] = wrap_angle(b - bearing_gradient(&pose, p).0);
+    let frame = Frame::new(&pose);
+    for q in &pairs {
+        residuals[q.index] = frame.residual(q);
     }
     Some(Resection { pose, residuals })
 }
@@ -153,6 +205,32 @@ mod tests {
             };
             let fd = (at(1.0) - at(-1.0)) / (2.0 * h);
             assert!((fd - g[k]).abs() < 1e-7, "component {k}: {fd} vs {}", g[k]);
+        }
+    }
+
+    #[test]
+    fn the_frame_linearizes_as_the_bearing_gradient() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for p in scene(&mut rng, 50) {
+            let pose = Pose2::new(
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-9.0..0.0),
+                rng.random_range(-3.1..3.1),
+            );
+            let b = rng.random_range(-3.1..3.1);
+            let q = Pair {
+                index: 0,
+                point: &p,
+                measured: Bearing(b).retina(),
+            };
+            let (theta, g) = bearing_gradient(&pose, &p);
+            let (r, j) = Frame::new(&pose).linearize(&q);
+            assert!(
+                (r - wrap_angle(b - theta)).abs() < 1e-12,
+                "{r} vs {}",
+                b - theta
+            );
+            assert!((j - g).norm() < 1e-12 * g.norm());
         }
     }
 

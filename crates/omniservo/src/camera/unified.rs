@@ -13,8 +13,17 @@ pub struct ImageAxes {
 }
 
 impl ImageAxes {
+    /// Rotates by `angle`; the usual unrotated mount skips the trigonometry.
+    fn rotate(angle: f64, v: Vector2<f64>) -> Vector2<f64> {
+        if angle == 0.0 {
+            v
+        } else {
+            Rotation2::new(angle) * v
+        }
+    }
+
     fn to_sensor(self, robot_xy: Vector2<f64>) -> Vector2<f64> {
-        let s = Rotation2::new(-self.rotation) * robot_xy;
+        let s = Self::rotate(-self.rotation, robot_xy);
         if self.mirrored {
             Vector2::new(-s.x, s.y)
         } else {
@@ -28,7 +37,7 @@ impl ImageAxes {
         } else {
             sensor_xy
         };
-        Rotation2::new(self.rotation) * s
+        Self::rotate(self.rotation, s)
     }
 }
 

@@ -47,10 +47,17 @@ impl Pose2 {
         Vector2::new(-self.phi.sin(), self.phi.cos())
     }
 
+    /// The robot's (right, forward) axes in world coordinates, from one `sin_cos`.
+    pub fn axes(&self) -> (Vector2<f64>, Vector2<f64>) {
+        let (s, c) = self.phi.sin_cos();
+        (Vector2::new(c, s), Vector2::new(-s, c))
+    }
+
     /// A world point in this robot's frame: (right, forward) components.
     pub fn to_local(&self, p: &Point2<f64>) -> Vector2<f64> {
+        let (r, f) = self.axes();
         let d = p - self.position();
-        Vector2::new(d.dot(&self.right_axis()), d.dot(&self.forward_axis()))
+        Vector2::new(d.dot(&r), d.dot(&f))
     }
 
     /// (t_x, t_y): the target's position in this camera's frame, as defined under (3):
