@@ -17,7 +17,7 @@ use crate::geometry::{wrap_angle, Pose2, Velocity};
 use crate::robot::Unicycle;
 use crate::tensor::{score_cheirality, TensorGeometry};
 use nalgebra::{Matrix2, Point2, Vector2};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 /// Tuning of the [`Localizer`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,7 +134,7 @@ pub struct Localizer {
     /// Each correspondence's running mean |resection residual|, keyed by its initial and
     /// target bearings (both frozen for a feature's whole life): a wrong correspondence stays
     /// wrong, and once the tensor is no longer estimated this is what catches it.
-    memory: HashMap<Key, f64>,
+    memory: FxHashMap<Key, f64>,
     map: Map,
 }
 

@@ -4,7 +4,7 @@
 
 use crate::bearing::{ray_direction, triangulate, Bearing, BearingTriplet, Bundle, View};
 use crate::geometry::Pose2;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 /// A correspondence's identity: its initial and target bearings, frozen for its whole life.
 pub(super) type Key = (u64, u64);
@@ -28,7 +28,7 @@ const MAX_JUMP: f64 = 0.3;
 
 #[derive(Debug, Clone)]
 pub(super) struct Map {
-    slots: HashMap<Key, usize>,
+    slots: FxHashMap<Key, usize>,
     initial_bearings: Vec<Bearing>,
     targets: Vec<Bearing>,
     /// The target rays' unit directions, per slot.
@@ -41,7 +41,7 @@ pub(super) struct Map {
 impl Map {
     /// A map of the correspondences of the first frame.
     pub(super) fn new(triplets: &[BearingTriplet]) -> Self {
-        let mut slots = HashMap::new();
+        let mut slots = FxHashMap::default();
         let (mut initial_bearings, mut targets) = (Vec::new(), Vec::new());
         for t in triplets {
             if slots.insert(key(t), targets.len()).is_none() {
