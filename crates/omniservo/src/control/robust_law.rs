@@ -94,6 +94,8 @@ pub struct RobustLaw {
     /// Where the robot went (initial camera's frame, metres) while the localizer could not
     /// start: the straight pre-motion, then the arc.
     odometry: Pose2,
+    /// The last control period seen before the localizer started, seconds.
+    period_s: f64,
 }
 
 impl RobustLaw {
@@ -106,6 +108,7 @@ impl RobustLaw {
             approaches: 0,
             near_since: None,
             odometry: Pose2::ORIGIN,
+            period_s: 0.0,
         }
     }
 
@@ -177,6 +180,7 @@ impl Controller for RobustLaw {
         self.last = None;
         self.approaches = 0;
         self.near_since = None;
+        self.period_s = 0.0;
         self.odometry = Pose2::new(0.0, self.params.premotion_m, 0.0);
         self.localizer = if self.params.premotion_m >= MIN_BASELINE.1 {
             Localizer::begin(self.params.localizer, initial, self.odometry).ok()
@@ -221,9 +225,11 @@ impl Controller for RobustLaw {
         self.params.max_seconds
     }
 
-    /// Only until the localizer has started: from then on the bearings suffice.
+    /// Only to start the localizer, so not while the straight start is still short of
+    /// [`MIN_BASELINE`] (two periods' margin): from then on the bearings suffice.
     fn wants_tensor(&self) -> bool {
-        self.localizer.is_none()
+        let ahead = 2.0 * MIN_BASELINE.0 * self.period_s;
+        self.localizer.is_none() && self.odometry.distance_to_origin() + ahead >= MIN_BASELINE.1
     }
 }
 
@@ -237,6 +243,9 @@ impl RobustLaw {
         frame: &Observation<'_>,
     ) -> Result<ControlOutput, ControlError> {
         self.odometry = crate::robot::Unicycle::step(&self.odometry, sent, dt);
+        if dt > 0.0 {
+            self.period_s = dt;
+        }
         let driven = self.odometry.distance_to_origin();
         let extra = driven - self.params.premotion_m.max(MIN_BASELINE.1);
         let started = if driven < MIN_BASELINE.1 {
@@ -268,5 +277,44 @@ impl RobustLaw {
                 })
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Through the straight start the law asks for no tensor until the last two periods
+    /// before the baseline is driven, and from then on until the localizer starts.
+    #[test]
+    fn the_tensor_is_wanted_only_once_the_baseline_is_near() {
+        let mut law = RobustLaw::new(RobustLawParams {
+            premotion_m: 0.1,
+            ..RobustLawParams::default()
+        });
+        let blind = Observation {
+            tensor: Err("not estimated"),
+            raw: None,
+            triplets: &[],
+        };
+        law.begin(&blind).unwrap();
+        let dt = 0.05;
+        let mut wanted_at = None;
+        for k in 0..200 {
+            if law.wants_tensor() && wanted_at.is_none() {
+                wanted_at = Some(law.odometry.distance_to_origin());
+            }
+            if law.odometry.distance_to_origin() >= MIN_BASELINE.1 {
+                assert!(law.wants_tensor(), "not wanted after the baseline");
+                break;
+            }
+            law.update(k as f64 * dt, &blind).unwrap();
+        }
+        let at = wanted_at.expect("never wanted");
+        let step = MIN_BASELINE.0 * dt;
+        assert!(
+            at < MIN_BASELINE.1 && at >= MIN_BASELINE.1 - 2.0 * step - 1e-9,
+            "{at}"
+        );
     }
 }
