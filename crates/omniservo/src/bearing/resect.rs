@@ -133,17 +133,19 @@ pub fn resect(
     start: Pose2,
     loss: Loss,
 ) -> Option<Resection> {
-    let pairs: Vec<Pair<'_>> = points
-        .iter()
-        .zip(bearings)
-        .enumerate()
-        .filter(|(_, (p, b))| p.x.is_finite() && p.y.is_finite() && b.is_finite())
-        .map(|(index, (point, b))| Pair {
-            index,
-            point,
-            measured: b.retina(),
-        })
-        .collect();
+    let mut pairs: Vec<Pair<'_>> = Vec::with_capacity(points.len());
+    pairs.extend(
+        points
+            .iter()
+            .zip(bearings)
+            .enumerate()
+            .filter(|(_, (p, b))| p.x.is_finite() && p.y.is_finite() && b.is_finite())
+            .map(|(index, (point, b))| Pair {
+                index,
+                point,
+                measured: b.retina(),
+            }),
+    );
     if pairs.len() < 3 || !start.is_finite() {
         return None;
     }
@@ -158,12 +160,14 @@ pub fn resect(
         let mid = abs.len() / 2;
         let sigma = 1.4826 * *abs.select_nth_unstable_by(mid, f64::total_cmp).1;
         let limit = (TRIM * sigma).clamp(MIN_TRIM_RAD, TRIM * scale);
-        let kept: Vec<Pair<'_>> = pairs
-            .iter()
-            .zip(&residuals)
-            .filter(|(_, r)| r.abs() < limit)
-            .map(|(q, _)| *q)
-            .collect();
+        let mut kept: Vec<Pair<'_>> = Vec::with_capacity(pairs.len());
+        kept.extend(
+            pairs
+                .iter()
+                .zip(&residuals)
+                .filter(|(_, r)| r.abs() < limit)
+                .map(|(q, _)| *q),
+        );
         if kept.len() >= 3 {
             pose = gauss_newton(&kept, pose, Loss::Squared)?;
         }

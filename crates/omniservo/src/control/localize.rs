@@ -258,12 +258,13 @@ impl Localizer {
         dt: f64,
     ) -> Result<(), String> {
         let limit = self.exclusion_limit();
-        let kept: Vec<BearingTriplet> = frame
-            .triplets
-            .iter()
-            .filter(|t| self.memory.get(&key(t)).is_none_or(|&m| m <= limit))
-            .copied()
-            .collect();
+        let mut kept: Vec<BearingTriplet> = Vec::with_capacity(frame.triplets.len());
+        kept.extend(
+            frame
+                .triplets
+                .iter()
+                .filter(|t| self.memory.get(&key(t)).is_none_or(|&m| m <= limit)),
+        );
         let frame = &Observation {
             triplets: &kept,
             ..*frame
@@ -375,11 +376,16 @@ impl Localizer {
     /// correspondence's residual goes into the memory.
     fn resect(&mut self, frame: &Observation<'_>, start: Pose2) -> Option<Pose2> {
         let initial = self.initial_pose();
-        let (used, (points, bearings)): (Vec<_>, (Vec<Point2<f64>>, Vec<_>)) = frame
-            .triplets
-            .iter()
-            .filter_map(|t| Some((key(t), (self.point(t, &initial)?, t.current))))
-            .unzip();
+        let n = frame.triplets.len();
+        let (mut used, mut points, mut bearings) =
+            (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        for t in frame.triplets {
+            if let Some(p) = self.point(t, &initial) {
+                used.push(key(t));
+                points.push(p);
+                bearings.push(t.current);
+            }
+        }
         let loss = Loss::Cauchy {
             scale: self.params.cauchy_rad,
         };
