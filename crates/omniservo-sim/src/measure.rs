@@ -57,9 +57,9 @@ impl MeasurementModel {
         let mut pixels = Vec::with_capacity(scene.points.len());
         let mut bearings = Vec::with_capacity(scene.points.len());
         let axes = pose.axes();
+        let (camera, extraction) = (self.camera.projector(), self.extraction.projector());
         for p in &scene.points {
-            let pixel = self
-                .camera
+            let pixel = camera
                 .project(&self.to_camera_along(pose, axes, p))
                 .and_then(|px| {
                     let px = match noise {
@@ -70,7 +70,7 @@ impl MeasurementModel {
                     };
                     self.camera.in_image(&px).then_some(px)
                 });
-            bearings.push(pixel.and_then(|px| Bearing::from_pixel(&self.extraction, &px)));
+            bearings.push(pixel.and_then(|px| Bearing::from_pixel(&extraction, &px)));
             pixels.push(pixel);
         }
         View { pixels, bearings }

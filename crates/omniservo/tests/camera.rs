@@ -101,6 +101,48 @@ fn points_outside_the_mirror_or_the_image_are_not_seen() {
     assert!(cam.unproject(&Point2::new(512.0, 384.0)).is_none());
 }
 
+/// The field-of-view test on sines (no trigonometry per point) is the test on elevations:
+/// a ray just inside the band by 1e-9 rad projects, one just outside does not, for every
+/// model and azimuth, also through a projector built once.
+#[test]
+fn the_band_edges_are_where_the_elevations_say() {
+    for (name, cam) in models() {
+        let projector = cam.projector();
+        for i in 0..72 {
+            let az = i as f64 * 5f64.to_radians();
+            let ray = |el: f64| Vector3::new(az.sin() * el.cos(), az.cos() * el.cos(), el.sin());
+            let edges = [(cam.min_elevation, 1.0), (cam.max_elevation, -1.0)];
+            // Past a pole (the fisheye's zenith) is the band again, not outside it.
+            for (edge, inward) in edges.into_iter().filter(|(e, _)| e.abs() < 1.5) {
+                let inside = ray(edge + inward * 1e-9);
+                let outside = ray(edge - inward * 1e-9);
+                let el = UnifiedCamera::elevation(&inside);
+                assert!(el >= cam.min_elevation && el <= cam.max_elevation);
+                // Inside the band it may still fall off the image: then both must agree.
+                assert_eq!(
+                    cam.project(&inside).is_some(),
+                    projector.project(&inside).is_some(),
+                    "{name}"
+                );
+                assert!(
+                    cam.project(&outside).is_none(),
+                    "{name} az {az} edge {edge}"
+                );
+                assert!(projector.project(&outside).is_none(), "{name}");
+            }
+        }
+    }
+}
+
+/// A band reaching past a pole accepts every ray on that side.
+#[test]
+fn a_band_past_the_zenith_sees_straight_up() {
+    let mut cam = CameraPreset::Fisheye.camera();
+    cam.max_elevation = 2.0;
+    let up = Vector3::new(1e-6, 0.0, 1.0);
+    assert!(cam.projector().project(&up).is_some());
+}
+
 #[test]
 fn horizon_pixel_scale_of_hyper_is_about_4_mrad() {
     // DESIGN.md: with `hyper`, 1 px at the horizon is ≈ 4 mrad.

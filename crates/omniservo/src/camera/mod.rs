@@ -8,7 +8,7 @@ mod preset;
 mod unified;
 
 pub use preset::CameraPreset;
-pub use unified::{Distortion, ImageAxes, UnifiedCamera};
+pub use unified::{Distortion, ImageAxes, Projector, UnifiedCamera};
 
 use nalgebra::{Point2, Unit, Vector3};
 

@@ -1,5 +1,6 @@
 use super::CameraModel;
 use nalgebra::{Point2, Rotation2, Unit, Vector2, Vector3};
+use std::f64::consts::FRAC_PI_2;
 
 /// How the image axes sit on the robot: the image is rotated by `rotation` (radians,
 /// counter-clockwise seen from above) about the principal point, then optionally mirrored
@@ -132,19 +133,29 @@ impl UnifiedCamera {
         p.z.atan2(p.x.hypot(p.y))
     }
 
-    /// Whether the model projects this ray one-to-one (z > −w‖p‖, w = min(ξ, 1/ξ)).
-    fn in_model_domain(&self, p: &Vector3<f64>) -> bool {
+    /// The camera ready to map many points (see [`Projector`]).
+    pub fn projector(&self) -> Projector<'_> {
+        let sine = |e: f64| e.clamp(-FRAC_PI_2, FRAC_PI_2).sin();
+        let lower = if self.min_elevation <= -FRAC_PI_2 {
+            f64::NEG_INFINITY
+        } else {
+            sine(self.min_elevation)
+        };
+        let upper = if self.max_elevation >= FRAC_PI_2 {
+            f64::INFINITY
+        } else {
+            sine(self.max_elevation)
+        };
         let w = if self.xi <= 1.0 {
             self.xi
         } else {
             1.0 / self.xi
         };
-        p.z > -w * p.norm()
-    }
-
-    fn in_mirror(&self, p: &Vector3<f64>) -> bool {
-        let e = Self::elevation(p);
-        e >= self.min_elevation && e <= self.max_elevation
+        Projector {
+            camera: self,
+            sin_band: (lower, upper),
+            domain: -w,
+        }
     }
 
     /// Whether a pixel lies on the image (pixel centres 0 … size − 1).
@@ -200,35 +211,66 @@ impl UnifiedCamera {
 
 impl CameraModel for UnifiedCamera {
     fn project(&self, p: &Vector3<f64>) -> Option<Point2<f64>> {
-        let n = p.norm();
-        if !n.is_finite() || n <= 0.0 || !self.in_model_domain(p) || !self.in_mirror(p) {
-            return None;
-        }
-        let s = p / n;
-        let xy = self.axes.to_sensor(Vector2::new(s.x, s.y));
-        let md = self.distortion.apply(xy / (s.z + self.xi));
-        let px = Point2::new(self.u0 + self.gamma_u * md.x, self.v0 + self.gamma_v * md.y);
-        self.in_image(&px).then_some(px)
+        self.projector().project(p)
     }
 
     fn unproject(&self, pixel: &Point2<f64>) -> Option<Unit<Vector3<f64>>> {
+        self.projector().unproject(pixel)
+    }
+}
+
+/// A [`UnifiedCamera`] with its field of view as bounds on the sine of the elevation
+/// (monotonic over [−π/2, π/2]), so that mapping a point needs no trigonometry: build it
+/// once to map many points.
+#[derive(Debug, Clone, Copy)]
+pub struct Projector<'a> {
+    camera: &'a UnifiedCamera,
+    /// sin of the lowest and highest elevation (±∞ past the poles).
+    sin_band: (f64, f64),
+    /// The model is one-to-one for unit rays with z above this (−min(ξ, 1/ξ)).
+    domain: f64,
+}
+
+impl Projector<'_> {
+    /// Whether a unit ray is in the model's domain and the mirror's band.
+    fn sees(&self, unit_z: f64) -> bool {
+        unit_z > self.domain && unit_z >= self.sin_band.0 && unit_z <= self.sin_band.1
+    }
+}
+
+impl CameraModel for Projector<'_> {
+    fn project(&self, p: &Vector3<f64>) -> Option<Point2<f64>> {
+        let c = self.camera;
+        let n = p.norm();
+        if !n.is_finite() || n <= 0.0 {
+            return None;
+        }
+        let s = p / n;
+        if !self.sees(s.z) {
+            return None;
+        }
+        let xy = c.axes.to_sensor(Vector2::new(s.x, s.y));
+        let md = c.distortion.apply(xy / (s.z + c.xi));
+        let px = Point2::new(c.u0 + c.gamma_u * md.x, c.v0 + c.gamma_v * md.y);
+        c.in_image(&px).then_some(px)
+    }
+
+    fn unproject(&self, pixel: &Point2<f64>) -> Option<Unit<Vector3<f64>>> {
+        let c = self.camera;
         if !pixel.x.is_finite() || !pixel.y.is_finite() {
             return None;
         }
-        let md = Vector2::new(
-            (pixel.x - self.u0) / self.gamma_u,
-            (pixel.y - self.v0) / self.gamma_v,
-        );
-        let m = self.distortion.remove(md)?;
+        let md = Vector2::new((pixel.x - c.u0) / c.gamma_u, (pixel.y - c.v0) / c.gamma_v);
+        let m = c.distortion.remove(md)?;
         let (mx, my) = (m.x, m.y);
         let r2 = mx * mx + my * my;
-        let disc = 1.0 + (1.0 - self.xi * self.xi) * r2;
+        let disc = 1.0 + (1.0 - c.xi * c.xi) * r2;
         if disc < 0.0 {
             return None;
         }
-        let eta = (self.xi + disc.sqrt()) / (r2 + 1.0);
-        let xy = self.axes.to_robot(Vector2::new(eta * mx, eta * my));
-        let ray = Vector3::new(xy.x, xy.y, eta - self.xi);
-        (self.in_model_domain(&ray) && self.in_mirror(&ray)).then(|| Unit::new_normalize(ray))
+        let eta = (c.xi + disc.sqrt()) / (r2 + 1.0);
+        let xy = c.axes.to_robot(Vector2::new(eta * mx, eta * my));
+        let ray = Unit::new_normalize(Vector3::new(xy.x, xy.y, eta - c.xi));
+        self.sees(ray.z).then_some(ray)
     }
 }

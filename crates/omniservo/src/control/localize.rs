@@ -377,8 +377,11 @@ impl Localizer {
     fn resect(&mut self, frame: &Observation<'_>, start: Pose2) -> Option<Pose2> {
         let initial = self.initial_pose();
         let n = frame.triplets.len();
-        let (mut used, mut points, mut bearings) =
-            (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut used, mut points, mut bearings) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
         for t in frame.triplets {
             if let Some(p) = self.point(t, &initial) {
                 used.push(key(t));
