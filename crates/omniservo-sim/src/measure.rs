@@ -37,11 +37,11 @@ pub struct MeasurementModel {
 impl MeasurementModel {
     /// A scene point in the robot frame (x right, y forward, z up from the camera centre).
     pub fn to_camera(&self, pose: &Pose2, p: &nalgebra::Point3<f64>) -> Vector3<f64> {
-        self.to_camera_along(pose, pose.axes(), p)
+        self.camera_point(pose, pose.axes(), p)
     }
 
     /// [`Self::to_camera`] with the pose's axes given (computed once per view).
-    fn to_camera_along(
+    fn camera_point(
         &self,
         pose: &Pose2,
         (right, forward): (Vector2<f64>, Vector2<f64>),
@@ -60,7 +60,7 @@ impl MeasurementModel {
         let (camera, extraction) = (self.camera.projector(), self.extraction.projector());
         for p in &scene.points {
             let pixel = camera
-                .project(&self.to_camera_along(pose, axes, p))
+                .project(&self.camera_point(pose, axes, p))
                 .and_then(|px| {
                     let px = match noise {
                         Some(n) if self.noise_px > 0.0 => {
