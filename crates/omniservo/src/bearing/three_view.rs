@@ -3,7 +3,7 @@
 //! collinear (a double root), while the geometry they describe is not.
 
 use super::BearingTriplet;
-use crate::geometry::{wrap_angle, Pose2};
+use crate::geometry::{angle_atan2, wrap_angle, Pose2};
 use nalgebra::{Matrix2, Point2, SMatrix, SVector, Vector2};
 
 /// Poses of the initial and current cameras in the target frame, the initial one at unit
@@ -29,11 +29,11 @@ fn unpack(p: &P5) -> (Pose2, Pose2) {
 }
 
 /// A triplet's fixed parts: the target ray (world) and the initial and current rays in their
-/// own camera frames, so that a residual needs one rotation and one atan2, no trigonometry.
+/// own camera frames, so that a residual needs one rotation and no trigonometry.
 struct Rays {
     target: Vector2<f64>,
     initial: Vector2<f64>,
-    current: f64,
+    current: Vector2<f64>,
 }
 
 impl Rays {
@@ -41,7 +41,7 @@ impl Rays {
         Self {
             target: super::ray_direction(&Pose2::ORIGIN, t.target),
             initial: t.initial.retina(),
-            current: t.current.radians(),
+            current: t.current.retina(),
         }
     }
 }
@@ -59,9 +59,9 @@ impl Frames {
         let (i, c) = unpack(p);
         Self {
             initial: i.position(),
-            initial_axes: (i.right_axis(), i.forward_axis()),
+            initial_axes: i.axes(),
             current: c,
-            current_axes: (c.right_axis(), c.forward_axis()),
+            current_axes: c.axes(),
         }
     }
 
@@ -83,8 +83,9 @@ impl Frames {
         }
         let local = r.target * lambda_t - self.current.position().coords;
         let (cr, cf) = self.current_axes;
-        let seen = local.dot(&cr).atan2(local.dot(&cf));
-        Some(wrap_angle(r.current - seen))
+        // Measured minus seen bearing, from the sine and cosine of their difference.
+        let (l, m) = (Vector2::new(local.dot(&cr), local.dot(&cf)), r.current);
+        Some(angle_atan2(m.x * l.y - m.y * l.x, m.x * l.x + m.y * l.y))
     }
 }
 
