@@ -116,28 +116,28 @@ pub fn identified_triplets(
     target: &View,
     mismatches: &[Option<Mismatch>],
 ) -> Vec<(usize, BearingTriplet)> {
-    (0..initial.bearings.len())
-        .filter_map(|i| {
-            let (mut u, mut v, mut w) = (
-                initial.bearings[i]?,
-                current.bearings[i]?,
-                target.bearings[i]?,
-            );
-            if let Some(m) = mismatches.get(i).copied().flatten() {
-                match m.view {
-                    0 => u = m.angle,
-                    1 => {
-                        v = current
-                            .bearings
-                            .get(m.other)
-                            .copied()
-                            .flatten()
-                            .unwrap_or(m.angle)
-                    }
-                    _ => w = m.angle,
+    let mut found = Vec::with_capacity(initial.bearings.len());
+    found.extend((0..initial.bearings.len()).filter_map(|i| {
+        let (mut u, mut v, mut w) = (
+            initial.bearings[i]?,
+            current.bearings[i]?,
+            target.bearings[i]?,
+        );
+        if let Some(m) = mismatches.get(i).copied().flatten() {
+            match m.view {
+                0 => u = m.angle,
+                1 => {
+                    v = current
+                        .bearings
+                        .get(m.other)
+                        .copied()
+                        .flatten()
+                        .unwrap_or(m.angle)
                 }
+                _ => w = m.angle,
             }
-            Some((i, BearingTriplet::new(u, v, w)))
-        })
-        .collect()
+        }
+        Some((i, BearingTriplet::new(u, v, w)))
+    }));
+    found
 }
