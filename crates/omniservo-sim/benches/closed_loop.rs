@@ -22,8 +22,9 @@ fn closed_loop_run_10hz() -> f64 {
     run(black_box(&c), Pose2::from_degrees(-5.0, -12.0, -30.0)).position_error()
 }
 
-/// The robust law as `sweep --law robust --dt 0.05` runs it: MSAC every period, the
-/// three-view refinement and the resection.
+/// The robust law as `sweep --law robust --dt 0.05` runs it: MSAC until the localizer
+/// starts, then the resection every period, the three-view refinement and the bundle
+/// adjustment now and then.
 #[divan::bench(sample_count = 10)]
 fn robust_law_run_20hz() -> f64 {
     let mut c = Config::default();
@@ -31,6 +32,25 @@ fn robust_law_run_20hz() -> f64 {
     c.sim.controller = omniservo_sim::LawKind::Robust;
     c.sim.estimator = omniservo::Estimator::Msac;
     run(black_box(&c), Pose2::from_degrees(-5.0, -12.0, -30.0)).position_error()
+}
+
+/// What the simulated camera costs per period: 30 scene points projected, with 0 or 1 px
+/// of noise, and back to bearings through the camera model (the floor under any sweep).
+#[divan::bench(args = [0.0, 1.0])]
+fn measure_30_points(bencher: divan::Bencher, noise_px: f64) {
+    use rand::SeedableRng;
+    let c = Config::default();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let scene = omniservo_sim::Scene::on_walls(&c.sim.room, 30, &mut rng);
+    let model = omniservo_sim::MeasurementModel {
+        camera: c.sim.camera(),
+        extraction: c.sim.camera(),
+        dropout: 0.0,
+        camera_height: c.sim.camera_height,
+        noise_px,
+    };
+    let pose = Pose2::from_degrees(-2.0, -6.0, -20.0);
+    bencher.bench_local(|| model.observe(black_box(&pose), &scene, &mut rng).visible());
 }
 
 /// One period of `--measure images` after rendering: the current image's pyramid and the

@@ -75,3 +75,26 @@ fn msac_100_with_30_percent_outliers(bencher: divan::Bencher) {
     let p = omniservo::RobustParams::default();
     bencher.bench(|| omniservo::tensor::msac(black_box(&t), &p).unwrap());
 }
+
+/// The robust law's per-period resection: 30 known points, 1 mrad of bearing noise, Cauchy
+/// loss then the trimmed least-squares pass, from a pose 1 cm and 0.1° off.
+#[divan::bench]
+fn resect_30_points(bencher: divan::Bencher) {
+    use omniservo::bearing::{resect, Loss};
+    let truth = Pose2::from_degrees(3.0, -6.0, 20.0);
+    let points: Vec<Point2<f64>> = (0..30)
+        .map(|k| {
+            let a = k as f64 * 2.399_963;
+            let r = 6.0 + (k % 7) as f64 * 2.0;
+            Point2::new(r * a.cos(), r * a.sin() - 7.0)
+        })
+        .collect();
+    let bearings: Vec<Bearing> = points
+        .iter()
+        .enumerate()
+        .map(|(k, p)| Bearing(Bearing::of_point(&truth, p).0 + 1e-3 * (k as f64 * 0.7).sin()))
+        .collect();
+    let start = Pose2::new(truth.x + 0.01, truth.y, truth.phi + 0.1f64.to_radians());
+    let loss = Loss::Cauchy { scale: 0.01 };
+    bencher.bench_local(|| resect(black_box(&points), &bearings, black_box(start), loss));
+}
