@@ -97,3 +97,48 @@ fn a_frame_without_a_tensor_cannot_start_it() {
     );
     assert!(e.unwrap_err().contains("degenerate"));
 }
+
+/// A correspondence left out while it was wrong (here: its feature mistracked for two
+/// seconds) comes back once it is right again; a wrong one for good stays out.
+#[test]
+fn a_correspondence_wrong_for_a_while_comes_back() {
+    let mut rng = rng(23);
+    let points = random_points(&mut rng, 30);
+    let initial = Pose2::from_degrees(2.0, -10.0, 10.0);
+    let (mut l, first) = started(&points, &initial);
+    let clean = triplets(&initial, &first, &points);
+    // Right in the initial and target images, the current image's track on another feature.
+    let q = Point2::new(-4.0, 3.0);
+    let bad = BearingTriplet::new(
+        Bearing::of_point(&initial, &q),
+        clean[3].current,
+        Bearing::of_point(&Pose2::ORIGIN, &q),
+    );
+    let frame = |glitch: bool| {
+        let mut trip = clean.clone();
+        if glitch {
+            trip[0].current = Bearing(trip[0].current.radians() + 0.2);
+        }
+        trip.push(bad);
+        trip
+    };
+    let step = |l: &mut Localizer, trip: &[BearingTriplet]| {
+        let frame = Observation {
+            tensor: Err("not estimated"),
+            raw: None,
+            triplets: trip,
+        };
+        l.update(&frame, Velocity::ZERO, 0.05).unwrap();
+    };
+    for _ in 0..40 {
+        step(&mut l, &frame(true));
+    }
+    let glitched = frame(true)[0];
+    assert!(!l.is_trusted(&glitched), "left in while mistracked");
+    assert!(!l.is_trusted(&bad), "a wrong correspondence is used");
+    for _ in 0..100 {
+        step(&mut l, &frame(false));
+    }
+    assert!(l.is_trusted(&clean[0]), "never came back");
+    assert!(!l.is_trusted(&bad), "a wrong correspondence came back");
+}

@@ -11,8 +11,8 @@
 
 use super::map::{key, Key, Map};
 use super::Observation;
-use crate::bearing::BearingTriplet;
 use crate::bearing::{ray_direction, refine_three_view, resect, triangulate, Loss};
+use crate::bearing::{Bearing, BearingTriplet};
 use crate::geometry::{wrap_angle, Pose2, Velocity};
 use crate::robot::Unicycle;
 use crate::tensor::{score_cheirality, TensorGeometry};
@@ -133,7 +133,8 @@ pub struct Localizer {
     since_refined: f64,
     /// Each correspondence's running mean |resection residual|, keyed by its initial and
     /// target bearings (both frozen for a feature's whole life): a wrong correspondence stays
-    /// wrong, and once the tensor is no longer estimated this is what catches it.
+    /// wrong, and once the tensor is no longer estimated this is what catches it. Left-out
+    /// ones are still scored (see [`Localizer::review`]), so a good one can come back.
     memory: FxHashMap<Key, f64>,
     map: Map,
 }
@@ -258,13 +259,15 @@ impl Localizer {
         dt: f64,
     ) -> Result<(), String> {
         let limit = self.exclusion_limit();
-        let mut kept: Vec<BearingTriplet> = Vec::with_capacity(frame.triplets.len());
-        kept.extend(
-            frame
-                .triplets
-                .iter()
-                .filter(|t| self.memory.get(&key(t)).is_none_or(|&m| m <= limit)),
-        );
+        let (mut kept, mut excluded): (Vec<BearingTriplet>, Vec<BearingTriplet>) =
+            (Vec::with_capacity(frame.triplets.len()), Vec::new());
+        for t in frame.triplets {
+            if self.memory.get(&key(t)).is_none_or(|&m| m <= limit) {
+                kept.push(*t);
+            } else {
+                excluded.push(*t);
+            }
+        }
         let frame = &Observation {
             triplets: &kept,
             ..*frame
@@ -300,6 +303,7 @@ impl Localizer {
         }
         .filter(|m| pose_gap(m, &predicted) < GATE)
         .ok_or("no pose fits this frame")?;
+        self.review(&excluded, &measured);
         let a = self.params.gain;
         self.pose = Pose2::new(
             predicted.x + a * (measured.x - predicted.x),
@@ -359,6 +363,27 @@ impl Localizer {
         Some(Point2::from(
             ray_direction(&Pose2::ORIGIN, t.target) * depth,
         ))
+    }
+
+    /// Whether the correspondence is used: not left out for its record of residuals.
+    pub fn is_trusted(&self, t: &BearingTriplet) -> bool {
+        let limit = self.exclusion_limit();
+        self.memory.get(&key(t)).is_none_or(|&m| m <= limit)
+    }
+
+    /// Keeps the residual memory of the left-out correspondences current at the measured pose,
+    /// so that one that was wrong only while the belief was (early, far off) comes back.
+    fn review(&mut self, excluded: &[BearingTriplet], pose: &Pose2) {
+        let initial = self.initial_pose();
+        for t in excluded {
+            let Some(p) = self.point(t, &initial) else {
+                continue;
+            };
+            let res = wrap_angle(t.current.radians() - Bearing::of_point(pose, &p).radians());
+            if let (true, Some(m)) = (res.is_finite(), self.memory.get_mut(&key(t))) {
+                *m += MEMORY.0 * (res.abs() - *m);
+            }
+        }
     }
 
     /// Correspondences whose mean residual exceeds this are left out (radians).
