@@ -31,6 +31,8 @@ pub struct SweepRow {
     pub switch_time_s: Option<f64>,
     /// Distance of the best pose fitting the noisy target image (3D points known).
     pub floor_m: Option<f64>,
+    /// Control time from the end of the pre-motion until the loop stopped, seconds.
+    pub duration_s: f64,
 }
 
 /// The study's figures.
@@ -122,6 +124,7 @@ fn row(config: &Config, start: Pose2, seed: u64) -> SweepRow {
         },
         switch_time_s: r.switch_time,
         floor_m: accuracy_floor(config).map(|p| p.distance_to_origin()),
+        duration_s: r.samples.last().map_or(0.0, |s| s.t.max(0.0)),
     }
 }
 

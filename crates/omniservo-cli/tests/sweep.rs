@@ -28,6 +28,14 @@ fn table1_sweep_summary_and_csv() {
     assert_eq!(doc["summary"]["runs"], 4);
     assert_eq!(doc["summary"]["reached"], 4);
     assert!(doc["summary"]["position_error_p90_m"].as_f64().unwrap() < 0.015);
+    for r in doc["runs"].as_array().unwrap() {
+        // The run lasts past the switch to the bounded law, which comes before τ = 100 s.
+        let (t, switch) = (
+            r["duration_s"].as_f64().unwrap(),
+            r["switch_time_s"].as_f64(),
+        );
+        assert!(switch.is_some_and(|s| s < t) && t > 100.0, "{r}");
+    }
     let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
     assert_eq!(csv.lines().count(), 5, "{csv}");
     assert!(csv.lines().next().unwrap().contains("position_error_m"));
