@@ -59,3 +59,11 @@ impl Bearing {
         self.0.is_finite()
     }
 }
+
+/// Measured minus seen bearing, radians, for a measured bearing given as its retina point
+/// (sin θ, cos θ) and a seen direction `local` (right, forward; any length): the atan2 of
+/// their difference's sine and cosine, with no trigonometry when it is small.
+pub(crate) fn bearing_residual(measured: Vector2<f64>, local: Vector2<f64>) -> f64 {
+    let (m, l) = (measured, local);
+    crate::geometry::angle_atan2(m.x * l.y - m.y * l.x, m.x * l.x + m.y * l.y)
+}

@@ -1,5 +1,5 @@
-use super::Bearing;
-use crate::geometry::{angle_atan2, wrap_angle, Pose2};
+use super::{bearing_residual, Bearing};
+use crate::geometry::{wrap_angle, Pose2};
 use nalgebra::{Matrix3, Point2, Vector2, Vector3};
 
 /// How bearing residuals are weighted in [`resect`].
@@ -71,18 +71,16 @@ impl Frame {
         Vector2::new(d.dot(&self.right), d.dot(&self.forward))
     }
 
-    /// Measured minus predicted bearing: atan2 of sin and cos of their difference.
+    /// Measured minus predicted bearing.
     fn residual(&self, q: &Pair<'_>) -> f64 {
-        let (l, m) = (self.local(q.point), q.measured);
-        angle_atan2(m.x * l.y - m.y * l.x, m.x * l.x + m.y * l.y)
+        bearing_residual(q.measured, self.local(q.point))
     }
 
     /// The residual and the predicted bearing's gradient in (x, y, φ) (see [`bearing_gradient`]).
     fn linearize(&self, q: &Pair<'_>) -> (f64, Vector3<f64>) {
-        let (l, m) = (self.local(q.point), q.measured);
+        let l = self.local(q.point);
         let g = -(self.right * l.y - self.forward * l.x) / l.norm_squared();
-        let r = angle_atan2(m.x * l.y - m.y * l.x, m.x * l.x + m.y * l.y);
-        (r, Vector3::new(g.x, g.y, 1.0))
+        (bearing_residual(q.measured, l), Vector3::new(g.x, g.y, 1.0))
     }
 }
 

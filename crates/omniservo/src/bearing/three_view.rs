@@ -3,7 +3,7 @@
 //! collinear (a double root), while the geometry they describe is not.
 
 use super::BearingTriplet;
-use crate::geometry::{angle_atan2, wrap_angle, Pose2};
+use crate::geometry::{wrap_angle, Pose2};
 use nalgebra::{Matrix2, Point2, SMatrix, SVector, Vector2};
 
 /// Poses of the initial and current cameras in the target frame, the initial one at unit
@@ -83,9 +83,8 @@ impl Frames {
         }
         let local = r.target * lambda_t - self.current.position().coords;
         let (cr, cf) = self.current_axes;
-        // Measured minus seen bearing, from the sine and cosine of their difference.
-        let (l, m) = (Vector2::new(local.dot(&cr), local.dot(&cf)), r.current);
-        Some(angle_atan2(m.x * l.y - m.y * l.x, m.x * l.x + m.y * l.y))
+        let seen = Vector2::new(local.dot(&cr), local.dot(&cf));
+        Some(super::bearing_residual(r.current, seen))
     }
 }
 

@@ -262,7 +262,7 @@ impl Localizer {
         let (mut kept, mut excluded): (Vec<BearingTriplet>, Vec<BearingTriplet>) =
             (Vec::with_capacity(frame.triplets.len()), Vec::new());
         for t in frame.triplets {
-            if self.memory.get(&key(t)).is_none_or(|&m| m <= limit) {
+            if self.trusted_under(t, limit) {
                 kept.push(*t);
             } else {
                 excluded.push(*t);
@@ -367,7 +367,11 @@ impl Localizer {
 
     /// Whether the correspondence is used: not left out for its record of residuals.
     pub fn is_trusted(&self, t: &BearingTriplet) -> bool {
-        let limit = self.exclusion_limit();
+        self.trusted_under(t, self.exclusion_limit())
+    }
+
+    /// No record yet, or a mean residual within `limit`.
+    fn trusted_under(&self, t: &BearingTriplet, limit: f64) -> bool {
         self.memory.get(&key(t)).is_none_or(|&m| m <= limit)
     }
 
