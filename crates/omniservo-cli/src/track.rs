@@ -173,7 +173,7 @@ enum Bearings {
 impl Bearings {
     fn bearing(&self, p: &Point2<f64>) -> Option<Bearing> {
         match self {
-            Self::Centre(c) => Some(Bearing((p.x - c[0]).atan2(p.y - c[1]))),
+            Self::Centre(c) => Some(Bearing::new((p.x - c[0]).atan2(p.y - c[1]))),
             Self::Camera(cam) => Bearing::from_pixel(cam.as_ref(), p),
         }
     }

@@ -93,11 +93,11 @@ pub fn parse(text: &str, layout: Layout) -> Result<Vec<BearingTriplet>, CsvError
 fn to_triplet(v: &[f64], pixels: bool, layout: Layout) -> BearingTriplet {
     let b = if pixels {
         let [u0, v0] = layout.centre.unwrap_or([0.0, 0.0]);
-        [0, 1, 2].map(|k| Bearing((v[2 * k] - u0).atan2(v[2 * k + 1] - v0)))
+        [0, 1, 2].map(|k| Bearing::new((v[2 * k] - u0).atan2(v[2 * k + 1] - v0)))
     } else if layout.degrees {
-        [0, 1, 2].map(|k| Bearing(v[k].to_radians()))
+        [0, 1, 2].map(|k| Bearing::new(v[k].to_radians()))
     } else {
-        [0, 1, 2].map(|k| Bearing(v[k]))
+        [0, 1, 2].map(|k| Bearing::new(v[k]))
     };
     BearingTriplet::new(b[0], b[1], b[2])
 }
@@ -129,7 +129,7 @@ mod tests {
     #[test]
     fn bearings_and_pixels() {
         let t = parse("initial,current,target\n0.1,0.2,0.3\n", RAD).unwrap();
-        assert_eq!(t[0].current, Bearing(0.2));
+        assert_eq!(t[0].current, Bearing::new(0.2));
         let deg = Layout {
             degrees: true,
             centre: None,
@@ -142,7 +142,7 @@ mod tests {
         };
         let t = parse("u1,v1,u2,v2,u3,v3\n612,384,512,484,512,284\n", px).unwrap();
         assert!((t[0].initial.radians() - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
-        assert_eq!(t[0].current, Bearing(0.0));
+        assert_eq!(t[0].current, Bearing::new(0.0));
         assert!((t[0].target.radians().abs() - std::f64::consts::PI).abs() < 1e-15);
     }
 

@@ -109,8 +109,9 @@ impl Faults {
         } else {
             0
         };
-        let angle =
-            |rng: &mut R| Bearing(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI));
+        let angle = |rng: &mut R| {
+            Bearing::new(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
+        };
         (0..n)
             .map(|_| Spurious {
                 source: rng.random_range(0..features.max(1)),
@@ -128,7 +129,9 @@ impl Faults {
                 (self.mismatches > 0.0 && rng.random::<f64>() < self.mismatches).then(|| Mismatch {
                     view: rng.random_range(0..3),
                     other: rng.random_range(0..features.max(1)),
-                    angle: Bearing(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)),
+                    angle: Bearing::new(
+                        rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+                    ),
                 })
             })
             .collect()

@@ -60,10 +60,10 @@ fn noisy_with_outliers() -> Vec<BearingTriplet> {
         // Approximately Gaussian noise (sum of uniforms), then every third-ish triplet wrong.
         for b in [&mut tr.initial, &mut tr.current, &mut tr.target] {
             let g: f64 = (0..12).map(|_| next()).sum::<f64>() - 6.0;
-            *b = Bearing(b.radians() + 0.004 * g);
+            *b = Bearing::new(b.radians() + 0.004 * g);
         }
         if k % 10 < 3 {
-            tr.current = Bearing((next() - 0.5) * std::f64::consts::TAU);
+            tr.current = Bearing::new((next() - 0.5) * std::f64::consts::TAU);
         }
     }
     t
@@ -92,7 +92,7 @@ fn resect_30_points(bencher: divan::Bencher) {
     let bearings: Vec<Bearing> = points
         .iter()
         .enumerate()
-        .map(|(k, p)| Bearing(Bearing::of_point(&truth, p).0 + 1e-3 * (k as f64 * 0.7).sin()))
+        .map(|(k, p)| Bearing::of_point(&truth, p).turned(1e-3 * (k as f64 * 0.7).sin()))
         .collect();
     let start = Pose2::new(truth.x + 0.01, truth.y, truth.phi + 0.1f64.to_radians());
     let loss = Loss::Cauchy { scale: 0.01 };

@@ -41,7 +41,7 @@ fn calibrated_estimate_satisfies_the_constraints_exactly() {
     let (c1, c2) = (random_pose(&mut rng), random_pose(&mut rng));
     let mut tr = triplets(&c1, &c2, &random_points(&mut rng, 20));
     for (k, t) in tr.iter_mut().enumerate() {
-        t.current = Bearing(t.current.radians() + 1e-3 * ((k % 3) as f64 - 1.0));
+        t.current = Bearing::new(t.current.radians() + 1e-3 * ((k % 3) as f64 - 1.0));
     }
     let e = Estimator::Calibrated.estimate(&tr).unwrap();
     let [a, b] = e.tensor.calibration_residuals();
@@ -102,7 +102,7 @@ fn nan_bearing_is_an_error_naming_the_triplet() {
     let mut rng = rng(24);
     let (c1, c2) = (random_pose(&mut rng), random_pose(&mut rng));
     let mut tr = triplets(&c1, &c2, &random_points(&mut rng, 20));
-    tr[4].target = Bearing(f64::NAN);
+    tr[4].target = Bearing::new(f64::NAN);
     for est in Estimator::ALL {
         assert_eq!(
             est.estimate(&tr),
@@ -125,7 +125,7 @@ proptest! {
     /// Any input gives a unit, finite tensor or a typed error — never a panic or garbage.
     #[test]
     fn estimators_never_return_garbage(raw in prop::collection::vec((any_bearing(), any_bearing(), any_bearing()), 0..40)) {
-        let tr: Vec<BearingTriplet> = raw.iter().map(|&(a, b, c)| BearingTriplet::new(Bearing(a), Bearing(b), Bearing(c))).collect();
+        let tr: Vec<BearingTriplet> = raw.iter().map(|&(a, b, c)| BearingTriplet::new(Bearing::new(a), Bearing::new(b), Bearing::new(c))).collect();
         for est in Estimator::ALL {
             match est.estimate(&tr) {
                 Ok(e) => {
@@ -147,7 +147,7 @@ proptest! {
         let (c1, c2) = (random_pose(&mut rng), random_pose(&mut rng));
         let mut tr = triplets(&c1, &c2, &random_points(&mut rng, 30));
         let a = Estimator::Linear.estimate(&tr).unwrap();
-        tr[flip].current = Bearing(tr[flip].current.radians() + std::f64::consts::PI);
+        tr[flip].current = Bearing::new(tr[flip].current.radians() + std::f64::consts::PI);
         let b = Estimator::Linear.estimate(&tr).unwrap();
         prop_assert!(a.tensor.projective_distance(&b.tensor) < 1e-9);
     }

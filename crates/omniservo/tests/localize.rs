@@ -58,8 +58,8 @@ fn persistent_wrong_correspondences_do_not_move_the_belief() {
         .map(|_| {
             (
                 rng.random_range(0..points.len()),
-                Bearing(rng.random_range(-3.1..3.1)),
-                Bearing(rng.random_range(-3.1..3.1)),
+                Bearing::new(rng.random_range(-3.1..3.1)),
+                Bearing::new(rng.random_range(-3.1..3.1)),
             )
         })
         .collect();
@@ -117,7 +117,7 @@ fn a_correspondence_wrong_for_a_while_comes_back() {
     let frame = |glitch: bool| {
         let mut trip = clean.clone();
         if glitch {
-            trip[0].current = Bearing(trip[0].current.radians() + 0.2);
+            trip[0].current = Bearing::new(trip[0].current.radians() + 0.2);
         }
         trip.push(bad);
         trip

@@ -86,13 +86,13 @@ fn trial_in(geometry: Geometry, seed: u64, n: usize, outlier_fraction: f64) -> T
     let mut triplets = triplets(&c1, &c2, &points);
     for t in &mut triplets {
         for b in [&mut t.initial, &mut t.current, &mut t.target] {
-            *b = Bearing(b.radians() + noise.sample(&mut rng));
+            *b = Bearing::new(b.radians() + noise.sample(&mut rng));
         }
     }
     let n_out = (outlier_fraction * n as f64).round() as usize;
     let inliers = triplets[n_out..].to_vec();
     for t in &mut triplets[..n_out] {
-        let wrong = Bearing(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI));
+        let wrong = Bearing::new(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI));
         match rng.random_range(0..3) {
             0 => t.initial = wrong,
             1 => t.current = wrong,
@@ -199,7 +199,7 @@ fn the_residual_is_an_angle() {
     for tr in triplets(&c1, &c2, &random_points(&mut rng, 50)) {
         assert!(angular_residual(&t, &tr) < 1e-12);
         let mut p = tr;
-        p.target = Bearing(p.target.radians() + 1e-3);
+        p.target = Bearing::new(p.target.radians() + 1e-3);
         let r = angular_residual(&t, &p);
         assert!(r <= 1.0001e-3, "{r}");
         // Scale and sign of the tensor do not change it.
@@ -215,7 +215,7 @@ fn bad_input_is_a_typed_error() {
         Err(TensorError::TooFewTriplets { .. })
     ));
     let mut t = trial(1, 20, 0.0).triplets;
-    t[3].current = Bearing(f64::INFINITY);
+    t[3].current = Bearing::new(f64::INFINITY);
     assert_eq!(
         msac(&t, &p),
         Err(TensorError::NonFiniteBearing { index: 3 })
@@ -235,7 +235,7 @@ proptest! {
     /// or an error; never a panic or a hang.
     #[test]
     fn msac_never_returns_garbage(raw in prop::collection::vec((-10.0f64..10.0, -10.0f64..10.0, -10.0f64..10.0), 0..60)) {
-        let tr: Vec<BearingTriplet> = raw.iter().map(|&(a, b, c)| BearingTriplet::new(Bearing(a), Bearing(b), Bearing(c))).collect();
+        let tr: Vec<BearingTriplet> = raw.iter().map(|&(a, b, c)| BearingTriplet::new(Bearing::new(a), Bearing::new(b), Bearing::new(c))).collect();
         let p = RobustParams { max_iterations: 200, ..RobustParams::default() };
         if let Ok(r) = msac(&tr, &p) {
             prop_assert!(r.estimate.tensor.is_finite());

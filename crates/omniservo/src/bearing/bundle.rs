@@ -9,7 +9,7 @@
 //! poses are unknowns, so no belief feeds its own map.
 
 use super::resect::bearing_gradient;
-use super::{ray_direction, Bearing};
+use super::{bearing_residual, ray_direction, Bearing};
 use crate::geometry::{wrap_angle, Pose2};
 use nalgebra::{DMatrix, DVector, Point2, Vector2};
 
@@ -101,20 +101,20 @@ impl Bundle {
         let (sb, cb) = self.initial.y.atan2(self.initial.x).sin_cos();
         for (j, b) in self.initial_bearings.iter().enumerate() {
             let Some(b) = b else { continue };
-            let (theta, g) = bearing_gradient(&self.initial, &self.point(j));
+            let (seen, g) = bearing_gradient(&self.initial, &self.point(j));
             // Rows hold the prediction's derivatives; Gauss–Newton steps by (JᵀWJ)⁻¹JᵀWr.
             let dbeta = g.x * -sb + g.y * cb;
             let dpoint = -(g.x * self.rays[j].x + g.y * self.rays[j].y);
-            let r = wrap_angle(b.radians() - theta);
+            let r = bearing_residual(*b, seen);
             out.push((r, vec![(0, dbeta), (1, g.z), (d0 + j, dpoint)]));
         }
         for (k, v) in self.views.iter().enumerate() {
             for (j, b) in v.bearings.iter().enumerate().take(self.depths.len()) {
                 let Some(b) = b else { continue };
-                let (theta, g) = bearing_gradient(&v.pose, &self.point(j));
+                let (seen, g) = bearing_gradient(&v.pose, &self.point(j));
                 let dpoint = -(g.x * self.rays[j].x + g.y * self.rays[j].y);
                 let c = 2 + 3 * k;
-                let r = wrap_angle(b.radians() - theta);
+                let r = bearing_residual(*b, seen);
                 out.push((
                     r,
                     vec![(c, g.x), (c + 1, g.y), (c + 2, g.z), (d0 + j, dpoint)],

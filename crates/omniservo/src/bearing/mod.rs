@@ -16,26 +16,78 @@ use crate::camera::CameraModel;
 use crate::geometry::Pose2;
 use nalgebra::{Point2, Vector2, Vector3};
 
-/// A bearing angle θ in radians, measured from the robot's forward axis, positive toward its
-/// right: θ = atan2(p_x, p_y) for a feature at p in the robot frame. θ and θ + π are the same
-/// point of the 1D projective retina m = (sin θ, cos θ).
-#[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Default)]
+/// A bearing θ, measured from the robot's forward axis, positive toward its right:
+/// θ = atan2(p_x, p_y) for a feature at p in the robot frame. Kept as its point on the 1D
+/// projective retina m = (sin θ, cos θ) (§2.2), which is what the camera gives (a direction)
+/// and what the tensor and the resection use, so no trigonometry runs per measurement; the
+/// angle is computed when asked. θ and θ + π are the same point of the retina.
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Bearing(pub f64);
+#[cfg_attr(feature = "serde", serde(from = "f64", into = "f64"))]
+pub struct Bearing {
+    sin: f64,
+    cos: f64,
+}
+
+impl Default for Bearing {
+    /// Straight ahead.
+    fn default() -> Self {
+        Self { sin: 0.0, cos: 1.0 }
+    }
+}
+
+impl From<f64> for Bearing {
+    fn from(radians: f64) -> Self {
+        Self::new(radians)
+    }
+}
+
+impl From<Bearing> for f64 {
+    fn from(b: Bearing) -> Self {
+        b.radians()
+    }
+}
 
 impl Bearing {
-    pub fn radians(self) -> f64 {
-        self.0
+    /// The bearing of angle `radians`.
+    pub fn new(radians: f64) -> Self {
+        let (sin, cos) = radians.sin_cos();
+        Self { sin, cos }
     }
 
-    /// The bearing of a direction (right, forward) in the robot frame.
+    /// The angle in (−π, π].
+    pub fn radians(self) -> f64 {
+        self.sin.atan2(self.cos)
+    }
+
+    /// This bearing turned by `radians` (toward the right for positive angles).
+    pub fn turned(self, radians: f64) -> Self {
+        let (s, c) = radians.sin_cos();
+        Self {
+            sin: self.sin * c + self.cos * s,
+            cos: self.cos * c - self.sin * s,
+        }
+    }
+
+    /// The bearing of a direction (right, forward) in the robot frame; not finite for a
+    /// direction of zero length, which has none.
     pub fn from_local(p: Vector2<f64>) -> Self {
-        Self(p.x.atan2(p.y))
+        let n2 = p.x * p.x + p.y * p.y;
+        // The plain norm unless the squares over- or underflow.
+        let n = if n2.is_normal() {
+            n2.sqrt()
+        } else {
+            p.x.hypot(p.y)
+        };
+        Self {
+            sin: p.x / n,
+            cos: p.y / n,
+        }
     }
 
     /// The bearing of a ray in the robot frame (its vertical component is ignored).
     pub fn from_ray(ray: &Vector3<f64>) -> Self {
-        Self(ray.x.atan2(ray.y))
+        Self::from_local(ray.xy())
     }
 
     /// The bearing under which a robot at `pose` sees a world point on the plane.
@@ -51,19 +103,23 @@ impl Bearing {
 
     /// The point m = (sin θ, cos θ) on the 1D virtual retina (§2.2).
     pub fn retina(self) -> Vector2<f64> {
-        let (s, c) = self.0.sin_cos();
-        Vector2::new(s, c)
+        Vector2::new(self.sin, self.cos)
     }
 
     pub fn is_finite(self) -> bool {
-        self.0.is_finite()
+        self.sin.is_finite() && self.cos.is_finite()
+    }
+
+    /// The exact bits of the retina point: an identity for a bearing that never changes.
+    pub fn to_bits(self) -> [u64; 2] {
+        [self.sin.to_bits(), self.cos.to_bits()]
     }
 }
 
-/// Measured minus seen bearing, radians, for a measured bearing given as its retina point
-/// (sin θ, cos θ) and a seen direction `local` (right, forward; any length): the atan2 of
-/// their difference's sine and cosine, with no trigonometry when it is small.
-pub(crate) fn bearing_residual(measured: Vector2<f64>, local: Vector2<f64>) -> f64 {
-    let (m, l) = (measured, local);
+/// Measured minus seen bearing, radians, for a seen direction `local` (right, forward; any
+/// length): the atan2 of their difference's sine and cosine, with no trigonometry when it
+/// is small.
+pub(crate) fn bearing_residual(measured: Bearing, local: Vector2<f64>) -> f64 {
+    let (m, l) = (measured.retina(), local);
     crate::geometry::angle_atan2(m.x * l.y - m.y * l.x, m.x * l.x + m.y * l.y)
 }

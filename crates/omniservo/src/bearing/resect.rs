@@ -40,13 +40,12 @@ const TRIM: f64 = 4.0;
 /// ... but the trim never goes below this, radians (clean data has a tiny MAD).
 const MIN_TRIM_RAD: f64 = 2e-3;
 
-/// One point with its measured bearing, kept as the unit vector (sin b, cos b): residuals
-/// then need no trigonometry but a small-angle arctangent.
+/// One point with its measured bearing.
 #[derive(Debug, Clone, Copy)]
 struct Pair<'a> {
     index: usize,
     point: &'a Point2<f64>,
-    measured: Vector2<f64>,
+    measured: Bearing,
 }
 
 /// A pose's centre and axes, the rotation computed once for every point.
@@ -112,14 +111,15 @@ fn gauss_newton(pairs: &[Pair<'_>], start: Pose2, loss: Loss) -> Option<Pose2> {
     Some(pose)
 }
 
-/// The bearing of `point` from `pose` and its gradient in (x, y, φ).
-pub(crate) fn bearing_gradient(pose: &Pose2, point: &Point2<f64>) -> (f64, Vector3<f64>) {
+/// The direction of `point` from `pose` in the robot frame (right, forward), and the
+/// gradient of its bearing in (x, y, φ).
+pub(crate) fn bearing_gradient(pose: &Pose2, point: &Point2<f64>) -> (Vector2<f64>, Vector3<f64>) {
     let l = pose.to_local(point);
     let rho2 = l.norm_squared();
     let (r, f) = pose.axes();
     // dθ = (l_y dl_x − l_x dl_y)/ρ², dl = (r·dd, f·dd) with dd = −dC; ∂θ/∂φ = 1.
     let g = -(r * l.y - f * l.x) / rho2;
-    (l.x.atan2(l.y), Vector3::new(g.x, g.y, 1.0))
+    (l, Vector3::new(g.x, g.y, 1.0))
 }
 
 /// The pose that best explains `bearings` of planar `points` (Gauss–Newton, from `start`,
@@ -141,7 +141,7 @@ pub fn resect(
             .map(|(index, (point, b))| Pair {
                 index,
                 point,
-                measured: b.retina(),
+                measured: *b,
             }),
     );
     if pairs.len() < 3 || !start.is_finite() {
@@ -199,11 +199,11 @@ mod tests {
             let mut d = [0.0; 3];
             d[k] = h;
             let at = |s: f64| {
-                bearing_gradient(
+                let (l, _) = bearing_gradient(
                     &Pose2::new(pose.x + s * d[0], pose.y + s * d[1], pose.phi + s * d[2]),
                     &p,
-                )
-                .0
+                );
+                Bearing::from_local(l).radians()
             };
             let fd = (at(1.0) - at(-1.0)) / (2.0 * h);
             assert!((fd - g[k]).abs() < 1e-7, "component {k}: {fd} vs {}", g[k]);
@@ -223,9 +223,10 @@ mod tests {
             let q = Pair {
                 index: 0,
                 point: &p,
-                measured: Bearing(b).retina(),
+                measured: Bearing::new(b),
             };
-            let (theta, g) = bearing_gradient(&pose, &p);
+            let (l, g) = bearing_gradient(&pose, &p);
+            let theta = Bearing::from_local(l).radians();
             let (r, j) = Frame::new(&pose).linearize(&q);
             assert!(
                 (r - wrap_angle(b - theta)).abs() < 1e-12,
@@ -260,7 +261,7 @@ mod tests {
             .map(|p| Bearing::of_point(&truth, p))
             .collect();
         for x in b.iter_mut().take(12) {
-            *x = Bearing(rng.random_range(-3.0..3.0));
+            *x = Bearing::new(rng.random_range(-3.0..3.0));
         }
         let start = Pose2::new(-0.8, -4.3, -0.2);
         let r = resect(&points, &b, start, Loss::Cauchy { scale: 0.01 }).unwrap();
@@ -276,10 +277,10 @@ mod tests {
     #[test]
     fn too_few_or_non_finite_points_give_none() {
         let p = [Point2::new(1.0, 1.0), Point2::new(2.0, 1.0)];
-        let b = [Bearing(0.1), Bearing(0.2)];
+        let b = [Bearing::new(0.1), Bearing::new(0.2)];
         assert!(resect(&p, &b, Pose2::ORIGIN, Loss::Squared).is_none());
         let p = [Point2::new(f64::NAN, 1.0); 5];
-        let b = [Bearing(0.1); 5];
+        let b = [Bearing::new(0.1); 5];
         assert!(resect(&p, &b, Pose2::ORIGIN, Loss::Squared).is_none());
     }
 }

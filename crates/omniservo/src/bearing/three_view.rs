@@ -2,7 +2,7 @@
 //! decomposition is algebraic and ill-conditioned when the three centres are nearly
 //! collinear (a double root), while the geometry they describe is not.
 
-use super::BearingTriplet;
+use super::{Bearing, BearingTriplet};
 use crate::geometry::{wrap_angle, Pose2};
 use nalgebra::{Matrix2, Point2, SMatrix, SVector, Vector2};
 
@@ -33,7 +33,7 @@ fn unpack(p: &P5) -> (Pose2, Pose2) {
 struct Rays {
     target: Vector2<f64>,
     initial: Vector2<f64>,
-    current: Vector2<f64>,
+    current: Bearing,
 }
 
 impl Rays {
@@ -41,7 +41,7 @@ impl Rays {
         Self {
             target: super::ray_direction(&Pose2::ORIGIN, t.target),
             initial: t.initial.retina(),
-            current: t.current.retina(),
+            current: t.current,
         }
     }
 }

@@ -14,8 +14,13 @@ const PARALLEL: f64 = 1e-9;
 
 /// The world direction of a bearing seen from `pose`: sin θ · right + cos θ · forward.
 pub fn ray_direction(pose: &Pose2, bearing: Bearing) -> Vector2<f64> {
-    let (s, c) = bearing.radians().sin_cos();
-    pose.right_axis() * s + pose.forward_axis() * c
+    let m = bearing.retina();
+    if pose.phi == 0.0 {
+        // The target camera's frame is the world's: no rotation.
+        return m;
+    }
+    let (right, forward) = pose.axes();
+    right * m.x + forward * m.y
 }
 
 /// Where the rays of two cameras meet; `None` for parallel rays or non-finite input.
@@ -55,7 +60,7 @@ mod tests {
     fn a_ray_turned_by_pi_gives_a_negative_depth() {
         let p = Point2::new(3.0, -7.0);
         let (a, b) = (Pose2::ORIGIN, Pose2::new(-4.0, -9.0, -2.0));
-        let back = Bearing(Bearing::of_point(&a, &p).radians() + std::f64::consts::PI);
+        let back = Bearing::of_point(&a, &p).turned(std::f64::consts::PI);
         let t = triangulate((&a, back), (&b, Bearing::of_point(&b, &p))).unwrap();
         assert!(t.depths[0] < 0.0 && t.depths[1] > 0.0);
     }
@@ -63,7 +68,7 @@ mod tests {
     #[test]
     fn parallel_rays_do_not_meet() {
         let (a, b) = (Pose2::ORIGIN, Pose2::new(1.0, 0.0, 0.0));
-        assert!(triangulate((&a, Bearing(0.0)), (&b, Bearing(0.0))).is_none());
-        assert!(triangulate((&a, Bearing(f64::NAN)), (&b, Bearing(0.3))).is_none());
+        assert!(triangulate((&a, Bearing::new(0.0)), (&b, Bearing::new(0.0))).is_none());
+        assert!(triangulate((&a, Bearing::new(f64::NAN)), (&b, Bearing::new(0.3))).is_none());
     }
 }

@@ -11,8 +11,8 @@
 
 use super::map::{key, Key, Map};
 use super::Observation;
+use crate::bearing::{bearing_residual, BearingTriplet};
 use crate::bearing::{ray_direction, refine_three_view, resect, triangulate, Loss};
-use crate::bearing::{Bearing, BearingTriplet};
 use crate::geometry::{wrap_angle, Pose2, Velocity};
 use crate::robot::Unicycle;
 use crate::tensor::{score_cheirality, TensorGeometry};
@@ -383,7 +383,7 @@ impl Localizer {
             let Some(p) = self.point(t, &initial) else {
                 continue;
             };
-            let res = wrap_angle(t.current.radians() - Bearing::of_point(pose, &p).radians());
+            let res = bearing_residual(t.current, pose.to_local(&p));
             if let (true, Some(m)) = (res.is_finite(), self.memory.get_mut(&key(t))) {
                 *m += MEMORY.0 * (res.abs() - *m);
             }

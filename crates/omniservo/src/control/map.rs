@@ -7,10 +7,10 @@ use crate::geometry::Pose2;
 use rustc_hash::FxHashMap;
 
 /// A correspondence's identity: its initial and target bearings, frozen for its whole life.
-pub(super) type Key = (u64, u64);
+pub(super) type Key = ([u64; 2], [u64; 2]);
 
 pub(super) fn key(t: &BearingTriplet) -> Key {
-    (t.initial.radians().to_bits(), t.target.radians().to_bits())
+    (t.initial.to_bits(), t.target.to_bits())
 }
 
 /// Keyframes at least this far apart (units of the initial distance) …

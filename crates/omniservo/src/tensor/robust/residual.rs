@@ -25,9 +25,11 @@ fn dot8(a: &[f64; 8], b: &[f64; 8]) -> f64 {
 
 impl PreparedTriplet {
     pub fn new(t: &BearingTriplet) -> Self {
-        let b = [t.initial.radians(), t.current.radians(), t.target.radians()];
-        let m = b.map(|a| [a.sin(), a.cos()]);
-        let dm = b.map(|a| [a.cos(), -a.sin()]);
+        let m = [t.initial, t.current, t.target].map(|b| {
+            let r = b.retina();
+            [r.x, r.y]
+        });
+        let dm = m.map(|[s, c]| [c, -s]);
         let rows = [
             kron(m[0], m[1], m[2]),
             kron(dm[0], m[1], m[2]),
