@@ -9,7 +9,8 @@
 //! exactly where the current bearings best match the target image, whatever the errors of
 //! the depths: the loop's fixed point is the accuracy floor's best-fit pose, to first order.
 
-use super::map::{key, Key, Map};
+use super::map::Map;
+use super::records::Records;
 use super::Observation;
 use crate::bearing::{bearing_residual, BearingTriplet};
 use crate::bearing::{ray_direction, refine_three_view, resect, triangulate, Loss};
@@ -17,7 +18,6 @@ use crate::geometry::{wrap_angle, Pose2, Velocity};
 use crate::robot::Unicycle;
 use crate::tensor::{score_cheirality, TensorGeometry};
 use nalgebra::{Matrix2, Point2, Vector2};
-use rustc_hash::FxHashMap;
 
 /// Tuning of the [`Localizer`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -135,7 +135,7 @@ pub struct Localizer {
     /// target bearings (both frozen for a feature's whole life): a wrong correspondence stays
     /// wrong, and once the tensor is no longer estimated this is what catches it. Left-out
     /// ones are still scored (see [`Localizer::review`]), so a good one can come back.
-    memory: FxHashMap<Key, f64>,
+    records: Records,
     map: Map,
 }
 
@@ -166,10 +166,6 @@ fn plausible(frame: &Observation<'_>) -> Vec<TensorGeometry> {
         .map(|(g, _)| g)
         .collect()
 }
-
-/// The residual memory: its smoothing per frame, how many median residuals make a
-/// correspondence wrong, and the least residual that can (radians, about a pixel).
-const MEMORY: (f64, f64, f64) = (0.1, 4.0, 0.004);
 
 /// The initial pose is a constant: refining it against a frame at most this often (seconds)
 /// loses nothing (consecutive frames say nearly the same) and saves most of the work.
@@ -224,10 +220,11 @@ impl Localizer {
             scale,
             odometry,
             since_refined: 0.0,
-            memory: frame.triplets.iter().map(|t| (key(t), 0.0)).collect(),
+            records: Records::new(frame.triplets),
             map: Map::new(frame.triplets),
         };
-        if let Some(p) = me.resect(frame, g.current) {
+        let ids: Vec<usize> = frame.triplets.iter().map(|t| me.records.id(t)).collect();
+        if let Some(p) = me.resect(frame.triplets, &ids, g.current) {
             me.pose = p;
         }
         Ok(me)
@@ -258,14 +255,17 @@ impl Localizer {
         sent: Velocity,
         dt: f64,
     ) -> Result<(), String> {
-        let limit = self.exclusion_limit();
-        let (mut kept, mut excluded): (Vec<BearingTriplet>, Vec<BearingTriplet>) =
-            (Vec::with_capacity(frame.triplets.len()), Vec::new());
+        let limit = self.records.exclusion_limit();
+        let n = frame.triplets.len();
+        let (mut kept, mut ids) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let mut excluded = Vec::new();
         for t in frame.triplets {
-            if self.trusted_under(t, limit) {
+            let id = self.records.id(t);
+            if self.records.trusted_under(id, limit) {
                 kept.push(*t);
+                ids.push(id);
             } else {
-                excluded.push(*t);
+                excluded.push((id, *t));
             }
         }
         let frame = &Observation {
@@ -285,8 +285,9 @@ impl Localizer {
                 // Only correspondences with a record: a new one has yet to prove itself.
                 let vetted: Vec<BearingTriplet> = kept
                     .iter()
-                    .filter(|t| self.memory.contains_key(&key(t)))
-                    .copied()
+                    .zip(&ids)
+                    .filter(|(_, &id)| self.records.has_record(id))
+                    .map(|(t, _)| *t)
                     .collect();
                 let vetted = Observation {
                     triplets: &vetted,
@@ -299,7 +300,7 @@ impl Localizer {
                     self.map.adjust(self.initial.mean(), self.params.cauchy_rad);
                 }
             }
-            self.resect(frame, predicted)
+            self.resect(&kept, &ids, predicted)
         }
         .filter(|m| pose_gap(m, &predicted) < GATE)
         .ok_or("no pose fits this frame")?;
@@ -355,8 +356,12 @@ impl Localizer {
     /// the current views at the believed poses were tried: the belief then feeds its own map
     /// and drifts — 100-seed noise study p90 6.1 cm instead of 4.3 cm.)
     /// (Weighting the resection by how well each depth is known was tried too: no better.)
-    fn point(&self, t: &BearingTriplet, initial: &Pose2) -> Option<Point2<f64>> {
-        if let Some(p) = self.map.point(t) {
+    fn point(&mut self, id: usize, t: &BearingTriplet, initial: &Pose2) -> Option<Point2<f64>> {
+        if let Some(p) = self
+            .records
+            .slot(id, &self.map)
+            .and_then(|s| self.map.point_at(s))
+        {
             return Some(p);
         }
         let (depth, _) = ray_depth(t.target, (initial, t.initial))?;
@@ -367,53 +372,45 @@ impl Localizer {
 
     /// Whether the correspondence is used: not left out for its record of residuals.
     pub fn is_trusted(&self, t: &BearingTriplet) -> bool {
-        self.trusted_under(t, self.exclusion_limit())
-    }
-
-    /// No record yet, or a mean residual within `limit`.
-    fn trusted_under(&self, t: &BearingTriplet, limit: f64) -> bool {
-        self.memory.get(&key(t)).is_none_or(|&m| m <= limit)
+        let limit = self.records.current_limit();
+        self.records
+            .find(t)
+            .is_none_or(|id| self.records.trusted_under(id, limit))
     }
 
     /// Keeps the residual memory of the left-out correspondences current at the measured pose,
     /// so that one that was wrong only while the belief was (early, far off) comes back.
-    fn review(&mut self, excluded: &[BearingTriplet], pose: &Pose2) {
+    fn review(&mut self, excluded: &[(usize, BearingTriplet)], pose: &Pose2) {
         let initial = self.initial_pose();
-        for t in excluded {
-            let Some(p) = self.point(t, &initial) else {
+        for (id, t) in excluded {
+            let Some(p) = self.point(*id, t, &initial) else {
                 continue;
             };
             let res = bearing_residual(t.current, pose.to_local(&p));
-            if let (true, Some(m)) = (res.is_finite(), self.memory.get_mut(&key(t))) {
-                *m += MEMORY.0 * (res.abs() - *m);
+            if res.is_finite() {
+                self.records.review(*id, res);
             }
         }
     }
 
-    /// Correspondences whose mean residual exceeds this are left out (radians).
-    fn exclusion_limit(&self) -> f64 {
-        let mut m: Vec<f64> = self.memory.values().copied().collect();
-        if m.is_empty() {
-            return f64::INFINITY;
-        }
-        let mid = m.len() / 2;
-        let (_, median, _) = m.select_nth_unstable_by(mid, f64::total_cmp);
-        (MEMORY.1 * *median).max(MEMORY.2)
-    }
-
-    /// The current pose from the current bearings of the features' points; each used
-    /// correspondence's residual goes into the memory.
-    fn resect(&mut self, frame: &Observation<'_>, start: Pose2) -> Option<Pose2> {
+    /// The current pose from the current bearings of the features' points (`ids` their
+    /// records); each used correspondence's residual goes into its record.
+    fn resect(
+        &mut self,
+        triplets: &[BearingTriplet],
+        ids: &[usize],
+        start: Pose2,
+    ) -> Option<Pose2> {
         let initial = self.initial_pose();
-        let n = frame.triplets.len();
+        let n = triplets.len();
         let (mut used, mut points, mut bearings) = (
             Vec::with_capacity(n),
             Vec::with_capacity(n),
             Vec::with_capacity(n),
         );
-        for t in frame.triplets {
-            if let Some(p) = self.point(t, &initial) {
-                used.push(key(t));
+        for (t, &id) in triplets.iter().zip(ids) {
+            if let Some(p) = self.point(id, t, &initial) {
+                used.push(id);
                 points.push(p);
                 bearings.push(t.current);
             }
@@ -422,10 +419,9 @@ impl Localizer {
             scale: self.params.cauchy_rad,
         };
         let r = resect(&points, &bearings, start, loss)?;
-        for (k, res) in used.into_iter().zip(&r.residuals) {
+        for (id, res) in used.into_iter().zip(&r.residuals) {
             if res.is_finite() {
-                let m = self.memory.entry(k).or_insert(res.abs());
-                *m += MEMORY.0 * (res.abs() - *m);
+                self.records.record(id, *res);
             }
         }
         Some(r.pose)

@@ -68,11 +68,16 @@ impl Map {
         self.solved.as_ref().map(|s| s.0)
     }
 
-    /// A correspondence's adjusted depth along its target ray.
-    pub(super) fn point(&self, t: &BearingTriplet) -> Option<nalgebra::Point2<f64>> {
+    /// Where a correspondence is kept, if it is.
+    pub(super) fn slot(&self, key: &Key) -> Option<usize> {
+        self.slots.get(key).copied()
+    }
+
+    /// The point at a slot, at its adjusted depth along its target ray (none yet, or a
+    /// depth that is not positive: none).
+    pub(super) fn point_at(&self, slot: usize) -> Option<nalgebra::Point2<f64>> {
         let (_, depths) = self.solved.as_ref()?;
-        let slot = *self.slots.get(&key(t))?;
-        let d = depths[slot];
+        let d = *depths.get(slot)?;
         (d > 0.0).then(|| nalgebra::Point2::from(self.rays[slot] * d))
     }
 

@@ -7,6 +7,7 @@ mod localize;
 mod map;
 mod observation;
 mod params;
+mod records;
 mod reference;
 mod robust_law;
 

@@ -1,0 +1,121 @@
+//! The localizer's table of correspondences: one hash lookup per correspondence and frame
+//! finds its residual record and its slot in the map.
+
+use super::map::{key, Key, Map};
+use crate::bearing::BearingTriplet;
+use rustc_hash::FxHashMap;
+
+/// The residual memory: its smoothing per frame, how many median residuals make a
+/// correspondence wrong, and the least residual that can (radians, about a pixel).
+const MEMORY: (f64, f64, f64) = (0.1, 4.0, 0.004);
+
+#[derive(Debug, Clone)]
+struct Entry {
+    key: Key,
+    /// Running mean |resection residual| (radians), once the correspondence has one.
+    memory: Option<f64>,
+    /// Where the map keeps its depth, once it does.
+    slot: Option<usize>,
+}
+
+/// Every correspondence seen, by identity (see [`key`]).
+#[derive(Debug, Clone, Default)]
+pub(super) struct Records {
+    ids: FxHashMap<Key, usize>,
+    entries: Vec<Entry>,
+    /// Reused for the median of the memories.
+    scratch: Vec<f64>,
+}
+
+impl Records {
+    /// The first frame's correspondences, each with a clean record.
+    pub(super) fn new(triplets: &[BearingTriplet]) -> Self {
+        let mut me = Self::default();
+        for t in triplets {
+            let id = me.id(t);
+            me.entries[id].memory = Some(0.0);
+        }
+        me
+    }
+
+    /// The correspondence's id, a new one (no record, no slot) if it was never seen.
+    pub(super) fn id(&mut self, t: &BearingTriplet) -> usize {
+        let k = key(t);
+        let entries = &mut self.entries;
+        *self.ids.entry(k).or_insert_with(|| {
+            entries.push(Entry {
+                key: k,
+                memory: None,
+                slot: None,
+            });
+            entries.len() - 1
+        })
+    }
+
+    /// The id of a correspondence already seen.
+    pub(super) fn find(&self, t: &BearingTriplet) -> Option<usize> {
+        self.ids.get(&key(t)).copied()
+    }
+
+    pub(super) fn has_record(&self, id: usize) -> bool {
+        self.entries[id].memory.is_some()
+    }
+
+    /// No record yet, or a mean residual within `limit`.
+    pub(super) fn trusted_under(&self, id: usize, limit: f64) -> bool {
+        self.entries[id].memory.is_none_or(|m| m <= limit)
+    }
+
+    /// Adds a residual to the correspondence's record, starting one if it has none.
+    pub(super) fn record(&mut self, id: usize, residual: f64) {
+        let m = self.entries[id].memory.get_or_insert(residual.abs());
+        *m += MEMORY.0 * (residual.abs() - *m);
+    }
+
+    /// Adds a residual to the record of a correspondence that has one.
+    pub(super) fn review(&mut self, id: usize, residual: f64) {
+        if let Some(m) = &mut self.entries[id].memory {
+            *m += MEMORY.0 * (residual.abs() - *m);
+        }
+    }
+
+    /// Correspondences whose mean residual exceeds this are left out (radians).
+    pub(super) fn exclusion_limit(&mut self) -> f64 {
+        let mut memories = std::mem::take(&mut self.scratch);
+        memories.clear();
+        memories.extend(self.entries.iter().filter_map(|e| e.memory));
+        let limit = limit_of(&mut memories);
+        self.scratch = memories;
+        limit
+    }
+
+    /// [`Self::exclusion_limit`] without the reused buffer.
+    pub(super) fn current_limit(&self) -> f64 {
+        limit_of(
+            &mut self
+                .entries
+                .iter()
+                .filter_map(|e| e.memory)
+                .collect::<Vec<_>>(),
+        )
+    }
+
+    /// The correspondence's slot in `map`, looked up once it is there.
+    pub(super) fn slot(&mut self, id: usize, map: &Map) -> Option<usize> {
+        let e = &mut self.entries[id];
+        if e.slot.is_none() {
+            e.slot = map.slot(&e.key);
+        }
+        e.slot
+    }
+}
+
+/// [`MEMORY`]'s multiple of the median memory, at least its floor; ∞ with no records.
+fn limit_of(memories: &mut [f64]) -> f64 {
+    if memories.is_empty() {
+        return f64::INFINITY;
+    }
+    let mid = memories.len() / 2;
+    let (_, median, _) = memories.select_nth_unstable_by(mid, f64::total_cmp);
+    (MEMORY.1 * *median).max(MEMORY.2)
+}
