@@ -15,6 +15,7 @@ use omniservo::{
 use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use std::borrow::Cow;
 use std::collections::VecDeque;
 
 /// How a run ended.
@@ -197,7 +198,7 @@ impl World {
         if sim.tensor == TensorSource::Oracle {
             let t = Tensor1D::from_poses(&self.start, pose);
             return Frame {
-                tensor: t.normalized().map_err(|e| e.to_string()),
+                tensor: t.normalized().map_err(|e| e.to_string().into()),
                 raw: Some(t),
                 triplets: Vec::new(),
             };
@@ -206,7 +207,7 @@ impl World {
             Ok(found) => found,
             Err(e) => {
                 return Frame {
-                    tensor: Err(e),
+                    tensor: Err(e.into()),
                     raw: None,
                     triplets: Vec::new(),
                 }
@@ -215,7 +216,7 @@ impl World {
         let sim = &self.config.sim;
         if !wanted {
             return Frame {
-                tensor: Err("not estimated: the law did not ask for it".into()),
+                tensor: Err(Cow::Borrowed("not estimated: the law did not ask for it")),
                 raw: None,
                 triplets: found.into_iter().map(|(_, t)| t).collect(),
             };
@@ -252,7 +253,7 @@ impl World {
             est.tensor.normalized()
         });
         Frame {
-            tensor: tensor.map_err(|e| e.to_string()),
+            tensor: tensor.map_err(|e| e.to_string().into()),
             raw,
             triplets,
         }
@@ -261,7 +262,8 @@ impl World {
 
 /// One frame's measurement, owned; [`Frame::observation`] lends it to a controller.
 struct Frame {
-    tensor: Result<Tensor1D, String>,
+    /// The error is mostly a fixed text ("not estimated"), so it is not allocated per frame.
+    tensor: Result<Tensor1D, Cow<'static, str>>,
     raw: Option<Tensor1D>,
     triplets: Vec<BearingTriplet>,
 }
@@ -269,7 +271,7 @@ struct Frame {
 impl Frame {
     fn observation(&self) -> Observation<'_> {
         Observation {
-            tensor: self.tensor.as_ref().copied().map_err(String::as_str),
+            tensor: self.tensor.as_ref().copied().map_err(|e| e.as_ref()),
             raw: self.raw,
             triplets: &self.triplets,
         }

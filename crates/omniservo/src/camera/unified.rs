@@ -155,6 +155,7 @@ impl UnifiedCamera {
             camera: self,
             sin_band: (lower, upper),
             domain: -w,
+            distorted: !self.distortion.is_zero(),
         }
     }
 
@@ -229,6 +230,8 @@ pub struct Projector<'a> {
     sin_band: (f64, f64),
     /// The model is one-to-one for unit rays with z above this (−min(ξ, 1/ξ)).
     domain: f64,
+    /// Whether the lens distortion is not zero.
+    distorted: bool,
 }
 
 impl Projector<'_> {
@@ -250,7 +253,12 @@ impl CameraModel for Projector<'_> {
             return None;
         }
         let xy = c.axes.to_sensor(Vector2::new(s.x, s.y));
-        let md = c.distortion.apply(xy / (s.z + c.xi));
+        let m = xy / (s.z + c.xi);
+        let md = if self.distorted {
+            c.distortion.apply(m)
+        } else {
+            m
+        };
         let px = Point2::new(c.u0 + c.gamma_u * md.x, c.v0 + c.gamma_v * md.y);
         c.in_image(&px).then_some(px)
     }
@@ -261,7 +269,11 @@ impl CameraModel for Projector<'_> {
             return None;
         }
         let md = Vector2::new((pixel.x - c.u0) / c.gamma_u, (pixel.y - c.v0) / c.gamma_v);
-        let m = c.distortion.remove(md)?;
+        let m = if self.distorted {
+            c.distortion.remove(md)?
+        } else {
+            md
+        };
         let (mx, my) = (m.x, m.y);
         let r2 = mx * mx + my * my;
         let disc = 1.0 + (1.0 - c.xi * c.xi) * r2;

@@ -12,7 +12,7 @@
 use super::map::Map;
 use super::records::Records;
 use super::Observation;
-use crate::bearing::{bearing_residual, BearingTriplet};
+use crate::bearing::{bearing_residual, Bearing, BearingTriplet};
 use crate::bearing::{ray_direction, refine_three_view, resect, triangulate, Loss};
 use crate::geometry::{wrap_angle, Pose2, Velocity};
 use crate::robot::Unicycle;
@@ -137,6 +137,26 @@ pub struct Localizer {
     /// ones are still scored (see [`Localizer::review`]), so a good one can come back.
     records: Records,
     map: Map,
+    /// Buffers reused from frame to frame.
+    split: Split,
+    resected: Resected,
+}
+
+/// A frame's correspondences: the used ones with their ids, and the left-out ones.
+#[derive(Debug, Clone, Default)]
+struct Split {
+    kept: Vec<BearingTriplet>,
+    ids: Vec<usize>,
+    excluded: Vec<(usize, BearingTriplet)>,
+}
+
+/// What a resection was given: the ids of the correspondences with a point, the points and
+/// their current bearings.
+#[derive(Debug, Clone, Default)]
+struct Resected {
+    used: Vec<usize>,
+    points: Vec<Point2<f64>>,
+    bearings: Vec<Bearing>,
 }
 
 fn pose_gap(a: &Pose2, b: &Pose2) -> f64 {
@@ -221,6 +241,8 @@ impl Localizer {
             odometry,
             since_refined: 0.0,
             records: Records::new(frame.triplets),
+            split: Split::default(),
+            resected: Resected::default(),
             map: Map::new(frame.triplets),
         };
         let ids: Vec<usize> = frame.triplets.iter().map(|t| me.records.id(t)).collect();
@@ -256,9 +278,14 @@ impl Localizer {
         dt: f64,
     ) -> Result<(), String> {
         let limit = self.records.exclusion_limit();
-        let n = frame.triplets.len();
-        let (mut kept, mut ids) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        let mut excluded = Vec::new();
+        let Split {
+            mut kept,
+            mut ids,
+            mut excluded,
+        } = std::mem::take(&mut self.split);
+        kept.clear();
+        ids.clear();
+        excluded.clear();
         for t in frame.triplets {
             let id = self.records.id(t);
             if self.records.trusted_under(id, limit) {
@@ -305,6 +332,11 @@ impl Localizer {
         .filter(|m| pose_gap(m, &predicted) < GATE)
         .ok_or("no pose fits this frame")?;
         self.review(&excluded, &measured);
+        self.split = Split {
+            kept,
+            ids,
+            excluded,
+        };
         let a = self.params.gain;
         self.pose = Pose2::new(
             predicted.x + a * (measured.x - predicted.x),
@@ -402,12 +434,14 @@ impl Localizer {
         start: Pose2,
     ) -> Option<Pose2> {
         let initial = self.initial_pose();
-        let n = triplets.len();
-        let (mut used, mut points, mut bearings) = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-        );
+        let Resected {
+            mut used,
+            mut points,
+            mut bearings,
+        } = std::mem::take(&mut self.resected);
+        used.clear();
+        points.clear();
+        bearings.clear();
         for (t, &id) in triplets.iter().zip(ids) {
             if let Some(p) = self.point(id, t, &initial) {
                 used.push(id);
@@ -418,13 +452,18 @@ impl Localizer {
         let loss = Loss::Cauchy {
             scale: self.params.cauchy_rad,
         };
-        let r = resect(&points, &bearings, start, loss)?;
-        for (id, res) in used.into_iter().zip(&r.residuals) {
+        let r = resect(&points, &bearings, start, loss);
+        for (&id, res) in used.iter().zip(r.iter().flat_map(|r| &r.residuals)) {
             if res.is_finite() {
                 self.records.record(id, *res);
             }
         }
-        Some(r.pose)
+        self.resected = Resected {
+            used,
+            points,
+            bearings,
+        };
+        r.map(|r| r.pose)
     }
 }
 
