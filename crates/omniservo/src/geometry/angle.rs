@@ -18,6 +18,18 @@ pub fn wrap_angle(a: f64) -> f64 {
 /// Above this |s/c| [`angle_atan2`] calls libm; below, its series is exact to 1e-17.
 const SERIES_LIMIT: f64 = 0.125;
 
+/// 1 / (2k + 1) for the series of [`angle_atan2`].
+const INVERSE_ODD: [f64; 8] = [
+    1.0,
+    1.0 / 3.0,
+    1.0 / 5.0,
+    1.0 / 7.0,
+    1.0 / 9.0,
+    1.0 / 11.0,
+    1.0 / 13.0,
+    1.0 / 15.0,
+];
+
 /// atan2(s, c), the same to a few ulps, but a short polynomial when the angle is small
 /// (|s| ≤ c/8): bearing residuals near a fit are, and libm's atan2 was a quarter of a
 /// closed-loop run. Written by hand: no crate offers a fast accurate small-angle atan2.
@@ -28,10 +40,20 @@ pub fn angle_atan2(s: f64, c: f64) -> f64 {
     }
     let z = s / c;
     let z2 = z * z;
-    // atan z = z Σ (−z²)^k / (2k + 1); k ≤ 7 leaves z^17/17 < 2e-17 for |z| ≤ 1/8.
+    // atan z = z Σ (−z²)^k / (2k + 1), to the first term below 2e-17 relative: k ≤ 7 for
+    // |z| ≤ 1/8, fewer for the small residuals of a fit.
+    let terms = if z2 < 1e-9 {
+        2
+    } else if z2 < 1e-6 {
+        3
+    } else if z2 < 1e-4 {
+        4
+    } else {
+        8
+    };
     let mut sum = 0.0;
-    for k in (0..8).rev() {
-        sum = 1.0 / (2 * k + 1) as f64 - z2 * sum;
+    for inv in INVERSE_ODD[..terms].iter().rev() {
+        sum = inv - z2 * sum;
     }
     z * sum
 }
@@ -61,6 +83,14 @@ mod tests {
             let (s, c) = (s * scale, c * scale);
             let exact = s.atan2(c);
             prop_assert!((angle_atan2(s, c) - exact).abs() <= 4.0 * f64::EPSILON * exact.abs().max(1e-300));
+        }
+
+        /// Each shortened series, on both sides of the |z| where it takes over.
+        #[test]
+        fn angle_atan2_is_exact_for_small_angles(exponent in -6.0..-0.9f64, sign in prop::bool::ANY, c in 0.1..10.0f64) {
+            let z = if sign { 1.0 } else { -1.0 } * 10f64.powf(exponent);
+            let exact = (z * c).atan2(c);
+            prop_assert!((angle_atan2(z * c, c) - exact).abs() <= 2.0 * f64::EPSILON * exact.abs());
         }
 
         #[test]
