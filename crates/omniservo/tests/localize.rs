@@ -83,6 +83,30 @@ fn persistent_wrong_correspondences_do_not_move_the_belief() {
     assert!(err < 1e-3, "belief {b:?} vs {first:?}: {err} m");
 }
 
+/// The first geometry must agree with the straight motion that led to it: the same exact
+/// frame cannot start the localizer after a motion sideways or a turn.
+#[test]
+fn a_geometry_against_the_motion_driven_cannot_start_it() {
+    let points = random_points(&mut rng(23), 30);
+    let initial = Pose2::from_degrees(4.0, -12.0, 20.0);
+    let first = Pose2::new(
+        initial.x - initial.phi.sin(),
+        initial.y + initial.phi.cos(),
+        initial.phi,
+    );
+    let trip = triplets(&initial, &first, &points);
+    let tensor = Tensor1D::from_poses(&initial, &first);
+    let frame = Observation {
+        tensor: Ok(tensor.normalized().unwrap()),
+        raw: Some(tensor),
+        triplets: &trip,
+    };
+    let begin = |odometry| Localizer::begin(LocalizerParams::default(), &frame, odometry);
+    assert!(begin(Pose2::new(0.0, 1.0, 0.0)).is_ok());
+    assert!(begin(Pose2::new(1.0, 0.0, 0.0)).is_err(), "sideways");
+    assert!(begin(Pose2::new(0.0, 1.0, 0.6)).is_err(), "turned");
+}
+
 #[test]
 fn a_frame_without_a_tensor_cannot_start_it() {
     let frame = Observation {

@@ -191,6 +191,12 @@ fn plausible(frame: &Observation<'_>) -> Vec<TensorGeometry> {
 /// loses nothing (consecutive frames say nearly the same) and saves most of the work.
 const REFINE_PERIOD_S: f64 = 0.25;
 
+/// Largest disagreement (radians of heading change plus 1 − cos of the angle between the
+/// directions of motion) between the first geometry and the straight motion that led to it:
+/// past it the geometry is the tensor's wrong root or the noise's, and the start waits for a
+/// longer baseline.
+const MOTION_GATE: f64 = 0.4;
+
 /// Largest jump (units of the initial distance, plus radians) between the predicted pose
 /// and a frame's refined one that is believed.
 const GATE: f64 = 0.3;
@@ -218,6 +224,9 @@ impl Localizer {
             .into_iter()
             .min_by(|a, b| prior(a).total_cmp(&prior(b)))
             .ok_or("the initial tensor fits no geometry")?;
+        if prior(&g) > MOTION_GATE {
+            return Err("the initial tensor's geometry disagrees with the motion driven".into());
+        }
         let mut initial = InitialMean::new(&g.initial);
         let cauchy = params.cauchy_rad;
         if let Some(r) = refine_three_view(&g.initial, &g.current, frame.triplets, cauchy)
@@ -389,12 +398,13 @@ impl Localizer {
     /// and drifts — 100-seed noise study p90 6.1 cm instead of 4.3 cm.)
     /// (Weighting the resection by how well each depth is known was tried too: no better.)
     fn point(&mut self, id: usize, t: &BearingTriplet, initial: &Pose2) -> Option<Point2<f64>> {
-        if let Some(p) = self
-            .records
-            .slot(id, &self.map)
-            .and_then(|s| self.map.point_at(s))
-        {
-            return Some(p);
+        if let Some(slot) = self.records.slot(id, &self.map) {
+            if self.map.contradicts(slot) {
+                return None;
+            }
+            if let Some(p) = self.map.point_at(slot) {
+                return Some(p);
+            }
         }
         let (depth, _) = ray_depth(t.target, (initial, t.initial))?;
         Some(Point2::from(

@@ -2,7 +2,9 @@
 //! adjustment over the initial view and keyframes of the current view (see
 //! [`crate::bearing::Bundle`]), refreshed as the robot moves.
 
-use crate::bearing::{ray_direction, triangulate, Bearing, BearingTriplet, Bundle, View};
+use crate::bearing::{
+    bearing_residual, ray_direction, triangulate, Bearing, BearingTriplet, Bundle, View,
+};
 use crate::geometry::Pose2;
 use rustc_hash::FxHashMap;
 
@@ -23,6 +25,10 @@ const MAX_KEYFRAMES: usize = 16;
 const MIN_KEYFRAMES: usize = 3;
 const MIN_SPAN: f64 = 0.15;
 
+/// An adjusted point contradicts its initial bearing past this many median initial-view
+/// residuals, and past this many radians (about ten pixels).
+const CONTRADICTION: (f64, f64) = (8.0, 0.03);
+
 /// Largest change of any pose (units + radians) an adjustment may make.
 const MAX_JUMP: f64 = 0.3;
 
@@ -36,6 +42,9 @@ pub(super) struct Map {
     keyframes: Vec<View>,
     /// The last adjustment's initial pose and depths.
     solved: Option<(Pose2, Vec<f64>)>,
+    /// Per slot, whether the adjusted point contradicts its initial bearing (see
+    /// [`Map::contradicts`]).
+    contradicted: Vec<bool>,
 }
 
 impl Map {
@@ -60,12 +69,21 @@ impl Map {
             rays,
             keyframes: Vec::new(),
             solved: None,
+            contradicted: Vec::new(),
         }
     }
 
     /// The adjusted initial pose, once there is one.
     pub(super) fn initial(&self) -> Option<Pose2> {
         self.solved.as_ref().map(|s| s.0)
+    }
+
+    /// Whether the adjusted point of a slot is seen from the adjusted initial pose far from its
+    /// initial bearing: the keyframes put the point where the initial image does not, so the
+    /// correspondence is wrong (a random initial or target match) however small its current
+    /// residuals.
+    pub(super) fn contradicts(&self, slot: usize) -> bool {
+        self.contradicted.get(slot).copied().unwrap_or(false)
     }
 
     /// Where a correspondence is kept, if it is.
@@ -170,8 +188,39 @@ impl Map {
             return false;
         }
         self.keyframes = b.views;
+        self.contradicted = self.contradictions(&b.initial, &b.depths);
         self.solved = Some((b.initial, b.depths));
         true
+    }
+
+    /// [`Map::contradicts`] for every slot: an initial-view residual past [`CONTRADICTION`]'s
+    /// multiple of the median one, and past its floor.
+    fn contradictions(&self, initial: &Pose2, depths: &[f64]) -> Vec<bool> {
+        let residuals: Vec<f64> = depths
+            .iter()
+            .enumerate()
+            .map(|(j, &d)| {
+                let point = nalgebra::Point2::from(self.rays[j] * d);
+                let r = bearing_residual(self.initial_bearings[j], initial.to_local(&point));
+                if d > 0.0 {
+                    r.abs()
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect();
+        let mut known: Vec<f64> = residuals
+            .iter()
+            .copied()
+            .filter(|r| r.is_finite())
+            .collect();
+        if known.is_empty() {
+            return vec![false; depths.len()];
+        }
+        let mid = known.len() / 2;
+        let median = *known.select_nth_unstable_by(mid, f64::total_cmp).1;
+        let limit = (CONTRADICTION.0 * median).max(CONTRADICTION.1);
+        residuals.iter().map(|&r| r > limit).collect()
     }
 
     /// Depths from the initial and target rays alone (the median where they do not meet).
@@ -200,4 +249,55 @@ fn with_median(d: &[f64]) -> Vec<f64> {
     d.iter()
         .map(|&x| if x.is_finite() { x } else { median })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Point2;
+
+    /// Exact triplets of `points` from the initial camera, a current one and the target.
+    fn seen(initial: &Pose2, current: &Pose2, points: &[Point2<f64>]) -> Vec<BearingTriplet> {
+        points
+            .iter()
+            .map(|p| {
+                BearingTriplet::new(
+                    Bearing::of_point(initial, p),
+                    Bearing::of_point(current, p),
+                    Bearing::of_point(&Pose2::ORIGIN, p),
+                )
+            })
+            .collect()
+    }
+
+    /// A correspondence matched to the wrong feature in the initial image fits the keyframes
+    /// and the target as well as any; only the adjusted point, seen from the initial camera,
+    /// gives it away.
+    #[test]
+    fn a_wrong_initial_match_contradicts_its_point() {
+        let initial = Pose2::new(0.6, -0.8, 0.3);
+        let points: Vec<Point2<f64>> = (0..20)
+            .map(|k| {
+                let a = k as f64 * 0.9;
+                Point2::new(2.5 * a.cos(), 2.0 * a.sin() - 0.5)
+            })
+            .collect();
+        let wrong = [3, 11];
+        let fix = |mut t: Vec<BearingTriplet>| {
+            for (n, &k) in wrong.iter().enumerate() {
+                t[k].initial = Bearing::new(1.0 + 2.0 * n as f64);
+            }
+            t
+        };
+        let mut map = Map::new(&fix(seen(&initial, &initial, &points)));
+        for s in 1..=6 {
+            let f = s as f64 / 8.0;
+            let pose = Pose2::new(0.6 * (1.0 - f), -0.8 * (1.0 - f), 0.3 * (1.0 - f));
+            map.offer(&pose, &fix(seen(&initial, &pose, &points)));
+        }
+        assert!(map.adjust(initial, 0.01), "the adjustment did not converge");
+        for k in 0..points.len() {
+            assert_eq!(map.contradicts(k), wrong.contains(&k), "feature {k}");
+        }
+    }
 }
