@@ -126,6 +126,16 @@ impl Bundle {
 
     /// Dense Gauss–Newton with Cauchy weights of scale `cauchy_rad`. `false` if the system
     /// is singular or the answer not finite; the bundle is then left as it was.
+    /// The median |residual| over every observation, radians: how well the bundle fits.
+    pub fn median_residual(&self) -> f64 {
+        let mut r: Vec<f64> = self.linearize().into_iter().map(|(r, _)| r.abs()).collect();
+        if r.is_empty() {
+            return f64::NAN;
+        }
+        let mid = r.len() / 2;
+        *r.select_nth_unstable_by(mid, f64::total_cmp).1
+    }
+
     pub fn adjust(&mut self, cauchy_rad: f64) -> bool {
         let before = self.clone();
         for _ in 0..ITERATIONS {

@@ -310,7 +310,7 @@ impl Localizer {
         };
         self.odometry = Unicycle::step(&self.odometry, sent, dt);
         let k = self.scale.mean();
-        let predicted = Unicycle::step(&self.pose, Velocity::new(sent.v / k, sent.omega), dt);
+        let mut predicted = Unicycle::step(&self.pose, Velocity::new(sent.v / k, sent.omega), dt);
         self.pose = predicted;
         let measured = if frame.triplets.is_empty() {
             self.closest_geometry(frame, &predicted).map(|g| g.current)
@@ -334,6 +334,10 @@ impl Localizer {
                 }
                 if self.map.offer(&predicted, vetted.triplets) {
                     self.map.adjust(self.initial.mean(), self.params.cauchy_rad);
+                    if let Some(p) = self.map.jumped() {
+                        predicted = p;
+                        self.pose = p;
+                    }
                 }
             }
             self.resect(&kept, &ids, predicted)

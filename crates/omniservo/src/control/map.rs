@@ -29,8 +29,10 @@ const MIN_SPAN: f64 = 0.15;
 /// residuals, and past this many radians (about ten pixels).
 const CONTRADICTION: (f64, f64) = (8.0, 0.03);
 
-/// Largest change of any pose (units + radians) an adjustment may make.
+/// Largest change of any pose (units + radians) an adjustment may make …
 const MAX_JUMP: f64 = 0.3;
+/// … unless it brings the median residual below this fraction of the believed poses' one.
+const JUMP_EVIDENCE: f64 = 0.7;
 
 #[derive(Debug, Clone)]
 pub(super) struct Map {
@@ -42,6 +44,8 @@ pub(super) struct Map {
     keyframes: Vec<View>,
     /// The last adjustment's initial pose and depths.
     solved: Option<(Pose2, Vec<f64>)>,
+    /// Whether the last adjustment moved a pose past [`MAX_JUMP`] (see [`Map::jumped`]).
+    jumped: bool,
     /// Per slot, whether the adjusted point contradicts its initial bearing (see
     /// [`Map::contradicts`]).
     contradicted: Vec<bool>,
@@ -70,7 +74,16 @@ impl Map {
             keyframes: Vec::new(),
             solved: None,
             contradicted: Vec::new(),
+            jumped: false,
         }
+    }
+
+    /// The latest keyframe's adjusted pose if the last adjustment moved the poses past
+    /// [`MAX_JUMP`]: the belief must move with them, or the frames after would be refused.
+    pub(super) fn jumped(&self) -> Option<Pose2> {
+        self.jumped
+            .then(|| self.keyframes.last().map(|k| k.pose))
+            .flatten()
     }
 
     /// The adjusted initial pose, once there is one.
@@ -160,6 +173,7 @@ impl Map {
         if self.keyframes.len() < MIN_KEYFRAMES || span < MIN_SPAN {
             return false;
         }
+        self.jumped = false;
         let start = self.initial().unwrap_or(initial);
         let depths = match &self.solved {
             Some((_, d)) => with_median(d),
@@ -172,21 +186,27 @@ impl Map {
             depths,
         );
         b.views = self.keyframes.clone();
+        let before = b.median_residual();
         if !b.adjust(cauchy_rad) || b.depths.iter().filter(|d| **d > 0.0).count() < 6 {
             return false;
         }
-        // A solution far from where the views were believed to be is a wrong minimum.
+        // A solution far from where the views were believed to be is believed only if it
+        // explains them clearly better: else it is a wrong minimum. (A first tensor gone
+        // wrong under noise puts the belief tens of centimetres off; the views then pull the
+        // map to the right place, a jump the belief alone would refuse for good.)
         let moved = |a: &Pose2, b: &Pose2| {
             (a.position() - b.position()).norm() + crate::geometry::wrap_angle(a.phi - b.phi).abs()
         };
-        if moved(&b.initial, &start) > MAX_JUMP
+        let far = moved(&b.initial, &start) > MAX_JUMP
             || b.views
                 .iter()
                 .zip(&self.keyframes)
-                .any(|(v, k)| moved(&v.pose, &k.pose) > MAX_JUMP)
-        {
+                .any(|(v, k)| moved(&v.pose, &k.pose) > MAX_JUMP);
+        let fits_better = b.median_residual() < JUMP_EVIDENCE * before;
+        if far && !fits_better {
             return false;
         }
+        self.jumped = far;
         self.keyframes = b.views;
         self.contradicted = self.contradictions(&b.initial, &b.depths);
         self.solved = Some((b.initial, b.depths));
@@ -268,6 +288,48 @@ mod tests {
                 )
             })
             .collect()
+    }
+
+    /// Believed poses all 0.35 off (a first tensor gone wrong): the adjustment puts them back
+    /// where exact views say, though that is past [`MAX_JUMP`], because they then fit far
+    /// better; and the belief is told where the latest view went.
+    #[test]
+    fn a_far_adjustment_is_believed_when_it_fits_far_better() {
+        let initial = Pose2::new(0.6, -0.8, 0.3);
+        let points: Vec<Point2<f64>> = (0..20)
+            .map(|k| {
+                let a = k as f64 * 0.9;
+                Point2::new(2.5 * a.cos(), 2.0 * a.sin() - 0.5)
+            })
+            .collect();
+        let off = |p: &Pose2| Pose2::new(p.x + 0.2, p.y + 0.05, p.phi + 0.1);
+        let believed_initial = {
+            let p = off(&initial);
+            let n = p.position().coords.norm();
+            Pose2::new(p.x / n, p.y / n, p.phi)
+        };
+        let mut map = Map::new(&seen(&initial, &initial, &points));
+        let mut last = initial;
+        for s in 1..=6 {
+            let f = s as f64 / 8.0;
+            last = Pose2::new(0.6 * (1.0 - f), -0.8 * (1.0 - f), 0.3 * (1.0 - f));
+            map.offer(&off(&last), &seen(&initial, &last, &points));
+        }
+        assert!(
+            map.adjust(believed_initial, 0.01),
+            "the far solution was refused"
+        );
+        let i = map.initial().unwrap();
+        // Most of the way in one adjustment (eight damped iterations); the next ones finish.
+        assert!(
+            (i.position() - initial.position()).norm() < 0.05 && (i.phi - initial.phi).abs() < 0.05,
+            "{i:?}"
+        );
+        let moved = map.jumped().expect("the belief was not told");
+        assert!(
+            (moved.position() - last.position()).norm() < 0.05,
+            "{moved:?}"
+        );
     }
 
     /// A correspondence matched to the wrong feature in the initial image fits the keyframes
