@@ -6,8 +6,10 @@
 //! Why resection and not the tensor near the target: where the current and target centres
 //! meet, the tensor degenerates (DESIGN.md, "Degeneracy") but the resection does not. And
 //! since every triangulated point lies exactly on its target ray, the resected pose is zero
-//! exactly where the current bearings best match the target image, whatever the errors of
-//! the depths: the loop's fixed point is the accuracy floor's best-fit pose, to first order.
+//! where the current bearings match the target image, whatever the depths. Under noise in
+//! the target image the fixed point is a least-squares fit weighted by the map's depths:
+//! the accuracy floor's best-fit pose when they are right, off from it by the noise times
+//! their relative errors — which is why the depths come from a bundle adjustment.
 
 use super::map::Map;
 use super::records::Records;
