@@ -85,6 +85,31 @@ fn one_pixel_of_noise_ends_near_the_floor_and_outliers_change_nothing() {
     assert!(gap.abs() <= 0.01, "medians differ by {gap} m");
 }
 
+/// From (5, −5, 45°) under 1 px the first tensor (1 m of baseline seen from 7 m) is sometimes
+/// wrong; the run must still not be lost (seed 18 left the room, and with outliers seed 23,
+/// before the first geometry was checked against the motion and far adjustments believed).
+#[test]
+fn no_run_is_lost_where_the_first_geometry_can_go_wrong() {
+    for outliers in ["0", "0.3"] {
+        let doc = sweep(&[
+            "--config",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/noise-1px.toml"),
+            "--start",
+            "5,-5,45",
+            "--seeds",
+            "30",
+            "--outliers",
+            outliers,
+        ]);
+        assert_eq!(
+            loop_failures(&doc),
+            0,
+            "outliers {outliers}: {}",
+            doc["summary"]
+        );
+    }
+}
+
 /// Issue "Robust tensor estimation …": outliers cost nothing — from (5, −5, 45°), 1 px,
 /// 10 seeds, with 30 % wrong correspondences against the same seeds without: the medians
 /// within 1 cm, and no run fails that did not fail without outliers.
