@@ -276,6 +276,23 @@ mod tests {
     use super::*;
     use nalgebra::Point2;
 
+    /// The initial camera (at unit distance) and a ring of points around the cameras.
+    fn room() -> (Pose2, Vec<Point2<f64>>) {
+        let points = (0..20)
+            .map(|k| {
+                let a = k as f64 * 0.9;
+                Point2::new(2.5 * a.cos(), 2.0 * a.sin() - 0.5)
+            })
+            .collect();
+        (Pose2::new(0.6, -0.8, 0.3), points)
+    }
+
+    /// The `s`-th of eight steps from [`room`]'s initial camera to the target.
+    fn on_the_way(s: usize) -> Pose2 {
+        let f = s as f64 / 8.0;
+        Pose2::new(0.6 * (1.0 - f), -0.8 * (1.0 - f), 0.3 * (1.0 - f))
+    }
+
     /// Exact triplets of `points` from the initial camera, a current one and the target.
     fn seen(initial: &Pose2, current: &Pose2, points: &[Point2<f64>]) -> Vec<BearingTriplet> {
         points
@@ -295,13 +312,7 @@ mod tests {
     /// better; and the belief is told where the latest view went.
     #[test]
     fn a_far_adjustment_is_believed_when_it_fits_far_better() {
-        let initial = Pose2::new(0.6, -0.8, 0.3);
-        let points: Vec<Point2<f64>> = (0..20)
-            .map(|k| {
-                let a = k as f64 * 0.9;
-                Point2::new(2.5 * a.cos(), 2.0 * a.sin() - 0.5)
-            })
-            .collect();
+        let (initial, points) = room();
         let off = |p: &Pose2| Pose2::new(p.x + 0.2, p.y + 0.05, p.phi + 0.1);
         let believed_initial = {
             let p = off(&initial);
@@ -311,8 +322,7 @@ mod tests {
         let mut map = Map::new(&seen(&initial, &initial, &points));
         let mut last = initial;
         for s in 1..=6 {
-            let f = s as f64 / 8.0;
-            last = Pose2::new(0.6 * (1.0 - f), -0.8 * (1.0 - f), 0.3 * (1.0 - f));
+            last = on_the_way(s);
             map.offer(&off(&last), &seen(&initial, &last, &points));
         }
         assert!(
@@ -337,13 +347,7 @@ mod tests {
     /// gives it away.
     #[test]
     fn a_wrong_initial_match_contradicts_its_point() {
-        let initial = Pose2::new(0.6, -0.8, 0.3);
-        let points: Vec<Point2<f64>> = (0..20)
-            .map(|k| {
-                let a = k as f64 * 0.9;
-                Point2::new(2.5 * a.cos(), 2.0 * a.sin() - 0.5)
-            })
-            .collect();
+        let (initial, points) = room();
         let wrong = [3, 11];
         let fix = |mut t: Vec<BearingTriplet>| {
             for (n, &k) in wrong.iter().enumerate() {
@@ -353,8 +357,7 @@ mod tests {
         };
         let mut map = Map::new(&fix(seen(&initial, &initial, &points)));
         for s in 1..=6 {
-            let f = s as f64 / 8.0;
-            let pose = Pose2::new(0.6 * (1.0 - f), -0.8 * (1.0 - f), 0.3 * (1.0 - f));
+            let pose = on_the_way(s);
             map.offer(&pose, &fix(seen(&initial, &pose, &points)));
         }
         assert!(map.adjust(initial, 0.01), "the adjustment did not converge");
