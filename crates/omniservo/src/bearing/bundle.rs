@@ -8,7 +8,7 @@
 //! depths come from every view at once, not from the initial ray alone, and the views'
 //! poses are unknowns, so no belief feeds its own map.
 
-use super::resect::bearing_gradient;
+use super::resect::Frame;
 use super::{bearing_residual, ray_direction, Bearing};
 use crate::geometry::{wrap_angle, Pose2};
 use nalgebra::{DMatrix, DVector, Point2, Vector2};
@@ -93,42 +93,60 @@ impl Bundle {
         }
     }
 
-    /// Every residual (measured − predicted bearing) with its Jacobian row as (unknown,
-    /// derivative) pairs: the camera's parameters and the point's depth.
-    fn linearize(&self) -> Vec<(f64, Vec<(usize, f64)>)> {
+    /// Calls `f` with every residual (measured − predicted bearing) and its Jacobian row as
+    /// (unknown, derivative) pairs: the camera's parameters and the point's depth. (A callback
+    /// rather than a list: the rows are used once, and there are hundreds per iteration.)
+    fn for_each_row(&self, mut f: impl FnMut(f64, &[(usize, f64)])) {
         let d0 = 2 + 3 * self.views.len();
-        let mut out = Vec::new();
         let (sb, cb) = self.initial.y.atan2(self.initial.x).sin_cos();
+        let frame = Frame::new(&self.initial);
         for (j, b) in self.initial_bearings.iter().enumerate() {
             let Some(b) = b else { continue };
-            let (seen, g) = bearing_gradient(&self.initial, &self.point(j));
+            let seen = frame.local(&self.point(j));
+            let g = frame.gradient(seen);
             // Rows hold the prediction's derivatives; Gauss–Newton steps by (JᵀWJ)⁻¹JᵀWr.
             let dbeta = g.x * -sb + g.y * cb;
             let dpoint = -(g.x * self.rays[j].x + g.y * self.rays[j].y);
             let r = bearing_residual(*b, seen);
-            out.push((r, vec![(0, dbeta), (1, g.z), (d0 + j, dpoint)]));
+            f(r, &[(0, dbeta), (1, g.z), (d0 + j, dpoint)]);
         }
         for (k, v) in self.views.iter().enumerate() {
+            let frame = Frame::new(&v.pose);
             for (j, b) in v.bearings.iter().enumerate().take(self.depths.len()) {
                 let Some(b) = b else { continue };
-                let (seen, g) = bearing_gradient(&v.pose, &self.point(j));
+                let seen = frame.local(&self.point(j));
+                let g = frame.gradient(seen);
                 let dpoint = -(g.x * self.rays[j].x + g.y * self.rays[j].y);
                 let c = 2 + 3 * k;
                 let r = bearing_residual(*b, seen);
-                out.push((
-                    r,
-                    vec![(c, g.x), (c + 1, g.y), (c + 2, g.z), (d0 + j, dpoint)],
-                ));
+                f(r, &[(c, g.x), (c + 1, g.y), (c + 2, g.z), (d0 + j, dpoint)]);
+            }
+        }
+    }
+
+    /// Every residual, in [`Self::for_each_row`]'s order.
+    fn residuals(&self) -> Vec<f64> {
+        let mut out = Vec::new();
+        let initial = Frame::new(&self.initial);
+        for (j, b) in self.initial_bearings.iter().enumerate() {
+            if let Some(b) = b {
+                out.push(bearing_residual(*b, initial.local(&self.point(j))));
+            }
+        }
+        for v in &self.views {
+            let frame = Frame::new(&v.pose);
+            for (j, b) in v.bearings.iter().enumerate().take(self.depths.len()) {
+                if let Some(b) = b {
+                    out.push(bearing_residual(*b, frame.local(&self.point(j))));
+                }
             }
         }
         out
     }
 
-    /// Dense Gauss–Newton with Cauchy weights of scale `cauchy_rad`. `false` if the system
-    /// is singular or the answer not finite; the bundle is then left as it was.
     /// The median |residual| over every observation, radians: how well the bundle fits.
     pub fn median_residual(&self) -> f64 {
-        let mut r: Vec<f64> = self.linearize().into_iter().map(|(r, _)| r.abs()).collect();
+        let mut r: Vec<f64> = self.residuals().into_iter().map(f64::abs).collect();
         if r.is_empty() {
             return f64::NAN;
         }
@@ -136,6 +154,8 @@ impl Bundle {
         *r.select_nth_unstable_by(mid, f64::total_cmp).1
     }
 
+    /// Dense Gauss–Newton with Cauchy weights of scale `cauchy_rad`. `false` if the system
+    /// is singular or the answer not finite; the bundle is then left as it was.
     pub fn adjust(&mut self, cauchy_rad: f64) -> bool {
         let before = self.clone();
         for _ in 0..ITERATIONS {
@@ -143,15 +163,15 @@ impl Bundle {
             let n = p.len();
             let mut h = DMatrix::<f64>::zeros(n, n);
             let mut g = DVector::<f64>::zeros(n);
-            for (r, row) in self.linearize() {
+            self.for_each_row(|r, row| {
                 let w = 1.0 / (1.0 + (r / cauchy_rad).powi(2));
-                for &(a, ja) in &row {
+                for &(a, ja) in row {
                     g[a] += ja * r * w;
-                    for &(b, jb) in &row {
+                    for &(b, jb) in row {
                         h[(a, b)] += ja * jb * w;
                     }
                 }
-            }
+            });
             // A little Levenberg damping: the depths of far points are weakly determined,
             // and a point on the line through the initial and target centres not at all
             // (the absolute term keeps the system positive definite).

@@ -49,14 +49,14 @@ struct Pair<'a> {
 }
 
 /// A pose's centre and axes, the rotation computed once for every point.
-struct Frame {
+pub(crate) struct Frame {
     centre: Point2<f64>,
     right: Vector2<f64>,
     forward: Vector2<f64>,
 }
 
 impl Frame {
-    fn new(pose: &Pose2) -> Self {
+    pub(crate) fn new(pose: &Pose2) -> Self {
         let (right, forward) = pose.axes();
         Self {
             centre: pose.position(),
@@ -65,9 +65,17 @@ impl Frame {
         }
     }
 
-    fn local(&self, p: &Point2<f64>) -> Vector2<f64> {
+    /// The point in the pose's frame (right, forward), as [`Pose2::to_local`].
+    pub(crate) fn local(&self, p: &Point2<f64>) -> Vector2<f64> {
         let d = p - self.centre;
         Vector2::new(d.dot(&self.right), d.dot(&self.forward))
+    }
+
+    /// The gradient in (x, y, φ) of the bearing of a point seen at `l` (see [`bearing_gradient`]).
+    pub(crate) fn gradient(&self, l: Vector2<f64>) -> Vector3<f64> {
+        // dθ = (l_y dl_x − l_x dl_y)/ρ², dl = (r·dd, f·dd) with dd = −dC; ∂θ/∂φ = 1.
+        let g = -(self.right * l.y - self.forward * l.x) / l.norm_squared();
+        Vector3::new(g.x, g.y, 1.0)
     }
 
     /// Measured minus predicted bearing.
@@ -75,11 +83,10 @@ impl Frame {
         bearing_residual(q.measured, self.local(q.point))
     }
 
-    /// The residual and the predicted bearing's gradient in (x, y, φ) (see [`bearing_gradient`]).
+    /// The residual and the predicted bearing's gradient in (x, y, φ).
     fn linearize(&self, q: &Pair<'_>) -> (f64, Vector3<f64>) {
         let l = self.local(q.point);
-        let g = -(self.right * l.y - self.forward * l.x) / l.norm_squared();
-        (bearing_residual(q.measured, l), Vector3::new(g.x, g.y, 1.0))
+        (bearing_residual(q.measured, l), self.gradient(l))
     }
 }
 
@@ -111,15 +118,22 @@ fn gauss_newton(pairs: &[Pair<'_>], start: Pose2, loss: Loss) -> Option<Pose2> {
     Some(pose)
 }
 
-/// The direction of `point` from `pose` in the robot frame (right, forward), and the
-/// gradient of its bearing in (x, y, φ).
-pub(crate) fn bearing_gradient(pose: &Pose2, point: &Point2<f64>) -> (Vector2<f64>, Vector3<f64>) {
-    let l = pose.to_local(point);
-    let rho2 = l.norm_squared();
-    let (r, f) = pose.axes();
-    // dθ = (l_y dl_x − l_x dl_y)/ρ², dl = (r·dd, f·dd) with dd = −dC; ∂θ/∂φ = 1.
-    let g = -(r * l.y - f * l.x) / rho2;
-    (l, Vector3::new(g.x, g.y, 1.0))
+/// The final pass's limit on |residual| (see [`TRIM`]): at most `TRIM` Cauchy scales.
+fn trim_limit(residuals: &[f64], scale: f64) -> f64 {
+    let scaled = |r: f64| TRIM * (1.4826 * r.abs());
+    // Clean data: most residuals are under the floor, and the median need not be found.
+    let mid = residuals.len() / 2;
+    let small = residuals
+        .iter()
+        .filter(|&&r| scaled(r) <= MIN_TRIM_RAD)
+        .count();
+    let limit = if small > mid {
+        MIN_TRIM_RAD
+    } else {
+        let mut abs: Vec<f64> = residuals.iter().map(|r| r.abs()).collect();
+        scaled(*abs.select_nth_unstable_by(mid, f64::total_cmp).1).max(MIN_TRIM_RAD)
+    };
+    limit.min(TRIM * scale)
 }
 
 /// The pose that best explains `bearings` of planar `points` (Gauss–Newton, from `start`,
@@ -154,10 +168,7 @@ pub fn resect(
         // TRIM Cauchy scales.
         let frame = Frame::new(&pose);
         let residuals: Vec<f64> = pairs.iter().map(|q| frame.residual(q)).collect();
-        let mut abs: Vec<f64> = residuals.iter().map(|r| r.abs()).collect();
-        let mid = abs.len() / 2;
-        let sigma = 1.4826 * *abs.select_nth_unstable_by(mid, f64::total_cmp).1;
-        let limit = (TRIM * sigma).clamp(MIN_TRIM_RAD, TRIM * scale);
+        let limit = trim_limit(&residuals, scale);
         let mut kept: Vec<Pair<'_>> = Vec::with_capacity(pairs.len());
         kept.extend(
             pairs
@@ -183,6 +194,14 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// The direction of `point` from `pose` in the robot frame (right, forward), and the
+    /// gradient of its bearing in (x, y, φ).
+    fn bearing_gradient(pose: &Pose2, point: &Point2<f64>) -> (Vector2<f64>, Vector3<f64>) {
+        let frame = Frame::new(pose);
+        let l = frame.local(point);
+        (l, frame.gradient(l))
+    }
 
     fn scene(rng: &mut ChaCha8Rng, n: usize) -> Vec<Point2<f64>> {
         (0..n)
@@ -211,7 +230,7 @@ mod tests {
     }
 
     #[test]
-    fn the_frame_linearizes_as_the_bearing_gradient() {
+    fn the_frame_sees_as_the_pose_and_measures_the_angle_between() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         for p in scene(&mut rng, 50) {
             let pose = Pose2::new(
@@ -225,15 +244,38 @@ mod tests {
                 point: &p,
                 measured: Bearing::new(b),
             };
-            let (l, g) = bearing_gradient(&pose, &p);
-            let theta = Bearing::from_local(l).radians();
-            let (r, j) = Frame::new(&pose).linearize(&q);
+            let frame = Frame::new(&pose);
+            let l = pose.to_local(&p);
+            assert_eq!(frame.local(&p), l);
+            let theta = l.x.atan2(l.y);
+            let (r, j) = frame.linearize(&q);
             assert!(
                 (r - wrap_angle(b - theta)).abs() < 1e-12,
                 "{r} vs {}",
                 b - theta
             );
-            assert!((j - g).norm() < 1e-12 * g.norm());
+            assert_eq!(j, bearing_gradient(&pose, &p).1);
+        }
+    }
+
+    proptest::proptest! {
+        /// The shortcut for clean data gives what the median would.
+        #[test]
+        fn the_trim_limit_is_the_clamped_multiple_of_the_median(
+            exponents in proptest::collection::vec((-6.0..-1.5f64, proptest::bool::ANY), 3..40),
+            scale in 1e-4..0.05f64,
+        ) {
+            // Residuals over orders of magnitude: about half under the floor.
+            let residuals: Vec<f64> = exponents
+                .iter()
+                .map(|&(e, negative)| if negative { -1.0 } else { 1.0 } * 10f64.powf(e))
+                .collect();
+            let mut sorted: Vec<f64> = residuals.iter().map(|r| r.abs()).collect();
+            sorted.sort_by(f64::total_cmp);
+            let median = sorted[sorted.len() / 2];
+            let expected = (TRIM * 1.4826 * median).max(MIN_TRIM_RAD).min(TRIM * scale);
+            let got = trim_limit(&residuals, scale);
+            proptest::prop_assert!((got - expected).abs() <= 1e-15, "{got} vs {expected}");
         }
     }
 

@@ -81,6 +81,9 @@ impl Records {
 
     /// Correspondences whose mean residual exceeds this are left out (radians).
     pub(super) fn exclusion_limit(&mut self) -> f64 {
+        if let Some(floor) = self.floor_limit() {
+            return floor;
+        }
         let mut memories = std::mem::take(&mut self.scratch);
         memories.clear();
         memories.extend(self.entries.iter().filter_map(|e| e.memory));
@@ -91,13 +94,26 @@ impl Records {
 
     /// [`Self::exclusion_limit`] without the reused buffer.
     pub(super) fn current_limit(&self) -> f64 {
-        limit_of(
-            &mut self
-                .entries
-                .iter()
-                .filter_map(|e| e.memory)
-                .collect::<Vec<_>>(),
-        )
+        self.floor_limit().unwrap_or_else(|| {
+            limit_of(
+                &mut self
+                    .entries
+                    .iter()
+                    .filter_map(|e| e.memory)
+                    .collect::<Vec<_>>(),
+            )
+        })
+    }
+
+    /// The limit's floor when more than half the memories are so small that the median's
+    /// multiple is under it — the usual case, decided without finding the median.
+    fn floor_limit(&self) -> Option<f64> {
+        let (mut known, mut small) = (0, 0);
+        for m in self.entries.iter().filter_map(|e| e.memory) {
+            known += 1;
+            small += usize::from(MEMORY.1 * m <= MEMORY.2);
+        }
+        (known > 0 && small > known / 2).then_some(MEMORY.2)
     }
 
     /// The correspondence's slot in `map`, looked up once it is there.
@@ -118,4 +134,37 @@ fn limit_of(memories: &mut [f64]) -> f64 {
     let mid = memories.len() / 2;
     let (_, median, _) = memories.select_nth_unstable_by(mid, f64::total_cmp);
     (MEMORY.1 * *median).max(MEMORY.2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bearing::Bearing;
+
+    proptest::proptest! {
+        /// The shortcut for small memories gives what the median would.
+        #[test]
+        fn the_exclusion_limit_is_the_floored_multiple_of_the_median(
+            exponents in proptest::collection::vec(-4.0..-2.0f64, 1..40),
+        ) {
+            // About half of them under the floor's quarter.
+            let memories: Vec<f64> = exponents.iter().map(|e| 10f64.powf(*e)).collect();
+            let triplets: Vec<BearingTriplet> = (0..memories.len())
+                .map(|i| {
+                    let b = Bearing::new(i as f64 * 0.1);
+                    BearingTriplet::new(b, b, b)
+                })
+                .collect();
+            let mut records = Records::default();
+            for (t, m) in triplets.iter().zip(&memories) {
+                let id = records.id(t);
+                records.entries[id].memory = Some(*m);
+            }
+            let mut sorted = memories.clone();
+            sorted.sort_by(f64::total_cmp);
+            let expected = (MEMORY.1 * sorted[sorted.len() / 2]).max(MEMORY.2);
+            proptest::prop_assert_eq!(records.exclusion_limit(), expected);
+            proptest::prop_assert_eq!(records.current_limit(), expected);
+        }
+    }
 }
