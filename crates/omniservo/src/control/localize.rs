@@ -144,9 +144,11 @@ pub struct Localizer {
     resected: Resected,
 }
 
-/// A frame's correspondences: the used ones with their ids, and the left-out ones.
+/// A frame's correspondences: the ids of all, the used ones with their ids, and the
+/// left-out ones.
 #[derive(Debug, Clone, Default)]
 struct Split {
+    all: Vec<usize>,
     kept: Vec<BearingTriplet>,
     ids: Vec<usize>,
     excluded: Vec<(usize, BearingTriplet)>,
@@ -256,7 +258,8 @@ impl Localizer {
             resected: Resected::default(),
             map: Map::new(frame.triplets),
         };
-        let ids: Vec<usize> = frame.triplets.iter().map(|t| me.records.id(t)).collect();
+        let mut ids = Vec::new();
+        me.records.ids_of(frame.triplets, &mut ids);
         if let Some(p) = me.resect(frame.triplets, &ids, g.current) {
             me.pose = p;
         }
@@ -290,15 +293,16 @@ impl Localizer {
     ) -> Result<(), String> {
         let limit = self.records.exclusion_limit();
         let Split {
+            mut all,
             mut kept,
             mut ids,
             mut excluded,
         } = std::mem::take(&mut self.split);
         kept.clear();
-        ids.clear();
         excluded.clear();
-        for t in frame.triplets {
-            let id = self.records.id(t);
+        self.records.ids_of(frame.triplets, &mut all);
+        ids.clear();
+        for (t, &id) in frame.triplets.iter().zip(&all) {
             if self.records.trusted_under(id, limit) {
                 kept.push(*t);
                 ids.push(id);
@@ -348,6 +352,7 @@ impl Localizer {
         .ok_or("no pose fits this frame")?;
         self.review(&excluded, &measured);
         self.split = Split {
+            all,
             kept,
             ids,
             excluded,
@@ -412,10 +417,12 @@ impl Localizer {
                 return Some(p);
             }
         }
-        let (depth, _) = ray_depth(t.target, (initial, t.initial))?;
-        Some(Point2::from(
-            ray_direction(&Pose2::ORIGIN, t.target) * depth,
-        ))
+        self.records.fallback(id, initial, || {
+            let (depth, _) = ray_depth(t.target, (initial, t.initial))?;
+            Some(Point2::from(
+                ray_direction(&Pose2::ORIGIN, t.target) * depth,
+            ))
+        })
     }
 
     /// Whether the correspondence is used: not left out for its record of residuals.

@@ -3,6 +3,8 @@
 
 use super::map::{key, Key, Map};
 use crate::bearing::BearingTriplet;
+use crate::geometry::Pose2;
+use nalgebra::Point2;
 use rustc_hash::FxHashMap;
 
 /// The residual memory: its smoothing per frame, how many median residuals make a
@@ -16,6 +18,9 @@ struct Entry {
     memory: Option<f64>,
     /// Where the map keeps its depth, once it does.
     slot: Option<usize>,
+    /// The point from the initial and target rays alone, and the bits of the initial pose it
+    /// was triangulated from (see [`Records::fallback`]).
+    fallback: Option<([u64; 3], Option<Point2<f64>>)>,
 }
 
 /// Every correspondence seen, by identity (see [`key`]).
@@ -25,6 +30,9 @@ pub(super) struct Records {
     entries: Vec<Entry>,
     /// Reused for the median of the memories.
     scratch: Vec<f64>,
+    /// The last frame's correspondences in its order, by key and id: a tracker keeps its
+    /// order from frame to frame, so most lookups need no hashing.
+    order: Vec<(Key, usize)>,
 }
 
 impl Records {
@@ -38,15 +46,36 @@ impl Records {
         me
     }
 
+    /// The ids of a frame's correspondences, in its order (see [`Self::id`]).
+    pub(super) fn ids_of(&mut self, triplets: &[BearingTriplet], ids: &mut Vec<usize>) {
+        let mut order = std::mem::take(&mut self.order);
+        ids.clear();
+        for (i, t) in triplets.iter().enumerate() {
+            let k = key(t);
+            let id = match order.get(i) {
+                Some(&(last, id)) if last == k => id,
+                _ => self.id_of_key(k),
+            };
+            ids.push(id);
+        }
+        order.clear();
+        order.extend(triplets.iter().zip(ids.iter()).map(|(t, &id)| (key(t), id)));
+        self.order = order;
+    }
+
     /// The correspondence's id, a new one (no record, no slot) if it was never seen.
     pub(super) fn id(&mut self, t: &BearingTriplet) -> usize {
-        let k = key(t);
+        self.id_of_key(key(t))
+    }
+
+    fn id_of_key(&mut self, k: Key) -> usize {
         let entries = &mut self.entries;
         *self.ids.entry(k).or_insert_with(|| {
             entries.push(Entry {
                 key: k,
                 memory: None,
                 slot: None,
+                fallback: None,
             });
             entries.len() - 1
         })
@@ -116,6 +145,31 @@ impl Records {
         (known > 0 && small > known / 2).then_some(MEMORY.2)
     }
 
+    /// The correspondence's point from the initial pose `initial` and the rays alone, by
+    /// `triangulate` — computed again only when the initial pose has changed (it changes a
+    /// few times a second at most; the frames come twenty times).
+    pub(super) fn fallback(
+        &mut self,
+        id: usize,
+        initial: &Pose2,
+        triangulate: impl FnOnce() -> Option<Point2<f64>>,
+    ) -> Option<Point2<f64>> {
+        let bits = [
+            initial.x.to_bits(),
+            initial.y.to_bits(),
+            initial.phi.to_bits(),
+        ];
+        let e = &mut self.entries[id];
+        match e.fallback {
+            Some((b, p)) if b == bits => p,
+            _ => {
+                let p = triangulate();
+                e.fallback = Some((bits, p));
+                p
+            }
+        }
+    }
+
     /// The correspondence's slot in `map`, looked up once it is there.
     pub(super) fn slot(&mut self, id: usize, map: &Map) -> Option<usize> {
         let e = &mut self.entries[id];
@@ -141,6 +195,53 @@ mod tests {
     use super::*;
     use crate::bearing::Bearing;
 
+    fn triplet(i: usize) -> BearingTriplet {
+        let b = Bearing::new(i as f64 * 0.1);
+        BearingTriplet::new(b, Bearing::new(0.5), b)
+    }
+
+    #[test]
+    fn a_correspondence_keeps_its_id_whatever_the_order_of_the_frames() {
+        let mut records = Records::default();
+        let mut ids = Vec::new();
+        let first: Vec<_> = (0..6).map(triplet).collect();
+        records.ids_of(&first, &mut ids);
+        assert_eq!(ids, [0, 1, 2, 3, 4, 5]);
+        // Reordered, one lost, one new, one moved to where another was last time.
+        let next: Vec<_> = [5, 1, 7, 2, 3, 0].into_iter().map(triplet).collect();
+        records.ids_of(&next, &mut ids);
+        assert_eq!(ids, [5, 1, 6, 2, 3, 0]);
+        for (t, id) in next.iter().zip(&ids) {
+            assert_eq!(records.find(t), Some(*id));
+        }
+    }
+
+    #[test]
+    fn the_fallback_point_is_triangulated_again_only_for_a_new_initial_pose() {
+        let mut records = Records::default();
+        let id = records.id(&triplet(1));
+        let calls = std::cell::Cell::new(0);
+        let at = |x: f64| {
+            calls.set(calls.get() + 1);
+            Some(Point2::new(x, 1.0))
+        };
+        let (a, b) = (Pose2::new(0.6, -0.8, 0.1), Pose2::new(0.6, -0.8, 0.2));
+        assert_eq!(
+            records.fallback(id, &a, || at(1.0)),
+            Some(Point2::new(1.0, 1.0))
+        );
+        assert_eq!(
+            records.fallback(id, &a, || at(2.0)),
+            Some(Point2::new(1.0, 1.0))
+        );
+        assert_eq!(calls.get(), 1);
+        assert_eq!(
+            records.fallback(id, &b, || at(3.0)),
+            Some(Point2::new(3.0, 1.0))
+        );
+        assert_eq!(calls.get(), 2);
+    }
+
     proptest::proptest! {
         /// The shortcut for small memories gives what the median would.
         #[test]
@@ -149,12 +250,7 @@ mod tests {
         ) {
             // About half of them under the floor's quarter.
             let memories: Vec<f64> = exponents.iter().map(|e| 10f64.powf(*e)).collect();
-            let triplets: Vec<BearingTriplet> = (0..memories.len())
-                .map(|i| {
-                    let b = Bearing::new(i as f64 * 0.1);
-                    BearingTriplet::new(b, b, b)
-                })
-                .collect();
+            let triplets: Vec<BearingTriplet> = (0..memories.len()).map(triplet).collect();
             let mut records = Records::default();
             for (t, m) in triplets.iter().zip(&memories) {
                 let id = records.id(t);
