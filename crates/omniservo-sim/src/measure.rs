@@ -70,9 +70,15 @@ impl MeasurementModel {
                     };
                     self.camera.in_image(&px).then_some(px)
                 });
-            bearings.push(pixel.and_then(|px| Bearing::from_pixel(&extraction, &px)));
             pixels.push(pixel);
         }
+        // Unprojected in a loop of their own: its iterations are short enough for the
+        // processor to overlap several points' square roots and divisions.
+        bearings.extend(
+            pixels
+                .iter()
+                .map(|px| px.and_then(|px| Bearing::from_pixel(&extraction, &px))),
+        );
         View { pixels, bearings }
     }
 }
