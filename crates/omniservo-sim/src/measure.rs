@@ -123,12 +123,15 @@ pub fn identified_triplets(
     mismatches: &[Option<Mismatch>],
 ) -> Vec<(usize, BearingTriplet)> {
     let mut found = Vec::with_capacity(initial.bearings.len());
-    found.extend((0..initial.bearings.len()).filter_map(|i| {
-        let (mut u, mut v, mut w) = (
-            initial.bearings[i]?,
-            current.bearings[i]?,
-            target.bearings[i]?,
-        );
+    let views = initial
+        .bearings
+        .iter()
+        .zip(&current.bearings)
+        .zip(&target.bearings);
+    for (i, ((u, v), w)) in views.enumerate() {
+        let (Some(mut u), Some(mut v), Some(mut w)) = (*u, *v, *w) else {
+            continue;
+        };
         if let Some(m) = mismatches.get(i).copied().flatten() {
             match m.view {
                 0 => u = m.angle,
@@ -143,7 +146,7 @@ pub fn identified_triplets(
                 _ => w = m.angle,
             }
         }
-        Some((i, BearingTriplet::new(u, v, w)))
-    }));
+        found.push((i, BearingTriplet::new(u, v, w)));
+    }
     found
 }
