@@ -92,12 +92,16 @@ impl Frame {
 
 fn gauss_newton(pairs: &[Pair<'_>], start: Pose2, loss: Loss) -> Option<Pose2> {
     let mut pose = start;
+    let mut rows = Vec::with_capacity(pairs.len());
     for _ in 0..MAX_ITERATIONS {
         let frame = Frame::new(&pose);
+        // Linearized in a loop of their own, weighted and summed in another: short loop
+        // bodies let the processor overlap several points' divisions.
+        rows.clear();
+        rows.extend(pairs.iter().map(|q| frame.linearize(q)));
         let mut h = Matrix3::zeros();
         let mut g = Vector3::zeros();
-        for q in pairs {
-            let (r, j) = frame.linearize(q);
+        for &(r, j) in &rows {
             let w = loss.weight(r);
             h += j * j.transpose() * w;
             g += j * (r * w);
