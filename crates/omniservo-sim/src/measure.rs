@@ -58,27 +58,30 @@ impl MeasurementModel {
         let mut bearings = Vec::with_capacity(scene.points.len());
         let axes = pose.axes();
         let (camera, extraction) = (self.camera.projector(), self.extraction.projector());
-        for p in &scene.points {
-            let pixel = camera
-                .project(&self.camera_point(pose, axes, p))
-                .and_then(|px| {
-                    let px = match noise {
-                        Some(n) if self.noise_px > 0.0 => {
-                            Point2::new(px.x + n.sample(rng), px.y + n.sample(rng))
-                        }
-                        _ => px,
-                    };
-                    self.camera.in_image(&px).then_some(px)
-                });
-            pixels.push(pixel);
-        }
-        // Unprojected in a loop of their own: its iterations are short enough for the
-        // processor to overlap several points' square roots and divisions.
-        bearings.extend(
-            pixels
+        // Each stage in a loop of its own: short iterations let the processor overlap
+        // several points' square roots and divisions.
+        pixels.extend(
+            scene
+                .points
                 .iter()
-                .map(|px| px.and_then(|px| Bearing::from_pixel(&extraction, &px))),
+                .map(|p| camera.project(&self.camera_point(pose, axes, p))),
         );
+        for pixel in &mut pixels {
+            *pixel = pixel.and_then(|px| {
+                let px = match noise {
+                    Some(n) if self.noise_px > 0.0 => {
+                        Point2::new(px.x + n.sample(rng), px.y + n.sample(rng))
+                    }
+                    _ => px,
+                };
+                self.camera.in_image(&px).then_some(px)
+            });
+        }
+        let rays: Vec<_> = pixels
+            .iter()
+            .map(|px| px.and_then(|px| extraction.unproject(&px)))
+            .collect();
+        bearings.extend(rays.iter().map(|r| r.map(|r| Bearing::from_ray(&r))));
         View { pixels, bearings }
     }
 }
