@@ -98,3 +98,42 @@ fn resect_30_points(bencher: divan::Bencher) {
     let loss = Loss::Cauchy { scale: 0.01 };
     bencher.bench_local(|| resect(black_box(&points), &bearings, black_box(start), loss));
 }
+
+/// The localizer's map adjustment: the initial pose, 16 keyframes and `n` depths, 1 mrad of
+/// bearing noise, from keyframes 2 cm and depths 10 % off (a real tracker follows 100–300).
+#[divan::bench(args = [30, 100, 300])]
+fn bundle_adjust_16_keyframes(bencher: divan::Bencher, n: usize) {
+    use omniservo::bearing::{Bundle, View};
+    let points: Vec<Point2<f64>> = (0..n)
+        .map(|k| {
+            let a = k as f64 * 2.399_963;
+            let r = 0.6 + (k % 7) as f64 * 0.2;
+            Point2::new(r * a.cos(), r * a.sin() - 0.7)
+        })
+        .collect();
+    let initial = Pose2::new(0.6, -0.8, 0.4);
+    let noisy = |pose: &Pose2, k: usize| {
+        Bearing::of_point(pose, &points[k]).turned(1e-3 * (k as f64 * 0.7 + pose.x).sin())
+    };
+    let targets: Vec<Bearing> = (0..n).map(|k| noisy(&Pose2::ORIGIN, k)).collect();
+    let depths: Vec<f64> = points.iter().map(|p| p.coords.norm() * 1.1).collect();
+    let mut bundle = Bundle::new(
+        initial,
+        (0..n).map(|k| Some(noisy(&initial, k))).collect(),
+        &targets,
+        depths,
+    );
+    for i in 0..16 {
+        let s = i as f64 / 16.0;
+        let pose = Pose2::new(0.6 * (1.0 - s), -0.8 * (1.0 - s), 0.4 * (1.0 - s));
+        bundle.views.push(View {
+            pose: Pose2::new(pose.x + 0.002, pose.y - 0.002, pose.phi),
+            bearings: (0..n).map(|k| Some(noisy(&pose, k))).collect(),
+        });
+    }
+    bencher.bench_local(|| {
+        let mut b = bundle.clone();
+        assert!(b.adjust(0.01));
+        b
+    });
+}

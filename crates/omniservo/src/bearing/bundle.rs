@@ -2,8 +2,8 @@
 //! (two free parameters, at unit distance), any number of other views (three each) and each
 //! point's depth along its target ray, fitted to the initial and other views' bearings.
 //!
-//! Written by hand (dense Gauss–Newton; the problems have ~100 unknowns): the usual crates
-//! are for 3D cameras. Points stay on their target rays so that the resection against them
+//! Written by hand (Gauss–Newton, the depths eliminated by the Schur complement): the usual
+//! crates are for 3D cameras. Points stay on their target rays so that the resection against them
 //! is zero exactly where a view matches the target image (see `control::localize`); the
 //! depths come from every view at once, not from the initial ray alone, and the views'
 //! poses are unknowns, so no belief feeds its own map.
@@ -154,32 +154,13 @@ impl Bundle {
         *r.select_nth_unstable_by(mid, f64::total_cmp).1
     }
 
-    /// Dense Gauss–Newton with Cauchy weights of scale `cauchy_rad`. `false` if the system
-    /// is singular or the answer not finite; the bundle is then left as it was.
+    /// Gauss–Newton with Cauchy weights of scale `cauchy_rad`. `false` if the system is
+    /// singular or the answer not finite; the bundle is then left as it was.
     pub fn adjust(&mut self, cauchy_rad: f64) -> bool {
         let before = self.clone();
         for _ in 0..ITERATIONS {
             let p = self.params();
-            let n = p.len();
-            let mut h = DMatrix::<f64>::zeros(n, n);
-            let mut g = DVector::<f64>::zeros(n);
-            self.for_each_row(|r, row| {
-                let w = 1.0 / (1.0 + (r / cauchy_rad).powi(2));
-                for &(a, ja) in row {
-                    g[a] += ja * r * w;
-                    for &(b, jb) in row {
-                        h[(a, b)] += ja * jb * w;
-                    }
-                }
-            });
-            // A little Levenberg damping: the depths of far points are weakly determined,
-            // and a point on the line through the initial and target centres not at all
-            // (the absolute term keeps the system positive definite).
-            let floor = DAMPING * h.trace() / n as f64 * 1e-6;
-            for a in 0..n {
-                h[(a, a)] = h[(a, a)] * (1.0 + DAMPING) + floor;
-            }
-            let Some(step) = h.cholesky().map(|c| c.solve(&g)) else {
+            let Some(step) = self.normal_equations(cauchy_rad).solve() else {
                 *self = before;
                 return false;
             };
@@ -194,6 +175,86 @@ impl Bundle {
             }
         }
         true
+    }
+
+    /// JᵀWJ and JᵀWr at the current parameters, split into the cameras' and the depths'.
+    fn normal_equations(&self, cauchy_rad: f64) -> Normal {
+        let m = self.depths.len();
+        let c = 2 + 3 * self.views.len();
+        let mut e = Normal {
+            cameras: DMatrix::zeros(c, c),
+            coupling: DMatrix::zeros(c, m),
+            depths: DVector::zeros(m),
+            g_cameras: DVector::zeros(c),
+            g_depths: DVector::zeros(m),
+        };
+        self.for_each_row(|r, row| {
+            let w = 1.0 / (1.0 + (r / cauchy_rad).powi(2));
+            // Every row ends with its one depth; the others are camera parameters.
+            let Some((&(dj, jd), cams)) = row.split_last() else {
+                return;
+            };
+            let j = dj - c;
+            e.depths[j] += jd * jd * w;
+            e.g_depths[j] += jd * r * w;
+            for &(a, ja) in cams {
+                e.g_cameras[a] += ja * r * w;
+                e.coupling[(a, j)] += ja * jd * w;
+                for &(b, jb) in cams {
+                    e.cameras[(a, b)] += ja * jb * w;
+                }
+            }
+        });
+        e
+    }
+}
+
+/// The normal equations of a [`Bundle`]: each depth is coupled to the cameras only, so its
+/// block is diagonal and the depths are eliminated first (the Schur complement) — a system
+/// the size of the cameras', however many points.
+struct Normal {
+    cameras: DMatrix<f64>,
+    coupling: DMatrix<f64>,
+    depths: DVector<f64>,
+    g_cameras: DVector<f64>,
+    g_depths: DVector<f64>,
+}
+
+impl Normal {
+    /// The damped Gauss–Newton step, cameras then depths; `None` if the system is singular.
+    fn solve(mut self) -> Option<DVector<f64>> {
+        // A little Levenberg damping: the depths of far points are weakly determined,
+        // and a point on the line through the initial and target centres not at all
+        // (the absolute term keeps the system positive definite).
+        let (c, m) = (self.cameras.nrows(), self.depths.len());
+        let trace = self.cameras.trace() + self.depths.sum();
+        let floor = DAMPING * trace / (c + m) as f64 * 1e-6;
+        for a in 0..c {
+            self.cameras[(a, a)] = self.cameras[(a, a)] * (1.0 + DAMPING) + floor;
+        }
+        for d in self.depths.iter_mut() {
+            *d = *d * (1.0 + DAMPING) + floor;
+        }
+        if !self.depths.iter().all(|d| *d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        // S = A − B D⁻¹ Bᵀ, rhs = g_c − B D⁻¹ g_d.
+        let mut reduced = self.cameras;
+        let mut rhs = self.g_cameras;
+        for j in 0..m {
+            let b = self.coupling.column(j);
+            let inv = 1.0 / self.depths[j];
+            // Only the lower triangle, which is all the Cholesky factorization reads.
+            reduced.syger(-inv, &b, &b, 1.0);
+            rhs.axpy(-inv * self.g_depths[j], &b, 1.0);
+        }
+        let cameras = reduced.cholesky()?.solve(&rhs);
+        let g_depths = &self.g_depths - self.coupling.tr_mul(&cameras);
+        let depths = g_depths.component_div(&self.depths);
+        Some(DVector::from_iterator(
+            c + m,
+            cameras.iter().chain(depths.iter()).copied(),
+        ))
     }
 }
 
