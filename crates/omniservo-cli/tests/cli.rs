@@ -148,6 +148,8 @@ fn bad_input_is_one_line_naming_the_value_with_exit_2() {
         (vec!["--noise-px", "abc"], "abc"),
         (vec!["--noise-px", "NaN"], "NaN"),
         (vec!["--tau", "-5"], "-5"),
+        (vec!["--tau", "1e300"], "1e300"),
+        (vec!["--dt", "1e-9"], "1e-9"),
         (vec!["--dt", "0"], "0"),
         (vec!["--camera", "foo"], "foo"),
         (vec!["--points", "3"], "3"),

@@ -1,6 +1,6 @@
 use crate::faults::Faults;
 use crate::scene::Room;
-use omniservo::control::ParamError;
+use omniservo::control::{compact, ParamError};
 use omniservo::control::{FailSafeParams, RobustLawParams};
 use omniservo::{CameraPreset, Estimator, LawParams, RobustParams, UnifiedCamera};
 use serde::{Deserialize, Serialize};
@@ -198,6 +198,8 @@ pub enum ConfigError {
     Toml(String),
     #[error("law.{0}")]
     Law(#[from] ParamError),
+    #[error("robust.{0}")]
+    Robust(ParamError),
     #[error("sim.{name} = {value}: {reason}")]
     Sim {
         name: &'static str,
@@ -205,6 +207,10 @@ pub enum ConfigError {
         reason: &'static str,
     },
 }
+
+/// The most control periods a run may take (horizon / dt): past it, a run would not end
+/// in any time a user waits for.
+const MAX_PERIODS: f64 = 1e8;
 
 fn sim_err(name: &'static str, value: impl ToString, reason: &'static str) -> ConfigError {
     ConfigError::Sim {
@@ -273,6 +279,7 @@ impl Config {
     /// Checks every value a user may set; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.law.validate()?;
+        self.robust.validate().map_err(ConfigError::Robust)?;
         let s = &self.sim;
         let pos = |x: f64| x.is_finite() && x > 0.0;
         if !pos(s.dt) {
@@ -280,6 +287,17 @@ impl Config {
         }
         if s.dt > self.law.tau {
             return Err(sim_err("dt", s.dt, "must not exceed law.tau"));
+        }
+        let horizon = match s.controller {
+            LawKind::Paper => self.law.tau + self.law.stop.max_seconds(),
+            LawKind::Robust => self.robust.max_seconds,
+        };
+        if horizon / s.dt > MAX_PERIODS {
+            return Err(ConfigError::Sim {
+                name: "dt",
+                value: format!("{} (the law may run {horizon} s)", compact(s.dt)),
+                reason: "gives a run of more than 10^8 control periods",
+            });
         }
         if !(s.noise_px.is_finite() && s.noise_px >= 0.0) {
             return Err(sim_err("noise_px", s.noise_px, "must be >= 0 px"));

@@ -35,6 +35,23 @@ fn bad_values_are_named() {
         ("[sim]\ncamera = \"foo\"\n", "foo"),
         ("[sim]\nbogus = 1\n", "bogus"),
         ("[law\n", "line 1"),
+        ("[law]\ntau = 1e300\n", "law.tau = 1e300"),
+        ("[sim]\ndt = 1e-9\n", "sim.dt = 1e-9"),
+        ("[robust]\nv_max = -0.3\n", "robust.v_max = -0.3"),
+        ("[robust]\nk_phi = nan\n", "robust.k_phi = NaN"),
+        ("[robust]\ndrive_deg = 50.0\n", "robust.drive_deg = 50"),
+        (
+            "[robust]\nmax_seconds = 1e300\n",
+            "robust.max_seconds = 1e300",
+        ),
+        (
+            "[robust.localizer]\ngain = 0\n",
+            "robust.localizer.gain = 0",
+        ),
+        (
+            "[robust.localizer]\ncauchy_rad = 0\n",
+            "robust.localizer.cauchy_rad = 0",
+        ),
     ];
     for (text, name) in cases {
         let e = Config::from_toml(text).unwrap_err().to_string();
@@ -72,7 +89,7 @@ proptest! {
     }
 
     #[test]
-    fn arbitrary_values_in_known_keys_never_panic(key in prop::sample::select(vec!["law.tau", "law.threshold", "sim.dt", "sim.points", "sim.noise_px", "sim.seed", "law.k_omega", "sim.premotion.speed"]), value in prop_oneof![any::<f64>().prop_map(|x| x.to_string()), any::<i64>().prop_map(|x| x.to_string()), Just("inf".to_string()), Just("-inf".to_string()), Just("nan".to_string())]) {
+    fn arbitrary_values_in_known_keys_never_panic(key in prop::sample::select(vec!["law.tau", "law.threshold", "sim.dt", "sim.points", "sim.noise_px", "sim.seed", "law.k_omega", "sim.premotion.speed", "robust.v_max", "robust.k_alpha", "robust.drive_deg", "robust.max_seconds", "robust.localizer.gain", "robust.localizer.cauchy_rad"]), value in prop_oneof![any::<f64>().prop_map(|x| x.to_string()), any::<i64>().prop_map(|x| x.to_string()), Just("inf".to_string()), Just("-inf".to_string()), Just("nan".to_string())]) {
         let (table, field) = key.rsplit_once('.').unwrap();
         let text = format!("[{table}]\n{field} = {value}\n");
         if let Ok(c) = Config::from_toml(&text) {

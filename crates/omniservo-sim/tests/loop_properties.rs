@@ -186,3 +186,21 @@ fn accuracy_floor_matches_the_reference_room_figures() {
     let exact = omniservo_sim::accuracy_floor(&Config::default()).unwrap();
     assert!(exact.distance_to_origin() < 1e-9 && exact.phi.abs() < 1e-9);
 }
+
+/// The smallest robust scales the configuration accepts (a Cauchy scale of 1e-5 rad, an MSAC
+/// threshold of 1e-10 rad) sit under the trims' floors: the runs end with a result, not a
+/// panic (both used to clamp with bounds the wrong way round).
+#[test]
+fn the_smallest_accepted_robust_scales_run_to_a_result() {
+    let start = Pose2::from_degrees(5.0, -5.0, 45.0);
+    let mut robust = Config::default();
+    robust.sim.controller = omniservo_sim::LawKind::Robust;
+    robust.robust.localizer.cauchy_rad = 1e-5;
+    robust.validate().unwrap();
+    assert!(run(&robust, start).final_pose.is_finite());
+    let mut msac = Config::default();
+    msac.sim.estimator = omniservo::Estimator::Msac;
+    msac.sim.msac.threshold_rad = 1e-10;
+    msac.validate().unwrap();
+    assert!(run(&msac, start).final_pose.is_finite());
+}

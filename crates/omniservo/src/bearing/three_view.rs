@@ -123,7 +123,8 @@ pub fn refine_three_view(
         .collect();
     abs.sort_by(f64::total_cmp);
     let sigma = 1.4826 * abs.get(abs.len() / 2).copied().unwrap_or(0.0);
-    let limit = (TRIM * sigma).clamp(MIN_TRIM_RAD, TRIM * cauchy_rad);
+    // Never past TRIM Cauchy scales, even where they are under the floor.
+    let limit = (TRIM * sigma).max(MIN_TRIM_RAD).min(TRIM * cauchy_rad);
     let kept: Vec<&Rays> = used
         .iter()
         .copied()

@@ -13,7 +13,7 @@
 
 use super::map::Map;
 use super::records::Records;
-use super::Observation;
+use super::{Observation, ParamError};
 use crate::bearing::{bearing_residual, Bearing, BearingTriplet};
 use crate::bearing::{ray_direction, refine_three_view, resect, triangulate, Loss};
 use crate::geometry::{wrap_angle, Pose2, Velocity};
@@ -42,6 +42,26 @@ impl Default for LocalizerParams {
             cauchy_rad: 0.01,
             min_separation: 0.15,
         }
+    }
+}
+
+impl LocalizerParams {
+    /// Rejects values the localizer cannot run with; the error names the parameter.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let gain = |x: f64| x > 0.0 && x <= 1.0;
+        ParamError::check("localizer.gain", self.gain, gain, "must be in (0, 1]")?;
+        // Below a hundredth of a milliradian every residual is an outlier.
+        let scale = |x: f64| (1e-5..=1.0).contains(&x);
+        let reason = "must be in [1e-5, 1] rad";
+        ParamError::check("localizer.cauchy_rad", self.cauchy_rad, scale, reason)?;
+        let separation = |x: f64| (0.0..1.0).contains(&x);
+        let reason = "must be in [0, 1) initial distances";
+        ParamError::check(
+            "localizer.min_separation",
+            self.min_separation,
+            separation,
+            reason,
+        )
     }
 }
 

@@ -16,7 +16,7 @@ pub use law::TwoStepLaw;
 pub use limiter::CommandLimiter;
 pub use localize::{Localizer, LocalizerParams};
 pub use observation::Observation;
-pub use params::{LawParams, ParamError, Saturation, StopRule};
+pub use params::{compact, LawParams, ParamError, Saturation, StopRule};
 pub use reference::CosineReference;
 pub use robust_law::{RobustLaw, RobustLawParams};
 

@@ -98,11 +98,22 @@ impl Default for LawParams {
 
 /// A parameter a user set to a value the law cannot use.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("{name} = {value}: {reason}")]
+#[error("{name} = {}: {reason}", compact(*.value))]
 pub struct ParamError {
     pub name: &'static str,
     pub value: f64,
     pub reason: &'static str,
+}
+
+/// A number as a user would type it: plain, or in exponent form when it is very large or
+/// very small (1e300, not three hundred digits).
+pub fn compact(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e7).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }
 
 impl ParamError {
@@ -130,7 +141,9 @@ impl LawParams {
     pub fn validate(&self) -> Result<(), ParamError> {
         let pos = |x: f64| x > 0.0;
         let nonneg = |x: f64| x >= 0.0;
-        ParamError::check("tau", self.tau, pos, "must be > 0 s")?;
+        let day = |x: f64| x > 0.0 && x <= 86_400.0;
+        let within_day = |x: f64| (0.0..=86_400.0).contains(&x);
+        ParamError::check("tau", self.tau, day, "must be in (0, 86400] s")?;
         ParamError::check("threshold", self.threshold, pos, "must be > 0")?;
         ParamError::check("k1", self.k1, nonneg, "must be >= 0")?;
         ParamError::check("k2", self.k2, nonneg, "must be >= 0")?;
@@ -147,12 +160,20 @@ impl LawParams {
         )?;
         ParamError::check("phi1", self.phi1, |_| true, "must be finite")?;
         match self.stop {
-            StopRule::Duration { seconds } => {
-                ParamError::check("stop.seconds", seconds, nonneg, "must be >= 0 s")?
-            }
+            StopRule::Duration { seconds } => ParamError::check(
+                "stop.seconds",
+                seconds,
+                within_day,
+                "must be in [0, 86400] s",
+            )?,
             StopRule::T122Below { threshold, seconds } => {
                 ParamError::check("stop.threshold", threshold, pos, "must be > 0")?;
-                ParamError::check("stop.seconds", seconds, nonneg, "must be >= 0 s")?;
+                ParamError::check(
+                    "stop.seconds",
+                    seconds,
+                    within_day,
+                    "must be in [0, 86400] s",
+                )?;
             }
         }
         if let Some(v) = self.saturation.v_max {

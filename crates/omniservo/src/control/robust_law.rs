@@ -4,6 +4,7 @@
 
 use super::{
     ControlError, ControlOutput, Controller, Localizer, LocalizerParams, Mode, Observation,
+    ParamError,
 };
 use crate::geometry::{wrap_angle, Pose2, Velocity};
 
@@ -58,6 +59,41 @@ impl Default for RobustLawParams {
             premotion_m: 0.1,
             localizer: LocalizerParams::default(),
         }
+    }
+}
+
+impl RobustLawParams {
+    /// The longest [`Self::max_seconds`] accepted: a day.
+    pub const MAX_SECONDS: f64 = 86_400.0;
+
+    /// Rejects values the law cannot run with (a speed, gain or tolerance that is not
+    /// positive, hysteresis the wrong way round, …); the error names the parameter.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let pos = |x: f64| x > 0.0;
+        ParamError::check("v_max", self.v_max, pos, "must be > 0 m/s")?;
+        ParamError::check("omega_max", self.omega_max, pos, "must be > 0 rad/s")?;
+        ParamError::check("k_alpha", self.k_alpha, pos, "must be > 0 1/s")?;
+        ParamError::check("k_phi", self.k_phi, pos, "must be > 0 1/s")?;
+        ParamError::check("slow_radius_m", self.slow_radius_m, pos, "must be > 0 m")?;
+        let align = |x: f64| x > 0.0 && x <= 180.0;
+        ParamError::check("align_deg", self.align_deg, align, "must be in (0, 180]°")?;
+        let drive = |x: f64| x > 0.0 && x <= self.align_deg;
+        ParamError::check(
+            "drive_deg",
+            self.drive_deg,
+            drive,
+            "must be in (0, align_deg]°",
+        )?;
+        let tolerance = self.position_tolerance_m;
+        ParamError::check("position_tolerance_m", tolerance, pos, "must be > 0 m")?;
+        let heading = self.heading_tolerance_deg;
+        ParamError::check("heading_tolerance_deg", heading, pos, "must be > 0°")?;
+        let nonneg = |x: f64| x >= 0.0;
+        ParamError::check("reapproach_m", self.reapproach_m, nonneg, "must be >= 0 m")?;
+        let seconds = |x: f64| x > 0.0 && x <= Self::MAX_SECONDS;
+        let reason = "must be in (0, 86400] s";
+        ParamError::check("max_seconds", self.max_seconds, seconds, reason)?;
+        self.localizer.validate()
     }
 }
 

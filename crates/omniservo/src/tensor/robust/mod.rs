@@ -268,7 +268,8 @@ fn adaptive_threshold(model: &Tensor1D, data: &[PreparedTriplet], thr: f64) -> f
     }
     r.sort_by(f64::total_cmp);
     let sigma = 1.4826 * r[r.len() / 2];
-    (4.0 * sigma).clamp(1e-9, thr)
+    // Never above the threshold, even one under the floor.
+    (4.0 * sigma).max(1e-9).min(thr)
 }
 
 /// Final refit: Sampson-weighted least squares on the inliers, re-classify, repeat until the
