@@ -115,3 +115,55 @@ fn limiter_bounds_speed_and_acceleration() {
         Velocity::new(7.0, -2.0)
     );
 }
+
+/// A law that drives at 0.2 m/s until its command turns to NaN at `bad_from` seconds.
+struct GoesBad {
+    bad_from: f64,
+}
+
+impl omniservo::control::Controller for GoesBad {
+    fn begin(&mut self, _: &Observation<'_>) -> Result<(), omniservo::control::ControlError> {
+        Ok(())
+    }
+
+    fn update(
+        &mut self,
+        t: f64,
+        _: &Observation<'_>,
+    ) -> Result<omniservo::control::ControlOutput, omniservo::control::ControlError> {
+        let v = if t < self.bad_from { 0.2 } else { f64::NAN };
+        Ok(omniservo::control::ControlOutput {
+            command: Velocity::new(v, 0.0),
+            mode: omniservo::control::Mode::Drive,
+            outputs: [f64::NAN; 2],
+            references: [f64::NAN; 2],
+            det: f64::NAN,
+            belief: None,
+        })
+    }
+
+    fn horizon_s(&self) -> f64 {
+        10.0
+    }
+}
+
+#[test]
+fn a_non_finite_command_never_reaches_the_motors() {
+    let mut f = FailSafe::new(GoesBad { bad_from: 0.1 }, FailSafeParams { hold_s: 0.05 });
+    let frame = Observation::tensor_only(tensor_at(4.8));
+    f.begin(&frame).unwrap();
+    let mut states = Vec::new();
+    for k in 0..30 {
+        let (cmd, _, state) = f.update(k as f64 * 0.01, Ok(&frame));
+        assert!(cmd.is_finite(), "{cmd:?} at period {k}");
+        states.push(state.label());
+    }
+    // Driving, the last good command held for hold_s, then stopped with the reason.
+    assert_eq!(states[9], "ok");
+    assert_eq!(states[10], "hold");
+    let (_, _, state) = f.update(0.3, Ok(&frame));
+    let SafetyState::Stopped { reason } = state else {
+        panic!("{state:?}")
+    };
+    assert!(reason.contains("not finite"), "{reason}");
+}

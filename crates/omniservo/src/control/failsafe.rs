@@ -117,6 +117,13 @@ impl<C: Controller> FailSafe<C> {
             })
         });
         match result {
+            Ok(out) if !out.command.is_finite() => {
+                let (v, omega) = (out.command.v, out.command.omega);
+                self.miss(
+                    t,
+                    Miss::Control(ControlError::NonFiniteCommand { v, omega }),
+                )
+            }
             Ok(out) => {
                 self.last = Some((t, out));
                 self.misses = 0;

@@ -88,6 +88,9 @@ pub enum ControlError {
     Estimate(String),
     #[error("cannot localize: {0}")]
     Localize(String),
+    /// Refused by the fail-safe: no motor should ever be sent a NaN or an infinity.
+    #[error("the law's command (v = {v}, omega = {omega}) is not finite")]
+    NonFiniteCommand { v: f64, omega: f64 },
 }
 
 /// A visual controller fed by the normalized 1D trifocal tensor and the bearings behind it.
