@@ -1,7 +1,7 @@
 //! `--measure images`: the room rendered at every control period, the initial and target
 //! images matched, the features tracked — no simulator correspondence — and the paper's law
 //! at 10 Hz still ends within 3 cm and 0.5° from every Table 1 start (the paper's real
-//! robot: 2–3 cm).
+//! robot: 2–3 cm); the robust law within a centimetre.
 
 use serde_json::Value;
 use std::process::Command;
@@ -45,6 +45,34 @@ fn table1_starts_reach_the_target_through_pictures() {
         assert_eq!(r["outcome"], "reached", "{r}");
         assert!(e <= 0.03 && h <= 0.5, "{r}");
     }
+}
+
+/// The robust law through the same pictures, from the far turned start (0.37 cm, 0.05° when
+/// written; the paper's law 1.00 cm): what a robot with a real camera gets.
+#[test]
+fn the_robust_law_through_pictures_ends_within_a_centimetre() {
+    let o = omniservo(&[
+        "sweep",
+        "--start",
+        "-5,-12,-30",
+        "--law",
+        "robust",
+        "--measure",
+        "images",
+        "--dt",
+        "0.1",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let r = &doc["runs"][0];
+    let (e, h) = (
+        r["position_error_m"].as_f64().unwrap(),
+        r["heading_error_deg"].as_f64().unwrap(),
+    );
+    eprintln!("robust law, (-5, -12, -30°): {:.2} cm, {h:.3}°", 100.0 * e);
+    assert_eq!(r["outcome"], "reached", "{r}");
+    assert!(e <= 0.01 && h <= 0.5, "{r}");
 }
 
 #[test]
