@@ -153,6 +153,25 @@ fn outliers_cost_nothing_seed_by_seed() {
 
 /// With the robust law, `--out` draws its localization error in place of the tensor and
 /// determinant figures (the tensor only starts it, the switching test never applies).
+/// A camera centre off by a few pixels bends every bearing by an amount that turns with the
+/// robot: near the target the belief is right only at the target heading. An overshoot is
+/// backed off along the heading (it used to be turned round: 11.5 cm from (−5, −12, −30°) at
+/// 5 px), and an alignment that never brings the target ahead ends after a full turn (it used
+/// to spin: 81° and 43° off the heading at 10 px).
+#[test]
+fn a_camera_centre_a_few_pixels_off_costs_centimetres_not_a_spin() {
+    for (centre, bound_m) in [("5,0", 0.025), ("10,0", 0.10)] {
+        let doc = sweep(&["--centre-error", centre]);
+        for r in doc["runs"].as_array().unwrap() {
+            let (e, h) = (
+                r["position_error_m"].as_f64().unwrap(),
+                r["heading_error_deg"].as_f64().unwrap(),
+            );
+            assert!(e <= bound_m && h <= 0.5, "centre off by {centre} px: {r}");
+        }
+    }
+}
+
 #[test]
 fn the_robust_law_report_shows_its_localization() {
     let dir = std::env::temp_dir().join(format!("omniservo-robust-{}", std::process::id()));

@@ -41,6 +41,8 @@ pub enum Mode {
     Drive,
     /// Robust law: on the target position, turning in place to the target heading.
     Rotate,
+    /// Robust law: backing onto the target position after overshooting it, heading kept.
+    Reverse,
     /// The stop rule fired: zero command from now on.
     Done,
 }
@@ -54,6 +56,7 @@ impl Mode {
             Self::Align => "align",
             Self::Drive => "drive",
             Self::Rotate => "rotate",
+            Self::Reverse => "reverse",
             Self::Done => "done",
         }
     }

@@ -117,6 +117,11 @@ const MIN_BASELINE: (f64, f64) = (0.2, 1.0);
 /// would only drift.
 const SETTLE: (f64, f64) = (10.0, 15.0);
 
+/// The most an alignment may turn in place (radians): a full turn that never brought the
+/// target ahead means the belief turns with the robot (a miscalibrated camera's bearings
+/// do), and spinning on would never end; the law turns to the heading instead.
+const MAX_ALIGN_TURN: f64 = std::f64::consts::TAU;
+
 /// The robust law's state (see the module doc).
 #[derive(Debug, Clone)]
 pub struct RobustLaw {
@@ -125,6 +130,8 @@ pub struct RobustLaw {
     mode: Mode,
     last: Option<(f64, Velocity)>,
     approaches: usize,
+    /// Radians turned in the current alignment (see [`MAX_ALIGN_TURN`]).
+    turned: f64,
     /// Since when the approach has been within [`SETTLE`] of the target.
     near_since: Option<f64>,
     /// Where the robot went (initial camera's frame, metres) while the localizer could not
@@ -142,6 +149,7 @@ impl RobustLaw {
             mode: Mode::Align,
             last: None,
             approaches: 0,
+            turned: 0.0,
             near_since: None,
             odometry: Pose2::ORIGIN,
             period_s: 0.0,
@@ -157,16 +165,24 @@ impl RobustLaw {
         let p = &self.params;
         let rho = pose.distance_to_origin();
         let heading_ok = wrap_angle(pose.phi).abs() < p.heading_tolerance_deg.to_radians();
+        let behind = wrap_angle(alpha - std::f64::consts::PI).abs();
         match self.mode {
             Mode::Align | Mode::Drive if rho < p.position_tolerance_m => Mode::Rotate,
+            Mode::Align if self.turned > MAX_ALIGN_TURN => Mode::Rotate,
+            Mode::Reverse if pose.target_in_frame().y > -p.position_tolerance_m => Mode::Rotate,
             Mode::Align if alpha.abs() < p.drive_deg.to_radians() => Mode::Drive,
             Mode::Drive if alpha.abs() > p.align_deg.to_radians() => Mode::Align,
             Mode::Rotate if heading_ok => {
                 self.approaches += 1;
-                if rho > p.reapproach_m && self.approaches < MAX_APPROACHES {
-                    Mode::Align
-                } else {
+                if rho <= p.reapproach_m || self.approaches >= MAX_APPROACHES {
                     Mode::Done
+                } else if behind < p.align_deg.to_radians() {
+                    // Overshot: back onto the target rather than turn round. Turning in place
+                    // is where a miscalibrated camera misleads most (the bearings' errors
+                    // turn with the robot, and only at the target heading do they cancel).
+                    Mode::Reverse
+                } else {
+                    Mode::Align
                 }
             }
             m => m,
@@ -175,7 +191,7 @@ impl RobustLaw {
 
     /// Ends an approach that lingers near the target (see [`SETTLE`]).
     fn settle(&mut self, t: f64, pose: &Pose2) {
-        let approaching = matches!(self.mode, Mode::Align | Mode::Drive);
+        let approaching = matches!(self.mode, Mode::Align | Mode::Drive | Mode::Reverse);
         let near = pose.distance_to_origin() < SETTLE.0 * self.params.position_tolerance_m;
         if !(approaching && near) {
             self.near_since = None;
@@ -198,6 +214,11 @@ impl RobustLaw {
                 let v = p.v_max * (rho / p.slow_radius_m).min(1.0) * alpha.cos().max(0.0);
                 Velocity::new(v, turn(-p.k_alpha * alpha))
             }
+            Mode::Reverse => {
+                // Straight back, the heading kept: only the distance along it is corrected.
+                let ahead = pose.target_in_frame().y;
+                Velocity::new(p.v_max * (ahead / p.slow_radius_m).clamp(-1.0, 0.0), 0.0)
+            }
             Mode::Rotate => Velocity::new(0.0, turn(-p.k_phi * wrap_angle(pose.phi))),
             _ => Velocity::ZERO,
         }
@@ -215,6 +236,7 @@ impl Controller for RobustLaw {
         self.mode = Mode::Align;
         self.last = None;
         self.approaches = 0;
+        self.turned = 0.0;
         self.near_since = None;
         self.period_s = 0.0;
         self.odometry = Pose2::new(0.0, self.params.premotion_m, 0.0);
@@ -241,6 +263,10 @@ impl Controller for RobustLaw {
             self.mode = Mode::Done;
         }
         self.settle(t, &pose);
+        self.turned = match self.mode {
+            Mode::Align => self.turned + sent.omega.abs() * (t - t0),
+            _ => 0.0,
+        };
         self.mode = self.next_mode(&pose, alpha);
         let command = self.command(&pose, alpha);
         self.last = Some((t, command));
