@@ -13,20 +13,18 @@ fn omniservo(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// `omniservo sweep --measure images --dt 0.1 --json` with `args`: its JSON document.
+fn sweep_through_pictures(args: &[&str]) -> Value {
+    let mut all = vec!["sweep", "--measure", "images", "--dt", "0.1", "--json"];
+    all.extend(args);
+    let o = omniservo(&all);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 #[test]
 fn table1_starts_reach_the_target_through_pictures() {
-    let o = omniservo(&[
-        "sweep",
-        "--starts",
-        "table1",
-        "--measure",
-        "images",
-        "--dt",
-        "0.1",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let doc = sweep_through_pictures(&["--starts", "table1"]);
     let runs = doc["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 4);
     for r in runs {
@@ -51,20 +49,7 @@ fn table1_starts_reach_the_target_through_pictures() {
 /// written; the paper's law 1.00 cm): what a robot with a real camera gets.
 #[test]
 fn the_robust_law_through_pictures_ends_within_a_centimetre() {
-    let o = omniservo(&[
-        "sweep",
-        "--start",
-        "-5,-12,-30",
-        "--law",
-        "robust",
-        "--measure",
-        "images",
-        "--dt",
-        "0.1",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let doc = sweep_through_pictures(&["--start", "-5,-12,-30", "--law", "robust"]);
     let r = &doc["runs"][0];
     let (e, h) = (
         r["position_error_m"].as_f64().unwrap(),
