@@ -8,7 +8,7 @@
 //! depths come from every view at once, not from the initial ray alone, and the views'
 //! poses are unknowns, so no belief feeds its own map.
 
-use super::resect::Frame;
+use super::frame::Frame;
 use super::{bearing_residual, ray_direction, Bearing};
 use crate::geometry::{wrap_angle, Pose2};
 use nalgebra::{DMatrix, DVector, Point2, Vector2};

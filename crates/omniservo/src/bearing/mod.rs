@@ -1,6 +1,7 @@
 //! Bearings: the only measurement the method uses.
 
 mod bundle;
+mod frame;
 mod resect;
 mod three_view;
 mod triangulate;

@@ -1,6 +1,7 @@
+use super::frame::Frame;
 use super::{bearing_residual, Bearing};
 use crate::geometry::{wrap_angle, Pose2};
-use nalgebra::{Matrix3, Point2, Vector2, Vector3};
+use nalgebra::{Matrix3, Point2, Vector3};
 
 /// How bearing residuals are weighted in [`resect`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,36 +49,7 @@ struct Pair<'a> {
     measured: Bearing,
 }
 
-/// A pose's centre and axes, the rotation computed once for every point.
-pub(crate) struct Frame {
-    centre: Point2<f64>,
-    right: Vector2<f64>,
-    forward: Vector2<f64>,
-}
-
 impl Frame {
-    pub(crate) fn new(pose: &Pose2) -> Self {
-        let (right, forward) = pose.axes();
-        Self {
-            centre: pose.position(),
-            right,
-            forward,
-        }
-    }
-
-    /// The point in the pose's frame (right, forward), as [`Pose2::to_local`].
-    pub(crate) fn local(&self, p: &Point2<f64>) -> Vector2<f64> {
-        let d = p - self.centre;
-        Vector2::new(d.dot(&self.right), d.dot(&self.forward))
-    }
-
-    /// The gradient in (x, y, φ) of the bearing of a point seen at `l` (see [`bearing_gradient`]).
-    pub(crate) fn gradient(&self, l: Vector2<f64>) -> Vector3<f64> {
-        // dθ = (l_y dl_x − l_x dl_y)/ρ², dl = (r·dd, f·dd) with dd = −dC; ∂θ/∂φ = 1.
-        let g = -(self.right * l.y - self.forward * l.x) / l.norm_squared();
-        Vector3::new(g.x, g.y, 1.0)
-    }
-
     /// Measured minus predicted bearing.
     fn residual(&self, q: &Pair<'_>) -> f64 {
         bearing_residual(q.measured, self.local(q.point))
@@ -196,6 +168,7 @@ pub fn resect(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector2;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
