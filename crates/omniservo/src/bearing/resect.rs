@@ -51,11 +51,13 @@ struct Pair<'a> {
 
 impl Frame {
     /// Measured minus predicted bearing.
+    #[inline(always)]
     fn residual(&self, q: &Pair<'_>) -> f64 {
         bearing_residual(q.measured, self.local(q.point))
     }
 
     /// The residual and the predicted bearing's gradient in (x, y, φ).
+    #[inline(always)]
     fn linearize(&self, q: &Pair<'_>) -> (f64, Vector3<f64>) {
         let l = self.local(q.point);
         (bearing_residual(q.measured, l), self.gradient(l))

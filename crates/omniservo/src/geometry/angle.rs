@@ -42,20 +42,26 @@ pub fn angle_atan2(s: f64, c: f64) -> f64 {
     let z2 = z * z;
     // atan z = z Σ (−z²)^k / (2k + 1), to the first term below 2e-17 relative: k ≤ 7 for
     // |z| ≤ 1/8, fewer for the small residuals of a fit.
-    let terms = if z2 < 1e-9 {
-        2
+    let sum = if z2 < 1e-9 {
+        series::<2>(z2)
     } else if z2 < 1e-6 {
-        3
+        series::<3>(z2)
     } else if z2 < 1e-4 {
-        4
+        series::<4>(z2)
     } else {
-        8
+        series::<8>(z2)
     };
-    let mut sum = 0.0;
-    for inv in INVERSE_ODD[..terms].iter().rev() {
+    z * sum
+}
+
+/// Σ_{k<T} (−z²)^k / (2k + 1) by Horner's rule; a fixed length, so the loop unrolls.
+#[inline(always)]
+fn series<const T: usize>(z2: f64) -> f64 {
+    let mut sum = INVERSE_ODD[T - 1];
+    for inv in INVERSE_ODD[..T - 1].iter().rev() {
         sum = inv - z2 * sum;
     }
-    z * sum
+    sum
 }
 
 #[cfg(test)]
