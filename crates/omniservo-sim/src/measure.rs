@@ -1,7 +1,7 @@
 use crate::faults::{Mismatch, Spurious};
 use crate::scene::Scene;
 use nalgebra::{Point2, Vector2, Vector3};
-use omniservo::{Bearing, BearingTriplet, CameraModel, Pose2, UnifiedCamera};
+use omniservo::{Bearing, BearingTriplet, Pose2, UnifiedCamera};
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 
@@ -54,18 +54,17 @@ impl MeasurementModel {
     /// The view from `pose`.
     pub fn observe<R: Rng>(&self, pose: &Pose2, scene: &Scene, rng: &mut R) -> View {
         let noise = Normal::new(0.0, self.noise_px.max(0.0)).ok();
-        let mut pixels = Vec::with_capacity(scene.points.len());
-        let mut bearings = Vec::with_capacity(scene.points.len());
         let axes = pose.axes();
         let (camera, extraction) = (self.camera.projector(), self.extraction.projector());
-        // Each stage in a loop of its own: short iterations let the processor overlap
-        // several points' square roots and divisions.
-        pixels.extend(
-            scene
-                .points
-                .iter()
-                .map(|p| camera.project(&self.camera_point(pose, axes, p))),
-        );
+        // Each stage over all points (the camera's in lanes of four): short iterations let
+        // the processor overlap several points' square roots and divisions.
+        let local: Vec<Vector3<f64>> = scene
+            .points
+            .iter()
+            .map(|p| self.camera_point(pose, axes, p))
+            .collect();
+        let mut pixels = Vec::with_capacity(scene.points.len());
+        camera.project_all(&local, &mut pixels);
         for pixel in &mut pixels {
             *pixel = pixel.and_then(|px| {
                 let px = match noise {
@@ -77,11 +76,10 @@ impl MeasurementModel {
                 self.camera.in_image(&px).then_some(px)
             });
         }
-        let rays: Vec<_> = pixels
-            .iter()
-            .map(|px| px.and_then(|px| extraction.unproject(&px)))
-            .collect();
-        bearings.extend(rays.iter().map(|r| r.map(|r| Bearing::from_ray(&r))));
+        let mut rays = Vec::with_capacity(scene.points.len());
+        extraction.unproject_all(&pixels, &mut rays);
+        let mut bearings = Vec::with_capacity(scene.points.len());
+        Bearing::from_rays(&rays, &mut bearings);
         View { pixels, bearings }
     }
 }

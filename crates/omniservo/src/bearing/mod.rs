@@ -1,5 +1,6 @@
 //! Bearings: the only measurement the method uses.
 
+mod batch;
 mod bundle;
 mod frame;
 mod resect;

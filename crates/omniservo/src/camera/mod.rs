@@ -4,6 +4,7 @@
 //! the robot frame (x right, y forward, z up); a model owns any mirroring or rotation between
 //! its image axes and the robot axes, so nothing downstream knows about it.
 
+mod batch;
 mod preset;
 mod unified;
 

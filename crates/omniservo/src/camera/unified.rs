@@ -225,13 +225,13 @@ impl CameraModel for UnifiedCamera {
 /// once to map many points.
 #[derive(Debug, Clone, Copy)]
 pub struct Projector<'a> {
-    camera: &'a UnifiedCamera,
+    pub(super) camera: &'a UnifiedCamera,
     /// sin of the lowest and highest elevation (±∞ past the poles).
-    sin_band: (f64, f64),
+    pub(super) sin_band: (f64, f64),
     /// The model is one-to-one for unit rays with z above this (−min(ξ, 1/ξ)).
-    domain: f64,
+    pub(super) domain: f64,
     /// Whether the lens distortion is not zero.
-    distorted: bool,
+    pub(super) distorted: bool,
 }
 
 impl Projector<'_> {
