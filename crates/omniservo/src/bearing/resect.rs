@@ -64,23 +64,40 @@ impl Frame {
     }
 }
 
-fn gauss_newton(pairs: &[Pair<'_>], start: Pose2, loss: Loss) -> Option<Pose2> {
-    let mut pose = start;
-    let mut rows = Vec::with_capacity(pairs.len());
+/// A pair's residual and its predicted bearing's gradient at the current pose.
+type Row = (f64, Vector3<f64>);
+
+/// Every pair's row at `pose`, into `rows` (cleared first).
+fn linearize(pairs: &[Pair<'_>], pose: &Pose2, rows: &mut Vec<Row>) {
+    let frame = Frame::new(pose);
+    rows.clear();
+    rows.extend(pairs.iter().map(|q| frame.linearize(q)));
+}
+
+/// Gauss–Newton from `pose`, where `rows` hold the pairs' linearization; on return `rows`
+/// hold it at the returned pose. A step below [`CONVERGED`] is not taken: the pose is then
+/// that close to the optimum, and its rows serve the trim and the final residuals as they
+/// are, with no pass over the points to recompute them.
+fn gauss_newton(
+    pairs: &[Pair<'_>],
+    mut pose: Pose2,
+    loss: Loss,
+    rows: &mut Vec<Row>,
+) -> Option<Pose2> {
     for _ in 0..MAX_ITERATIONS {
-        let frame = Frame::new(&pose);
-        // Linearized in a loop of their own, weighted and summed in another: short loop
-        // bodies let the processor overlap several points' divisions.
-        rows.clear();
-        rows.extend(pairs.iter().map(|q| frame.linearize(q)));
+        // Weighted and summed in a loop of their own (see `linearize`): short loop bodies
+        // let the processor overlap several points' divisions.
         let mut h = Matrix3::zeros();
         let mut g = Vector3::zeros();
-        for &(r, j) in &rows {
+        for &(r, j) in rows.iter() {
             let w = loss.weight(r);
             h += j * j.transpose() * w;
             g += j * (r * w);
         }
         let step = h.cholesky()?.solve(&g);
+        if step.norm() < CONVERGED {
+            break;
+        }
         pose = Pose2::new(
             pose.x + step.x,
             pose.y + step.y,
@@ -89,26 +106,31 @@ fn gauss_newton(pairs: &[Pair<'_>], start: Pose2, loss: Loss) -> Option<Pose2> {
         if !pose.is_finite() {
             return None;
         }
-        if step.norm() < CONVERGED {
-            break;
-        }
+        linearize(pairs, &pose, rows);
     }
     Some(pose)
 }
 
+/// Each pair's residual from its row, at the pair's index in `residuals`.
+fn scatter(pairs: &[Pair<'_>], rows: &[Row], residuals: &mut [f64]) {
+    for (q, (r, _)) in pairs.iter().zip(rows) {
+        residuals[q.index] = *r;
+    }
+}
+
 /// The final pass's limit on |residual| (see [`TRIM`]): at most `TRIM` Cauchy scales.
-fn trim_limit(residuals: &[f64], scale: f64) -> f64 {
+fn trim_limit(residuals: impl ExactSizeIterator<Item = f64> + Clone, scale: f64) -> f64 {
     let scaled = |r: f64| TRIM * (1.4826 * r.abs());
     // Clean data: most residuals are under the floor, and the median need not be found.
     let mid = residuals.len() / 2;
     let small = residuals
-        .iter()
-        .filter(|&&r| scaled(r) <= MIN_TRIM_RAD)
+        .clone()
+        .filter(|&r| scaled(r) <= MIN_TRIM_RAD)
         .count();
     let limit = if small > mid {
         MIN_TRIM_RAD
     } else {
-        let mut abs: Vec<f64> = residuals.iter().map(|r| r.abs()).collect();
+        let mut abs: Vec<f64> = residuals.map(f64::abs).collect();
         scaled(*abs.select_nth_unstable_by(mid, f64::total_cmp).1).max(MIN_TRIM_RAD)
     };
     limit.min(TRIM * scale)
@@ -139,32 +161,47 @@ pub fn resect(
     if pairs.len() < 3 || !start.is_finite() {
         return None;
     }
-    let mut pose = gauss_newton(&pairs, start, loss)?;
-    if let Loss::Cauchy { scale } = loss {
-        // The Cauchy loss never quite lets go of a wrong bearing: finish with plain least
-        // squares on the bearings within TRIM robust standard deviations (MAD), at most
-        // TRIM Cauchy scales.
-        let frame = Frame::new(&pose);
-        let residuals: Vec<f64> = pairs.iter().map(|q| frame.residual(q)).collect();
-        let limit = trim_limit(&residuals, scale);
-        let mut kept: Vec<Pair<'_>> = Vec::with_capacity(pairs.len());
-        kept.extend(
-            pairs
-                .iter()
-                .zip(&residuals)
-                .filter(|(_, r)| r.abs() < limit)
-                .map(|(q, _)| *q),
-        );
-        if kept.len() >= 3 {
-            pose = gauss_newton(&kept, pose, Loss::Squared)?;
+    let mut rows = Vec::with_capacity(pairs.len());
+    linearize(&pairs, &start, &mut rows);
+    let pose = gauss_newton(&pairs, start, loss, &mut rows)?;
+    let mut residuals = vec![f64::NAN; points.len()];
+    let Loss::Cauchy { scale } = loss else {
+        scatter(&pairs, &rows, &mut residuals);
+        return Some(Resection { pose, residuals });
+    };
+    // The Cauchy loss never quite lets go of a wrong bearing: finish with plain least
+    // squares on the bearings within TRIM robust standard deviations (MAD), at most TRIM
+    // Cauchy scales.
+    let limit = trim_limit(rows.iter().map(|(r, _)| *r), scale);
+    let (mut kept, mut kept_rows) = (Vec::with_capacity(pairs.len()), Vec::new());
+    for (q, row) in pairs.iter().zip(&rows) {
+        if row.0.abs() < limit {
+            kept.push(*q);
+            kept_rows.push(*row);
         }
     }
-    let mut residuals = vec![f64::NAN; points.len()];
-    let frame = Frame::new(&pose);
-    for q in &pairs {
-        residuals[q.index] = frame.residual(q);
+    if kept.len() < 3 {
+        scatter(&pairs, &rows, &mut residuals);
+        return Some(Resection { pose, residuals });
     }
-    Some(Resection { pose, residuals })
+    let last = gauss_newton(&kept, pose, Loss::Squared, &mut kept_rows)?;
+    if last == pose {
+        // No step taken: the first pass's rows are every pair's residual at the pose.
+        scatter(&pairs, &rows, &mut residuals);
+    } else {
+        // The last pass's rows are the kept pairs' residuals there; the rest are computed.
+        scatter(&kept, &kept_rows, &mut residuals);
+        let frame = Frame::new(&last);
+        for (q, (r, _)) in pairs.iter().zip(&rows) {
+            if r.abs() >= limit || r.is_nan() {
+                residuals[q.index] = frame.residual(q);
+            }
+        }
+    }
+    Some(Resection {
+        pose: last,
+        residuals,
+    })
 }
 
 #[cfg(test)]
@@ -253,7 +290,7 @@ mod tests {
             sorted.sort_by(f64::total_cmp);
             let median = sorted[sorted.len() / 2];
             let expected = (TRIM * 1.4826 * median).max(MIN_TRIM_RAD).min(TRIM * scale);
-            let got = trim_limit(&residuals, scale);
+            let got = trim_limit(residuals.iter().copied(), scale);
             proptest::prop_assert!((got - expected).abs() <= 1e-15, "{got} vs {expected}");
         }
     }
@@ -293,6 +330,32 @@ mod tests {
         );
         let plain = resect(&points, &b, start, Loss::Squared).unwrap();
         assert!((plain.pose.position() - truth.position()).norm() > 1e-2);
+    }
+
+    /// The residuals handed back are those of the pose handed back, whichever pass's
+    /// linearization they were read from (noise and wrong bearings, so that some are trimmed
+    /// and the last pass steps).
+    #[test]
+    fn the_residuals_are_those_of_the_returned_pose() {
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        for trial in 0..40 {
+            let points = scene(&mut rng, 30);
+            let truth = Pose2::new(rng.random_range(-3.0..3.0), -5.0, 0.4);
+            let mut b: Vec<_> = points
+                .iter()
+                .map(|p| Bearing::of_point(&truth, p).turned(rng.random_range(-2e-3..2e-3)))
+                .collect();
+            for x in b.iter_mut().take(trial % 8) {
+                *x = Bearing::new(rng.random_range(-3.0..3.0));
+            }
+            let start = Pose2::new(truth.x + 0.05, truth.y - 0.05, truth.phi + 0.02);
+            let r = resect(&points, &b, start, Loss::Cauchy { scale: 0.01 }).unwrap();
+            let frame = Frame::new(&r.pose);
+            for ((p, m), got) in points.iter().zip(&b).zip(&r.residuals) {
+                let want = bearing_residual(*m, frame.local(p));
+                assert!((got - want).abs() < 1e-12, "trial {trial}: {got} vs {want}");
+            }
+        }
     }
 
     #[test]
