@@ -9,7 +9,7 @@ mod triangulate;
 mod triplet;
 
 pub use bundle::{Bundle, View};
-pub use resect::{resect, Loss, Resection};
+pub use resect::{resect, Loss, Resection, Resector};
 pub use three_view::{refine_three_view, ThreeView};
 pub use triangulate::{ray_direction, triangulate, Triangulated};
 pub use triplet::BearingTriplet;

@@ -43,23 +43,23 @@ const MIN_TRIM_RAD: f64 = 2e-3;
 
 /// One point with its measured bearing.
 #[derive(Debug, Clone, Copy)]
-struct Pair<'a> {
+struct Pair {
     index: usize,
-    point: &'a Point2<f64>,
+    point: Point2<f64>,
     measured: Bearing,
 }
 
 impl Frame {
     /// Measured minus predicted bearing.
     #[inline(always)]
-    fn residual(&self, q: &Pair<'_>) -> f64 {
-        bearing_residual(q.measured, self.local(q.point))
+    fn residual(&self, q: &Pair) -> f64 {
+        bearing_residual(q.measured, self.local(&q.point))
     }
 
     /// The residual and the predicted bearing's gradient in (x, y, φ).
     #[inline(always)]
-    fn linearize(&self, q: &Pair<'_>) -> (f64, Vector3<f64>) {
-        let l = self.local(q.point);
+    fn linearize(&self, q: &Pair) -> (f64, Vector3<f64>) {
+        let l = self.local(&q.point);
         (bearing_residual(q.measured, l), self.gradient(l))
     }
 }
@@ -68,7 +68,7 @@ impl Frame {
 type Row = (f64, Vector3<f64>);
 
 /// Every pair's row at `pose`, into `rows` (cleared first).
-fn linearize(pairs: &[Pair<'_>], pose: &Pose2, rows: &mut Vec<Row>) {
+fn linearize(pairs: &[Pair], pose: &Pose2, rows: &mut Vec<Row>) {
     let frame = Frame::new(pose);
     rows.clear();
     rows.extend(pairs.iter().map(|q| frame.linearize(q)));
@@ -78,12 +78,7 @@ fn linearize(pairs: &[Pair<'_>], pose: &Pose2, rows: &mut Vec<Row>) {
 /// hold it at the returned pose. A step below [`CONVERGED`] is not taken: the pose is then
 /// that close to the optimum, and its rows serve the trim and the final residuals as they
 /// are, with no pass over the points to recompute them.
-fn gauss_newton(
-    pairs: &[Pair<'_>],
-    mut pose: Pose2,
-    loss: Loss,
-    rows: &mut Vec<Row>,
-) -> Option<Pose2> {
+fn gauss_newton(pairs: &[Pair], mut pose: Pose2, loss: Loss, rows: &mut Vec<Row>) -> Option<Pose2> {
     for _ in 0..MAX_ITERATIONS {
         // Weighted and summed in a loop of their own (see `linearize`): short loop bodies
         // let the processor overlap several points' divisions.
@@ -112,7 +107,7 @@ fn gauss_newton(
 }
 
 /// Each pair's residual from its row, at the pair's index in `residuals`.
-fn scatter(pairs: &[Pair<'_>], rows: &[Row], residuals: &mut [f64]) {
+fn scatter(pairs: &[Pair], rows: &[Row], residuals: &mut [f64]) {
     for (q, (r, _)) in pairs.iter().zip(rows) {
         residuals[q.index] = *r;
     }
@@ -145,63 +140,103 @@ pub fn resect(
     start: Pose2,
     loss: Loss,
 ) -> Option<Resection> {
-    let mut pairs: Vec<Pair<'_>> = Vec::with_capacity(points.len());
-    pairs.extend(
-        points
-            .iter()
-            .zip(bearings)
-            .enumerate()
-            .filter(|(_, (p, b))| p.x.is_finite() && p.y.is_finite() && b.is_finite())
-            .map(|(index, (point, b))| Pair {
-                index,
-                point,
-                measured: *b,
-            }),
-    );
-    if pairs.len() < 3 || !start.is_finite() {
-        return None;
+    let mut resector = Resector::default();
+    let pose = resector.resect(points, bearings, start, loss)?;
+    Some(Resection {
+        pose,
+        residuals: resector.residuals,
+    })
+}
+
+/// [`resect`] with its buffers kept from call to call: a localizer resects at every frame,
+/// and five allocations a call were a twentieth of a closed-loop run.
+#[derive(Debug, Clone, Default)]
+pub struct Resector {
+    pairs: Vec<Pair>,
+    rows: Vec<Row>,
+    kept: Vec<Pair>,
+    kept_rows: Vec<Row>,
+    residuals: Vec<f64>,
+}
+
+impl Resector {
+    /// Measured minus predicted bearing per point at the last pose returned (NaN for a
+    /// point or bearing that is not finite), radians.
+    pub fn residuals(&self) -> &[f64] {
+        &self.residuals
     }
-    let mut rows = Vec::with_capacity(pairs.len());
-    linearize(&pairs, &start, &mut rows);
-    let pose = gauss_newton(&pairs, start, loss, &mut rows)?;
-    let mut residuals = vec![f64::NAN; points.len()];
-    let Loss::Cauchy { scale } = loss else {
-        scatter(&pairs, &rows, &mut residuals);
-        return Some(Resection { pose, residuals });
-    };
-    // The Cauchy loss never quite lets go of a wrong bearing: finish with plain least
-    // squares on the bearings within TRIM robust standard deviations (MAD), at most TRIM
-    // Cauchy scales.
-    let limit = trim_limit(rows.iter().map(|(r, _)| *r), scale);
-    let (mut kept, mut kept_rows) = (Vec::with_capacity(pairs.len()), Vec::new());
-    for (q, row) in pairs.iter().zip(&rows) {
-        if row.0.abs() < limit {
-            kept.push(*q);
-            kept_rows.push(*row);
+
+    /// As [`resect`]; the residuals are in [`Resector::residuals`] until the next call.
+    pub fn resect(
+        &mut self,
+        points: &[Point2<f64>],
+        bearings: &[Bearing],
+        start: Pose2,
+        loss: Loss,
+    ) -> Option<Pose2> {
+        let Self {
+            pairs,
+            rows,
+            kept,
+            kept_rows,
+            residuals,
+        } = self;
+        residuals.clear();
+        residuals.resize(points.len(), f64::NAN);
+        pairs.clear();
+        pairs.extend(
+            points
+                .iter()
+                .zip(bearings)
+                .enumerate()
+                .filter(|(_, (p, b))| p.x.is_finite() && p.y.is_finite() && b.is_finite())
+                .map(|(index, (point, b))| Pair {
+                    index,
+                    point: *point,
+                    measured: *b,
+                }),
+        );
+        if pairs.len() < 3 || !start.is_finite() {
+            return None;
         }
-    }
-    if kept.len() < 3 {
-        scatter(&pairs, &rows, &mut residuals);
-        return Some(Resection { pose, residuals });
-    }
-    let last = gauss_newton(&kept, pose, Loss::Squared, &mut kept_rows)?;
-    if last == pose {
-        // No step taken: the first pass's rows are every pair's residual at the pose.
-        scatter(&pairs, &rows, &mut residuals);
-    } else {
-        // The last pass's rows are the kept pairs' residuals there; the rest are computed.
-        scatter(&kept, &kept_rows, &mut residuals);
-        let frame = Frame::new(&last);
-        for (q, (r, _)) in pairs.iter().zip(&rows) {
-            if r.abs() >= limit || r.is_nan() {
-                residuals[q.index] = frame.residual(q);
+        linearize(pairs, &start, rows);
+        let pose = gauss_newton(pairs, start, loss, rows)?;
+        let Loss::Cauchy { scale } = loss else {
+            scatter(pairs, rows, residuals);
+            return Some(pose);
+        };
+        // The Cauchy loss never quite lets go of a wrong bearing: finish with plain least
+        // squares on the bearings within TRIM robust standard deviations (MAD), at most TRIM
+        // Cauchy scales.
+        let limit = trim_limit(rows.iter().map(|(r, _)| *r), scale);
+        kept.clear();
+        kept_rows.clear();
+        for (q, row) in pairs.iter().zip(rows.iter()) {
+            if row.0.abs() < limit {
+                kept.push(*q);
+                kept_rows.push(*row);
             }
         }
+        if kept.len() < 3 {
+            scatter(pairs, rows, residuals);
+            return Some(pose);
+        }
+        let last = gauss_newton(kept, pose, Loss::Squared, kept_rows)?;
+        if last == pose {
+            // No step taken: the first pass's rows are every pair's residual at the pose.
+            scatter(pairs, rows, residuals);
+        } else {
+            // The last pass's rows are the kept pairs' residuals there; the rest are computed.
+            scatter(kept, kept_rows, residuals);
+            let frame = Frame::new(&last);
+            for (q, (r, _)) in pairs.iter().zip(rows.iter()) {
+                if r.abs() >= limit || r.is_nan() {
+                    residuals[q.index] = frame.residual(q);
+                }
+            }
+        }
+        Some(last)
     }
-    Some(Resection {
-        pose: last,
-        residuals,
-    })
 }
 
 #[cfg(test)]
@@ -257,7 +292,7 @@ mod tests {
             let b = rng.random_range(-3.1..3.1);
             let q = Pair {
                 index: 0,
-                point: &p,
+                point: p,
                 measured: Bearing::new(b),
             };
             let frame = Frame::new(&pose);

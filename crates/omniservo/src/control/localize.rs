@@ -15,7 +15,7 @@ use super::map::Map;
 use super::records::Records;
 use super::{Observation, ParamError};
 use crate::bearing::{bearing_residual, Bearing, BearingTriplet};
-use crate::bearing::{ray_direction, refine_three_view, resect, triangulate, Loss};
+use crate::bearing::{ray_direction, refine_three_view, triangulate, Loss, Resector};
 use crate::geometry::{wrap_angle, Pose2, Velocity};
 use crate::robot::Unicycle;
 use crate::tensor::{score_cheirality, TensorGeometry};
@@ -181,6 +181,7 @@ struct Resected {
     used: Vec<usize>,
     points: Vec<Point2<f64>>,
     bearings: Vec<Bearing>,
+    resector: Resector,
 }
 
 fn pose_gap(a: &Pose2, b: &Pose2) -> f64 {
@@ -481,6 +482,7 @@ impl Localizer {
             mut used,
             mut points,
             mut bearings,
+            mut resector,
         } = std::mem::take(&mut self.resected);
         used.clear();
         points.clear();
@@ -495,18 +497,21 @@ impl Localizer {
         let loss = Loss::Cauchy {
             scale: self.params.cauchy_rad,
         };
-        let r = resect(&points, &bearings, start, loss);
-        for (&id, res) in used.iter().zip(r.iter().flat_map(|r| &r.residuals)) {
-            if res.is_finite() {
-                self.records.record(id, *res);
+        let pose = resector.resect(&points, &bearings, start, loss);
+        if pose.is_some() {
+            for (&id, res) in used.iter().zip(resector.residuals()) {
+                if res.is_finite() {
+                    self.records.record(id, *res);
+                }
             }
         }
         self.resected = Resected {
             used,
             points,
             bearings,
+            resector,
         };
-        r.map(|r| r.pose)
+        pose
     }
 }
 
