@@ -76,10 +76,8 @@ impl MeasurementModel {
                 self.camera.in_image(&px).then_some(px)
             });
         }
-        let mut rays = Vec::with_capacity(scene.points.len());
-        extraction.unproject_all(&pixels, &mut rays);
         let mut bearings = Vec::with_capacity(scene.points.len());
-        Bearing::from_rays(&rays, &mut bearings);
+        Bearing::from_pixels(&extraction, &pixels, &mut bearings);
         View { pixels, bearings }
     }
 }

@@ -3,26 +3,22 @@
 //! roots waited on each other (a quarter of a closed-loop run). Written with `wide`'s lanes
 //! because no crate maps points through this model in batches.
 //!
-//! Bit for bit the scalar [`CameraModel`] maps: each lane does the same IEEE operations in
-//! the same order. A camera with distortion or a rotated mount takes the scalar maps.
+//! The same maps as [`CameraModel`]'s to rounding, with fewer operations: a projection
+//! divides once (m = p_xy / (p_z + ξ‖p‖)), and a pixel's horizontal direction is that of
+//! its point on the normalized plane, whose radius alone decides whether the mirror shows
+//! it (the radius falls monotonically with the elevation over the model's domain). A camera
+//! with distortion or a rotated mount takes the scalar maps.
 
 use super::unified::Projector;
 use super::CameraModel;
 use crate::geometry::lanes::{gather, is_set, LANES};
-use nalgebra::{Point2, Unit, Vector3};
+use nalgebra::{Point2, Vector2, Vector3};
 use wide::f64x4;
 
 impl Projector<'_> {
-    /// Whether the batch maps apply: the scalar maps' plain path, no distortion, no rotation.
+    /// Whether the batch maps apply: no distortion, no rotation, a band above the domain.
     fn batchable(&self) -> bool {
-        !self.distorted && self.camera.axes.rotation == 0.0
-    }
-
-    /// Lanes in the model's domain and the mirror's band (as the scalar `sees`).
-    fn sees_lanes(&self, z: f64x4) -> f64x4 {
-        z.simd_gt(f64x4::splat(self.domain))
-            & z.simd_ge(f64x4::splat(self.sin_band.0))
-            & z.simd_le(f64x4::splat(self.sin_band.1))
+        !self.distorted && self.camera.axes.rotation == 0.0 && self.sin_band.1 > self.domain
     }
 
     /// `x` mirrored (u → −u) if the mount is.
@@ -34,7 +30,27 @@ impl Projector<'_> {
         }
     }
 
-    /// [`CameraModel::project`] of every point, into `out` (cleared first).
+    /// The squared radii on the normalized plane between which the mirror shows a point:
+    /// the band's elevations (inclusive) and the model's domain (exclusive).
+    fn radius_band(&self) -> (f64, f64, f64) {
+        let xi = self.camera.xi;
+        let r2 = |s: f64| (1.0 - s * s) / ((s + xi) * (s + xi));
+        let (lo, hi) = self.sin_band;
+        let inner = if hi.is_finite() { r2(hi) } else { 0.0 };
+        let outer = if lo.is_finite() && lo > self.domain {
+            r2(lo)
+        } else {
+            f64::INFINITY
+        };
+        let domain = if xi > 1.0 {
+            1.0 / (xi * xi - 1.0)
+        } else {
+            f64::INFINITY
+        };
+        (inner, outer, domain)
+    }
+
+    /// [`CameraModel::project`] of every point (to rounding), into `out` (cleared first).
     pub fn project_all(&self, points: &[Vector3<f64>], out: &mut Vec<Option<Point2<f64>>>) {
         out.clear();
         if !self.batchable() {
@@ -54,60 +70,64 @@ impl Projector<'_> {
         let c = self.camera;
         let n = (x * x + y * y + z * z).sqrt();
         let finite = n.simd_gt(f64x4::ZERO) & n.simd_lt(f64x4::splat(f64::INFINITY));
-        let (sx, sy, sz) = (x / n, y / n, z / n);
-        let d = sz + f64x4::splat(c.xi);
-        let (mx, my) = (self.mirror(sx) / d, sy / d);
-        let u = f64x4::splat(c.u0) + f64x4::splat(c.gamma_u) * mx;
-        let v = f64x4::splat(c.v0) + f64x4::splat(c.gamma_v) * my;
+        // The unit ray's z against the band, times the norm.
+        let (lo, hi) = self.sin_band;
+        let sees = z.simd_gt(f64x4::splat(self.domain) * n)
+            & z.simd_ge(f64x4::splat(lo) * n)
+            & z.simd_le(f64x4::splat(hi) * n);
+        let inv = f64x4::ONE / (z + f64x4::splat(c.xi) * n);
+        let u = f64x4::splat(c.u0) + f64x4::splat(c.gamma_u) * (self.mirror(x) * inv);
+        let v = f64x4::splat(c.v0) + f64x4::splat(c.gamma_v) * (y * inv);
         let (w, h) = (f64::from(c.width) - 1.0, f64::from(c.height) - 1.0);
         let inside = u.simd_ge(f64x4::ZERO)
             & v.simd_ge(f64x4::ZERO)
             & u.simd_le(f64x4::splat(w))
             & v.simd_le(f64x4::splat(h));
-        (u, v, finite & self.sees_lanes(sz) & inside)
+        (u, v, finite & sees & inside)
     }
 
-    /// [`CameraModel::unproject`] of every pixel (`None` stays `None`), into `out`
-    /// (cleared first).
-    pub fn unproject_all(
+    /// The unit horizontal direction (right, forward) of every pixel's ray, in order — its
+    /// azimuth, all a bearing needs — or `None` where [`CameraModel::unproject`] has no ray
+    /// (to rounding at the band's edges).
+    pub fn for_each_direction(
         &self,
         pixels: &[Option<Point2<f64>>],
-        out: &mut Vec<Option<Unit<Vector3<f64>>>>,
+        mut each: impl FnMut(Option<Vector2<f64>>),
     ) {
-        out.clear();
+        let scalar = |p: &Option<Point2<f64>>| {
+            let r = self.unproject(&(*p)?)?;
+            let n = r.x.hypot(r.y);
+            Some(Vector2::new(r.x / n, r.y / n))
+        };
         if !self.batchable() {
-            out.extend(pixels.iter().map(|p| p.and_then(|p| self.unproject(&p))));
+            pixels.iter().map(scalar).for_each(each);
             return;
         }
         let c = self.camera;
+        let (inner, outer, domain) = self.radius_band();
         for chunk in pixels.chunks(LANES) {
-            let centre = [c.u0, c.v0];
+            let centre = [c.u0 + 1.0, c.v0];
             let [u, v] = gather(chunk, centre, |p| p.map_or(centre, |p| [p.x, p.y]));
-            let (x, y, z, ok) = self.unproject_lanes(u, v);
-            let (x, y, z) = (x.to_array(), y.to_array(), z.to_array());
-            out.extend(chunk.iter().enumerate().map(|(i, p)| {
-                let ray = Vector3::new(x[i], y[i], z[i]);
-                p.and_then(|_| is_set(ok, i).then(|| Unit::new_unchecked(ray)))
-            }));
+            let mx = self.mirror((u - f64x4::splat(c.u0)) / f64x4::splat(c.gamma_u));
+            let my = (v - f64x4::splat(c.v0)) / f64x4::splat(c.gamma_v);
+            let r2 = mx * mx + my * my;
+            let shown = r2.simd_ge(f64x4::splat(inner))
+                & r2.simd_le(f64x4::splat(outer))
+                & r2.simd_lt(f64x4::splat(domain));
+            // Squares that under- or overflow (the zenith, a far-off pixel) are left to
+            // the scalar map.
+            let normal = r2.simd_ge(f64x4::splat(f64::MIN_POSITIVE))
+                & r2.simd_lt(f64x4::splat(f64::INFINITY));
+            let n = r2.sqrt();
+            let (x, y) = ((mx / n).to_array(), (my / n).to_array());
+            for (i, p) in chunk.iter().enumerate() {
+                each(match p {
+                    None => None,
+                    Some(_) if !is_set(normal, i) => scalar(p),
+                    Some(_) => is_set(shown, i).then(|| Vector2::new(x[i], y[i])),
+                });
+            }
         }
-    }
-
-    /// The unit rays of four pixels and the mask of those the model maps.
-    fn unproject_lanes(&self, u: f64x4, v: f64x4) -> (f64x4, f64x4, f64x4, f64x4) {
-        let c = self.camera;
-        let inf = f64x4::splat(f64::INFINITY);
-        let finite = u.abs().simd_lt(inf) & v.abs().simd_lt(inf);
-        let xi = f64x4::splat(c.xi);
-        let mx = (u - f64x4::splat(c.u0)) / f64x4::splat(c.gamma_u);
-        let my = (v - f64x4::splat(c.v0)) / f64x4::splat(c.gamma_v);
-        let r2 = mx * mx + my * my;
-        let disc = f64x4::ONE + f64x4::splat(1.0 - c.xi * c.xi) * r2;
-        let eta = (xi + disc.sqrt()) / (r2 + f64x4::ONE);
-        let (x, y, z) = (self.mirror(eta * mx), eta * my, eta - xi);
-        let n = (x * x + y * y + z * z).sqrt();
-        let (x, y, z) = (x / n, y / n, z / n);
-        let ok = finite & disc.simd_ge(f64x4::ZERO) & self.sees_lanes(z);
-        (x, y, z, ok)
     }
 }
 
@@ -133,12 +153,63 @@ mod tests {
         out
     }
 
-    fn bits_p(p: Option<Point2<f64>>) -> Option<[u64; 2]> {
-        p.map(|p| [p.x.to_bits(), p.y.to_bits()])
+    /// Whether a ray's elevation is within 1e-9 of the band's edges, where rounding may
+    /// decide either way.
+    fn at_an_edge(camera: &UnifiedCamera, ray: &Vector3<f64>) -> bool {
+        let e = UnifiedCamera::elevation(ray);
+        (e - camera.min_elevation).abs() < 1e-9 || (e - camera.max_elevation).abs() < 1e-9
     }
 
-    fn bits_r(r: Option<Unit<Vector3<f64>>>) -> Option<[u64; 3]> {
-        r.map(|r| [r.x.to_bits(), r.y.to_bits(), r.z.to_bits()])
+    fn check_projection(camera: &UnifiedCamera, points: &[Vector3<f64>]) -> usize {
+        let p = camera.projector();
+        let mut out = Vec::new();
+        p.project_all(points, &mut out);
+        assert_eq!(out.len(), points.len());
+        let mut seen = 0;
+        for (q, got) in points.iter().zip(&out) {
+            match (got, p.project(q)) {
+                (Some(a), Some(b)) => {
+                    assert!((a - b).norm() < 1e-9, "{q:?}: {a} vs {b}");
+                    seen += 1;
+                }
+                (None, None) => {}
+                (a, b) => assert!(at_an_edge(camera, q), "{q:?}: {a:?} vs {b:?}"),
+            }
+        }
+        seen
+    }
+
+    fn check_directions(camera: &UnifiedCamera, pixels: &[Option<Point2<f64>>]) -> usize {
+        let p = camera.projector();
+        let mut out = Vec::new();
+        p.for_each_direction(pixels, |d| out.push(d));
+        assert_eq!(out.len(), pixels.len());
+        let mut seen = 0;
+        for (px, got) in pixels.iter().zip(&out) {
+            let ray = px.and_then(|px| p.unproject(&px));
+            match (got, ray) {
+                (Some(d), Some(r)) => {
+                    let want = r.xy().normalize();
+                    // A ray straight up has no direction, in either map.
+                    let same = (d - want).norm() < 1e-12 || (d.x.is_nan() && want.x.is_nan());
+                    assert!(same, "{px:?}: {d} vs {want}");
+                    seen += 1;
+                }
+                (None, None) => {}
+                (Some(_), None) => {
+                    // A direction where the model has no ray: only at an edge of the band.
+                    let m = px.unwrap();
+                    let mx = (m.x - camera.u0) / camera.gamma_u;
+                    let my = (m.y - camera.v0) / camera.gamma_v;
+                    let r2 = mx * mx + my * my;
+                    let (inner, outer, domain) = p.radius_band();
+                    let near = |b: f64| (r2 - b).abs() <= 1e-9 * b;
+                    assert!(near(inner) || near(outer) || near(domain), "{px:?}: {r2}");
+                }
+                (None, Some(r)) => assert!(at_an_edge(camera, &r), "{px:?}: {r:?}"),
+            }
+        }
+        seen
     }
 
     /// A ring of points around the camera, most of them on the image.
@@ -151,21 +222,15 @@ mod tests {
             })
             .collect();
         for camera in cameras() {
-            let p = camera.projector();
-            let (mut pixels, mut rays) = (Vec::new(), Vec::new());
-            p.project_all(&points, &mut pixels);
-            p.unproject_all(&pixels, &mut rays);
-            let seen = pixels.iter().flatten().count();
-            assert!(seen > 50, "{seen} of {} on the image", points.len());
-            for ((q, px), ray) in points.iter().zip(&pixels).zip(&rays) {
-                assert_eq!(bits_p(*px), bits_p(p.project(q)));
-                assert_eq!(bits_r(*ray), bits_r(px.and_then(|px| p.unproject(&px))));
-            }
+            assert!(check_projection(&camera, &points) > 50);
+            let mut pixels = Vec::new();
+            camera.projector().project_all(&points, &mut pixels);
+            assert!(check_directions(&camera, &pixels) > 50);
         }
     }
 
     proptest! {
-        /// Every lane, chunk tail and edge case as the scalar projection, bit for bit.
+        /// Every lane, chunk tail and edge case as the scalar projection, to rounding.
         #[test]
         fn projecting_in_lanes_is_the_scalar_projection(
             points in prop::collection::vec((-20.0..20.0f64, -20.0..20.0f64, -3.0..3.0f64), 0..11),
@@ -176,19 +241,13 @@ mod tests {
             points.push(Vector3::new(odd[0], odd[1], odd[2]));
             points.push(Vector3::zeros());
             for camera in cameras() {
-                let p = camera.projector();
-                let mut out = Vec::new();
-                p.project_all(&points, &mut out);
-                prop_assert_eq!(out.len(), points.len());
-                for (q, got) in points.iter().zip(&out) {
-                    prop_assert_eq!(bits_p(*got), bits_p(p.project(q)), "{:?}", q);
-                }
+                check_projection(&camera, &points);
             }
         }
 
-        /// Every pixel, on and off the mirror, as the scalar unprojection, bit for bit.
+        /// Every pixel, on and off the mirror, as the scalar unprojection's direction.
         #[test]
-        fn unprojecting_in_lanes_is_the_scalar_unprojection(
+        fn directions_in_lanes_are_the_scalar_rays_directions(
             pixels in prop::collection::vec(prop::option::of((-100.0..1200.0f64, -100.0..1200.0f64)), 0..11),
             odd in prop::sample::select(vec![f64::NAN, f64::INFINITY, -f64::INFINITY, 1e300]),
         ) {
@@ -196,15 +255,8 @@ mod tests {
                 pixels.iter().map(|p| p.map(|(u, v)| Point2::new(u, v))).collect();
             pixels.push(Some(Point2::new(odd, 10.0)));
             for camera in cameras() {
-                let p = camera.projector();
                 pixels.push(Some(camera.principal_point()));
-                let mut out = Vec::new();
-                p.unproject_all(&pixels, &mut out);
-                prop_assert_eq!(out.len(), pixels.len());
-                for (px, got) in pixels.iter().zip(&out) {
-                    let want = px.and_then(|px| p.unproject(&px));
-                    prop_assert_eq!(bits_r(*got), bits_r(want), "{:?}", px);
-                }
+                check_directions(&camera, &pixels);
             }
         }
     }
