@@ -19,7 +19,6 @@ pub struct ThreeView {
 type P5 = SVector<f64, 5>;
 
 const ITERATIONS: usize = 10;
-const STEP: f64 = 1e-6;
 /// Rays closer than this (|sin|) to parallel triangulate no point.
 const MIN_RAY_SIN: f64 = 0.03;
 
@@ -65,9 +64,10 @@ impl Frames {
         }
     }
 
-    /// The current-view residual of one triplet: its point triangulated from the target and
-    /// initial rays (Cramer's rule), seen from the current pose.
-    fn residual(&self, r: &Rays) -> Option<f64> {
+    /// One triplet's point triangulated from the target and initial rays (Cramer's rule):
+    /// its depth along the target ray, the initial ray's world direction and the system's
+    /// determinant; `None` for rays too close to parallel or meeting behind a camera.
+    fn triangulate(&self, r: &Rays) -> Option<(f64, Vector2<f64>, f64)> {
         let (right, fwd) = self.initial_axes;
         let d = right * r.initial.x + fwd * r.initial.y;
         let det = d.x * r.target.y - d.y * r.target.x;
@@ -78,17 +78,43 @@ impl Frames {
         let q = self.initial.coords;
         let lambda_t = (q.y * d.x - q.x * d.y) / det;
         let lambda_i = (r.target.x * q.y - r.target.y * q.x) / det;
-        if lambda_t <= 0.0 || lambda_i <= 0.0 {
-            return None;
-        }
+        (lambda_t > 0.0 && lambda_i > 0.0).then_some((lambda_t, d, det))
+    }
+
+    /// The point at depth `lambda_t` on the target ray, seen from the current pose.
+    fn seen(&self, r: &Rays, lambda_t: f64) -> Vector2<f64> {
         let local = r.target * lambda_t - self.current.position().coords;
         let (cr, cf) = self.current_axes;
-        let seen = Vector2::new(local.dot(&cr), local.dot(&cf));
-        Some(super::bearing_residual(r.current, seen))
+        Vector2::new(local.dot(&cr), local.dot(&cf))
+    }
+
+    /// The current-view residual of one triplet: its point triangulated from the target and
+    /// initial rays, seen from the current pose.
+    fn residual(&self, r: &Rays) -> Option<f64> {
+        let (lambda_t, _, _) = self.triangulate(r)?;
+        Some(super::bearing_residual(r.current, self.seen(r, lambda_t)))
+    }
+
+    /// The residual and the gradient of the predicted bearing in the parameters (β, φ1 of
+    /// the initial pose; x, y, φ of the current one), by the chain rule through the depth.
+    fn linearize(&self, r: &Rays) -> Option<(f64, P5)> {
+        let (lambda_t, d, det) = self.triangulate(r)?;
+        let l = self.seen(r, lambda_t);
+        let (cr, cf) = self.current_axes;
+        // The bearing's gradient in the current camera's position (as in the resection);
+        // in the point's, its opposite.
+        let camera = -(cr * l.y - cf * l.x) / l.norm_squared();
+        let along = -camera.dot(&r.target);
+        // ∂λ_t/∂β = (q·d)/det; ∂λ_t/∂φ1 = (λ_t (d·t) − q·d)/det (d turns with φ1).
+        let qd = self.initial.coords.dot(&d);
+        let d_beta = qd / det;
+        let d_phi = (lambda_t * d.dot(&r.target) - qd) / det;
+        let j = P5::new(along * d_beta, along * d_phi, camera.x, camera.y, 1.0);
+        Some((super::bearing_residual(r.current, l), j))
     }
 }
 
-/// Gauss–Newton (numerical Jacobian, Cauchy weights of scale `cauchy_rad`, then plain least
+/// Gauss–Newton (analytic Jacobian, Cauchy weights of scale `cauchy_rad`, then plain least
 /// squares on the triplets within four robust standard deviations, as in [`super::resect`])
 /// on the current bearings from the given poses. `None` when fewer than 6 triplets
 /// triangulate or the system is singular.
@@ -156,23 +182,7 @@ fn gauss_newton(used: &[&Rays], mut p: P5, cauchy: Option<f64>) -> Option<(P5, M
         let mut h = SMatrix::<f64, 5, 5>::zeros();
         let mut g = P5::zeros();
         let at = Frames::of(&p);
-        let shifted: Vec<(Frames, Frames)> = (0..5)
-            .map(|k| {
-                let mut d = P5::zeros();
-                d[k] = STEP;
-                (Frames::of(&(p + d)), Frames::of(&(p - d)))
-            })
-            .collect();
-        for r in used {
-            let Some(res) = at.residual(r) else { continue };
-            let mut j = P5::zeros();
-            for (k, (plus, minus)) in shifted.iter().enumerate() {
-                let (Some(a), Some(b)) = (plus.residual(r), minus.residual(r)) else {
-                    continue;
-                };
-                // r = measured − predicted: J of the prediction is −dr/dp.
-                j[k] = -wrap_angle(a - b) / (2.0 * STEP);
-            }
+        for (res, j) in used.iter().filter_map(|r| at.linearize(r)) {
             let w = cauchy.map_or(1.0, |c| 1.0 / (1.0 + (res / c).powi(2)));
             h += j * j.transpose() * w;
             g += j * (res * w);
@@ -209,6 +219,40 @@ mod tests {
                 )
             })
             .collect()
+    }
+
+    /// The chain rule through the triangulated depth against central differences of the
+    /// residual, in all five parameters.
+    #[test]
+    fn the_jacobian_matches_central_differences() {
+        let (p1, p2) = (Pose2::new(3.0, -10.0, 0.2), Pose2::new(-2.0, -5.0, -0.1));
+        let p = P5::new(-1.2, 0.3, -0.25, -0.4, -0.05);
+        let at = Frames::of(&p);
+        let h = 1e-6;
+        let mut checked = 0;
+        for t in triplets(&p1, &p2) {
+            let r = Rays::of(&t);
+            let Some((res, j)) = at.linearize(&r) else {
+                continue;
+            };
+            assert_eq!(Some(res), at.residual(&r));
+            for k in 0..5 {
+                let mut d = P5::zeros();
+                d[k] = h;
+                let (a, b) = (
+                    Frames::of(&(p + d)).residual(&r),
+                    Frames::of(&(p - d)).residual(&r),
+                );
+                let fd = -wrap_angle(a.unwrap() - b.unwrap()) / (2.0 * h);
+                assert!(
+                    (fd - j[k]).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "{k}: {fd} vs {}",
+                    j[k]
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked > 15, "{checked} triplets triangulate");
     }
 
     #[test]
