@@ -11,7 +11,7 @@
 
 use super::unified::Projector;
 use super::CameraModel;
-use crate::geometry::lanes::{gather, is_set, LANES};
+use crate::geometry::lanes::{is_set, LANES};
 use nalgebra::{Point2, Vector2, Vector3};
 use wide::f64x4;
 
@@ -58,8 +58,11 @@ impl Projector<'_> {
             return;
         }
         for chunk in points.chunks(LANES) {
-            let [x, y, z] = gather(chunk, [0.0, 0.0, 1.0], |p| [p.x, p.y, p.z]);
-            let (u, v, ok) = self.project_lanes(x, y, z);
+            let (mut x, mut y, mut z) = ([0.0; LANES], [0.0; LANES], [1.0; LANES]);
+            for (i, p) in chunk.iter().enumerate() {
+                (x[i], y[i], z[i]) = (p.x, p.y, p.z);
+            }
+            let (u, v, ok) = self.project_lanes(f64x4::new(x), f64x4::new(y), f64x4::new(z));
             let (u, v) = (u.to_array(), v.to_array());
             out.extend((0..chunk.len()).map(|i| is_set(ok, i).then(|| Point2::new(u[i], v[i]))));
         }
@@ -106,8 +109,14 @@ impl Projector<'_> {
         let c = self.camera;
         let (inner, outer, domain) = self.radius_band();
         for chunk in pixels.chunks(LANES) {
-            let centre = [c.u0 + 1.0, c.v0];
-            let [u, v] = gather(chunk, centre, |p| p.map_or(centre, |p| [p.x, p.y]));
+            // Lanes without a pixel look one pixel right of the centre.
+            let (mut u, mut v) = ([c.u0 + 1.0; LANES], [c.v0; LANES]);
+            for (i, p) in chunk.iter().enumerate() {
+                if let Some(p) = p {
+                    (u[i], v[i]) = (p.x, p.y);
+                }
+            }
+            let (u, v) = (f64x4::new(u), f64x4::new(v));
             let mx = self.mirror((u - f64x4::splat(c.u0)) / f64x4::splat(c.gamma_u));
             let my = (v - f64x4::splat(c.v0)) / f64x4::splat(c.gamma_v);
             let r2 = mx * mx + my * my;
