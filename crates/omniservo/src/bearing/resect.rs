@@ -209,6 +209,13 @@ impl Resector {
         // squares on the bearings within TRIM robust standard deviations (MAD), at most TRIM
         // Cauchy scales.
         let limit = trim_limit(rows.iter().map(|(r, _)| *r), scale);
+        if rows.iter().all(|(r, _)| r.abs() < limit) {
+            // Nothing trimmed (clean data): the last pass runs on the pairs and rows as they
+            // are, and its rows are every pair's residual at its pose.
+            let last = gauss_newton(pairs, pose, Loss::Squared, rows)?;
+            scatter(pairs, rows, residuals);
+            return Some(last);
+        }
         kept.clear();
         kept_rows.clear();
         for (q, row) in pairs.iter().zip(rows.iter()) {
