@@ -179,21 +179,25 @@ impl Map {
             Some((_, d)) => with_median(d),
             None => self.triangulated(&start),
         };
-        let mut b = Bundle::new(
-            start,
-            self.initial_bearings.iter().map(|b| Some(*b)).collect(),
-            &self.targets,
-            depths,
-        );
-        b.views = self.keyframes.clone();
-        let before = b.median_residual();
+        let bundle = |depths: Vec<f64>| {
+            let mut b = Bundle::new(
+                start,
+                self.initial_bearings.iter().map(|b| Some(*b)).collect(),
+                &self.targets,
+                depths,
+            );
+            b.views = self.keyframes.clone();
+            b
+        };
+        let mut b = bundle(depths.clone());
         if !b.adjust(cauchy_rad) || b.depths.iter().filter(|d| **d > 0.0).count() < 6 {
             return false;
         }
         // A solution far from where the views were believed to be is believed only if it
         // explains them clearly better: else it is a wrong minimum. (A first tensor gone
         // wrong under noise puts the belief tens of centimetres off; the views then pull the
-        // map to the right place, a jump the belief alone would refuse for good.)
+        // map to the right place, a jump the belief alone would refuse for good.) The fit
+        // before is computed only then: two passes over every residual saved per adjustment.
         let moved = |a: &Pose2, b: &Pose2| {
             (a.position() - b.position()).norm() + crate::geometry::wrap_angle(a.phi - b.phi).abs()
         };
@@ -202,8 +206,8 @@ impl Map {
                 .iter()
                 .zip(&self.keyframes)
                 .any(|(v, k)| moved(&v.pose, &k.pose) > MAX_JUMP);
-        let fits_better = b.median_residual() < JUMP_EVIDENCE * before;
-        if far && !fits_better {
+        let fits_better = || b.median_residual() < JUMP_EVIDENCE * bundle(depths).median_residual();
+        if far && !fits_better() {
             return false;
         }
         self.jumped = far;
