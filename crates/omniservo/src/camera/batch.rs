@@ -11,9 +11,16 @@
 
 use super::unified::Projector;
 use super::CameraModel;
-use crate::geometry::lanes::{is_set, LANES};
 use nalgebra::{Point2, Vector2, Vector3};
 use wide::f64x4;
+
+/// The number of lanes of a batch.
+const LANES: usize = 4;
+
+/// Whether lane `lane` of a comparison's mask is set.
+fn is_set(mask: f64x4, lane: usize) -> bool {
+    mask.to_bitmask() & (1 << lane) != 0
+}
 
 impl Projector<'_> {
     /// Whether the batch maps apply: no distortion, no rotation, a band above the domain.

@@ -1,7 +1,6 @@
 //! Planar poses and unicycle velocities: the vocabulary every later stage speaks.
 
 mod angle;
-pub(crate) mod lanes;
 mod pose;
 mod velocity;
 
