@@ -1,10 +1,11 @@
 use crate::config::{Config, LawKind, Measure, Phi1Mode, TensorSource};
 use crate::faults::{Mismatch, Spurious};
 use crate::images::ImageSource;
-use crate::measure::{identified_triplets, spurious_triplets, MeasurementModel, View};
+use crate::measure::{identified_triplets_into, spurious_triplets, MeasurementModel, View};
 use crate::record::{Phase, Sample};
 use crate::scene::Scene;
 use nalgebra::Point2;
+use nalgebra::Vector3;
 use omniservo::control::{CommandLimiter, FailSafe, Miss, Observation, RobustLaw, SafetyState};
 use omniservo::geometry::wrap_angle;
 use omniservo::tensor::{msac_from, InlierMemory};
@@ -98,6 +99,18 @@ struct World {
     memory: InlierMemory,
     /// Rendered pictures and their front end (`measure = "images"`).
     images: Option<ImageSource>,
+    /// Buffers kept from period to period (a run allocated five a period).
+    buffers: Buffers,
+}
+
+/// The current view, its points in the robot frame, its correspondences with their ids,
+/// and the triplets of a frame handed back by [`World::recycle`].
+#[derive(Default)]
+struct Buffers {
+    current: Option<View>,
+    local: Vec<Vector3<f64>>,
+    found: Vec<(usize, BearingTriplet)>,
+    triplets: Vec<BearingTriplet>,
 }
 
 impl World {
@@ -135,7 +148,13 @@ impl World {
             previous: None,
             memory: InlierMemory::new(),
             images: None,
+            buffers: Buffers::default(),
         }
+    }
+
+    /// Takes back a frame's buffer once the period is over.
+    fn recycle(&mut self, frame: Frame) {
+        self.buffers.triplets = frame.triplets;
     }
 
     fn image_record(&self) -> ImageRecord {
@@ -155,28 +174,41 @@ impl World {
         }
     }
 
-    /// This period's correspondences with their ids: tracked in rendered images, or from the
-    /// projected points (with the configured faults).
+    /// This period's correspondences with their ids, into `self.buffers.found`: tracked in
+    /// rendered images, or from the projected points (with the configured faults).
     fn correspondences(
         &mut self,
         pose: &Pose2,
         record: Option<(f64, &mut ImageRecord)>,
-    ) -> Result<Vec<(usize, BearingTriplet)>, String> {
+    ) -> Result<(), String> {
         if let Some(src) = &mut self.images {
             let (found, pixels) = src.observe(pose)?;
             if let Some((t, rec)) = record {
                 rec.current.push((t, pixels));
             }
-            return Ok(found);
+            self.buffers.found = found;
+            return Ok(());
         }
-        let current = self.model.observe(pose, &self.scene, &mut self.rng);
+        let b = &mut self.buffers;
+        let current = b.current.get_or_insert_with(|| View {
+            pixels: Vec::new(),
+            bearings: Vec::new(),
+        });
+        self.model
+            .observe_into(pose, &self.scene, &mut self.rng, current, &mut b.local);
         if let Some((t, rec)) = record {
             rec.current.push((t, current.pixels.clone()));
         }
-        let mut found =
-            identified_triplets(&self.initial, &current, &self.target, &self.mismatches);
-        found.extend(spurious_triplets(&current, &self.spurious));
-        Ok(found)
+        b.found.clear();
+        identified_triplets_into(
+            &self.initial,
+            current,
+            &self.target,
+            &self.mismatches,
+            &mut b.found,
+        );
+        b.found.extend(spurious_triplets(current, &self.spurious));
+        Ok(())
     }
 
     /// Whether this period's frame is lost.
@@ -203,8 +235,8 @@ impl World {
                 triplets: Vec::new(),
             };
         }
-        let found = match self.correspondences(pose, record) {
-            Ok(found) => found,
+        match self.correspondences(pose, record) {
+            Ok(()) => {}
             Err(e) => {
                 return Frame {
                     tensor: Err(e.into()),
@@ -215,12 +247,16 @@ impl World {
         };
         let sim = &self.config.sim;
         if !wanted {
+            let mut triplets = std::mem::take(&mut self.buffers.triplets);
+            triplets.clear();
+            triplets.extend(self.buffers.found.iter().map(|(_, t)| *t));
             return Frame {
                 tensor: Err(Cow::Borrowed("not estimated: the law did not ask for it")),
                 raw: None,
-                triplets: found.into_iter().map(|(_, t)| t).collect(),
+                triplets,
             };
         }
+        let found = std::mem::take(&mut self.buffers.found);
         let (estimate, triplets) = match sim.estimator {
             Estimator::Msac => {
                 let (ids, trip): (Vec<usize>, Vec<_>) = found
@@ -419,6 +455,9 @@ fn control(
             state: &state,
             miss,
         }));
+        if let Some(frame) = frame {
+            world.recycle(frame);
+        }
         if let SafetyState::Stopped { reason } = state {
             return Err(reason);
         }

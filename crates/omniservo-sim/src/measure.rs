@@ -53,19 +53,39 @@ impl MeasurementModel {
 
     /// The view from `pose`.
     pub fn observe<R: Rng>(&self, pose: &Pose2, scene: &Scene, rng: &mut R) -> View {
+        let mut view = View {
+            pixels: Vec::new(),
+            bearings: Vec::new(),
+        };
+        self.observe_into(pose, scene, rng, &mut view, &mut Vec::new());
+        view
+    }
+
+    /// [`Self::observe`] into `view`, with `local` for the points in the robot frame: the
+    /// closed loop observes every period and keeps its buffers.
+    pub(crate) fn observe_into<R: Rng>(
+        &self,
+        pose: &Pose2,
+        scene: &Scene,
+        rng: &mut R,
+        view: &mut View,
+        local: &mut Vec<Vector3<f64>>,
+    ) {
         let noise = Normal::new(0.0, self.noise_px.max(0.0)).ok();
         let axes = pose.axes();
         let (camera, extraction) = (self.camera.projector(), self.extraction.projector());
         // Each stage over all points (the camera's in lanes of four): short iterations let
         // the processor overlap several points' square roots and divisions.
-        let local: Vec<Vector3<f64>> = scene
-            .points
-            .iter()
-            .map(|p| self.camera_point(pose, axes, p))
-            .collect();
-        let mut pixels = Vec::with_capacity(scene.points.len());
-        camera.project_all(&local, &mut pixels);
-        for pixel in &mut pixels {
+        local.clear();
+        local.extend(
+            scene
+                .points
+                .iter()
+                .map(|p| self.camera_point(pose, axes, p)),
+        );
+        let View { pixels, bearings } = view;
+        camera.project_all(local, pixels);
+        for pixel in pixels.iter_mut() {
             *pixel = pixel.and_then(|px| {
                 let px = match noise {
                     Some(n) if self.noise_px > 0.0 => {
@@ -76,9 +96,7 @@ impl MeasurementModel {
                 self.camera.in_image(&px).then_some(px)
             });
         }
-        let mut bearings = Vec::with_capacity(scene.points.len());
-        Bearing::from_pixels(&extraction, &pixels, &mut bearings);
-        View { pixels, bearings }
+        Bearing::from_pixels(&extraction, pixels, bearings);
     }
 }
 
@@ -122,6 +140,18 @@ pub fn identified_triplets(
     mismatches: &[Option<Mismatch>],
 ) -> Vec<(usize, BearingTriplet)> {
     let mut found = Vec::with_capacity(initial.bearings.len());
+    identified_triplets_into(initial, current, target, mismatches, &mut found);
+    found
+}
+
+/// [`identified_triplets`] appended to `found`.
+pub(crate) fn identified_triplets_into(
+    initial: &View,
+    current: &View,
+    target: &View,
+    mismatches: &[Option<Mismatch>],
+    found: &mut Vec<(usize, BearingTriplet)>,
+) {
     let views = initial
         .bearings
         .iter()
@@ -147,5 +177,4 @@ pub fn identified_triplets(
         }
         found.push((i, BearingTriplet::new(u, v, w)));
     }
-    found
 }
