@@ -21,7 +21,11 @@ pub struct RobustLawParams {
     pub k_alpha: f64,
     /// Turn-rate gain on the heading error in the final rotation, 1/s.
     pub k_phi: f64,
-    /// Below this distance the speed falls in proportion, metres.
+    /// Below this distance the speed falls in proportion, metres. Keep `v_max /
+    /// slow_radius_m` under `k_alpha`: inside it the target's bearing changes at
+    /// (v/ρ − k_alpha)·α, so a faster approach would pass the target by. (0.4 m ends the
+    /// runs 24 % sooner, as accurate under noise, but a miscalibrated centre then costs
+    /// more: 105-start grid, 10 px, median 10.6 cm instead of 8.1.)
     pub slow_radius_m: f64,
     /// Turn in place when the target position lies further off the heading than this, °.
     pub align_deg: f64,
@@ -48,7 +52,7 @@ impl Default for RobustLawParams {
             v_max: 0.3,
             omega_max: 0.6,
             k_alpha: 1.0,
-            k_phi: 0.8,
+            k_phi: 2.0,
             slow_radius_m: 1.0,
             align_deg: 45.0,
             drive_deg: 5.0,
