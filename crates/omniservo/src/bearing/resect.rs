@@ -74,21 +74,49 @@ fn linearize(pairs: &[Pair], pose: &Pose2, rows: &mut Vec<Row>) {
     rows.extend(pairs.iter().map(|q| frame.linearize(q)));
 }
 
-/// Gauss–Newton from `pose`, where `rows` hold the pairs' linearization; on return `rows`
-/// hold it at the returned pose. A step below [`CONVERGED`] is not taken: the pose is then
-/// that close to the optimum, and its rows serve the trim and the final residuals as they
-/// are, with no pass over the points to recompute them.
-fn gauss_newton(pairs: &[Pair], mut pose: Pose2, loss: Loss, rows: &mut Vec<Row>) -> Option<Pose2> {
+/// The normal equations (JᵀWJ, JᵀWr) of `rows` under `loss`, and those of plain least
+/// squares beside them: when the first pass takes no step, the last one starts from the
+/// same rows, and one pass over them serves both.
+fn normal_equations(rows: &[Row], loss: Loss) -> [(Matrix3<f64>, Vector3<f64>); 2] {
+    // Weighted and summed in a loop of their own (see `linearize`): short loop bodies let
+    // the processor overlap several points' divisions.
+    let (mut h, mut g) = (Matrix3::zeros(), Vector3::zeros());
+    let (mut h1, mut g1) = (Matrix3::zeros(), Vector3::zeros());
+    for &(r, j) in rows {
+        let w = loss.weight(r);
+        let jj = j * j.transpose();
+        h += jj * w;
+        g += j * (r * w);
+        h1 += jj;
+        g1 += j * r;
+    }
+    [(h, g), (h1, g1)]
+}
+
+/// Gauss–Newton from `pose`, where `rows` hold the pairs' linearization and `first` its
+/// normal equations; on return `rows` hold the linearization at the returned pose. A step
+/// below [`CONVERGED`] is not taken: the pose is then that close to the optimum, and its
+/// rows serve the trim and the final residuals as they are, with no pass over the points
+/// to recompute them.
+fn gauss_newton(
+    pairs: &[Pair],
+    mut pose: Pose2,
+    loss: Loss,
+    rows: &mut Vec<Row>,
+    first: Option<(Matrix3<f64>, Vector3<f64>)>,
+) -> Option<Pose2> {
+    let mut system = first;
     for _ in 0..MAX_ITERATIONS {
-        // Weighted and summed in a loop of their own (see `linearize`): short loop bodies
-        // let the processor overlap several points' divisions.
-        let mut h = Matrix3::zeros();
-        let mut g = Vector3::zeros();
-        for &(r, j) in rows.iter() {
-            let w = loss.weight(r);
-            h += j * j.transpose() * w;
-            g += j * (r * w);
-        }
+        let (h, g) = system.take().unwrap_or_else(|| {
+            let mut h = Matrix3::zeros();
+            let mut g = Vector3::zeros();
+            for &(r, j) in rows.iter() {
+                let w = loss.weight(r);
+                h += j * j.transpose() * w;
+                g += j * (r * w);
+            }
+            (h, g)
+        });
         let step = h.cholesky()?.solve(&g);
         if step.norm() < CONVERGED {
             break;
@@ -200,7 +228,8 @@ impl Resector {
             return None;
         }
         linearize(pairs, &start, rows);
-        let pose = gauss_newton(pairs, start, loss, rows)?;
+        let [weighted, plain] = normal_equations(rows, loss);
+        let pose = gauss_newton(pairs, start, loss, rows, Some(weighted))?;
         let Loss::Cauchy { scale } = loss else {
             scatter(pairs, rows, residuals);
             return Some(pose);
@@ -212,7 +241,9 @@ impl Resector {
         if rows.iter().all(|(r, _)| r.abs() < limit) {
             // Nothing trimmed (clean data): the last pass runs on the pairs and rows as they
             // are, and its rows are every pair's residual at its pose.
-            let last = gauss_newton(pairs, pose, Loss::Squared, rows)?;
+            // No step taken: the rows, and so the plain system, are the start's.
+            let first = (pose == start).then_some(plain);
+            let last = gauss_newton(pairs, pose, Loss::Squared, rows, first)?;
             scatter(pairs, rows, residuals);
             return Some(last);
         }
@@ -228,7 +259,7 @@ impl Resector {
             scatter(pairs, rows, residuals);
             return Some(pose);
         }
-        let last = gauss_newton(kept, pose, Loss::Squared, kept_rows)?;
+        let last = gauss_newton(kept, pose, Loss::Squared, kept_rows, None)?;
         if last == pose {
             // No step taken: the first pass's rows are every pair's residual at the pose.
             scatter(pairs, rows, residuals);
