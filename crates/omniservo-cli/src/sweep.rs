@@ -6,7 +6,7 @@ use crate::error::CliError;
 use crate::simulate::build_config;
 use indicatif::{ProgressBar, ProgressStyle};
 use omniservo::Pose2;
-use omniservo_sim::{accuracy_floor, run, Config, Outcome};
+use omniservo_sim::{accuracy_floor, run_keeping, Config, Keep, Outcome};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -104,7 +104,7 @@ fn wide(config: &Config) -> Vec<Pose2> {
 }
 
 fn row(config: &Config, start: Pose2, seed: u64) -> SweepRow {
-    let r = run(config, start);
+    let r = run_keeping(config, start, Keep::Scores);
     let f = r.final_pose;
     SweepRow {
         start_x: start.x,

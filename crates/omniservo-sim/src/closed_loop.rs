@@ -3,6 +3,7 @@ use crate::faults::{Mismatch, Spurious};
 use crate::images::ImageSource;
 use crate::measure::{identified_triplets_into, spurious_triplets, MeasurementModel, View};
 use crate::record::{Phase, Sample};
+use crate::recorder::{Keep, Recorder};
 use crate::scene::Scene;
 use nalgebra::Point2;
 use nalgebra::Vector3;
@@ -332,7 +333,7 @@ fn premotion_sample(t: f64, pose: Pose2, command: Velocity) -> Sample {
 }
 
 /// Drives straight ahead for the pre-motion; returns the pose where control starts.
-fn premotion(config: &Config, start: Pose2, samples: &mut Vec<Sample>) -> Pose2 {
+fn premotion(config: &Config, start: Pose2, samples: &mut Recorder) -> Pose2 {
     let (p, dt) = (config.sim.premotion, config.sim.dt);
     let steps = (p.distance / (p.speed * dt)).round() as usize;
     let command = Velocity::new(p.distance / (steps.max(1) as f64 * dt), 0.0);
@@ -386,20 +387,28 @@ fn controller(config: &Config, start: Pose2) -> Box<dyn Controller + Send> {
 /// every control period (behind the fail-safe and the command limits), until its stop rule
 /// fires or the fail-safe stops the robot.
 pub fn run(config: &Config, start: Pose2) -> RunResult {
+    run_keeping(config, start, Keep::Everything)
+}
+
+/// [`run`] keeping only what `keep` says: with [`Keep::Scores`], `samples` holds the last
+/// sample alone and `image` nothing (a sweep's rows need no more).
+pub fn run_keeping(config: &Config, start: Pose2, keep: Keep) -> RunResult {
+    let mut samples = Recorder::new(keep, config.law.tau);
     let mut world = World::new(config, start);
     if config.sim.measure == Measure::Images {
         match ImageSource::new(config, start) {
             Ok(src) => world.images = Some(src),
-            Err(e) => return score(config, start, start, Vec::new(), Some(e)),
+            Err(e) => return score(config, start, start, samples, Some(e)),
         }
     }
     let mut law = FailSafe::new(controller(config, start), config.failsafe);
-    let mut samples = Vec::new();
     let mut pose = premotion(config, start, &mut samples);
     let mut image = world.image_record();
     let failure = control(&mut world, &mut law, &mut pose, &mut samples, &mut image).err();
     let mut result = score(config, start, pose, samples, failure);
-    result.image = image;
+    if keep == Keep::Everything {
+        result.image = image;
+    }
     result
 }
 
@@ -408,7 +417,7 @@ fn control(
     world: &mut World,
     law: &mut FailSafe<Box<dyn Controller + Send>>,
     pose: &mut Pose2,
-    samples: &mut Vec<Sample>,
+    samples: &mut Recorder,
     image: &mut ImageRecord,
 ) -> Result<(), String> {
     let dt = world.config.sim.dt;
@@ -432,7 +441,8 @@ fn control(
         let frame = if world.frame_dropped() {
             None
         } else {
-            let record = (k % every == 0).then_some((t, &mut *image));
+            let due = k % every == 0 && samples.keeps_everything();
+            let record = due.then_some((t, &mut *image));
             Some(world.frame_at(&seen, record, law.inner().wants_tensor()))
         };
         let observation = frame.as_ref().map(Frame::observation);
@@ -527,39 +537,19 @@ fn score(
     config: &Config,
     start: Pose2,
     final_pose: Pose2,
-    samples: Vec<Sample>,
+    samples: Recorder,
     failure: Option<String>,
 ) -> RunResult {
-    let tau = config.law.tau;
-    let switch_time = samples
-        .iter()
-        .find(|s| s.phase == Phase::Control(Mode::Bounded))
-        .map(|s| s.t);
-    let step1: Vec<f64> = samples
-        .iter()
-        .filter(|s| matches!(s.phase, Phase::Control(_)) && s.t <= tau && s.outputs[0].is_finite())
-        .map(|s| {
-            let e = [
-                s.outputs[0] - s.references[0],
-                s.outputs[1] - s.references[1],
-            ];
-            0.5 * (e[0] * e[0] + e[1] * e[1])
-        })
-        .collect();
-    let tracking_mse = if step1.is_empty() {
-        f64::NAN
-    } else {
-        step1.iter().sum::<f64>() / step1.len() as f64
-    };
+    let record = samples.finish();
     let mut result = RunResult {
         start,
         phi1: config.sim.phi1,
         final_pose,
-        switch_time,
-        tracking_mse,
+        switch_time: record.switch_time,
+        tracking_mse: record.tracking_mse,
         outcome: Outcome::Failed,
         failure,
-        samples,
+        samples: record.samples,
         image: ImageRecord::default(),
     };
     let ok = config.sim.success;

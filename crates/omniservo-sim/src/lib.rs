@@ -8,13 +8,15 @@ pub mod floor;
 pub mod images;
 pub mod measure;
 pub mod record;
+pub mod recorder;
 pub mod scene;
 pub mod study;
 
-pub use closed_loop::{accuracy_floor, run, ImageRecord, Outcome, RunResult};
+pub use closed_loop::{accuracy_floor, run, run_keeping, ImageRecord, Outcome, RunResult};
 pub use config::{Config, ConfigError, LawKind, Measure, Phi1Mode, SimParams, TensorSource};
 pub use faults::Faults;
 pub use measure::{MeasurementModel, View};
 pub use record::{Phase, Sample};
+pub use recorder::Keep;
 pub use scene::{Room, Scene};
 pub use study::{paper_study, PaperCell, TABLE1};

@@ -1,0 +1,144 @@
+//! What a run keeps of its periods: every sample (a study's time series, figures and
+//! report), or for a sweep, which scores thousands of runs and writes one row each, only
+//! the scores — kept as the samples go by, so the record is never built.
+
+use crate::record::{Phase, Sample};
+use omniservo::Mode;
+
+/// Every sample, or the last one alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Keep {
+    Everything,
+    /// The last sample (its time is the run's duration) and the scores.
+    Scores,
+}
+
+/// The samples of a run as they come, with the scores taken from them: the switch to the
+/// bounded law (20) and the step-1 tracking error.
+#[derive(Debug, Clone)]
+pub(crate) struct Recorder {
+    keep: Keep,
+    tau: f64,
+    samples: Vec<Sample>,
+    switch_time: Option<f64>,
+    /// Sum and count of (e1² + e2²)/2 over step 1.
+    tracking: (f64, usize),
+}
+
+/// What [`Recorder::finish`] hands back.
+pub(crate) struct Record {
+    pub samples: Vec<Sample>,
+    pub switch_time: Option<f64>,
+    /// Mean over step 1 of (e1² + e2²)/2; NaN with no step-1 output.
+    pub tracking_mse: f64,
+}
+
+impl Recorder {
+    /// A recorder for a run whose step 1 lasts `tau` seconds.
+    pub(crate) fn new(keep: Keep, tau: f64) -> Self {
+        Self {
+            keep,
+            tau,
+            samples: Vec::new(),
+            switch_time: None,
+            tracking: (0.0, 0),
+        }
+    }
+
+    pub(crate) fn push(&mut self, s: Sample) {
+        if self.switch_time.is_none() && s.phase == Phase::Control(Mode::Bounded) {
+            self.switch_time = Some(s.t);
+        }
+        if matches!(s.phase, Phase::Control(_)) && s.t <= self.tau && s.outputs[0].is_finite() {
+            let e = [
+                s.outputs[0] - s.references[0],
+                s.outputs[1] - s.references[1],
+            ];
+            self.tracking.0 += 0.5 * (e[0] * e[0] + e[1] * e[1]);
+            self.tracking.1 += 1;
+        }
+        if self.keep == Keep::Scores {
+            self.samples.clear();
+        }
+        self.samples.push(s);
+    }
+
+    /// Whether the current view's pixels are worth keeping.
+    pub(crate) fn keeps_everything(&self) -> bool {
+        self.keep == Keep::Everything
+    }
+
+    pub(crate) fn finish(self) -> Record {
+        let (sum, n) = self.tracking;
+        Record {
+            samples: self.samples,
+            switch_time: self.switch_time,
+            tracking_mse: if n == 0 { f64::NAN } else { sum / n as f64 },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use omniservo::{Pose2, Tensor1D, Velocity};
+
+    fn sample(t: f64, phase: Phase, e: f64) -> Sample {
+        Sample {
+            t,
+            pose: Pose2::ORIGIN,
+            command: Velocity::ZERO,
+            outputs: [e, 0.0],
+            references: [0.0, -e],
+            det: f64::NAN,
+            phase,
+            tensor: Tensor1D([f64::NAN; 8]),
+            triplets: 0,
+            safety: "ok",
+            miss: None,
+            belief: None,
+        }
+    }
+
+    /// Both ways of keeping score the same run alike; only the samples kept differ.
+    #[test]
+    fn the_scores_do_not_depend_on_what_is_kept() {
+        let run: Vec<Sample> = (0..200)
+            .map(|k| {
+                let t = f64::from(k) * 0.5 - 2.0;
+                let phase = match k {
+                    0..4 => Phase::Premotion,
+                    4..120 => Phase::Control(Mode::Decoupling),
+                    120..150 => Phase::Control(Mode::Bounded),
+                    _ => Phase::Control(Mode::Orientation),
+                };
+                sample(t, phase, (f64::from(k) * 0.37).sin() * 1e-2)
+            })
+            .collect();
+        let record = |keep| {
+            let mut r = Recorder::new(keep, 60.0);
+            run.iter().cloned().for_each(|s| r.push(s));
+            r.finish()
+        };
+        let (all, scores) = (record(Keep::Everything), record(Keep::Scores));
+        // (Samples hold NaNs, so they are compared by time.)
+        let times = |s: &[Sample]| s.iter().map(|s| s.t).collect::<Vec<_>>();
+        assert_eq!(times(&all.samples), times(&run));
+        assert_eq!(times(&scores.samples), [run[run.len() - 1].t]);
+        assert_eq!(all.switch_time, Some(58.0));
+        assert_eq!(scores.switch_time, all.switch_time);
+        // Step 1 ends at τ = 60 s: samples 4..=124 of 200.
+        let step1 = &run[4..=124];
+        let mse = step1
+            .iter()
+            .map(|s| 0.5 * (s.outputs[0].powi(2) + s.outputs[0].powi(2)))
+            .sum::<f64>()
+            / step1.len() as f64;
+        assert!(
+            (all.tracking_mse - mse).abs() <= 1e-15 * mse,
+            "{}",
+            all.tracking_mse
+        );
+        assert_eq!(scores.tracking_mse.to_bits(), all.tracking_mse.to_bits());
+    }
+}
