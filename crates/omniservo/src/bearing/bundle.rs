@@ -158,17 +158,29 @@ impl Bundle {
     /// Gauss–Newton with Cauchy weights of scale `cauchy_rad`. `false` if the system is
     /// singular or the answer not finite; the bundle is then left as it was.
     pub fn adjust(&mut self, cauchy_rad: f64) -> bool {
-        let before = self.clone();
+        // The unknowns alone, to be put back as they were (the bearings never change).
+        let before = (
+            self.initial,
+            self.views.iter().map(|v| v.pose).collect::<Vec<_>>(),
+            self.depths.clone(),
+        );
+        let restore = |me: &mut Self| {
+            me.initial = before.0;
+            me.views
+                .iter_mut()
+                .zip(&before.1)
+                .for_each(|(v, p)| v.pose = *p);
+            me.depths.clone_from(&before.2);
+            false
+        };
         for _ in 0..ITERATIONS {
             let p = self.params();
             let Some(step) = self.normal_equations(cauchy_rad).solve() else {
-                *self = before;
-                return false;
+                return restore(self);
             };
             let next = &p + &step;
             if !next.iter().all(|x| x.is_finite()) {
-                *self = before;
-                return false;
+                return restore(self);
             }
             self.set(&next);
             if step.norm() < 1e-10 {

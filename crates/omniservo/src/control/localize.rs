@@ -172,6 +172,8 @@ struct Split {
     kept: Vec<BearingTriplet>,
     ids: Vec<usize>,
     excluded: Vec<(usize, BearingTriplet)>,
+    /// The kept ones with a record (see [`Localizer::update`]).
+    vetted: Vec<BearingTriplet>,
 }
 
 /// What a resection was given: the ids of the correspondences with a point, the points and
@@ -318,6 +320,7 @@ impl Localizer {
             mut kept,
             mut ids,
             mut excluded,
+            mut vetted,
         } = std::mem::take(&mut self.split);
         kept.clear();
         excluded.clear();
@@ -346,12 +349,13 @@ impl Localizer {
             if self.since_refined >= REFINE_PERIOD_S {
                 self.since_refined = 0.0;
                 // Only correspondences with a record: a new one has yet to prove itself.
-                let vetted: Vec<BearingTriplet> = kept
-                    .iter()
-                    .zip(&ids)
-                    .filter(|(_, &id)| self.records.has_record(id))
-                    .map(|(t, _)| *t)
-                    .collect();
+                vetted.clear();
+                vetted.extend(
+                    kept.iter()
+                        .zip(&ids)
+                        .filter(|(_, &id)| self.records.has_record(id))
+                        .map(|(t, _)| *t),
+                );
                 let vetted = Observation {
                     triplets: &vetted,
                     ..*frame
@@ -377,6 +381,7 @@ impl Localizer {
             kept,
             ids,
             excluded,
+            vetted,
         };
         let a = self.params.gain;
         self.pose = Pose2::new(
