@@ -85,16 +85,14 @@ impl MeasurementModel {
         );
         let View { pixels, bearings } = view;
         camera.project_all(local, pixels);
-        for pixel in pixels.iter_mut() {
-            *pixel = pixel.and_then(|px| {
-                let px = match noise {
-                    Some(n) if self.noise_px > 0.0 => {
-                        Point2::new(px.x + n.sample(rng), px.y + n.sample(rng))
-                    }
-                    _ => px,
-                };
-                self.camera.in_image(&px).then_some(px)
-            });
+        // A projected pixel is on the image; a noisy one may have left it.
+        if let Some(n) = noise.filter(|_| self.noise_px > 0.0) {
+            for pixel in pixels.iter_mut() {
+                *pixel = pixel.and_then(|px| {
+                    let px = Point2::new(px.x + n.sample(rng), px.y + n.sample(rng));
+                    self.camera.in_image(&px).then_some(px)
+                });
+            }
         }
         Bearing::from_pixels(&extraction, pixels, bearings);
     }
