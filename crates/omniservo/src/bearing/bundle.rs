@@ -93,11 +93,9 @@ impl Bundle {
         }
     }
 
-    /// Calls `f` with every residual (measured − predicted bearing) and its Jacobian row as
-    /// (unknown, derivative) pairs: the camera's parameters and the point's depth. (A callback
-    /// rather than a list: the rows are used once, and there are hundreds per iteration.)
-    fn for_each_row(&self, mut f: impl FnMut(f64, &[(usize, f64)])) {
-        let d0 = 2 + 3 * self.views.len();
+    /// Calls `f` with each point the initial view saw: its index, its residual (measured −
+    /// predicted bearing) and the derivatives of the prediction in (β, φ1, depth).
+    fn initial_rows(&self, mut f: impl FnMut(usize, f64, [f64; 3])) {
         let (sb, cb) = self.initial.y.atan2(self.initial.x).sin_cos();
         let frame = Frame::new(&self.initial);
         for (j, b) in self.initial_bearings.iter().enumerate() {
@@ -107,25 +105,25 @@ impl Bundle {
             // Rows hold the prediction's derivatives; Gauss–Newton steps by (JᵀWJ)⁻¹JᵀWr.
             let dbeta = g.x * -sb + g.y * cb;
             let dpoint = -(g.x * self.rays[j].x + g.y * self.rays[j].y);
-            let r = bearing_residual(*b, seen);
-            f(r, &[(0, dbeta), (1, g.z), (d0 + j, dpoint)]);
-        }
-        for (k, v) in self.views.iter().enumerate() {
-            let frame = Frame::new(&v.pose);
-            for (j, b) in v.bearings.iter().enumerate().take(self.depths.len()) {
-                let Some(b) = b else { continue };
-                let seen = frame.local(&self.point(j));
-                let g = frame.gradient(seen);
-                let dpoint = -(g.x * self.rays[j].x + g.y * self.rays[j].y);
-                let c = 2 + 3 * k;
-                let r = bearing_residual(*b, seen);
-                f(r, &[(c, g.x), (c + 1, g.y), (c + 2, g.z), (d0 + j, dpoint)]);
-            }
+            f(j, bearing_residual(*b, seen), [dbeta, g.z, dpoint]);
         }
     }
 
-    /// Every residual, in [`Self::for_each_row`]'s order, without the Jacobian rows (the median
-    /// is taken twice per adjustment; through `for_each_row` a sweep takes 4 % longer).
+    /// As [`Self::initial_rows`] for view `k`, the derivatives in (x, y, φ, depth).
+    fn view_rows(&self, k: usize, mut f: impl FnMut(usize, f64, [f64; 4])) {
+        let v = &self.views[k];
+        let frame = Frame::new(&v.pose);
+        for (j, b) in v.bearings.iter().enumerate().take(self.depths.len()) {
+            let Some(b) = b else { continue };
+            let seen = frame.local(&self.point(j));
+            let g = frame.gradient(seen);
+            let dpoint = -(g.x * self.rays[j].x + g.y * self.rays[j].y);
+            f(j, bearing_residual(*b, seen), [g.x, g.y, g.z, dpoint]);
+        }
+    }
+
+    /// Every residual, the initial view's then each view's, without the Jacobian rows (the
+    /// median is taken twice per adjustment; through the rows a sweep takes 4 % longer).
     fn residuals(&self) -> Vec<f64> {
         let mut out = Vec::new();
         let initial = Frame::new(&self.initial);
@@ -191,6 +189,8 @@ impl Bundle {
     }
 
     /// JᵀWJ and JᵀWr at the current parameters, split into the cameras' and the depths'.
+    /// A camera's rows touch its own block and the depths only, so each block is summed on
+    /// its own (in the rows' order, as the whole matrix would be) and stored once.
     fn normal_equations(&self, cauchy_rad: f64) -> Normal {
         let m = self.depths.len();
         let c = 2 + 3 * self.views.len();
@@ -201,23 +201,38 @@ impl Bundle {
             g_cameras: DVector::zeros(c),
             g_depths: DVector::zeros(m),
         };
-        self.for_each_row(|r, row| {
-            let w = 1.0 / (1.0 + (r / cauchy_rad).powi(2));
-            // Every row ends with its one depth; the others are camera parameters.
-            let Some((&(dj, jd), cams)) = row.split_last() else {
-                return;
-            };
-            let j = dj - c;
-            e.depths[j] += jd * jd * w;
-            e.g_depths[j] += jd * r * w;
-            for &(a, ja) in cams {
-                e.g_cameras[a] += ja * r * w;
-                e.coupling[(a, j)] += ja * jd * w;
-                for &(b, jb) in cams {
-                    e.cameras[(a, b)] += ja * jb * w;
+        let weight = |r: f64| 1.0 / (1.0 + (r / cauchy_rad).powi(2));
+        let (mut h, mut g) = ([[0.0; 2]; 2], [0.0; 2]);
+        self.initial_rows(|j, r, jac| {
+            let w = weight(r);
+            e.depths[j] += jac[2] * jac[2] * w;
+            e.g_depths[j] += jac[2] * r * w;
+            for a in 0..2 {
+                g[a] += jac[a] * r * w;
+                e.coupling[(a, j)] += jac[a] * jac[2] * w;
+                for b in 0..2 {
+                    h[a][b] += jac[a] * jac[b] * w;
                 }
             }
         });
+        e.store(0, &h, &g);
+        for k in 0..self.views.len() {
+            let col = 2 + 3 * k;
+            let (mut h, mut g) = ([[0.0; 3]; 3], [0.0; 3]);
+            self.view_rows(k, |j, r, jac| {
+                let w = weight(r);
+                e.depths[j] += jac[3] * jac[3] * w;
+                e.g_depths[j] += jac[3] * r * w;
+                for a in 0..3 {
+                    g[a] += jac[a] * r * w;
+                    e.coupling[(col + a, j)] += jac[a] * jac[3] * w;
+                    for b in 0..3 {
+                        h[a][b] += jac[a] * jac[b] * w;
+                    }
+                }
+            });
+            e.store(col, &h, &g);
+        }
         e
     }
 }
@@ -234,6 +249,16 @@ struct Normal {
 }
 
 impl Normal {
+    /// A camera's block of JᵀWJ and JᵀWr, from unknown `col` on.
+    fn store<const N: usize>(&mut self, col: usize, h: &[[f64; N]; N], g: &[f64; N]) {
+        for a in 0..N {
+            self.g_cameras[col + a] = g[a];
+            for b in 0..N {
+                self.cameras[(col + a, col + b)] = h[a][b];
+            }
+        }
+    }
+
     /// The damped Gauss–Newton step, cameras then depths; `None` if the system is singular.
     fn solve(mut self) -> Option<DVector<f64>> {
         // A little Levenberg damping: the depths of far points are weakly determined,
