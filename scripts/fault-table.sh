@@ -11,6 +11,7 @@ faults=(
   "10 Hz control|--dt 0.1"
   "100 ms latency|--latency 0.1"
   "20 % dropped frames|--dropped-frames 0.2"
+  "20 % of features missing per frame|--dropout 0.2"
   "saturation 0.3 m/s, 0.5 rad/s|--v-max 0.3 --omega-max 0.5"
   "φ1 off by 30°|--phi1-error 30"
   "centre off by 5 px|--centre-error 5,0"

@@ -1,12 +1,11 @@
 use crate::config::{Config, LawKind, Measure, Phi1Mode, TensorSource};
 use crate::faults::{Mismatch, Spurious};
 use crate::images::ImageSource;
-use crate::measure::{identified_triplets_into, spurious_triplets, MeasurementModel, View};
+use crate::measure::{identified_triplets_into, spurious_triplets, Eye, MeasurementModel, View};
 use crate::record::{Phase, Sample};
 use crate::recorder::{Keep, Recorder};
 use crate::scene::Scene;
 use nalgebra::Point2;
-use nalgebra::Vector3;
 use omniservo::control::{CommandLimiter, FailSafe, Miss, Observation, RobustLaw, SafetyState};
 use omniservo::geometry::wrap_angle;
 use omniservo::tensor::{msac_from, InlierMemory};
@@ -104,12 +103,12 @@ struct World {
     buffers: Buffers,
 }
 
-/// The current view, its points in the robot frame, its correspondences with their ids,
+/// The current view, the cameras that see it, its correspondences with their ids,
 /// and the triplets of a frame handed back by [`World::recycle`].
 #[derive(Default)]
 struct Buffers {
     current: Option<View>,
-    local: Vec<Vector3<f64>>,
+    eye: Option<Eye>,
     found: Vec<(usize, BearingTriplet)>,
     triplets: Vec<BearingTriplet>,
 }
@@ -195,8 +194,9 @@ impl World {
             pixels: Vec::new(),
             bearings: Vec::new(),
         });
+        let eye = b.eye.get_or_insert_with(|| self.model.eye());
         self.model
-            .observe_into(pose, &self.scene, &mut self.rng, current, &mut b.local);
+            .observe_into(eye, pose, &self.scene, &mut self.rng, current);
         if let Some((t, rec)) = record {
             rec.current.push((t, current.pixels.clone()));
         }

@@ -1,6 +1,7 @@
 use crate::faults::{Mismatch, Spurious};
 use crate::scene::Scene;
 use nalgebra::{Point2, Vector2, Vector3};
+use omniservo::camera::Projector;
 use omniservo::{Bearing, BearingTriplet, Pose2, UnifiedCamera};
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -57,25 +58,38 @@ impl MeasurementModel {
             pixels: Vec::new(),
             bearings: Vec::new(),
         };
-        self.observe_into(pose, scene, rng, &mut view, &mut Vec::new());
+        self.observe_into(&mut self.eye(), pose, scene, rng, &mut view);
         view
     }
 
-    /// [`Self::observe`] into `view`, with `local` for the points in the robot frame: the
+    /// The model's cameras ready to observe (see [`Eye`]).
+    pub(crate) fn eye(&self) -> Eye {
+        Eye {
+            camera: self.camera.projector(),
+            extraction: self.extraction.projector(),
+            local: Vec::new(),
+        }
+    }
+
+    /// [`Self::observe`] into `view`, through `eye` (this model's, from [`Self::eye`]): the
     /// closed loop observes every period and keeps its buffers.
     pub(crate) fn observe_into<R: Rng>(
         &self,
+        eye: &mut Eye,
         pose: &Pose2,
         scene: &Scene,
         rng: &mut R,
         view: &mut View,
-        local: &mut Vec<Vector3<f64>>,
     ) {
         let noise = Normal::new(0.0, self.noise_px.max(0.0)).ok();
         let axes = pose.axes();
-        let (camera, extraction) = (self.camera.projector(), self.extraction.projector());
         // Each stage over all points (the camera's in lanes of four): short iterations let
         // the processor overlap several points' square roots and divisions.
+        let Eye {
+            camera,
+            extraction,
+            local,
+        } = eye;
         local.clear();
         local.extend(
             scene
@@ -94,8 +108,25 @@ impl MeasurementModel {
                 });
             }
         }
-        Bearing::from_pixels(&extraction, pixels, bearings);
+        if self.dropout > 0.0 {
+            for pixel in pixels.iter_mut().filter(|p| p.is_some()) {
+                if rng.random::<f64>() < self.dropout {
+                    *pixel = None;
+                }
+            }
+        }
+        Bearing::from_pixels(extraction, pixels, bearings);
     }
+}
+
+/// A [`MeasurementModel`]'s cameras ready to map points (building a projector takes two
+/// sines: a twentieth of a period when done per view) and its buffer of the points in the
+/// robot frame. Valid while the model's cameras stay as they were.
+#[derive(Debug, Clone)]
+pub(crate) struct Eye {
+    camera: Projector,
+    extraction: Projector,
+    local: Vec<Vector3<f64>>,
 }
 
 /// The correspondences of the three views: the points seen in all of them, in scene order.
@@ -174,5 +205,55 @@ pub(crate) fn identified_triplets_into(
             }
         }
         found.push((i, BearingTriplet::new(u, v, w)));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Room;
+    use omniservo::CameraPreset;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn model(dropout: f64) -> MeasurementModel {
+        let camera = CameraPreset::Hyper.camera();
+        MeasurementModel {
+            camera,
+            extraction: camera,
+            dropout,
+            camera_height: 1.0,
+            noise_px: 0.0,
+        }
+    }
+
+    /// Dropout removes each seen feature with its probability, independently per view; the
+    /// features left are those seen without it, unchanged.
+    #[test]
+    fn dropout_removes_that_fraction_of_the_features_seen() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let scene = Scene::on_walls(&Room::default(), 60, &mut rng);
+        let pose = Pose2::new(1.0, -6.0, 0.3);
+        let full = model(0.0).observe(&pose, &scene, &mut rng);
+        let (p, frames) = (0.25, 400);
+        let (mut kept, mut seen) = (0, 0);
+        for _ in 0..frames {
+            let v = model(p).observe(&pose, &scene, &mut rng);
+            for (b, all) in v.bearings.iter().zip(&full.bearings) {
+                match (b, all) {
+                    (Some(b), Some(a)) => {
+                        assert_eq!(b, a);
+                        kept += 1;
+                    }
+                    (Some(_), None) => panic!("a feature out of view was seen"),
+                    _ => {}
+                }
+            }
+            seen += full.visible();
+            assert_eq!(v.pixels.iter().flatten().count(), v.visible());
+        }
+        let rate = 1.0 - f64::from(kept) / seen as f64;
+        // Binomial over ~17 000 features: σ ≈ 0.0033.
+        assert!((rate - p).abs() < 0.015, "dropout rate {rate}");
     }
 }

@@ -9,7 +9,7 @@ impl Bearing {
     /// [`Bearing::from_pixel`] of every pixel (to rounding; `None` stays `None`), into `out`
     /// (cleared first).
     pub fn from_pixels(
-        camera: &Projector<'_>,
+        camera: &Projector,
         pixels: &[Option<Point2<f64>>],
         out: &mut Vec<Option<Bearing>>,
     ) {

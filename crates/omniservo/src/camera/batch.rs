@@ -22,7 +22,7 @@ fn is_set(mask: f64x4, lane: usize) -> bool {
     mask.to_bitmask() & (1 << lane) != 0
 }
 
-impl Projector<'_> {
+impl Projector {
     /// Whether the batch maps apply: no distortion, no rotation, a band above the domain.
     fn batchable(&self) -> bool {
         !self.distorted && self.camera.axes.rotation == 0.0 && self.sin_band.1 > self.domain
@@ -77,7 +77,7 @@ impl Projector<'_> {
 
     /// The pixels of four points and the mask of those that land on the image.
     fn project_lanes(&self, x: f64x4, y: f64x4, z: f64x4) -> (f64x4, f64x4, f64x4) {
-        let c = self.camera;
+        let c = &self.camera;
         let n = (x * x + y * y + z * z).sqrt();
         let finite = n.simd_gt(f64x4::ZERO) & n.simd_lt(f64x4::splat(f64::INFINITY));
         // The unit ray's z against the band, times the norm.
@@ -113,7 +113,7 @@ impl Projector<'_> {
             pixels.iter().map(scalar).for_each(each);
             return;
         }
-        let c = self.camera;
+        let c = &self.camera;
         let (inner, outer, domain) = self.radius_band();
         for chunk in pixels.chunks(LANES) {
             // Lanes without a pixel look one pixel right of the centre.

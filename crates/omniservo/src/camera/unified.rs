@@ -134,7 +134,7 @@ impl UnifiedCamera {
     }
 
     /// The camera ready to map many points (see [`Projector`]).
-    pub fn projector(&self) -> Projector<'_> {
+    pub fn projector(&self) -> Projector {
         let sine = |e: f64| e.clamp(-FRAC_PI_2, FRAC_PI_2).sin();
         let lower = if self.min_elevation <= -FRAC_PI_2 {
             f64::NEG_INFINITY
@@ -152,7 +152,7 @@ impl UnifiedCamera {
             1.0 / self.xi
         };
         Projector {
-            camera: self,
+            camera: *self,
             sin_band: (lower, upper),
             domain: -w,
             distorted: !self.distortion.is_zero(),
@@ -224,8 +224,8 @@ impl CameraModel for UnifiedCamera {
 /// (monotonic over [−π/2, π/2]), so that mapping a point needs no trigonometry: build it
 /// once to map many points.
 #[derive(Debug, Clone, Copy)]
-pub struct Projector<'a> {
-    pub(super) camera: &'a UnifiedCamera,
+pub struct Projector {
+    pub(super) camera: UnifiedCamera,
     /// sin of the lowest and highest elevation (±∞ past the poles).
     pub(super) sin_band: (f64, f64),
     /// The model is one-to-one for unit rays with z above this (−min(ξ, 1/ξ)).
@@ -234,16 +234,16 @@ pub struct Projector<'a> {
     pub(super) distorted: bool,
 }
 
-impl Projector<'_> {
+impl Projector {
     /// Whether a unit ray is in the model's domain and the mirror's band.
     fn sees(&self, unit_z: f64) -> bool {
         unit_z > self.domain && unit_z >= self.sin_band.0 && unit_z <= self.sin_band.1
     }
 }
 
-impl CameraModel for Projector<'_> {
+impl CameraModel for Projector {
     fn project(&self, p: &Vector3<f64>) -> Option<Point2<f64>> {
-        let c = self.camera;
+        let c = &self.camera;
         let n = p.norm();
         if !n.is_finite() || n <= 0.0 {
             return None;
@@ -264,7 +264,7 @@ impl CameraModel for Projector<'_> {
     }
 
     fn unproject(&self, pixel: &Point2<f64>) -> Option<Unit<Vector3<f64>>> {
-        let c = self.camera;
+        let c = &self.camera;
         if !pixel.x.is_finite() || !pixel.y.is_finite() {
             return None;
         }
