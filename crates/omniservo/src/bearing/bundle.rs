@@ -251,10 +251,10 @@ struct Normal {
 impl Normal {
     /// A camera's block of JᵀWJ and JᵀWr, from unknown `col` on.
     fn store<const N: usize>(&mut self, col: usize, h: &[[f64; N]; N], g: &[f64; N]) {
-        for a in 0..N {
-            self.g_cameras[col + a] = g[a];
-            for b in 0..N {
-                self.cameras[(col + a, col + b)] = h[a][b];
+        for (a, (row, ga)) in h.iter().zip(g).enumerate() {
+            self.g_cameras[col + a] = *ga;
+            for (b, hab) in row.iter().enumerate() {
+                self.cameras[(col + a, col + b)] = *hab;
             }
         }
     }
