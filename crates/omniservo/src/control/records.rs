@@ -33,6 +33,10 @@ pub(super) struct Records {
     /// The last frame's correspondences in its order, by key and id: a tracker keeps its
     /// order from frame to frame, so most lookups need no hashing.
     order: Vec<(Key, usize)>,
+    /// How many correspondences have a memory, and how many of those are small (see
+    /// [`Records::floor_limit`]), kept as the memories change.
+    known: usize,
+    small: usize,
 }
 
 impl Records {
@@ -41,7 +45,7 @@ impl Records {
         let mut me = Self::default();
         for t in triplets {
             let id = me.id(t);
-            me.entries[id].memory = Some(0.0);
+            me.set_memory(id, 0.0);
         }
         me
     }
@@ -50,16 +54,22 @@ impl Records {
     pub(super) fn ids_of(&mut self, triplets: &[BearingTriplet], ids: &mut Vec<usize>) {
         let mut order = std::mem::take(&mut self.order);
         ids.clear();
+        order.truncate(triplets.len());
         for (i, t) in triplets.iter().enumerate() {
             let k = key(t);
-            let id = match order.get(i) {
-                Some(&(last, id)) if last == k => id,
-                _ => self.id_of_key(k),
+            let id = match order.get_mut(i) {
+                Some(&mut (last, id)) if last == k => id,
+                Some(slot) => {
+                    *slot = (k, self.id_of_key(k));
+                    slot.1
+                }
+                None => {
+                    order.push((k, self.id_of_key(k)));
+                    order[i].1
+                }
             };
             ids.push(id);
         }
-        order.clear();
-        order.extend(triplets.iter().zip(ids.iter()).map(|(t, &id)| (key(t), id)));
         self.order = order;
     }
 
@@ -97,15 +107,27 @@ impl Records {
 
     /// Adds a residual to the correspondence's record, starting one if it has none.
     pub(super) fn record(&mut self, id: usize, residual: f64) {
-        let m = self.entries[id].memory.get_or_insert(residual.abs());
-        *m += MEMORY.0 * (residual.abs() - *m);
+        let mut m = self.entries[id].memory.unwrap_or(residual.abs());
+        m += MEMORY.0 * (residual.abs() - m);
+        self.set_memory(id, m);
     }
 
     /// Adds a residual to the record of a correspondence that has one.
     pub(super) fn review(&mut self, id: usize, residual: f64) {
-        if let Some(m) = &mut self.entries[id].memory {
-            *m += MEMORY.0 * (residual.abs() - *m);
+        if let Some(mut m) = self.entries[id].memory {
+            m += MEMORY.0 * (residual.abs() - m);
+            self.set_memory(id, m);
         }
+    }
+
+    /// Sets a correspondence's memory, keeping [`Self::known`] and [`Self::small`].
+    fn set_memory(&mut self, id: usize, m: f64) {
+        let is_small = |m: f64| MEMORY.1 * m <= MEMORY.2;
+        match self.entries[id].memory.replace(m) {
+            None => self.known += 1,
+            Some(old) => self.small -= usize::from(is_small(old)),
+        }
+        self.small += usize::from(is_small(m));
     }
 
     /// Correspondences whose mean residual exceeds this are left out (radians).
@@ -137,11 +159,7 @@ impl Records {
     /// The limit's floor when more than half the memories are so small that the median's
     /// multiple is under it — the usual case, decided without finding the median.
     fn floor_limit(&self) -> Option<f64> {
-        let (mut known, mut small) = (0, 0);
-        for m in self.entries.iter().filter_map(|e| e.memory) {
-            known += 1;
-            small += usize::from(MEMORY.1 * m <= MEMORY.2);
-        }
+        let (known, small) = (self.known, self.small);
         (known > 0 && small > known / 2).then_some(MEMORY.2)
     }
 
@@ -243,6 +261,25 @@ mod tests {
     }
 
     proptest::proptest! {
+        /// The counts kept as memories change are the counts of the memories.
+        #[test]
+        fn the_kept_counts_are_those_of_the_memories(
+            ops in proptest::collection::vec((0..12usize, -6.0..-1.0f64, proptest::bool::ANY), 1..200),
+        ) {
+            let mut records = Records::default();
+            for &(i, e, review) in &ops {
+                let id = records.id(&triplet(i));
+                if review {
+                    records.review(id, 10f64.powf(e));
+                } else {
+                    records.record(id, -(10f64.powf(e)));
+                }
+            }
+            let memories: Vec<f64> = records.entries.iter().filter_map(|e| e.memory).collect();
+            let small = memories.iter().filter(|&&m| MEMORY.1 * m <= MEMORY.2).count();
+            proptest::prop_assert_eq!((records.known, records.small), (memories.len(), small));
+        }
+
         /// The shortcut for small memories gives what the median would.
         #[test]
         fn the_exclusion_limit_is_the_floored_multiple_of_the_median(
@@ -254,7 +291,7 @@ mod tests {
             let mut records = Records::default();
             for (t, m) in triplets.iter().zip(&memories) {
                 let id = records.id(t);
-                records.entries[id].memory = Some(*m);
+                records.set_memory(id, *m);
             }
             let mut sorted = memories.clone();
             sorted.sort_by(f64::total_cmp);
