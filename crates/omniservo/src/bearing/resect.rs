@@ -80,17 +80,67 @@ fn linearize(pairs: &[Pair], pose: &Pose2, rows: &mut Vec<Row>) {
 fn normal_equations(rows: &[Row], loss: Loss) -> [(Matrix3<f64>, Vector3<f64>); 2] {
     // Weighted and summed in a loop of their own (see `linearize`): short loop bodies let
     // the processor overlap several points' divisions.
-    let (mut h, mut g) = (Matrix3::zeros(), Vector3::zeros());
-    let (mut h1, mut g1) = (Matrix3::zeros(), Vector3::zeros());
+    let (mut weighted, mut plain) = (Sums::default(), Sums::default());
     for &(r, j) in rows {
         let w = loss.weight(r);
-        let jj = j * j.transpose();
-        h += jj * w;
-        g += j * (r * w);
-        h1 += jj;
-        g1 += j * r;
+        let jj = Sums::outer(&j);
+        weighted.add_scaled(&jj, &j, r, w);
+        plain.add(&jj, &j, r);
     }
-    [(h, g), (h1, g1)]
+    [weighted.system(), plain.system()]
+}
+
+/// JᵀWJ's lower triangle (all a Cholesky factorization reads; the products commute, so
+/// each is the full matrix's to the bit) and JᵀWr, summed row by row.
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums {
+    /// (0,0), (1,0), (1,1), (2,0), (2,1), (2,2).
+    h: [f64; 6],
+    g: [f64; 3],
+}
+
+impl Sums {
+    /// The lower triangle of j jᵀ.
+    #[inline(always)]
+    fn outer(j: &Vector3<f64>) -> [f64; 6] {
+        [
+            j.x * j.x,
+            j.y * j.x,
+            j.y * j.y,
+            j.z * j.x,
+            j.z * j.y,
+            j.z * j.z,
+        ]
+    }
+
+    #[inline(always)]
+    fn add_scaled(&mut self, jj: &[f64; 6], j: &Vector3<f64>, r: f64, w: f64) {
+        for (h, p) in self.h.iter_mut().zip(jj) {
+            *h += p * w;
+        }
+        let rw = r * w;
+        for (g, j) in self.g.iter_mut().zip(j.iter()) {
+            *g += j * rw;
+        }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, jj: &[f64; 6], j: &Vector3<f64>, r: f64) {
+        for (h, p) in self.h.iter_mut().zip(jj) {
+            *h += p;
+        }
+        for (g, j) in self.g.iter_mut().zip(j.iter()) {
+            *g += j * r;
+        }
+    }
+
+    fn system(&self) -> (Matrix3<f64>, Vector3<f64>) {
+        let [xx, yx, yy, zx, zy, zz] = self.h;
+        (
+            Matrix3::new(xx, yx, zx, yx, yy, zy, zx, zy, zz),
+            Vector3::from(self.g),
+        )
+    }
 }
 
 /// Gauss–Newton from `pose`, where `rows` hold the pairs' linearization and `first` its
@@ -108,14 +158,11 @@ fn gauss_newton(
     let mut system = first;
     for _ in 0..MAX_ITERATIONS {
         let (h, g) = system.take().unwrap_or_else(|| {
-            let mut h = Matrix3::zeros();
-            let mut g = Vector3::zeros();
+            let mut sums = Sums::default();
             for &(r, j) in rows.iter() {
-                let w = loss.weight(r);
-                h += j * j.transpose() * w;
-                g += j * (r * w);
+                sums.add_scaled(&Sums::outer(&j), &j, r, loss.weight(r));
             }
-            (h, g)
+            sums.system()
         });
         let step = h.cholesky()?.solve(&g);
         if step.norm() < CONVERGED {
