@@ -35,7 +35,8 @@ fn robust_law_run_20hz() -> f64 {
 }
 
 /// What the simulated camera costs per period: 30 scene points projected, with 0 or 1 px
-/// of noise, and back to bearings through the camera model (the floor under any sweep).
+/// of noise, and back to bearings through the camera model (the floor under any sweep),
+/// its projectors and buffers kept as the closed loop keeps them.
 #[divan::bench(args = [0.0, 1.0])]
 fn measure_30_points(bencher: divan::Bencher, noise_px: f64) {
     use rand::SeedableRng;
@@ -50,7 +51,11 @@ fn measure_30_points(bencher: divan::Bencher, noise_px: f64) {
         noise_px,
     };
     let pose = Pose2::from_degrees(-2.0, -6.0, -20.0);
-    bencher.bench_local(|| model.observe(black_box(&pose), &scene, &mut rng).visible());
+    let (mut eye, mut view) = (model.eye(), model.observe(&pose, &scene, &mut rng));
+    bencher.bench_local(|| {
+        model.observe_into(&mut eye, black_box(&pose), &scene, &mut rng, &mut view);
+        view.visible()
+    });
 }
 
 /// One period of `--measure images` after rendering: the current image's pyramid and the

@@ -15,7 +15,7 @@ pub mod study;
 pub use closed_loop::{accuracy_floor, run, run_keeping, ImageRecord, Outcome, RunResult};
 pub use config::{Config, ConfigError, LawKind, Measure, Phi1Mode, SimParams, TensorSource};
 pub use faults::Faults;
-pub use measure::{MeasurementModel, View};
+pub use measure::{Eye, MeasurementModel, View};
 pub use record::{Phase, Sample};
 pub use recorder::Keep;
 pub use scene::{Room, Scene};

@@ -63,7 +63,7 @@ impl MeasurementModel {
     }
 
     /// The model's cameras ready to observe (see [`Eye`]).
-    pub(crate) fn eye(&self) -> Eye {
+    pub fn eye(&self) -> Eye {
         Eye {
             camera: self.camera.projector(),
             extraction: self.extraction.projector(),
@@ -73,7 +73,7 @@ impl MeasurementModel {
 
     /// [`Self::observe`] into `view`, through `eye` (this model's, from [`Self::eye`]): the
     /// closed loop observes every period and keeps its buffers.
-    pub(crate) fn observe_into<R: Rng>(
+    pub fn observe_into<R: Rng>(
         &self,
         eye: &mut Eye,
         pose: &Pose2,
@@ -123,7 +123,7 @@ impl MeasurementModel {
 /// sines: a twentieth of a period when done per view) and its buffer of the points in the
 /// robot frame. Valid while the model's cameras stay as they were.
 #[derive(Debug, Clone)]
-pub(crate) struct Eye {
+pub struct Eye {
     camera: Projector,
     extraction: Projector,
     local: Vec<Vector3<f64>>,
