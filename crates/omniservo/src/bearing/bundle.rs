@@ -202,36 +202,18 @@ impl Bundle {
             g_depths: DVector::zeros(m),
         };
         let weight = |r: f64| 1.0 / (1.0 + (r / cauchy_rad).powi(2));
-        let (mut h, mut g) = ([[0.0; 2]; 2], [0.0; 2]);
-        self.initial_rows(|j, r, jac| {
-            let w = weight(r);
-            e.depths[j] += jac[2] * jac[2] * w;
-            e.g_depths[j] += jac[2] * r * w;
-            for a in 0..2 {
-                g[a] += jac[a] * r * w;
-                e.coupling[(a, j)] += jac[a] * jac[2] * w;
-                for b in 0..2 {
-                    h[a][b] += jac[a] * jac[b] * w;
-                }
-            }
+        let mut block = Block::<2>::default();
+        self.initial_rows(|j, r, [db, dphi, dd]| {
+            e.add_row(&mut block, 0, j, r, weight(r), [db, dphi], dd);
         });
-        e.store(0, &h, &g);
+        e.store(0, &block);
         for k in 0..self.views.len() {
             let col = 2 + 3 * k;
-            let (mut h, mut g) = ([[0.0; 3]; 3], [0.0; 3]);
-            self.view_rows(k, |j, r, jac| {
-                let w = weight(r);
-                e.depths[j] += jac[3] * jac[3] * w;
-                e.g_depths[j] += jac[3] * r * w;
-                for a in 0..3 {
-                    g[a] += jac[a] * r * w;
-                    e.coupling[(col + a, j)] += jac[a] * jac[3] * w;
-                    for b in 0..3 {
-                        h[a][b] += jac[a] * jac[b] * w;
-                    }
-                }
+            let mut block = Block::<3>::default();
+            self.view_rows(k, |j, r, [dx, dy, dphi, dd]| {
+                e.add_row(&mut block, col, j, r, weight(r), [dx, dy, dphi], dd);
             });
-            e.store(col, &h, &g);
+            e.store(col, &block);
         }
         e
     }
@@ -248,9 +230,50 @@ struct Normal {
     g_depths: DVector<f64>,
 }
 
+/// One camera's block of JᵀWJ and JᵀWr, summed over its rows.
+struct Block<const N: usize> {
+    h: [[f64; N]; N],
+    g: [f64; N],
+}
+
+impl<const N: usize> Default for Block<N> {
+    fn default() -> Self {
+        Self {
+            h: [[0.0; N]; N],
+            g: [0.0; N],
+        }
+    }
+}
+
 impl Normal {
-    /// A camera's block of JᵀWJ and JᵀWr, from unknown `col` on.
-    fn store<const N: usize>(&mut self, col: usize, h: &[[f64; N]; N], g: &[f64; N]) {
+    /// Adds one row of weight `w`: the derivatives `cam` in the camera's unknowns from `col`
+    /// on (to its `block`) and `depth` in point `j`'s depth.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn add_row<const N: usize>(
+        &mut self,
+        block: &mut Block<N>,
+        col: usize,
+        j: usize,
+        r: f64,
+        w: f64,
+        cam: [f64; N],
+        depth: f64,
+    ) {
+        self.depths[j] += depth * depth * w;
+        self.g_depths[j] += depth * r * w;
+        for (a, ja) in cam.iter().enumerate() {
+            block.g[a] += ja * r * w;
+            self.coupling[(col + a, j)] += ja * depth * w;
+            for (hab, jb) in block.h[a].iter_mut().zip(&cam) {
+                *hab += ja * jb * w;
+            }
+        }
+    }
+
+    /// A camera's block, from unknown `col` on.
+    fn store<const N: usize>(&mut self, col: usize, block: &Block<N>) {
+        let (h, g) = (&block.h, &block.g);
         for (a, (row, ga)) in h.iter().zip(g).enumerate() {
             self.g_cameras[col + a] = *ga;
             for (b, hab) in row.iter().enumerate() {

@@ -85,7 +85,8 @@ fn normal_equations(rows: &[Row], loss: Loss) -> [(Matrix3<f64>, Vector3<f64>); 
         let w = loss.weight(r);
         let jj = Sums::outer(&j);
         weighted.add_scaled(&jj, &j, r, w);
-        plain.add(&jj, &j, r);
+        // A weight of 1 changes no bit: the plain system of the same rows.
+        plain.add_scaled(&jj, &j, r, 1.0);
     }
     [weighted.system(), plain.system()]
 }
@@ -121,16 +122,6 @@ impl Sums {
         let rw = r * w;
         for (g, j) in self.g.iter_mut().zip(j.iter()) {
             *g += j * rw;
-        }
-    }
-
-    #[inline(always)]
-    fn add(&mut self, jj: &[f64; 6], j: &Vector3<f64>, r: f64) {
-        for (h, p) in self.h.iter_mut().zip(jj) {
-            *h += p;
-        }
-        for (g, j) in self.g.iter_mut().zip(j.iter()) {
-            *g += j * r;
         }
     }
 
