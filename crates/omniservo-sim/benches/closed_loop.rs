@@ -23,7 +23,7 @@ fn closed_loop_run_10hz() -> f64 {
 }
 
 /// The robust law as `sweep --law robust --dt 0.05` runs it: MSAC until the localizer
-/// starts, then the resection every period, the three-view refinement and the bundle
+/// starts, then the resection every other period, the three-view refinement and the bundle
 /// adjustment now and then.
 #[divan::bench(sample_count = 10)]
 fn robust_law_run_20hz() -> f64 {

@@ -204,3 +204,30 @@ fn the_smallest_accepted_robust_scales_run_to_a_result() {
     msac.validate().unwrap();
     assert!(run(&msac, start).final_pose.is_finite());
 }
+
+/// The localizer skips at most every other frame, and none at 10 Hz: there a run is the same
+/// to the bit as with every frame resected; at 20 Hz it is not, and it still ends within the
+/// tolerances.
+#[test]
+fn the_localizer_skips_every_other_frame_at_20_hz_and_none_at_10_hz() {
+    let start = Pose2::from_degrees(5.0, -5.0, 45.0);
+    let at = |dt: f64, period: f64| {
+        let mut c = Config::default();
+        c.sim.controller = omniservo_sim::LawKind::Robust;
+        c.sim.dt = dt;
+        c.sim.noise_px = 0.5;
+        c.robust.localizer.resect_period_s = period;
+        c.validate().unwrap();
+        run(&c, start)
+    };
+    let (skipping, every) = (at(0.1, 0.1), at(0.1, 0.0));
+    assert_eq!(skipping.final_pose, every.final_pose);
+    let (skipping, every) = (at(0.05, 0.1), at(0.05, 0.0));
+    assert_ne!(skipping.final_pose, every.final_pose);
+    assert_eq!(
+        skipping.outcome,
+        Outcome::Reached,
+        "{:?}",
+        skipping.final_pose
+    );
+}

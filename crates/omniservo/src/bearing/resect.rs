@@ -214,7 +214,7 @@ pub fn resect(
     })
 }
 
-/// [`resect`] with its buffers kept from call to call: a localizer resects at every frame,
+/// [`resect`] with its buffers kept from call to call: a localizer resects frame after frame,
 /// and five allocations a call were a twentieth of a closed-loop run.
 #[derive(Debug, Clone, Default)]
 pub struct Resector {

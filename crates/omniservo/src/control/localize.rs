@@ -12,7 +12,7 @@
 //! their relative errors — which is why the depths come from a bundle adjustment.
 
 use super::map::Map;
-use super::records::Records;
+use super::records::{per_frames, Records};
 use super::{Observation, ParamError};
 use crate::bearing::{bearing_residual, Bearing, BearingTriplet};
 use crate::bearing::{ray_direction, refine_three_view, triangulate, Loss, Resector};
@@ -26,8 +26,14 @@ use nalgebra::{Matrix2, Point2, Vector2};
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct LocalizerParams {
-    /// Weight of each frame's resected pose against the pose predicted from the commands.
+    /// Weight of each resected pose against the pose predicted from the commands.
     pub gain: f64,
+    /// A frame that follows a resection by less than this (seconds) is not resected, unless
+    /// the one before it was not either: the belief then moves by the commands alone. So
+    /// every other frame is resected at 20 Hz and 100 Hz, every frame at 10 Hz and slower
+    /// (0: every frame), for half the work and almost the same accuracy (README, "The
+    /// localizer's rate").
+    pub resect_period_s: f64,
     /// Scale of the Cauchy loss on bearing residuals, radians.
     pub cauchy_rad: f64,
     /// Frames whose current camera is closer than this (units of the initial distance) to
@@ -39,6 +45,7 @@ impl Default for LocalizerParams {
     fn default() -> Self {
         Self {
             gain: 0.05,
+            resect_period_s: 0.1,
             cauchy_rad: 0.01,
             min_separation: 0.15,
         }
@@ -50,6 +57,14 @@ impl LocalizerParams {
     pub fn validate(&self) -> Result<(), ParamError> {
         let gain = |x: f64| x > 0.0 && x <= 1.0;
         ParamError::check("localizer.gain", self.gain, gain, "must be in (0, 1]")?;
+        let period = |x: f64| (0.0..=1.0).contains(&x);
+        let reason = "must be in [0, 1] s";
+        ParamError::check(
+            "localizer.resect_period_s",
+            self.resect_period_s,
+            period,
+            reason,
+        )?;
         // Below a hundredth of a milliradian every residual is an outlier.
         let scale = |x: f64| (1e-5..=1.0).contains(&x);
         let reason = "must be in [1e-5, 1] rad";
@@ -153,6 +168,9 @@ pub struct Localizer {
     odometry: Pose2,
     /// Seconds since the initial pose was last refined.
     since_refined: f64,
+    /// Seconds and frames since the last frame resected (see
+    /// [`LocalizerParams::resect_period_s`]); a resection stands for the frames skipped.
+    since_resected: (f64, u32),
     /// Each correspondence's running mean |resection residual|, keyed by its initial and
     /// target bearings (both frozen for a feature's whole life): a wrong correspondence stays
     /// wrong, and once the tensor is no longer estimated this is what catches it. Left-out
@@ -276,6 +294,8 @@ impl Localizer {
             scale,
             odometry,
             since_refined: 0.0,
+            // The first update comes 0 s after the first frame and is resected all the same.
+            since_resected: (f64::INFINITY, 0),
             records: Records::new(frame.triplets),
             split: Split::default(),
             resected: Resected::default(),
@@ -283,7 +303,7 @@ impl Localizer {
         };
         let mut ids = Vec::new();
         me.records.ids_of(frame.triplets, &mut ids);
-        if let Some(p) = me.resect(frame.triplets, &ids, g.current) {
+        if let Some(p) = me.resect(frame.triplets, &ids, g.current, 1) {
             me.pose = p;
         }
         Ok(me)
@@ -314,6 +334,15 @@ impl Localizer {
         sent: Velocity,
         dt: f64,
     ) -> Result<(), String> {
+        self.since_resected.0 += dt;
+        self.since_resected.1 = self.since_resected.1.saturating_add(1);
+        if self.between_resections(frame, dt) {
+            self.predict(sent, dt);
+            self.since_refined += dt;
+            self.learn_scale();
+            return Ok(());
+        }
+        let frames = std::mem::take(&mut self.since_resected).1;
         let limit = self.records.exclusion_limit();
         let Split {
             mut all,
@@ -338,10 +367,7 @@ impl Localizer {
             triplets: &kept,
             ..*frame
         };
-        self.odometry = Unicycle::step(&self.odometry, sent, dt);
-        let k = self.scale.mean();
-        let mut predicted = Unicycle::step(&self.pose, Velocity::new(sent.v / k, sent.omega), dt);
-        self.pose = predicted;
+        let mut predicted = self.predict(sent, dt);
         let measured = if frame.triplets.is_empty() {
             self.closest_geometry(frame, &predicted).map(|g| g.current)
         } else {
@@ -371,11 +397,11 @@ impl Localizer {
                     }
                 }
             }
-            self.resect(&kept, &ids, predicted)
+            self.resect(&kept, &ids, predicted, frames)
         }
         .filter(|m| pose_gap(m, &predicted) < GATE)
         .ok_or("no pose fits this frame")?;
-        self.review(&excluded, &measured);
+        self.review(&excluded, &measured, Records::smoothing(frames));
         self.split = Split {
             all,
             kept,
@@ -383,7 +409,7 @@ impl Localizer {
             excluded,
             vetted,
         };
-        let a = self.params.gain;
+        let a = per_frames(self.params.gain, frames);
         self.pose = Pose2::new(
             predicted.x + a * (measured.x - predicted.x),
             predicted.y + a * (measured.y - predicted.y),
@@ -391,6 +417,24 @@ impl Localizer {
         );
         self.learn_scale();
         Ok(())
+    }
+
+    /// Whether this frame is skipped (see [`LocalizerParams::resect_period_s`]): it has
+    /// bearings, it follows a resected frame by less than the period, no refinement is due.
+    fn between_resections(&self, frame: &Observation<'_>, dt: f64) -> bool {
+        let (seconds, frames) = self.since_resected;
+        // A hair under the period, so that periods summing to it to rounding reach it.
+        let soon = seconds + 1e-9 < self.params.resect_period_s;
+        let refining = self.since_refined + dt >= REFINE_PERIOD_S;
+        !frame.triplets.is_empty() && frames == 1 && soon && !refining
+    }
+
+    /// Moves the belief and the dead reckoning by the command sent over `dt`; the new belief.
+    fn predict(&mut self, sent: Velocity, dt: f64) -> Pose2 {
+        self.odometry = Unicycle::step(&self.odometry, sent, dt);
+        let k = self.scale.mean();
+        self.pose = Unicycle::step(&self.pose, Velocity::new(sent.v / k, sent.omega), dt);
+        self.pose
     }
 
     fn closest_geometry(&self, frame: &Observation<'_>, near: &Pose2) -> Option<TensorGeometry> {
@@ -461,7 +505,7 @@ impl Localizer {
 
     /// Keeps the residual memory of the left-out correspondences current at the measured pose,
     /// so that one that was wrong only while the belief was (early, far off) comes back.
-    fn review(&mut self, excluded: &[(usize, BearingTriplet)], pose: &Pose2) {
+    fn review(&mut self, excluded: &[(usize, BearingTriplet)], pose: &Pose2, smoothing: f64) {
         let initial = self.initial_pose();
         for (id, t) in excluded {
             let Some(p) = self.point(*id, t, &initial) else {
@@ -469,18 +513,20 @@ impl Localizer {
             };
             let res = bearing_residual(t.current, pose.to_local(&p));
             if res.is_finite() {
-                self.records.review(*id, res);
+                self.records.review(*id, res, smoothing);
             }
         }
     }
 
     /// The current pose from the current bearings of the features' points (`ids` their
-    /// records); each used correspondence's residual goes into its record.
+    /// records); each used correspondence's residual goes into its record, standing for
+    /// `frames` frames.
     fn resect(
         &mut self,
         triplets: &[BearingTriplet],
         ids: &[usize],
         start: Pose2,
+        frames: u32,
     ) -> Option<Pose2> {
         let initial = self.initial_pose();
         let Resected {
@@ -504,9 +550,10 @@ impl Localizer {
         };
         let pose = resector.resect(&points, &bearings, start, loss);
         if pose.is_some() {
+            let smoothing = Records::smoothing(frames);
             for (&id, res) in used.iter().zip(resector.residuals()) {
                 if res.is_finite() {
-                    self.records.record(id, *res);
+                    self.records.record(id, *res, smoothing);
                 }
             }
         }

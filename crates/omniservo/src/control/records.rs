@@ -51,6 +51,11 @@ impl Records {
     }
 
     /// The ids of a frame's correspondences, in its order (see [`Self::id`]).
+    /// The memory's smoothing for a residual that stands for `frames` frames.
+    pub(super) fn smoothing(frames: u32) -> f64 {
+        per_frames(MEMORY.0, frames)
+    }
+
     pub(super) fn ids_of(&mut self, triplets: &[BearingTriplet], ids: &mut Vec<usize>) {
         let mut order = std::mem::take(&mut self.order);
         ids.clear();
@@ -106,16 +111,16 @@ impl Records {
     }
 
     /// Adds a residual to the correspondence's record, starting one if it has none.
-    pub(super) fn record(&mut self, id: usize, residual: f64) {
+    pub(super) fn record(&mut self, id: usize, residual: f64, smoothing: f64) {
         let mut m = self.entries[id].memory.unwrap_or(residual.abs());
-        m += MEMORY.0 * (residual.abs() - m);
+        m += smoothing * (residual.abs() - m);
         self.set_memory(id, m);
     }
 
     /// Adds a residual to the record of a correspondence that has one.
-    pub(super) fn review(&mut self, id: usize, residual: f64) {
+    pub(super) fn review(&mut self, id: usize, residual: f64, smoothing: f64) {
         if let Some(mut m) = self.entries[id].memory {
-            m += MEMORY.0 * (residual.abs() - m);
+            m += smoothing * (residual.abs() - m);
             self.set_memory(id, m);
         }
     }
@@ -198,6 +203,15 @@ impl Records {
     }
 }
 
+/// The weight that a smoothing of `weight` per frame gives one measurement standing for
+/// `frames` frames: what that many corrections toward it would add up to.
+pub(super) fn per_frames(weight: f64, frames: u32) -> f64 {
+    match frames {
+        0 | 1 => weight,
+        n => 1.0 - (1.0 - weight).powi(n.min(i32::MAX as u32) as i32),
+    }
+}
+
 /// [`MEMORY`]'s multiple of the median memory, at least its floor; ∞ with no records.
 fn limit_of(memories: &mut [f64]) -> f64 {
     if memories.is_empty() {
@@ -270,14 +284,30 @@ mod tests {
             for &(i, e, review) in &ops {
                 let id = records.id(&triplet(i));
                 if review {
-                    records.review(id, 10f64.powf(e));
+                    records.review(id, 10f64.powf(e), Records::smoothing(1));
                 } else {
-                    records.record(id, -(10f64.powf(e)));
+                    records.record(id, -(10f64.powf(e)), Records::smoothing(1));
                 }
             }
             let memories: Vec<f64> = records.entries.iter().filter_map(|e| e.memory).collect();
             let small = memories.iter().filter(|&&m| MEMORY.1 * m <= MEMORY.2).count();
             proptest::prop_assert_eq!((records.known, records.small), (memories.len(), small));
+        }
+
+        /// One correction standing for `frames` frames lands where that many corrections
+        /// toward the same value would.
+        #[test]
+        fn a_smoothing_per_frames_is_that_many_smoothings(
+            weight in 1e-3..=1.0f64,
+            frames in 1..60u32,
+            (from, to) in (-1.0..1.0f64, -1.0..1.0f64),
+        ) {
+            let mut stepped = from;
+            for _ in 0..frames {
+                stepped += weight * (to - stepped);
+            }
+            let once = from + per_frames(weight, frames) * (to - from);
+            proptest::prop_assert!((once - stepped).abs() <= 1e-12, "{once} vs {stepped}");
         }
 
         /// The shortcut for small memories gives what the median would.
