@@ -299,16 +299,16 @@ impl Normal {
         if !self.depths.iter().all(|d| *d > 0.0 && d.is_finite()) {
             return None;
         }
-        // S = A − B D⁻¹ Bᵀ, rhs = g_c − B D⁻¹ g_d.
-        let mut reduced = self.cameras;
-        let mut rhs = self.g_cameras;
-        for j in 0..m {
-            let b = self.coupling.column(j);
-            let inv = 1.0 / self.depths[j];
-            // Only the lower triangle, which is all the Cholesky factorization reads.
-            reduced.syger(-inv, &b, &b, 1.0);
-            rhs.axpy(-inv * self.g_depths[j], &b, 1.0);
+        // S = A − B D⁻¹ Bᵀ, rhs = g_c − B D⁻¹ g_d: one matrix product (matrixmultiply's
+        // kernel), which a point's rank-one update at a time took three times as long as.
+        let mut scaled = self.coupling.clone();
+        for (mut column, d) in scaled.column_iter_mut().zip(self.depths.iter()) {
+            column /= *d;
         }
+        let mut reduced = self.cameras;
+        reduced.gemm(-1.0, &scaled, &self.coupling.transpose(), 1.0);
+        let mut rhs = self.g_cameras;
+        rhs.gemv(-1.0, &scaled, &self.g_depths, 1.0);
         let cameras = reduced.cholesky()?.solve(&rhs);
         let g_depths = &self.g_depths - self.coupling.tr_mul(&cameras);
         let depths = g_depths.component_div(&self.depths);
