@@ -17,9 +17,10 @@ use wide::f64x4;
 /// The number of lanes of a batch.
 const LANES: usize = 4;
 
-/// Whether lane `lane` of a comparison's mask is set.
-fn is_set(mask: f64x4, lane: usize) -> bool {
-    mask.to_bitmask() & (1 << lane) != 0
+/// Whether lane `lane` is set in a comparison's mask, as [`f64x4::to_bitmask`] gives it
+/// (taken once per chunk: on SSE2 it is two moves and a shift).
+fn is_set(bits: u32, lane: usize) -> bool {
+    bits & (1 << lane) != 0
 }
 
 impl Projector {
@@ -71,6 +72,7 @@ impl Projector {
             }
             let (u, v, ok) = self.project_lanes(f64x4::new(x), f64x4::new(y), f64x4::new(z));
             let (u, v) = (u.to_array(), v.to_array());
+            let ok = ok.to_bitmask();
             out.extend((0..chunk.len()).map(|i| is_set(ok, i).then(|| Point2::new(u[i], v[i]))));
         }
     }
@@ -136,6 +138,7 @@ impl Projector {
                 & r2.simd_lt(f64x4::splat(f64::INFINITY));
             let n = r2.sqrt();
             let (x, y) = ((mx / n).to_array(), (my / n).to_array());
+            let (normal, shown) = (normal.to_bitmask(), shown.to_bitmask());
             for (i, p) in chunk.iter().enumerate() {
                 each(match p {
                     None => None,
