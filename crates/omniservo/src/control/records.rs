@@ -50,12 +50,12 @@ impl Records {
         me
     }
 
-    /// The ids of a frame's correspondences, in its order (see [`Self::id`]).
     /// The memory's smoothing for a residual that stands for `frames` frames.
     pub(super) fn smoothing(frames: u32) -> f64 {
         per_frames(MEMORY.0, frames)
     }
 
+    /// The ids of a frame's correspondences, in its order (see [`Self::id`]).
     pub(super) fn ids_of(&mut self, triplets: &[BearingTriplet], ids: &mut Vec<usize>) {
         let mut order = std::mem::take(&mut self.order);
         ids.clear();
