@@ -125,7 +125,7 @@ pub struct TrackArgs {
     pub dir: PathBuf,
     /// Projection centre of the images, U0,V0 (pixels, top-left pixel centre at (0, 0)):
     /// bearings θ = atan2(u − u0, v − v0). Needed unless --config gives a camera model.
-    #[arg(long, value_name = "U0,V0", value_parser = parse_pair)]
+    #[arg(long, visible_alias = "center", value_name = "U0,V0", value_parser = parse_pair)]
     pub centre: Option<[f64; 2]>,
     /// TOML whose `[sim] camera` or `[sim.camera_model]` is the calibration: bearings through
     /// the full model (distortion, image axes), its centre unless --centre is given.
@@ -220,7 +220,7 @@ pub struct EstimateArgs {
     #[arg(long)]
     pub degrees: bool,
     /// Projection centre for pixel columns, U0,V0.
-    #[arg(long, value_name = "U0,V0", value_parser = parse_pair)]
+    #[arg(long, visible_alias = "center", value_name = "U0,V0", value_parser = parse_pair)]
     pub centre: Option<[f64; 2]>,
     /// Estimator (msac is robust to wrong correspondences).
     #[arg(long, default_value = "msac")]
@@ -381,8 +381,8 @@ pub struct SimulateArgs {
     /// What the controller knows of the initial heading φ1.
     #[arg(long)]
     pub phi1: Option<Phi1Arg>,
-    /// Control law: the paper's, or ours (README, "The robust law"). With `robust` the
-    /// estimator defaults to msac.
+    /// Control law: the paper's, or ours (docs/robust-law.md). With `robust` the estimator
+    /// defaults to msac.
     #[arg(long)]
     pub law: Option<LawArg>,
     /// Tensor estimator.
@@ -412,7 +412,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "SECONDS")]
     pub latency: Option<f64>,
     /// Error of the projection centre used for bearings, pixels, DU,DV (fault).
-    #[arg(long, value_name = "DU,DV", value_parser = parse_pair, allow_hyphen_values = true)]
+    #[arg(long, visible_alias = "center-error", value_name = "DU,DV", value_parser = parse_pair, allow_hyphen_values = true)]
     pub centre_error: Option<[f64; 2]>,
     /// Relative error of ξ used for bearings, e.g. 0.1 (fault).
     #[arg(long, value_name = "REL", allow_negative_numbers = true)]

@@ -4,7 +4,6 @@
 use crate::args::{RosArgs, RosNetworkArgs, RosSimArgs};
 use crate::error::CliError;
 use omniservo::control::Saturation;
-use omniservo::Pose2;
 use omniservo_ros::{Network, RosError, ServoNode, ServoOptions, ServoParams, SimOptions};
 use omniservo_sim::Config;
 use omniservo_vision::frontend::FrontendParams;
@@ -148,11 +147,7 @@ pub fn run_sim(a: &RosSimArgs) -> Result<(), CliError> {
         camera_height: c.sim.camera_height,
     });
     renderer.samples = c.sim.render_samples;
-    let s = a.start;
-    let start = Pose2::from_degrees(s.x, s.y, s.phi_deg);
-    if !start.is_finite() {
-        return Err(CliError::bad("--start: must be finite".to_string()));
-    }
+    let start = crate::simulate::start_pose("--start", a.start, &c)?;
     let opt = SimOptions {
         network: network(&a.net),
         start,

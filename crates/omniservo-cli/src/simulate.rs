@@ -1,6 +1,7 @@
-use crate::args::{EstimatorArg, LawArg, MeasureArg, Phi1Arg, SimulateArgs, TensorArg};
+use crate::args::{EstimatorArg, LawArg, MeasureArg, Phi1Arg, SimulateArgs, StartArg, TensorArg};
 use crate::error::CliError;
 use crate::output::{csv, figures, json, table};
+use omniservo::control::compact;
 use omniservo::{Estimator, Pose2};
 use omniservo_sim::config::Premotion;
 use omniservo_sim::{Config, LawKind, Measure, PaperCell, Phi1Mode, RunResult, TensorSource};
@@ -16,7 +17,7 @@ pub struct Job {
 /// `omniservo simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     let config = build_config(args)?;
-    let jobs = jobs(args, &config);
+    let jobs = jobs(args, &config)?;
     let results: Vec<RunResult> = jobs
         .par_iter()
         .map(|job| {
@@ -166,11 +167,30 @@ fn phi1_mode(p: Phi1Arg) -> Phi1Mode {
     }
 }
 
+/// A start typed by the user as a pose, refused unless it stands inside the room: a run from
+/// outside would end at once (or print a 300-digit distance for `--start 1e308,0,0`).
+pub fn start_pose(flag: &str, s: StartArg, config: &Config) -> Result<Pose2, CliError> {
+    let room = config.sim.room;
+    if !room.contains(s.x, s.y) {
+        return Err(CliError::bad(format!(
+            "{flag} {},{},{}: outside the room (x in [{}, {}] m, y in [{}, {}] m)",
+            compact(s.x),
+            compact(s.y),
+            compact(s.phi_deg),
+            room.x_min,
+            room.x_max,
+            room.y_min,
+            room.y_max
+        )));
+    }
+    Ok(Pose2::from_degrees(s.x, s.y, s.phi_deg))
+}
+
 /// One start from --start, or Table 1 (restricted to one φ1 block by --phi1).
-fn jobs(args: &SimulateArgs, config: &Config) -> Vec<Job> {
-    match args.start {
+fn jobs(args: &SimulateArgs, config: &Config) -> Result<Vec<Job>, CliError> {
+    Ok(match args.start {
         Some(s) => vec![Job {
-            start: Pose2::from_degrees(s.x, s.y, s.phi_deg),
+            start: start_pose("--start", s, config)?,
             phi1: config.sim.phi1,
             paper: None,
         }],
@@ -186,5 +206,5 @@ fn jobs(args: &SimulateArgs, config: &Config) -> Vec<Job> {
                 })
                 .collect()
         }
-    }
+    })
 }

@@ -3,7 +3,7 @@
 
 use crate::args::{StartSet, SweepArgs};
 use crate::error::CliError;
-use crate::simulate::build_config;
+use crate::simulate::{build_config, start_pose};
 use indicatif::{ProgressBar, ProgressStyle};
 use omniservo::Pose2;
 use omniservo_sim::{accuracy_floor, run_keeping, Config, Keep, Outcome};
@@ -128,20 +128,37 @@ fn row(config: &Config, start: Pose2, seed: u64) -> SweepRow {
     }
 }
 
-/// A failure reason with its numbers replaced by `#`, so that values do not split a cause.
+/// A failure reason as a cause: the clauses that say when it happened ("at t = 12.3 s",
+/// "(after 10 consecutive misses)") are dropped and any other number becomes `#`, so that
+/// runs failing for one cause at different times count together.
 fn reason_key(reason: &str) -> String {
-    reason
-        .split(' ')
-        .map(|tok| {
+    let number = |tok: &str| {
+        let core = tok.trim_matches(|c: char| "(),:;".contains(c));
+        !core.is_empty() && core.parse::<f64>().is_ok()
+    };
+    let tokens: Vec<&str> = reason.split(' ').collect();
+    let mut key: Vec<String> = Vec::with_capacity(tokens.len());
+    let mut i = 0;
+    while i < tokens.len() {
+        let when = match tokens[i..] {
+            ["at", "t", "=", t, "s", ..] if number(t) => 5,
+            ["(after", n, "consecutive", "misses)", ..] if number(n) => 4,
+            _ => 0,
+        };
+        if when > 0 {
+            i += when;
+            continue;
+        }
+        let tok = tokens[i];
+        key.push(if number(tok) {
             let core = tok.trim_matches(|c: char| "(),:;".contains(c));
-            if !core.is_empty() && core.parse::<f64>().is_ok() {
-                tok.replace(core, "#")
-            } else {
-                tok.to_string()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join(" ")
+            tok.replace(core, "#")
+        } else {
+            tok.to_string()
+        });
+        i += 1;
+    }
+    key.join(" ")
 }
 
 fn percentile(v: &mut [f64], q: f64) -> f64 {
@@ -189,7 +206,8 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
     let extra = args
         .sim
         .start
-        .map(|s| Pose2::from_degrees(s.x, s.y, s.phi_deg));
+        .map(|s| start_pose("--start", s, &config))
+        .transpose()?;
     let mut start_list = match (args.starts, extra) {
         (Some(set), _) => starts(set, &config),
         (None, Some(_)) => Vec::new(),
@@ -313,5 +331,26 @@ fn print_summary(s: &SweepSummary) {
     }
     for (reason, n) in &s.failures {
         let _ = writeln!(out, "  {n} × {reason}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::reason_key;
+
+    #[test]
+    fn a_failure_key_names_the_cause_not_the_time() {
+        assert_eq!(
+            reason_key("the robot left the room at t = 12.34 s"),
+            "the robot left the room"
+        );
+        assert_eq!(
+            reason_key("no estimate: only 3 triplets (after 101 consecutive misses)"),
+            "no estimate: only # triplets"
+        );
+        assert_eq!(
+            reason_key("the stop rule never fired"),
+            "the stop rule never fired"
+        );
     }
 }

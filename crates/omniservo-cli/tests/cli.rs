@@ -1,4 +1,4 @@
-//! The command-line contract of DESIGN.md, exercised on the built binary.
+//! The command-line contract (docs/cli.md), exercised on the built binary.
 
 use serde_json::Value;
 use std::process::{Command, Output};
@@ -145,6 +145,8 @@ fn bad_input_is_one_line_naming_the_value_with_exit_2() {
         (vec!["--start", "1,2"], "1,2"),
         (vec!["--start", "1,x,2"], "x"),
         (vec!["--start", "nan,1,2"], "nan"),
+        (vec!["--start", "1e308,0,0"], "1e308"),
+        (vec!["--start", "0,9,0"], "outside the room"),
         (vec!["--noise-px", "abc"], "abc"),
         (vec!["--noise-px", "NaN"], "NaN"),
         (vec!["--tau", "-5"], "-5"),
@@ -195,4 +197,29 @@ fn a_reader_that_goes_away_ends_the_output_quietly() {
         assert!(!err.contains("panicked"), "{err}");
         assert_eq!(out.status.code(), Some(0), "{err}");
     }
+}
+
+#[test]
+fn a_start_outside_the_room_is_refused_by_sweep_too() {
+    let o = omniservo(&["sweep", "--start", "1e308,0,0"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("1e308") && err.contains("outside the room"),
+        "{err}"
+    );
+    assert!(err.len() < 200, "{err}");
+}
+
+#[test]
+fn the_robust_law_table_says_not_applicable_rather_than_nan() {
+    let o = omniservo(&[
+        "simulate", "--law", "robust", "--start", "0,-5,0", "--dt", "0.05",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(!text.to_lowercase().contains("nan"), "{text}");
+    let row = text.lines().find(|l| l.starts_with("(0, -5, 0)")).unwrap();
+    assert_eq!(row.matches('—').count(), 3, "{row}");
+    assert!(row.ends_with("reached"), "{row}");
 }

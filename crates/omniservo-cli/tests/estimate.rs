@@ -98,6 +98,22 @@ fn pixel_columns_use_the_projection_centre() {
     let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
     let truth = Tensor1D::from_poses(&c1, &c2).normalized().unwrap();
     assert!((doc["normalized"][3].as_f64().unwrap() - truth.t122()).abs() < 1e-8);
+    // The American spelling is the same flag.
+    let us = omniservo(&[
+        "estimate",
+        path.to_str().unwrap(),
+        "--center",
+        "500,400",
+        "--estimator",
+        "calibrated",
+        "--json",
+    ]);
+    assert!(
+        us.status.success(),
+        "{}",
+        String::from_utf8_lossy(&us.stderr)
+    );
+    assert_eq!(us.stdout, o.stdout);
     let o = omniservo(&["estimate", path.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--centre"));

@@ -4,20 +4,31 @@
 
 use crate::figure::{Figure, Glyph, Panel, Rule, Series, Style};
 use omniservo::{Mode, Tensor1D};
-use omniservo_sim::{Config, Phase, RunResult, Sample};
+use omniservo_sim::{Config, LawKind, Phase, RunResult, Sample};
 
 /// At most this many points per series: enough for any screen, small files.
 const MAX_POINTS: usize = 4000;
 
-/// A run's name in legends: its start and φ1 mode.
-pub fn run_label(r: &RunResult) -> String {
-    format!(
-        "({}, {}, {}°) φ1 {}",
+/// A run's name in legends: its start, and for the paper's law its φ1 mode (Table 1's block).
+pub fn run_label(r: &RunResult, config: &Config) -> String {
+    let start = format!(
+        "({}, {}, {}°)",
         r.start.x,
         r.start.y,
-        (r.start.phi.to_degrees() * 100.0).round() / 100.0,
-        r.phi1.name()
-    )
+        (r.start.phi.to_degrees() * 100.0).round() / 100.0
+    );
+    match config.sim.controller {
+        LawKind::Paper => format!("{start} φ1 {}", r.phi1.name()),
+        LawKind::Robust => start,
+    }
+}
+
+/// A figure's title, with the paper's figure it reproduces when the run is the paper's law.
+fn title(config: &Config, what: String, paper_figure: &str) -> String {
+    match config.sim.controller {
+        LawKind::Paper => format!("{what} (cf. Fig. {paper_figure})"),
+        LawKind::Robust => what,
+    }
 }
 
 fn thin(samples: &[Sample]) -> impl Iterator<Item = &Sample> {
@@ -57,12 +68,13 @@ fn panel(title: &str, x: &str, y: &str) -> Panel {
 }
 
 /// The paths on the plane (Fig. 4b): every run, its start and the target as oriented robots.
-pub fn paths(runs: &[RunResult]) -> Figure {
+pub fn paths(runs: &[RunResult], config: &Config) -> Figure {
     let mut p = panel("Paths on the plane", "x (m)", "y (m)");
     p.equal_aspect = true;
     for (i, r) in runs.iter().enumerate() {
         let pts = thin(&r.samples).map(|s| (s.pose.x, s.pose.y)).collect();
-        p.series.push(series(run_label(r), i, Style::Line, pts));
+        p.series
+            .push(series(run_label(r, config), i, Style::Line, pts));
         p.glyphs.push(Glyph {
             x: r.start.x,
             y: r.start.y,
@@ -74,7 +86,7 @@ pub fn paths(runs: &[RunResult]) -> Figure {
     p.glyphs.push(Glyph::target());
     Figure {
         name: "paths".into(),
-        title: "Robot paths (cf. Fig. 4b)".into(),
+        title: title(config, "Robot paths".into(), "4b"),
         panels: vec![p],
         columns: 1,
         size: (900, 900),
@@ -82,7 +94,7 @@ pub fn paths(runs: &[RunResult]) -> Figure {
 }
 
 /// x, y and φ against time for every run (Fig. 4c).
-pub fn states(runs: &[RunResult]) -> Figure {
+pub fn states(runs: &[RunResult], config: &Config) -> Figure {
     let mut panels = vec![
         panel("x", "t (s)", "x (m)"),
         panel("y", "t (s)", "y (m)"),
@@ -90,20 +102,26 @@ pub fn states(runs: &[RunResult]) -> Figure {
     ];
     for (i, r) in runs.iter().enumerate() {
         let col = |f: fn(&Sample) -> f64| thin(&r.samples).map(|s| (s.t, f(s))).collect();
-        panels[0]
-            .series
-            .push(series(run_label(r), i, Style::Line, col(|s| s.pose.x)));
-        panels[1]
-            .series
-            .push(series(run_label(r), i, Style::Line, col(|s| s.pose.y)));
+        panels[0].series.push(series(
+            run_label(r, config),
+            i,
+            Style::Line,
+            col(|s| s.pose.x),
+        ));
+        panels[1].series.push(series(
+            run_label(r, config),
+            i,
+            Style::Line,
+            col(|s| s.pose.y),
+        ));
         let phi = col(|s| s.pose.phi.to_degrees());
         panels[2]
             .series
-            .push(series(run_label(r), i, Style::Line, phi));
+            .push(series(run_label(r, config), i, Style::Line, phi));
     }
     Figure {
         name: "states".into(),
-        title: "State variables (cf. Fig. 4c)".into(),
+        title: title(config, "State variables".into(), "4c"),
         panels,
         columns: 1,
         size: (1000, 1000),
@@ -111,7 +129,7 @@ pub fn states(runs: &[RunResult]) -> Figure {
 }
 
 /// ξ1 and ξ2 with their references (Fig. 5a), every run.
-pub fn outputs(runs: &[RunResult]) -> Figure {
+pub fn outputs(runs: &[RunResult], config: &Config) -> Figure {
     let mut panels = vec![
         panel("ξ1 = T112 + T121", "t (s)", "ξ1"),
         panel("ξ2 = T212 + T221", "t (s)", "ξ2"),
@@ -121,7 +139,8 @@ pub fn outputs(runs: &[RunResult]) -> Figure {
         for (k, p) in panels.iter_mut().enumerate() {
             let out = thin(&c).map(|s| (s.t, s.outputs[k])).collect();
             let refs = thin(&c).map(|s| (s.t, s.references[k])).collect();
-            p.series.push(series(run_label(r), i, Style::Line, out));
+            p.series
+                .push(series(run_label(r, config), i, Style::Line, out));
             let name = if i == 0 {
                 format!("ξ{}ᵈ references (dashed)", k + 1)
             } else {
@@ -132,7 +151,7 @@ pub fn outputs(runs: &[RunResult]) -> Figure {
     }
     Figure {
         name: "outputs".into(),
-        title: "Controlled outputs and references (cf. Fig. 5a)".into(),
+        title: title(config, "Controlled outputs and references".into(), "5a"),
         panels,
         columns: 1,
         size: (1000, 800),
@@ -180,7 +199,11 @@ pub fn velocities(r: &RunResult, config: &Config, index: usize) -> Figure {
     w.vertical = v.vertical.clone();
     Figure {
         name: format!("velocities_{}", index + 1),
-        title: format!("Velocities, {} (cf. Fig. 5b)", run_label(r)),
+        title: title(
+            config,
+            format!("Velocities, {}", run_label(r, config)),
+            "5b",
+        ),
         panels: vec![v, w],
         columns: 1,
         size: (1000, 700),
@@ -188,7 +211,7 @@ pub fn velocities(r: &RunResult, config: &Config, index: usize) -> Figure {
 }
 
 /// The eight normalized tensor elements of one run (Fig. 6).
-pub fn tensor(r: &RunResult, index: usize) -> Figure {
+pub fn tensor(r: &RunResult, config: &Config, index: usize) -> Figure {
     let c = control(&r.samples);
     let mut t1 = panel("T1 elements", "t (s)", "normalized value");
     let mut t2 = panel("T2 elements", "t (s)", "normalized value");
@@ -201,7 +224,11 @@ pub fn tensor(r: &RunResult, index: usize) -> Figure {
     }
     Figure {
         name: format!("tensor_{}", index + 1),
-        title: format!("Tensor elements, {} (cf. Fig. 6)", run_label(r)),
+        title: title(
+            config,
+            format!("Tensor elements, {}", run_label(r, config)),
+            "6",
+        ),
         panels: vec![t1, t2],
         columns: 1,
         size: (1000, 800),
@@ -225,7 +252,7 @@ pub fn determinant(r: &RunResult, config: &Config, index: usize) -> Figure {
     p.vertical = step_rules(r, config.law.tau);
     Figure {
         name: format!("det_{}", index + 1),
-        title: format!("Switching test (20), {}", run_label(r)),
+        title: format!("Switching test (20), {}", run_label(r, config)),
         panels: vec![p],
         columns: 1,
         size: (1000, 500),
@@ -233,7 +260,7 @@ pub fn determinant(r: &RunResult, config: &Config, index: usize) -> Figure {
 }
 
 /// How well a localizing law knew where it was: its belief minus the true pose over time.
-pub fn localization(r: &RunResult, index: usize) -> Figure {
+pub fn localization(r: &RunResult, config: &Config, index: usize) -> Figure {
     let with: Vec<(f64, f64, f64, f64)> = thin(&r.samples)
         .filter_map(|s| {
             let b = s.belief?;
@@ -268,7 +295,7 @@ pub fn localization(r: &RunResult, index: usize) -> Figure {
     ));
     Figure {
         name: format!("belief_{}", index + 1),
-        title: format!("Localization from the images, {}", run_label(r)),
+        title: format!("Localization from the images, {}", run_label(r, config)),
         panels: vec![pos, head],
         columns: 1,
         size: (1000, 700),
@@ -276,7 +303,7 @@ pub fn localization(r: &RunResult, index: usize) -> Figure {
 }
 
 /// Image-point motion (Fig. 7): initial points, current tracks, target points.
-pub fn image_points(r: &RunResult, index: usize) -> Figure {
+pub fn image_points(r: &RunResult, config: &Config, index: usize) -> Figure {
     let im = &r.image;
     let mut p = panel("Image points", "u (px)", "v (px)");
     p.y_down = true;
@@ -315,7 +342,11 @@ pub fn image_points(r: &RunResult, index: usize) -> Figure {
         .push(series("target".into(), 1, Style::Rings, pick(&im.target)));
     Figure {
         name: format!("image_{}", index + 1),
-        title: format!("Motion of the image points, {} (cf. Fig. 7)", run_label(r)),
+        title: title(
+            config,
+            format!("Motion of the image points, {}", run_label(r, config)),
+            "7",
+        ),
         panels: vec![p],
         columns: 1,
         size: (1024, 800),
@@ -324,18 +355,22 @@ pub fn image_points(r: &RunResult, index: usize) -> Figure {
 
 /// Every figure for a set of runs: the shared ones, then each run's own.
 pub fn all(runs: &[RunResult], config: &Config) -> Vec<Figure> {
-    let mut figs = vec![paths(runs), states(runs), outputs(runs)];
+    let mut figs = vec![
+        paths(runs, config),
+        states(runs, config),
+        outputs(runs, config),
+    ];
     for (i, r) in runs.iter().enumerate() {
         figs.push(velocities(r, config, i));
         if r.samples.iter().any(|s| s.belief.is_some()) {
             // A localizing law: the tensor only started it, the determinant never applied.
-            figs.push(localization(r, i));
+            figs.push(localization(r, config, i));
         } else {
-            figs.push(tensor(r, i));
+            figs.push(tensor(r, config, i));
             figs.push(determinant(r, config, i));
         }
         if !r.image.current.is_empty() {
-            figs.push(image_points(r, i));
+            figs.push(image_points(r, config, i));
         }
     }
     figs

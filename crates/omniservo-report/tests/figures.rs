@@ -2,7 +2,7 @@
 
 use omniservo::Pose2;
 use omniservo_report::{build, render_png, render_svg};
-use omniservo_sim::{run, Config, RunResult};
+use omniservo_sim::{run, Config, LawKind, RunResult};
 
 fn short_run() -> (RunResult, Config) {
     let mut c = Config::default();
@@ -87,8 +87,8 @@ fn velocity_figure_marks_the_switch_and_the_step_change() {
 
 #[test]
 fn png_has_the_figure_size_and_drawn_text() {
-    let (r, _) = short_run();
-    let fig = build::paths(std::slice::from_ref(&r));
+    let (r, c) = short_run();
+    let fig = build::paths(std::slice::from_ref(&r), &c);
     let path = std::env::temp_dir().join(format!("omniservo-fig-{}.png", std::process::id()));
     render_png(&fig, &path).unwrap();
     let img = image::open(&path).unwrap().to_rgb8();
@@ -110,8 +110,8 @@ fn png_has_the_figure_size_and_drawn_text() {
 
 #[test]
 fn image_points_figure_spans_the_image_with_rows_downward() {
-    let (r, _) = short_run();
-    let fig = build::image_points(&r, 0);
+    let (r, c) = short_run();
+    let fig = build::image_points(&r, &c, 0);
     let p = &fig.panels[0];
     assert!(p.y_down);
     assert_eq!(p.x_range, Some((0.0, 1024.0)));
@@ -120,4 +120,32 @@ fn image_points_figure_spans_the_image_with_rows_downward() {
         initial.points.len(),
         r.image.initial.iter().flatten().count()
     );
+}
+
+#[test]
+fn the_paper_law_figures_cite_the_paper_and_the_robust_law_figures_do_not() {
+    let (r, c) = short_run();
+    let paper = build::all(std::slice::from_ref(&r), &c);
+    let velocities = paper.iter().find(|f| f.name == "velocities_1").unwrap();
+    assert!(
+        velocities.title.contains("cf. Fig. 5b"),
+        "{}",
+        velocities.title
+    );
+    assert!(
+        velocities.title.contains("φ1 known"),
+        "{}",
+        velocities.title
+    );
+
+    let mut robust = c.clone();
+    robust.sim.controller = LawKind::Robust;
+    let r = run(&robust, Pose2::from_degrees(5.0, -5.0, 45.0));
+    for fig in build::all(std::slice::from_ref(&r), &robust) {
+        assert!(!fig.title.contains("cf. Fig."), "{}", fig.title);
+        assert!(!fig.title.contains("φ1"), "{}", fig.title);
+        for s in fig.panels.iter().flat_map(|p| &p.series) {
+            assert!(!s.name.contains("φ1"), "{}: series '{}'", fig.name, s.name);
+        }
+    }
 }

@@ -478,10 +478,7 @@ fn control(
         if !pose.is_finite() {
             return Err("the robot state became non-finite".into());
         }
-        let room = world.config.sim.room;
-        if !(room.x_min..=room.x_max).contains(&pose.x)
-            || !(room.y_min..=room.y_max).contains(&pose.y)
-        {
+        if !world.config.sim.room.contains(pose.x, pose.y) {
             return Err(format!("the robot left the room at t = {t:.2} s"));
         }
     }

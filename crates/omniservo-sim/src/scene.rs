@@ -30,6 +30,11 @@ impl Default for Room {
 }
 
 impl Room {
+    /// Whether (x, y) lies on the floor of the room, walls included: a robot outside has left.
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        (self.x_min..=self.x_max).contains(&x) && (self.y_min..=self.y_max).contains(&y)
+    }
+
     /// Name of the first invalid extent, if any.
     pub fn validate(&self) -> Result<(), &'static str> {
         let all = [

@@ -1,9 +1,16 @@
+//! The terminal table of `omniservo simulate`: one row per run, Table 1's beside the paper's.
+
 use crate::simulate::Job;
-use omniservo_sim::{Config, RunResult};
+use omniservo_sim::{Config, LawKind, RunResult};
+
+/// What stands in a column that means nothing for the run's law (φ1, the switch to (16) and
+/// the tracking error of (17) are the paper's law's alone).
+const NOT_APPLICABLE: &str = "—";
 
 /// Prints one row per run; Table 1 runs carry the paper's final location beside ours.
 pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
     let s = &config.sim;
+    let paper_law = s.controller == LawKind::Paper;
     crate::outln!(
         "omniservo simulate — camera {}, {} points, noise {} px, dt {} s, tau {} s, estimator {}, tensor {}",
         s.camera_model.map_or(s.camera.name(), |_| "custom"),
@@ -43,21 +50,31 @@ pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
             None if paper => " |                      ".to_string(),
             None => String::new(),
         };
+        let (phi1, switch, mse) = if paper_law {
+            (
+                r.phi1.name().to_string(),
+                r.switch_time.map_or("-".into(), |t| format!("{t:.2}")),
+                format!("{:.1e}", r.tracking_mse),
+            )
+        } else {
+            let na = || NOT_APPLICABLE.to_string();
+            (na(), na(), na())
+        };
         crate::outln!(
-            "{:<18} {:<6} {:>8.2} {:>8.2} {:>7.2}{} {:>9} {:>9.1e}  {}{}",
+            "{:<18} {:<6} {:>8.2} {:>8.2} {:>7.2}{} {:>9} {:>9}  {}{}",
             format!(
                 "({}, {}, {})",
                 r.start.x,
                 r.start.y,
                 round2(r.start.phi.to_degrees())
             ),
-            r.phi1.name(),
+            phi1,
             f.x * 100.0,
             f.y * 100.0,
             omniservo::geometry::wrap_angle(f.phi).to_degrees(),
             paper_cols,
-            r.switch_time.map_or("-".into(), |t| format!("{t:.2}")),
-            r.tracking_mse,
+            switch,
+            mse,
             r.outcome.name(),
             r.failure
                 .as_ref()
