@@ -102,13 +102,56 @@ proptest! {
     }
 }
 
+/// The TOML block of docs/configuration.md, the defaults as users read them.
+fn documented_defaults() -> &'static str {
+    let doc = include_str!("../../../docs/configuration.md");
+    let start = doc
+        .find("```toml\n")
+        .expect("docs/configuration.md has a TOML block")
+        + 8;
+    let end = start + doc[start..].find("```").unwrap();
+    &doc[start..end]
+}
+
 #[test]
-fn the_readme_defaults_block_is_the_default_config() {
-    let readme = include_str!("../../../README.md");
-    let start = readme.find("```toml\n").expect("README has a TOML block") + 8;
-    let end = start + readme[start..].find("```").unwrap();
+fn the_documented_defaults_are_the_default_config() {
     assert_eq!(
-        Config::from_toml(&readme[start..end]).unwrap(),
+        Config::from_toml(documented_defaults()).unwrap(),
         Config::default()
     );
+}
+
+/// Every key the default configuration serializes is written in the documented block: a new
+/// parameter cannot be left out of docs/configuration.md (as `mismatches` once was).
+#[test]
+fn the_documented_defaults_name_every_parameter() {
+    fn keys(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
+        if let toml::Value::Table(t) = v {
+            for (k, v) in t {
+                let path = format!("{prefix}{k}");
+                match v {
+                    // Inline tables (the stop rule) and arrays are one value.
+                    toml::Value::Table(_) if path != "law.stop" => {
+                        keys(&format!("{path}."), v, out)
+                    }
+                    _ => out.push(path),
+                }
+            }
+        }
+    }
+    let mut want = Vec::new();
+    keys(
+        "",
+        &toml::Value::try_from(Config::default()).unwrap(),
+        &mut want,
+    );
+    let mut have = Vec::new();
+    let documented: toml::Table = toml::from_str(documented_defaults()).unwrap();
+    keys("", &toml::Value::Table(documented), &mut have);
+    let missing: Vec<&String> = want.iter().filter(|k| !have.contains(k)).collect();
+    assert!(
+        missing.is_empty(),
+        "not in docs/configuration.md: {missing:?}"
+    );
+    assert!(want.len() > 60, "{want:?}");
 }
