@@ -372,13 +372,13 @@ pub struct SimulateArgs {
     /// Seed of the scene and of the noise.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Duration of step 1, seconds.
+    /// Duration of step 1 of the paper's law, seconds.
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub tau: Option<f64>,
     /// Control period, seconds.
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub dt: Option<f64>,
-    /// What the controller knows of the initial heading φ1.
+    /// What the paper's law knows of the initial heading φ1.
     #[arg(long)]
     pub phi1: Option<Phi1Arg>,
     /// Control law: the paper's, or ours (docs/robust-law.md). With `robust` the estimator
@@ -432,13 +432,15 @@ pub struct SimulateArgs {
     /// |dω/dt| limit, rad/s².
     #[arg(long, value_name = "RAD_S2")]
     pub alpha_max: Option<f64>,
-    /// TOML file setting any parameter ([law], [sim]); flags override it.
+    /// TOML file setting any parameter ([law], [robust], [failsafe], [sim]; docs/configuration.md);
+    /// flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Print exactly one JSON document on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Write each run's time series (CSV) and a summary (JSON) into this folder.
+    /// Write each run's time series (CSV), a summary (JSON), the figures (SVG, PNG) and
+    /// report.html into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }

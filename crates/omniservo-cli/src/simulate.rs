@@ -104,7 +104,7 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
             MeasureArg::Images => Measure::Images,
         };
         // Wide-baseline matches always hold some wrong ones, and are not exact: MSAC, and
-        // the 1 m pre-motion DESIGN.md asks for when the images are not exact (unless set).
+        // the 1 m pre-motion docs/method.md asks for when the images are not exact (unless set).
         if m == MeasureArg::Images {
             if args.estimator.is_none() {
                 c.sim.estimator = Estimator::Msac;

@@ -58,7 +58,7 @@ struct Document<'a> {
     config: &'a Config,
 }
 
-/// The starts of a named set (DESIGN.md and the issues' studies).
+/// The starts of a named set (docs/results.md).
 pub fn starts(set: StartSet, config: &Config) -> Vec<Pose2> {
     match set {
         StartSet::Table1 => omniservo_sim::TABLE1[..4]

@@ -1,4 +1,4 @@
-//! The JSON document of `--json` and `summary.json`: the contract of DESIGN.md.
+//! The JSON document of `--json` and `summary.json`: the contract of docs/cli.md.
 
 use omniservo::geometry::wrap_angle;
 use omniservo::Pose2;

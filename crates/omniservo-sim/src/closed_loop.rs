@@ -1,3 +1,7 @@
+//! The closed loop: the simulated robot measures, the controller commands, the unicycle
+//! moves, period after period, from the pre-motion to the stop rule, a failure, or the wall.
+//! Only here is the true pose known; the controller is fed what a camera would give it.
+
 use crate::config::{Config, LawKind, Measure, Phi1Mode, TensorSource};
 use crate::faults::{Mismatch, Spurious};
 use crate::images::ImageSource;

@@ -1,3 +1,7 @@
+//! The whole configuration of a run, as a TOML file sets it: the paper's law, the robust
+//! law, the fail-safe, and the simulated world (`[sim]`); every value validated before a run.
+//! The defaults in full are in docs/configuration.md, tested against `Config::default()`.
+
 use crate::faults::Faults;
 use crate::scene::Room;
 use omniservo::control::{compact, ParamError};
@@ -41,10 +45,10 @@ impl Measure {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LawKind {
-    /// The paper's two-step sliding-mode law, exactly as printed with DESIGN.md's corrections.
+    /// The paper's two-step sliding-mode law, exactly as printed with docs/method.md's corrections.
     #[default]
     Paper,
-    /// Ours: localize from the images, align, drive, rotate (README, "The robust law").
+    /// Ours: localize from the images, align, drive, rotate (docs/robust-law.md).
     Robust,
 }
 
@@ -77,7 +81,7 @@ impl Phi1Mode {
     }
 }
 
-/// The forward drive before control (DESIGN.md, "Pre-motion").
+/// The forward drive before control (docs/method.md, "Pre-motion").
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Premotion {

@@ -1,3 +1,6 @@
+//! Measurement faults of the simulated robot — wrong correspondences, missing features and
+//! frames, latency, a miscalibrated camera, a wrong φ1 — each off by default.
+
 use omniservo::{Bearing, UnifiedCamera};
 use rand::Rng;
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,4 @@
-//! The accuracy floor (DESIGN.md, "The reference room"): the pose that best fits the noisy
+//! The accuracy floor (docs/method.md, "The reference room"): the pose that best fits the noisy
 //! target image when the 3D points are known. No controller that sees only that image can be
 //! expected to end closer to the target than this pose is.
 

@@ -1,5 +1,19 @@
 //! The simulator: the only place that knows the true pose. It uses it to render measurements
 //! and to score the result; the controller sees bearings and tensors only.
+//!
+//! One closed-loop run of the paper's law from Table 1's (0, −8 m, 0°), at 20 Hz:
+//!
+//! ```
+//! use omniservo::Pose2;
+//! use omniservo_sim::{run, Config, Outcome};
+//!
+//! let mut config = Config::default(); // the reference room, the paper's gains
+//! config.sim.dt = 0.05;
+//! let result = run(&config, Pose2::from_degrees(0.0, -8.0, 0.0));
+//! assert_eq!(result.outcome, Outcome::Reached);
+//! assert!(result.position_error() < 0.01); // metres
+//! assert!(result.switch_time.is_some()); // it switched to the bounded law (16)
+//! ```
 
 pub mod closed_loop;
 pub mod config;

@@ -1,3 +1,6 @@
+//! What the simulated camera sees: the scene points projected through the true camera, with
+//! pixel noise, and read back into bearings through the camera the robot believes in.
+
 use crate::faults::{Mismatch, Spurious};
 use crate::scene::Scene;
 use nalgebra::{Point2, Vector2, Vector3};

@@ -1,3 +1,6 @@
+//! The samples a run leaves behind: pose, command, tensor, outputs and the loop's phase at
+//! every control period, from which the CSV, the figures and the scores are made.
+
 use omniservo::{Mode, Pose2, Tensor1D, Velocity};
 
 /// What the loop was doing at a sample.

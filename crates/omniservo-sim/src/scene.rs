@@ -1,7 +1,10 @@
+//! The reference room (docs/method.md, "The reference room"): its extents, and the feature
+//! points drawn on its walls.
+
 use nalgebra::Point3;
 use rand::Rng;
 
-/// The reference room (DESIGN.md): features on the four walls of a rectangle, at heights
+/// The reference room (docs/method.md): features on the four walls of a rectangle, at heights
 /// above the floor drawn uniformly.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -1,3 +1,6 @@
+//! The paper's simulation study: the starts and printed final locations of its Table 1, run
+//! with both φ1 modes.
+
 use crate::closed_loop::{run, RunResult};
 use crate::config::{Config, Phi1Mode};
 use omniservo::Pose2;

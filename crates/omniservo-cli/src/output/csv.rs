@@ -1,3 +1,6 @@
+//! `--out DIR`'s time series: one CSV per run, a row per control period (t < 0 is the
+//! pre-motion, an empty cell is "no value"), the columns of docs/cli.md.
+
 use crate::error::CliError;
 use omniservo::Tensor1D;
 use omniservo_sim::{RunResult, Sample};

@@ -1,3 +1,6 @@
+//! `--out DIR`'s figures: every figure of `omniservo_report::build` written as SVG and PNG
+//! under `DIR/figures/`.
+
 use crate::error::CliError;
 use omniservo_report::{build, html::FIGURES, render_png, render_svg, Figure};
 use omniservo_sim::{Config, RunResult};

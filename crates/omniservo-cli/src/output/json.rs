@@ -1,10 +1,13 @@
+//! The one JSON document of `--json` and `summary.json`: the runs, their outcomes beside
+//! the paper's values, and the configuration they ran with (docs/cli.md, "The contract").
+
 use crate::error::CliError;
 use crate::simulate::Job;
 use omniservo_report::{RunSummary, Summary};
 use omniservo_sim::{Config, RunResult};
 use std::path::Path;
 
-/// The document of `--json` and `summary.json` (DESIGN.md's contract).
+/// The document of `--json` and `summary.json` (docs/cli.md, "The contract").
 pub fn document(config: &Config, jobs: &[Job], results: &[RunResult], csv: &[String]) -> Summary {
     let runs = jobs
         .iter()

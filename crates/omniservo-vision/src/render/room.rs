@@ -28,7 +28,7 @@ pub struct Hit {
 }
 
 impl Default for Room3 {
-    /// The reference room of DESIGN.md (x ∈ [−12, 12] m, y ∈ [−22, 8] m), 4 m high, with
+    /// The reference room of docs/method.md (x ∈ [−12, 12] m, y ∈ [−22, 8] m), 4 m high, with
     /// boxes and a panel at different depths, clear of the Table 1 paths.
     fn default() -> Self {
         let b = |a: [f64; 3], c: [f64; 3]| Slab {

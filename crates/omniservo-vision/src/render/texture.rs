@@ -34,7 +34,7 @@ pub fn shade(h: &Hit) -> (f64, u64) {
     (0.1 + 0.8 * (0.7 * fine + 0.3 * coarse), cell)
 }
 
-/// Gray level in [0, 1] of a surface point (see [`shade`]).
+/// Gray level in [0, 1] of a surface point (see `shade`).
 pub fn texture(h: &Hit) -> f64 {
     shade(h).0
 }

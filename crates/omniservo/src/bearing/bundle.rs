@@ -300,7 +300,7 @@ impl Normal {
             return None;
         }
         // S = A − B D⁻¹ Bᵀ, rhs = g_c − B D⁻¹ g_d: one matrix product (matrixmultiply's
-        // kernel) in place of a rank-one update per point (README, "Benchmarks").
+        // kernel) in place of a rank-one update per point (docs/benchmarks.md).
         let mut scaled = self.coupling.clone();
         for (mut column, d) in scaled.column_iter_mut().zip(self.depths.iter()) {
             column /= *d;

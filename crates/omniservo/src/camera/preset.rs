@@ -1,6 +1,6 @@
 use super::{Distortion, ImageAxes, UnifiedCamera};
 
-/// The simulator's reference cameras (DESIGN.md, "The reference room"): 1024×768 images,
+/// The simulator's reference cameras (docs/method.md, "The reference room"): 1024×768 images,
 /// principal point (512, 384), identity image axes.
 ///
 /// | preset | ξ | γ (px) | elevations |

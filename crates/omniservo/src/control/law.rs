@@ -7,7 +7,7 @@ use crate::tensor::Tensor1D;
 use nalgebra::{Matrix2, Vector2};
 
 /// The paper's two-step law: position by sliding-mode tracking of ξ1, ξ2 (eqs. (15), (16),
-/// switched by (20) and latched), then orientation by (18), with DESIGN.md's corrections.
+/// switched by (20) and latched), then orientation by (18), with docs/method.md's corrections.
 #[derive(Debug, Clone)]
 pub struct TwoStepLaw {
     params: LawParams,
@@ -45,7 +45,7 @@ impl TwoStepLaw {
     }
 
     /// The decoupling matrix of the error system (9), with the sign of row 2 corrected and
-    /// the calibration identities T122 − T111 = −ξ2, T222 − T211 = ξ1 (DESIGN.md).
+    /// the calibration identities T122 − T111 = −ξ2, T222 − T211 = ξ1 (docs/method.md).
     pub fn decoupling_matrix(&self, outputs: [f64; 2]) -> Matrix2<f64> {
         let (s1, c1) = self.params.phi1.sin_cos();
         let tn = self.params.target_distance;

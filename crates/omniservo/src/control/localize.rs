@@ -4,7 +4,7 @@
 //! current bearings, fused with the robot's own commands.
 //!
 //! Why resection and not the tensor near the target: where the current and target centres
-//! meet, the tensor degenerates (DESIGN.md, "Degeneracy") but the resection does not. And
+//! meet, the tensor degenerates (docs/method.md, "Degeneracy") but the resection does not. And
 //! since every triangulated point lies exactly on its target ray, the resected pose is zero
 //! where the current bearings match the target image, whatever the depths. Under noise in
 //! the target image the fixed point is a least-squares fit weighted by the map's depths:
@@ -31,8 +31,8 @@ pub struct LocalizerParams {
     /// A frame that follows a resection by less than this (seconds) is not resected, unless
     /// the one before it was not either: the belief then moves by the commands alone. So
     /// every other frame is resected at 20 Hz and 100 Hz, every frame at 10 Hz and slower
-    /// (0: every frame), for half the work and almost the same accuracy (README, "The
-    /// localizer's rate").
+    /// (0: every frame), for half the work and almost the same accuracy
+    /// (docs/decisions/2026-12-16-localizer-rate.md).
     pub resect_period_s: f64,
     /// Scale of the Cauchy loss on bearing residuals, radians.
     pub cauchy_rad: f64,
@@ -208,10 +208,8 @@ fn pose_gap(a: &Pose2, b: &Pose2) -> f64 {
     (a.position() - b.position()).norm() + wrap_angle(a.phi - b.phi).abs()
 }
 
-/// The cheirality winners among a tensor's geometries (all of them without bearings).
-/// (Refitting the tensor to the inliers with the calibrated estimator, so that the start
-/// does not depend on which robust sample won, was tried: the algebraic refit is worse
-/// than MSAC's geometric polish — 100-seed noise study 94 reached instead of 100.)
+/// The cheirality winners among a tensor's geometries (all of them without bearings), from
+/// MSAC's tensor as it is (no algebraic refit: docs/decisions/2026-12-14-robust-map.md).
 fn plausible(frame: &Observation<'_>) -> Vec<TensorGeometry> {
     let Some(tensor) = frame.any_tensor() else {
         return Vec::new();
@@ -474,10 +472,8 @@ impl Localizer {
         }
     }
 
-    /// A feature's point: on its target ray, where the initial ray meets it. (Depths from
-    /// the current views at the believed poses were tried: the belief then feeds its own map
-    /// and drifts — 100-seed noise study p90 6.1 cm instead of 4.3 cm.)
-    /// (Weighting the resection by how well each depth is known was tried too: no better.)
+    /// A feature's point: on its target ray, where the initial ray meets it, never where the
+    /// current views at the believed poses put it (docs/decisions/2026-12-14-robust-map.md).
     fn point(&mut self, id: usize, t: &BearingTriplet, initial: &Pose2) -> Option<Point2<f64>> {
         if let Some(slot) = self.records.slot(id, &self.map) {
             if self.map.contradicts(slot) {

@@ -1,6 +1,6 @@
 use thiserror::Error;
 
-/// When the second step ends (DESIGN.md, "Stop rule").
+/// When the second step ends (docs/method.md, "Stop rule").
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
@@ -66,7 +66,7 @@ pub struct LawParams {
     /// N of (16), rad/s.
     pub n_gain: f64,
     /// T_N in the decoupling matrix (9): an assumed target distance in metres, a gain
-    /// (DESIGN.md, "Scale of T_N").
+    /// (docs/method.md, "Scale of T_N").
     pub target_distance: f64,
     /// φ1, the initial heading the controller assumes, radians (0 in Table 1's second block).
     /// Set by whoever knows the start (the simulator's `phi1` mode), not by a config file.

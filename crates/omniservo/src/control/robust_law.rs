@@ -112,7 +112,7 @@ const EXTRA_PREMOTION: (f64, f64, f64) = (0.1, 0.15, 1.5);
 
 /// The law starts only once the robot has driven straight this far (m), at this speed
 /// (m/s) past a shorter pre-motion: under 1 px of noise the first tensor from a 10 cm
-/// baseline can put the belief metres off (DESIGN.md asks ≥ 1 m for the same reason).
+/// baseline can put the belief metres off (docs/method.md asks ≥ 1 m for the same reason).
 const MIN_BASELINE: (f64, f64) = (0.2, 1.0);
 
 /// Within this many position tolerances of the target, the approach gets this long (s) to
@@ -292,7 +292,7 @@ impl Controller for RobustLaw {
     }
 
     /// Only to start the localizer, so not while the straight start is still short of
-    /// [`MIN_BASELINE`] (two periods' margin): from then on the bearings suffice.
+    /// its 1 m baseline (two periods' margin): from then on the bearings suffice.
     fn wants_tensor(&self) -> bool {
         let ahead = 2.0 * MIN_BASELINE.0 * self.period_s;
         self.localizer.is_none() && self.odometry.distance_to_origin() + ahead >= MIN_BASELINE.1

@@ -78,7 +78,7 @@ impl Tensor1D {
             .sum()
     }
 
-    /// The two calibration constraints of §2.2, the second one corrected (DESIGN.md):
+    /// The two calibration constraints of §2.2, the second one corrected (docs/method.md):
     /// [−T111 + T122 + T212 + T221, T112 + T121 + T211 − T222], both zero for a true tensor.
     pub fn calibration_residuals(&self) -> [f64; 2] {
         let t = &self.0;
