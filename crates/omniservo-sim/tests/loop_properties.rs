@@ -67,7 +67,7 @@ fn noisy_run_stays_bounded_and_reports() {
 
 #[test]
 fn target_abeam_is_reported_not_divided_by() {
-    // Target 90° to the side: T121 vanishes at the start (DESIGN.md).
+    // Target 90° to the side: T121 vanishes at the start (docs/method.md).
     let c = Config::default();
     let r = run(&c, Pose2::from_degrees(-8.0, 0.0, 90.0));
     assert_eq!(r.outcome, Outcome::Failed);
@@ -167,7 +167,7 @@ fn xi_error_does_not_change_bearings() {
 
 #[test]
 fn accuracy_floor_matches_the_reference_room_figures() {
-    // DESIGN.md: hyper, 1 px, 30 points: median 1.9 cm, 90th percentile 3.6 cm.
+    // docs/method.md: hyper, 1 px, 30 points: median 1.9 cm, 90th percentile 3.6 cm.
     let mut errors: Vec<f64> = (1..=200)
         .map(|seed| {
             let mut c = Config::default();

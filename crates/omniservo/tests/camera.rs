@@ -145,7 +145,7 @@ fn a_band_past_the_zenith_sees_straight_up() {
 
 #[test]
 fn horizon_pixel_scale_of_hyper_is_about_4_mrad() {
-    // DESIGN.md: with `hyper`, 1 px at the horizon is ≈ 4 mrad.
+    // docs/method.md: with `hyper`, 1 px at the horizon is ≈ 4 mrad.
     let cam = CameraPreset::Hyper.camera();
     let p = cam.project(&Vector3::new(0.0, 1.0, 0.0)).unwrap();
     let q = Point2::new(p.x + 1.0, p.y);

@@ -70,7 +70,7 @@ fn special_values_at_the_target_eq5() {
         assert!(zero.iter().all(|x| x.abs() < 1e-12), "{t:?}");
         assert!((t.t112() + t.t121()).abs() < 1e-12);
         assert!((t.t212() + t.t221()).abs() < 1e-12);
-        // In metric scale T121 = t_y1 = −T112 (DESIGN.md).
+        // In metric scale T121 = t_y1 = −T112 (docs/method.md).
         assert!((t.t121() - c1.target_in_frame().y).abs() < 1e-12);
         let [xi1, xi2] = t.outputs();
         assert!(xi1.abs() < 1e-12 && xi2.abs() < 1e-12);
