@@ -85,29 +85,24 @@ fn pixel_columns_use_the_projection_centre() {
         csv.push_str(&(px.join(",") + "\n"));
     }
     let path = write("px.csv", &csv);
-    let o = omniservo(&[
-        "estimate",
-        path.to_str().unwrap(),
-        "--centre",
-        "500,400",
-        "--estimator",
-        "calibrated",
-        "--json",
-    ]);
+    let with_centre = |flag: &str| {
+        omniservo(&[
+            "estimate",
+            path.to_str().unwrap(),
+            flag,
+            "500,400",
+            "--estimator",
+            "calibrated",
+            "--json",
+        ])
+    };
+    let o = with_centre("--centre");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
     let truth = Tensor1D::from_poses(&c1, &c2).normalized().unwrap();
     assert!((doc["normalized"][3].as_f64().unwrap() - truth.t122()).abs() < 1e-8);
     // The American spelling is the same flag.
-    let us = omniservo(&[
-        "estimate",
-        path.to_str().unwrap(),
-        "--center",
-        "500,400",
-        "--estimator",
-        "calibrated",
-        "--json",
-    ]);
+    let us = with_centre("--center");
     assert!(
         us.status.success(),
         "{}",
