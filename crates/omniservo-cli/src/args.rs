@@ -70,7 +70,14 @@ pub struct RosArgs {
     /// Duration of step 1, seconds.
     #[arg(long, value_name = "SECONDS")]
     pub tau: Option<f64>,
-    /// What the controller takes for the initial heading, degrees (0 works: §5.1).
+    /// Control law. On the robot it is this flag's, not the config's `sim.controller`
+    /// (the simulator's choice): the robust law unless `paper` is asked for.
+    #[arg(long, default_value = "robust")]
+    pub law: LawArg,
+    /// Tensor estimator (matched images always hold some wrong matches: msac).
+    #[arg(long, default_value = "msac")]
+    pub estimator: EstimatorArg,
+    /// What the paper's law takes for the initial heading, degrees (0 works: §5.1).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub phi1_deg: f64,
     /// Stop (one zero Twist) after this long without an image while moving, seconds.
@@ -175,7 +182,8 @@ pub struct RenderArgs {
     /// Camera preset.
     #[arg(long, default_value = "hyper")]
     pub camera: CameraArg,
-    /// Rays per pixel along each axis (antialiasing).
+    /// Rays per pixel along each axis where a pixel straddles a texture edge, an occlusion or
+    /// the mirror's rim (antialiasing; other pixels take one ray's gray).
     #[arg(long, default_value_t = 3)]
     pub samples: u32,
     /// Folder for frame_0000.png, frame_0001.png, … and poses.csv.
@@ -260,8 +268,12 @@ impl CameraArg {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Phi1Arg {
+    /// The true initial heading (Table 1's first block).
     Known,
+    /// φ1 = 0 (Table 1's second block).
     Zero,
+    /// From the first tensor after the pre-motion, as on a robot.
+    Estimated,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -288,12 +300,34 @@ pub enum LawArg {
     Robust,
 }
 
+impl LawArg {
+    /// The law of that name.
+    pub fn kind(self) -> omniservo_sim::LawKind {
+        match self {
+            Self::Paper => omniservo_sim::LawKind::Paper,
+            Self::Robust => omniservo_sim::LawKind::Robust,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum EstimatorArg {
     Linear,
     Calibrated,
     /// Robust: MSAC + LO around the calibrated 5-point solver.
     Msac,
+}
+
+impl EstimatorArg {
+    /// The estimator of that name.
+    pub fn estimator(self) -> omniservo::Estimator {
+        use omniservo::Estimator;
+        match self {
+            Self::Linear => Estimator::Linear,
+            Self::Calibrated => Estimator::Calibrated,
+            Self::Msac => Estimator::Msac,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -420,6 +454,10 @@ pub struct SimulateArgs {
     /// Error of the controller's φ1, degrees (fault).
     #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     pub phi1_error: Option<f64>,
+    /// Boundary layer ε of the paper's law: sign(s) becomes sat(s/ε), no chattering
+    /// (`law.boundary_layer`; off by default, as the paper).
+    #[arg(long, value_name = "EPS")]
+    pub boundary_layer: Option<f64>,
     /// |v| limit, m/s.
     #[arg(long, value_name = "M_S")]
     pub v_max: Option<f64>,

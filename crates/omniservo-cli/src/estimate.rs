@@ -1,4 +1,4 @@
-use crate::args::{EstimateArgs, EstimatorArg};
+use crate::args::EstimateArgs;
 use crate::error::CliError;
 use crate::triplet_csv::{parse, Layout};
 use omniservo::tensor::{angular_residual, msac};
@@ -45,11 +45,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), CliError> {
 }
 
 fn estimate(args: &EstimateArgs, triplets: &[BearingTriplet]) -> Result<Report, CliError> {
-    let estimator = match args.estimator {
-        EstimatorArg::Linear => Estimator::Linear,
-        EstimatorArg::Calibrated => Estimator::Calibrated,
-        EstimatorArg::Msac => Estimator::Msac,
-    };
+    let estimator = args.estimator.estimator();
     let fail = |e: omniservo::TensorError| CliError::bad(format!("'{}': {e}", args.file.display()));
     let (est, inliers, iterations) = if estimator == Estimator::Msac {
         let mut params = RobustParams::default();

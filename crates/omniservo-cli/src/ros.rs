@@ -84,8 +84,9 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
             a.phi1_deg
         )));
     }
-    c.law.phi1 = a.phi1_deg.to_radians();
-    let camera = c.sim.faults.believed_camera(&c.sim.camera());
+    c.sim.controller = a.law.kind();
+    // The robot's own camera: the simulator's faults (`[sim.faults]`) are no part of it.
+    let camera = c.sim.camera();
     let target = match &a.target {
         Some(path) => {
             let img = image::open(path)
@@ -114,14 +115,12 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
     if c.sim.premotion == omniservo_sim::config::Premotion::default() {
         c.sim.premotion.distance = crate::simulate::IMAGES_PREMOTION_M;
     }
+    let mut servo = c.servo(a.phi1_deg.to_radians());
+    servo.estimator = a.estimator.estimator();
     let params = ServoParams {
         camera,
-        law: c.law,
-        failsafe: c.failsafe,
-        msac: c.sim.msac,
+        servo,
         frontend: FrontendParams::default(),
-        premotion_m: c.sim.premotion.distance,
-        premotion_speed: c.sim.premotion.speed,
     };
     let opt = ServoOptions {
         network: network(&a.net),

@@ -1,10 +1,10 @@
-use crate::args::{EstimatorArg, LawArg, MeasureArg, Phi1Arg, SimulateArgs, StartArg, TensorArg};
+use crate::args::{LawArg, MeasureArg, Phi1Arg, SimulateArgs, StartArg, TensorArg};
 use crate::error::CliError;
 use crate::output::{csv, figures, json, table};
 use omniservo::control::compact;
 use omniservo::{Estimator, Pose2};
 use omniservo_sim::config::Premotion;
-use omniservo_sim::{Config, LawKind, Measure, PaperCell, Phi1Mode, RunResult, TensorSource};
+use omniservo_sim::{Config, Measure, PaperCell, Phi1Mode, RunResult, TensorSource};
 use rayon::prelude::*;
 
 /// One run to do, and the paper's cell when it is one of Table 1's.
@@ -83,6 +83,9 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     if let Some(t) = args.tau {
         c.law.tau = t;
     }
+    if let Some(e) = args.boundary_layer {
+        c.law.boundary_layer = Some(e);
+    }
     if let Some(dt) = args.dt {
         c.sim.dt = dt;
     }
@@ -90,10 +93,7 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
         c.sim.phi1 = phi1_mode(p);
     }
     if let Some(law) = args.law {
-        c.sim.controller = match law {
-            LawArg::Paper => LawKind::Paper,
-            LawArg::Robust => LawKind::Robust,
-        };
+        c.sim.controller = law.kind();
         if law == LawArg::Robust && args.estimator.is_none() {
             c.sim.estimator = Estimator::Msac;
         }
@@ -115,11 +115,7 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
         }
     }
     if let Some(e) = args.estimator {
-        c.sim.estimator = match e {
-            EstimatorArg::Linear => Estimator::Linear,
-            EstimatorArg::Calibrated => Estimator::Calibrated,
-            EstimatorArg::Msac => Estimator::Msac,
-        };
+        c.sim.estimator = e.estimator();
     }
     apply_faults(args, c);
     if let Some(t) = args.tensor {
@@ -164,6 +160,7 @@ fn phi1_mode(p: Phi1Arg) -> Phi1Mode {
     match p {
         Phi1Arg::Known => Phi1Mode::Known,
         Phi1Arg::Zero => Phi1Mode::Zero,
+        Phi1Arg::Estimated => Phi1Mode::Estimated,
     }
 }
 
@@ -186,7 +183,8 @@ pub fn start_pose(flag: &str, s: StartArg, config: &Config) -> Result<Pose2, Cli
     Ok(Pose2::from_degrees(s.x, s.y, s.phi_deg))
 }
 
-/// One start from --start, or Table 1 (restricted to one φ1 block by --phi1).
+/// One start from --start, or Table 1 (restricted to one φ1 block by --phi1); with
+/// `--phi1 estimated`, Table 1's starts with φ1 estimated from the images.
 fn jobs(args: &SimulateArgs, config: &Config) -> Result<Vec<Job>, CliError> {
     Ok(match args.start {
         Some(s) => vec![Job {
@@ -196,7 +194,7 @@ fn jobs(args: &SimulateArgs, config: &Config) -> Result<Vec<Job>, CliError> {
         }],
         None => {
             let block = args.phi1.map(phi1_mode);
-            omniservo_sim::TABLE1
+            let mut jobs: Vec<Job> = omniservo_sim::TABLE1
                 .iter()
                 .filter(|cell| block.is_none_or(|b| b == cell.phi1))
                 .map(|cell| Job {
@@ -204,7 +202,18 @@ fn jobs(args: &SimulateArgs, config: &Config) -> Result<Vec<Job>, CliError> {
                     phi1: cell.phi1,
                     paper: Some(*cell),
                 })
-                .collect()
+                .collect();
+            if block == Some(Phi1Mode::Estimated) {
+                // The paper has no such block: no values to set beside ours. Not in the
+                // default study: from (0, −8, 0°) the drive runs along the line to the target,
+                // where the decomposition has a double root and fits no geometry.
+                jobs.extend(omniservo_sim::TABLE1[..4].iter().map(|cell| Job {
+                    start: cell.start_pose(),
+                    phi1: Phi1Mode::Estimated,
+                    paper: None,
+                }));
+            }
+            jobs
         }
     })
 }

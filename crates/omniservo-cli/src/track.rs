@@ -2,7 +2,7 @@
 //! through the sequence, the tensor estimated per frame against the first (initial) and the
 //! target frame, and the controller's outputs and velocities.
 
-use crate::args::{EstimatorArg, FeatureArg, TrackArgs};
+use crate::args::{FeatureArg, TrackArgs};
 use crate::error::CliError;
 use image::GrayImage;
 use nalgebra::Point2;
@@ -210,11 +210,7 @@ fn estimate_frames(
     n: usize,
     target: usize,
 ) -> Vec<FrameEstimate> {
-    let estimator = match args.estimator {
-        EstimatorArg::Linear => Estimator::Linear,
-        EstimatorArg::Calibrated => Estimator::Calibrated,
-        EstimatorArg::Msac => Estimator::Msac,
-    };
+    let estimator = args.estimator.estimator();
     let mut law = TwoStepLaw::new(LawParams::default());
     let mut started: Option<usize> = None;
     (0..n)

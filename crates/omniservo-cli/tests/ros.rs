@@ -1,6 +1,7 @@
 //! `omniservo ros` and `omniservo ros-sim` (feature `ros2`) in separate processes over DDS on
-//! loopback: the pair reaches the target from a Table 1 start, a cut image stream stops the
-//! robot with one zero Twist, and malformed images are refused with a logged reason.
+//! loopback: the pair reaches the target from a Table 1 start with the paper's law and from
+//! behind the robot with the robust law, a cut image stream stops the robot with one zero
+//! Twist, and malformed images are refused with a logged reason.
 //! Each test has its own ROS domain so that they can run at the same time.
 
 use omniservo_ros::msgs::{Header, Image, Twist};
@@ -65,42 +66,59 @@ fn finish(mut child: Child, limit: Duration) -> (Option<Value>, String) {
     (serde_json::from_slice(&out.stdout).ok(), err)
 }
 
-#[test]
-fn the_pair_reaches_the_target_on_loopback() {
-    let target = target_png("pair");
-    let domain = "41";
+/// `ros-sim` from `start` and `ros` with `node_args` on `domain`, in lockstep: the node's
+/// report and the simulator's.
+fn pair(tag: &str, domain: &str, start: &str, node_args: &[&str]) -> (Value, Value) {
+    let target = target_png(tag);
     let sim = spawn(&[
         "ros-sim",
         "--localhost",
         "--domain",
         domain,
         "--start",
-        "0,-8,0",
+        start,
         "--quit-after",
         "3",
     ]);
-    let node = spawn(&[
+    let mut args = vec![
         "ros",
         "--localhost",
         "--domain",
         domain,
         "--target",
         target.to_str().unwrap(),
-        "--tau",
-        "40",
         "--exit-when-finished",
-    ]);
-    let (report, err) = finish(node, Duration::from_secs(900));
+    ];
+    args.extend(node_args);
+    let (report, err) = finish(spawn(&args), Duration::from_secs(900));
     let report = report.unwrap_or_else(|| panic!("the node gave no report: {err}"));
     eprintln!("node: {report}");
     let (sim, err) = finish(sim, Duration::from_secs(30));
     let sim = sim.unwrap_or_else(|| panic!("the simulator gave no report: {err}"));
     eprintln!("sim: {sim}");
+    (report, sim)
+}
+
+#[test]
+fn the_pair_reaches_the_target_on_loopback() {
+    let (report, sim) = pair("pair", "41", "0,-8,0", &["--law", "paper", "--tau", "40"]);
     assert_eq!(report["phase"], "done", "{report}");
     let e = sim["position_error_m"].as_f64().unwrap();
     assert!(e <= 0.03, "ended {:.2} cm from the target", 100.0 * e);
     assert!(sim["heading_error_deg"].as_f64().unwrap() <= 0.5, "{sim}");
     assert!(report["latency_ms_median"].as_f64().is_some());
+}
+
+/// The robust law on the robot, from a start the paper's law cannot reach: the target
+/// behind it. (Measured: 0.31 cm and 0.197° off; the bound on the heading leaves a margin
+/// over the simulator's 0.05° through pictures, which has no command limits.)
+#[test]
+fn the_robust_law_reaches_a_target_behind_the_robot_on_loopback() {
+    let (report, sim) = pair("robust", "44", "4,-7,150", &["--law", "robust"]);
+    assert_eq!(report["phase"], "done", "{report}");
+    let e = sim["position_error_m"].as_f64().unwrap();
+    assert!(e <= 0.01, "ended {:.2} cm from the target", 100.0 * e);
+    assert!(sim["heading_error_deg"].as_f64().unwrap() <= 0.3, "{sim}");
 }
 
 #[test]

@@ -33,6 +33,9 @@ pub struct RunSummary {
     pub tracking_mse: Option<f64>,
     pub outcome: String,
     pub phi1: String,
+    /// φ1 as the robot estimated it (`phi1 = "estimated"`), degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub phi1_estimated_deg: Option<f64>,
     pub position_error_m: f64,
     pub heading_error_deg: f64,
     pub failure: Option<String>,
@@ -52,6 +55,7 @@ impl RunSummary {
             tracking_mse: r.tracking_mse.is_finite().then_some(r.tracking_mse),
             outcome: r.outcome.name().into(),
             phi1: r.phi1.name().into(),
+            phi1_estimated_deg: r.phi1_estimated.map(f64::to_degrees),
             position_error_m: r.position_error(),
             heading_error_deg: r.heading_error_deg(),
             failure: r.failure.clone(),

@@ -34,7 +34,7 @@ pub mod servo_node;
 pub mod sim_node;
 pub mod transport;
 
-pub use servo::{Phase, ServoNode, ServoParams, Status};
+pub use servo::{Belief, Phase, ServoNode, ServoParams, Status};
 pub use servo_node::{run_servo, ServoOptions, ServoReport};
 pub use sim_node::{run_sim, SimOptions, SimReport};
 pub use transport::{Network, RosError};

@@ -1,17 +1,12 @@
 //! The servo node's logic, free of any transport: images with their stamps in, velocity
-//! commands and a status out. Waiting for a target → pre-motion → step 1 → step 2 → done,
-//! behind the fail-safe and the command limits; any stop (lost images, failed estimation, a
-//! stop request) sends one zero command and then nothing.
+//! commands and a status out. Waiting for a target → pre-motion → step 1 → step 2 → done;
+//! any stop (lost images, failed estimation, a stop request) sends one zero command and then
+//! nothing. The loop itself — estimation, law, fail-safe, limits — is the method crate's
+//! [`Servo`], the same object the simulator runs; this node turns images into its triplets.
 
 use image::GrayImage;
-use omniservo::control::{
-    CommandLimiter, FailSafe, FailSafeParams, Miss, Observation, SafetyState,
-};
-use omniservo::tensor::{msac_from, InlierMemory};
-use omniservo::{
-    Bearing, BearingTriplet, ControlOutput, LawParams, Mode, RobustParams, Tensor1D, TwoStepLaw,
-    UnifiedCamera, Velocity,
-};
+use omniservo::control::{Measurement, SafetyState, Servo, ServoConfig};
+use omniservo::{Bearing, BearingTriplet, ControlOutput, Mode, UnifiedCamera, Velocity};
 use omniservo_vision::frontend::{Frontend, FrontendParams};
 use serde::Serialize;
 
@@ -20,14 +15,10 @@ use serde::Serialize;
 pub struct ServoParams {
     /// The camera model bearings are read through.
     pub camera: UnifiedCamera,
-    /// The paper's law (φ1 is what the robot believes of its initial heading; 0 works, §5.1).
-    pub law: LawParams,
-    pub failsafe: FailSafeParams,
-    pub msac: RobustParams,
+    /// The robot side of the loop: law (for the paper's, φ1 is what the robot believes of its
+    /// initial heading; 0 works, §5.1), estimator, fail-safe, limits and pre-motion.
+    pub servo: ServoConfig,
     pub frontend: FrontendParams,
-    /// Straight drive before control, metres, and its speed, m/s.
-    pub premotion_m: f64,
-    pub premotion_speed: f64,
 }
 
 /// Where the node is in its task.
@@ -56,8 +47,18 @@ pub struct Status {
     pub outputs: Option<[f64; 2]>,
     pub references: Option<[f64; 2]>,
     pub mode: Option<&'static str>,
+    /// Where the robust law believes the robot is (target frame), once it has localized.
+    pub belief: Option<Belief>,
     pub v: f64,
     pub omega: f64,
+}
+
+/// A believed pose in the target frame: metres, metres, degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Belief {
+    pub x: f64,
+    pub y: f64,
+    pub phi_deg: f64,
 }
 
 /// The node; see the module documentation.
@@ -66,15 +67,11 @@ pub struct ServoNode {
     target: Option<GrayImage>,
     teach: bool,
     frontend: Option<Frontend>,
-    law: FailSafe<TwoStepLaw>,
-    limiter: CommandLimiter,
+    servo: Servo,
     phase: Phase,
     start_stamp: f64,
     control_stamp: f64,
     last_stamp: Option<f64>,
-    previous: Option<Tensor1D>,
-    memory: InlierMemory,
-    frame: u64,
     status: Status,
     /// The last image and its stamp: the same image again (a resend) is answered once only —
     /// a second answer would be taken for the answer to the next image.
@@ -83,21 +80,16 @@ pub struct ServoNode {
 
 impl ServoNode {
     pub fn new(params: ServoParams) -> Self {
-        let law = FailSafe::new(TwoStepLaw::new(params.law), params.failsafe);
         Self {
-            limiter: CommandLimiter::new(params.law.saturation),
+            servo: Servo::new(&params.servo),
             params,
             target: None,
             teach: false,
             frontend: None,
-            law,
             phase: Phase::WaitingForTarget,
             start_stamp: 0.0,
             control_stamp: 0.0,
             last_stamp: None,
-            previous: None,
-            memory: InlierMemory::new(),
-            frame: 0,
             status: Status {
                 phase: Phase::WaitingForTarget,
                 reason: None,
@@ -107,6 +99,7 @@ impl ServoNode {
                 outputs: None,
                 references: None,
                 mode: None,
+                belief: None,
                 v: 0.0,
                 omega: 0.0,
             },
@@ -166,7 +159,6 @@ impl ServoNode {
     }
 
     fn process(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
-        self.frame += 1;
         self.status.reason = None;
         if self.teach {
             self.teach = false;
@@ -204,83 +196,52 @@ impl ServoNode {
                 self.phase = Phase::Premotion;
                 self.start_stamp = stamp;
                 self.last_stamp = Some(stamp);
-                Some(self.limited(Velocity::new(self.params.premotion_speed, 0.0), stamp))
+                let ahead = self.servo.premotion().command_at(0.0)?;
+                Some(self.limited(ahead, stamp))
             }
             Err(e) => self.stop(&format!("matching the initial and target images: {e}")),
         }
     }
 
     fn premotion(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
-        let (distance, speed) = (self.params.premotion_m, self.params.premotion_speed);
-        if stamp - self.start_stamp < distance / speed.max(1e-6) {
-            if let Err(reason) = self.triplets(img) {
-                return self.stop(&reason);
-            }
-            return Some(self.limited(Velocity::new(speed, 0.0), stamp));
-        }
-        let (found, estimate) = match self.triplets(img) {
-            Ok(t) => {
-                let e = self.estimate(&t);
-                (t, e)
-            }
+        // The features are tracked through the drive, or they are lost by its end.
+        let found = match self.triplets(img) {
+            Ok(found) => found,
             Err(reason) => return self.stop(&reason),
         };
-        let triplets: Vec<BearingTriplet> = found.iter().map(|f| f.1).collect();
-        let tensor = match estimate {
-            Ok(t) => t,
-            Err(e) => return self.stop(&format!("initial tensor: {e}")),
-        };
-        let obs = Observation {
-            tensor: Ok(tensor),
-            raw: None,
-            triplets: &triplets,
-        };
-        if let Err(e) = self.law.begin(&obs) {
+        if let Some(ahead) = self.servo.premotion().command_at(stamp - self.start_stamp) {
+            return Some(self.limited(ahead, stamp));
+        }
+        if let Err(e) = self.servo.begin(Measurement::Triplets(&found)) {
             return self.stop(&format!("initial tensor: {e}"));
         }
         self.phase = Phase::Step1;
         self.control_stamp = stamp;
-        self.update(&triplets, Ok(tensor), stamp)
+        self.update(&found, stamp)
     }
 
     fn control(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
         match self.triplets(img) {
-            Ok(found) => {
-                let est = self.estimate(&found);
-                let triplets: Vec<BearingTriplet> = found.iter().map(|f| f.1).collect();
-                self.update(&triplets, est, stamp)
-            }
+            Ok(found) => self.update(&found, stamp),
             Err(reason) => self.stop(&reason),
         }
     }
 
-    /// The law's command for this frame through the fail-safe and the limits.
-    fn update(
-        &mut self,
-        triplets: &[BearingTriplet],
-        tensor: Result<Tensor1D, String>,
-        stamp: f64,
-    ) -> Option<Velocity> {
+    /// The servo's command for this frame (the fail-safe and the limits are in it).
+    fn update(&mut self, found: &[(usize, BearingTriplet)], stamp: f64) -> Option<Velocity> {
         let t = stamp - self.control_stamp;
-        let obs = tensor.as_ref().map(|&tensor| Observation {
-            tensor: Ok(tensor),
-            raw: None,
-            triplets,
-        });
-        let frame = match &obs {
-            Ok(o) => Ok(o),
-            Err(e) => Err(Miss::Estimate(e.to_string())),
-        };
-        let (wanted, out, state) = self.law.update(t, frame);
+        let dt = self.period(stamp);
+        let step = self.servo.step(t, dt, Measurement::Triplets(found));
         self.status.t = Some(t);
-        self.record(out);
-        if let SafetyState::Stopped { reason } = state {
+        self.status.triplets = step.triplets;
+        self.record(step.output);
+        if let SafetyState::Stopped { reason } = step.state {
             return self.stop(&reason);
         }
-        if let SafetyState::Holding { reason, .. } = state {
+        if let SafetyState::Holding { reason, .. } = step.state {
             self.status.reason = Some(reason);
         }
-        match out.map(|o| o.mode) {
+        match step.output.map(|o| o.mode) {
             Some(Mode::Done) => {
                 self.phase = Phase::Done;
                 return Some(Velocity::ZERO);
@@ -288,21 +249,36 @@ impl ServoNode {
             Some(Mode::Orientation) => self.phase = Phase::Step2,
             _ => {}
         }
-        Some(self.limited(wanted, stamp))
+        Some(step.command)
     }
 
     fn record(&mut self, out: Option<ControlOutput>) {
         self.status.outputs = out.map(|o| o.outputs);
         self.status.references = out.map(|o| o.references);
         self.status.mode = out.map(|o| o.mode.name());
+        self.status.belief = out.and_then(|o| o.belief).map(|b| Belief {
+            x: b.x,
+            y: b.y,
+            phi_deg: b.phi.to_degrees(),
+        });
     }
 
+    /// A command from outside the law (the pre-motion's) through the servo's limits.
     fn limited(&mut self, wanted: Velocity, stamp: f64) -> Velocity {
+        let dt = self.period(stamp);
+        self.servo.limit(wanted, dt)
+    }
+
+    /// Seconds since the previous command, by the image stamps; a repeated or backwards stamp
+    /// counts as a nominal period.
+    fn period(&mut self, stamp: f64) -> f64 {
         let dt = self.last_stamp.map_or(0.1, |s| stamp - s);
         self.last_stamp = Some(stamp);
-        // A repeated or backwards stamp: limit as over a nominal period.
-        let dt = if dt.is_finite() && dt > 0.0 { dt } else { 0.1 };
-        self.limiter.apply(wanted, dt)
+        if dt.is_finite() && dt > 0.0 {
+            dt
+        } else {
+            0.1
+        }
     }
 
     /// The tracked correspondences of this image as bearing triplets (with ids).
@@ -322,25 +298,5 @@ impl ServoNode {
             .collect();
         self.status.triplets = out.len();
         Ok(out)
-    }
-
-    /// MSAC with a warm start and a memory of wrong correspondences, as in the simulator.
-    fn estimate(&mut self, found: &[(usize, BearingTriplet)]) -> Result<Tensor1D, String> {
-        let (ids, trip): (Vec<usize>, Vec<BearingTriplet>) = found
-            .iter()
-            .filter(|(id, _)| !self.memory.excluded(*id))
-            .copied()
-            .unzip();
-        let params = RobustParams {
-            seed: self.params.msac.seed ^ self.frame.wrapping_mul(0x9E37_79B9),
-            ..self.params.msac
-        };
-        let r = msac_from(&trip, &params, self.previous.as_ref()).map_err(|e| e.to_string())?;
-        let mut inlier = vec![false; trip.len()];
-        r.inliers.iter().for_each(|&i| inlier[i] = true);
-        self.memory.record(&ids, &inlier);
-        self.status.triplets = r.inliers.len();
-        self.previous = Some(r.estimate.tensor);
-        r.estimate.tensor.normalized().map_err(|e| e.to_string())
     }
 }

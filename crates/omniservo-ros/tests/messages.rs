@@ -3,7 +3,8 @@
 
 use byteorder::LittleEndian as LE;
 use image::GrayImage;
-use omniservo::{CameraPreset, LawParams, RobustParams, Velocity};
+use omniservo::control::{LawConfig, Premotion, Saturation, ServoConfig};
+use omniservo::{CameraPreset, Estimator, LawParams, RobustParams, Velocity};
 use omniservo_ros::convert::{from_gray, to_gray, ImageError};
 use omniservo_ros::msgs::{Covariance, Header, Image, Odometry, Time, Twist};
 use omniservo_ros::{Phase, ServoNode, ServoParams};
@@ -103,12 +104,15 @@ fn colour_and_padded_rows_convert_and_bad_images_are_refused() {
 fn node() -> ServoNode {
     ServoNode::new(ServoParams {
         camera: CameraPreset::Hyper.camera(),
-        law: LawParams::default(),
-        failsafe: Default::default(),
-        msac: RobustParams::default(),
+        servo: ServoConfig {
+            law: LawConfig::Paper(LawParams::default()),
+            estimator: Estimator::Msac,
+            msac: RobustParams::default(),
+            failsafe: Default::default(),
+            limits: Saturation::default(),
+            premotion: Premotion::default(),
+        },
         frontend: Default::default(),
-        premotion_m: 0.1,
-        premotion_speed: 0.1,
     })
 }
 

@@ -2,7 +2,7 @@
 //! moves, period after period, from the pre-motion to the stop rule, a failure, or the wall.
 //! Only here is the true pose known; the controller is fed what a camera would give it.
 
-use crate::config::{Config, LawKind, Measure, Phi1Mode, TensorSource};
+use crate::config::{Config, Measure, Phi1Mode, TensorSource};
 use crate::faults::{Mismatch, Spurious};
 use crate::images::ImageSource;
 use crate::measure::{identified_triplets_into, spurious_triplets, Eye, MeasurementModel, View};
@@ -10,17 +10,12 @@ use crate::record::{Phase, Sample};
 use crate::recorder::{Keep, Recorder};
 use crate::scene::Scene;
 use nalgebra::Point2;
-use omniservo::control::{CommandLimiter, FailSafe, Miss, Observation, RobustLaw, SafetyState};
+use omniservo::control::{Measurement, SafetyState, Servo, ServoStep};
 use omniservo::geometry::wrap_angle;
-use omniservo::tensor::{msac_from, InlierMemory};
-use omniservo::{
-    BearingTriplet, ControlOutput, Controller, Estimator, Mode, Pose2, RobustParams, Tensor1D,
-    TwoStepLaw, Unicycle, Velocity,
-};
+use omniservo::{BearingTriplet, Mode, Pose2, Tensor1D, Unicycle, Velocity};
 use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::borrow::Cow;
 use std::collections::VecDeque;
 
 /// How a run ended.
@@ -54,6 +49,8 @@ pub struct RunResult {
     pub outcome: Outcome,
     /// Why the loop stopped early, if it did.
     pub failure: Option<String>,
+    /// φ1 as the robot estimated it from its first tensor (`sim.phi1 = "estimated"`), radians.
+    pub phi1_estimated: Option<f64>,
     pub samples: Vec<Sample>,
     /// Feature pixels of the three images over the run (empty tracks with the oracle).
     pub image: ImageRecord,
@@ -94,27 +91,20 @@ struct World {
     initial: View,
     target: View,
     rng: ChaCha8Rng,
-    frame: u64,
     mismatches: Vec<Option<Mismatch>>,
     spurious: Vec<Spurious>,
-    /// The last estimate (unnormalized), the robust estimator's warm start.
-    previous: Option<Tensor1D>,
-    /// Which features the robust estimator keeps finding wrong.
-    memory: InlierMemory,
     /// Rendered pictures and their front end (`measure = "images"`).
     images: Option<ImageSource>,
     /// Buffers kept from period to period (a run allocated five a period).
     buffers: Buffers,
 }
 
-/// The current view, the cameras that see it, its correspondences with their ids,
-/// and the triplets of a frame handed back by [`World::recycle`].
+/// The current view, the cameras that see it, and its correspondences with their ids.
 #[derive(Default)]
 struct Buffers {
     current: Option<View>,
     eye: Option<Eye>,
     found: Vec<(usize, BearingTriplet)>,
-    triplets: Vec<BearingTriplet>,
 }
 
 impl World {
@@ -146,19 +136,11 @@ impl World {
             initial,
             target,
             rng,
-            frame: 0,
             mismatches,
             spurious,
-            previous: None,
-            memory: InlierMemory::new(),
             images: None,
             buffers: Buffers::default(),
         }
-    }
-
-    /// Takes back a frame's buffer once the period is over.
-    fn recycle(&mut self, frame: Frame) {
-        self.buffers.triplets = frame.triplets;
     }
 
     fn image_record(&self) -> ImageRecord {
@@ -222,101 +204,33 @@ impl World {
         p > 0.0 && self.rng.random::<f64>() < p
     }
 
-    /// The frame a camera at `pose` gives: the normalized tensor (or why there is none) and
-    /// the triplets behind it; the current view's pixels go to `record` when given.
-    fn frame_at(
-        &mut self,
-        pose: &Pose2,
-        record: Option<(f64, &mut ImageRecord)>,
-        wanted: bool,
-    ) -> Frame {
-        self.frame += 1;
-        let sim = &self.config.sim;
-        if sim.tensor == TensorSource::Oracle {
-            let t = Tensor1D::from_poses(&self.start, pose);
-            return Frame {
-                tensor: t.normalized().map_err(|e| e.to_string().into()),
-                raw: Some(t),
-                triplets: Vec::new(),
-            };
+    /// What a camera at `pose` gives the robot: the tensor itself with the oracle, else the
+    /// identified triplets (or why there are none); the current view's pixels go to `record`.
+    fn measure(&mut self, pose: &Pose2, record: Option<(f64, &mut ImageRecord)>) -> Measured {
+        if self.config.sim.tensor == TensorSource::Oracle {
+            return Measured::Tensor(Tensor1D::from_poses(&self.start, pose));
         }
         match self.correspondences(pose, record) {
-            Ok(()) => {}
-            Err(e) => {
-                return Frame {
-                    tensor: Err(e.into()),
-                    raw: None,
-                    triplets: Vec::new(),
-                }
-            }
-        };
-        let sim = &self.config.sim;
-        if !wanted {
-            let mut triplets = std::mem::take(&mut self.buffers.triplets);
-            triplets.clear();
-            triplets.extend(self.buffers.found.iter().map(|(_, t)| *t));
-            return Frame {
-                tensor: Err(Cow::Borrowed("not estimated: the law did not ask for it")),
-                raw: None,
-                triplets,
-            };
+            Ok(()) => Measured::Triplets,
+            Err(e) => Measured::Failed(e),
         }
-        let found = std::mem::take(&mut self.buffers.found);
-        let (estimate, triplets) = match sim.estimator {
-            Estimator::Msac => {
-                let (ids, trip): (Vec<usize>, Vec<_>) = found
-                    .into_iter()
-                    .filter(|(id, _)| !self.memory.excluded(*id))
-                    .unzip();
-                let params = RobustParams {
-                    seed: sim.msac.seed ^ self.frame.wrapping_mul(0x9E37_79B9),
-                    ..sim.msac
-                };
-                match msac_from(&trip, &params, self.previous.as_ref()) {
-                    Ok(r) => {
-                        let mut inlier = vec![false; trip.len()];
-                        r.inliers.iter().for_each(|&i| inlier[i] = true);
-                        self.memory.record(&ids, &inlier);
-                        let kept = r.inliers.iter().map(|&i| trip[i]).collect();
-                        (Ok(r.estimate), kept)
-                    }
-                    Err(e) => (Err(e), trip),
-                }
-            }
-            e => {
-                let trip: Vec<_> = found.into_iter().map(|(_, t)| t).collect();
-                (e.estimate(&trip), trip)
-            }
-        };
-        let raw = estimate.as_ref().ok().map(|est| est.tensor);
-        let tensor = estimate.and_then(|est| {
-            self.previous = Some(est.tensor);
-            est.tensor.normalized()
-        });
-        Frame {
-            tensor: tensor.map_err(|e| e.to_string().into()),
-            raw,
-            triplets,
+    }
+
+    /// The measurement a [`Measured`] stands for, lending the world's buffers.
+    fn measurement<'a>(&'a self, measured: &'a Measured) -> Measurement<'a> {
+        match measured {
+            Measured::Tensor(t) => Measurement::Tensor(*t),
+            Measured::Triplets => Measurement::Triplets(&self.buffers.found),
+            Measured::Failed(e) => Measurement::Failed(e),
         }
     }
 }
 
-/// One frame's measurement, owned; [`Frame::observation`] lends it to a controller.
-struct Frame {
-    /// The error is mostly a fixed text ("not estimated"), so it is not allocated per frame.
-    tensor: Result<Tensor1D, Cow<'static, str>>,
-    raw: Option<Tensor1D>,
-    triplets: Vec<BearingTriplet>,
-}
-
-impl Frame {
-    fn observation(&self) -> Observation<'_> {
-        Observation {
-            tensor: self.tensor.as_ref().copied().map_err(|e| e.as_ref()),
-            raw: self.raw,
-            triplets: &self.triplets,
-        }
-    }
+/// What one frame measured; the triplets stay in the world's buffer.
+enum Measured {
+    Tensor(Tensor1D),
+    Triplets,
+    Failed(String),
 }
 
 fn premotion_sample(t: f64, pose: Pose2, command: Velocity) -> Sample {
@@ -337,10 +251,8 @@ fn premotion_sample(t: f64, pose: Pose2, command: Velocity) -> Sample {
 }
 
 /// Drives straight ahead for the pre-motion; returns the pose where control starts.
-fn premotion(config: &Config, start: Pose2, samples: &mut Recorder) -> Pose2 {
-    let (p, dt) = (config.sim.premotion, config.sim.dt);
-    let steps = (p.distance / (p.speed * dt)).round() as usize;
-    let command = Velocity::new(p.distance / (steps.max(1) as f64 * dt), 0.0);
+fn premotion(servo: &Servo, dt: f64, start: Pose2, samples: &mut Recorder) -> Pose2 {
+    let (steps, command) = servo.premotion().plan(dt);
     let mut pose = start;
     for k in 0..steps {
         samples.push(premotion_sample(
@@ -368,25 +280,6 @@ pub fn accuracy_floor(config: &Config) -> Option<Pose2> {
     crate::floor::best_fit_pose(&points, &bearings)
 }
 
-/// The controller a configuration asks for, set up for a run from `start`.
-fn controller(config: &Config, start: Pose2) -> Box<dyn Controller + Send> {
-    match config.sim.controller {
-        LawKind::Paper => {
-            let mut p = config.law;
-            p.phi1 = match config.sim.phi1 {
-                Phi1Mode::Known => start.phi,
-                Phi1Mode::Zero => 0.0,
-            } + config.sim.faults.phi1_error_deg.to_radians();
-            Box::new(TwoStepLaw::new(p))
-        }
-        LawKind::Robust => {
-            let mut p = config.robust;
-            p.premotion_m = config.sim.premotion.distance;
-            Box::new(RobustLaw::new(p))
-        }
-    }
-}
-
 /// Runs the closed loop from `start`: pre-motion, then the configured law fed by a frame at
 /// every control period (behind the fail-safe and the command limits), until its stop rule
 /// fires or the fail-safe stops the robot.
@@ -405,11 +298,12 @@ pub fn run_keeping(config: &Config, start: Pose2, keep: Keep) -> RunResult {
             Err(e) => return score(config, start, start, samples, Some(e)),
         }
     }
-    let mut law = FailSafe::new(controller(config, start), config.failsafe);
-    let mut pose = premotion(config, start, &mut samples);
+    let mut servo = Servo::new(&config.servo(config.phi1(start)));
+    let mut pose = premotion(&servo, config.sim.dt, start, &mut samples);
     let mut image = world.image_record();
-    let failure = control(&mut world, &mut law, &mut pose, &mut samples, &mut image).err();
+    let failure = control(&mut world, &mut servo, &mut pose, &mut samples, &mut image).err();
     let mut result = score(config, start, pose, samples, failure);
+    result.phi1_estimated = servo.estimated_phi1();
     if keep == Keep::Everything {
         result.image = image;
     }
@@ -419,7 +313,7 @@ pub fn run_keeping(config: &Config, start: Pose2, keep: Keep) -> RunResult {
 /// The control loop proper; `Err` carries the reason it stopped early.
 fn control(
     world: &mut World,
-    law: &mut FailSafe<Box<dyn Controller + Send>>,
+    servo: &mut Servo,
     pose: &mut Pose2,
     samples: &mut Recorder,
     image: &mut ImageRecord,
@@ -427,12 +321,12 @@ fn control(
     let dt = world.config.sim.dt;
     let every = ((ImageRecord::PERIOD_S / dt).round() as usize).max(1);
     let lag = (world.config.sim.faults.latency_s / dt).round() as usize;
-    let first = world.frame_at(pose, None, true);
-    law.begin(&first.observation())
+    let first = world.measure(pose, None);
+    servo
+        .begin(world.measurement(&first))
         .map_err(|e| format!("initial tensor: {e}"))?;
-    let mut limiter = CommandLimiter::new(world.config.law.saturation);
     let mut history: VecDeque<Pose2> = VecDeque::with_capacity(lag + 1);
-    let horizon = law.inner().horizon_s() + 1.0;
+    let horizon = servo.horizon_s() + 1.0;
     let steps = (horizon / dt).ceil() as usize;
     for k in 0..=steps {
         let t = k as f64 * dt;
@@ -442,43 +336,25 @@ fn control(
         }
         // With latency the image in hand was taken `lag` periods ago.
         let seen = history[0];
-        let frame = if world.frame_dropped() {
+        let measured = if world.frame_dropped() {
             None
         } else {
             let due = k % every == 0 && samples.keeps_everything();
             let record = due.then_some((t, &mut *image));
-            Some(world.frame_at(&seen, record, law.inner().wants_tensor()))
+            Some(world.measure(&seen, record))
         };
-        let observation = frame.as_ref().map(Frame::observation);
-        let n = observation.map_or(0, |o| o.triplets.len());
-        let (wanted, out, state) = law.update(t, observation.as_ref().ok_or(Miss::NoFrame));
-        let miss = match &state {
-            SafetyState::Nominal => None,
-            SafetyState::Holding { reason, .. } | SafetyState::Stopped { reason } => {
-                Some(reason.clone())
-            }
-        };
-        let command = limiter.apply(wanted, dt);
-        samples.push(sample(Period {
-            t,
-            pose: *pose,
-            command,
-            out,
-            tensor: observation.and_then(|o| o.tensor.ok()),
-            triplets: n,
-            state: &state,
-            miss,
-        }));
-        if let Some(frame) = frame {
-            world.recycle(frame);
-        }
-        if let SafetyState::Stopped { reason } = state {
+        let measurement = measured
+            .as_ref()
+            .map_or(Measurement::Missing, |m| world.measurement(m));
+        let step = servo.step(t, dt, measurement);
+        samples.push(sample(t, *pose, &step));
+        if let SafetyState::Stopped { reason } = step.state {
             return Err(reason);
         }
-        if out.is_some_and(|o| o.mode == Mode::Done) {
+        if step.output.is_some_and(|o| o.mode == Mode::Done) {
             return Ok(());
         }
-        *pose = Unicycle::step(pose, command, dt);
+        *pose = Unicycle::step(pose, step.command, dt);
         if !pose.is_finite() {
             return Err("the robot state became non-finite".into());
         }
@@ -489,46 +365,33 @@ fn control(
     Err("the stop rule never fired".into())
 }
 
-/// The record of one period: what was commanded, from which tensor, in which state.
-struct Period<'a> {
-    t: f64,
-    pose: Pose2,
-    command: Velocity,
-    out: Option<ControlOutput>,
-    tensor: Option<Tensor1D>,
-    triplets: usize,
-    state: &'a SafetyState,
-    miss: Option<String>,
-}
-
-fn sample(p: Period<'_>) -> Sample {
-    let Period {
-        t,
-        pose,
-        command,
-        out,
-        tensor,
-        triplets,
-        state,
-        miss,
-    } = p;
+/// The record of one control period: what the servo commanded, from which tensor, in which
+/// state, with the pose only the simulator knows.
+fn sample(t: f64, pose: Pose2, step: &ServoStep) -> Sample {
     let nan2 = [f64::NAN; 2];
-    let phase = match (out, state) {
+    let out = step.output;
+    let phase = match (out, &step.state) {
         (Some(o), _) => Phase::Control(o.mode),
         (None, SafetyState::Stopped { .. }) => Phase::Stopped,
         (None, _) => Phase::Hold,
     };
+    let miss = match &step.state {
+        SafetyState::Nominal => None,
+        SafetyState::Holding { reason, .. } | SafetyState::Stopped { reason } => {
+            Some(reason.clone())
+        }
+    };
     Sample {
         t,
         pose,
-        command,
+        command: step.command,
         outputs: out.map_or(nan2, |o| o.outputs),
         references: out.map_or(nan2, |o| o.references),
         det: out.map_or(f64::NAN, |o| o.det),
         phase,
-        tensor: tensor.unwrap_or(Tensor1D([f64::NAN; 8])),
-        triplets,
-        safety: state.label(),
+        tensor: step.tensor.unwrap_or(Tensor1D([f64::NAN; 8])),
+        triplets: step.triplets,
+        safety: step.state.label(),
         miss,
         belief: out.and_then(|o| o.belief),
     }
@@ -550,6 +413,7 @@ fn score(
         tracking_mse: record.tracking_mse,
         outcome: Outcome::Failed,
         failure,
+        phi1_estimated: None,
         samples: record.samples,
         image: ImageRecord::default(),
     };

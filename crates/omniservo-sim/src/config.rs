@@ -5,8 +5,8 @@
 use crate::faults::Faults;
 use crate::scene::Room;
 use omniservo::control::{compact, ParamError};
-use omniservo::control::{FailSafeParams, RobustLawParams};
-use omniservo::{CameraPreset, Estimator, LawParams, RobustParams, UnifiedCamera};
+use omniservo::control::{FailSafeParams, LawConfig, RobustLawParams, ServoConfig};
+use omniservo::{CameraPreset, Estimator, LawParams, Pose2, RobustParams, UnifiedCamera};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -61,7 +61,8 @@ impl LawKind {
     }
 }
 
-/// What the controller is told of the initial heading φ1 (Table 1's two blocks).
+/// What the paper's law is told of the initial heading φ1 (Table 1's two blocks), or that it
+/// estimates it from the images (a third block).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Phi1Mode {
@@ -70,6 +71,8 @@ pub enum Phi1Mode {
     Known,
     /// φ1 = 0 whatever the start, as the paper's second block.
     Zero,
+    /// From the first tensor after the pre-motion, as the paper obtains it on its robot.
+    Estimated,
 }
 
 impl Phi1Mode {
@@ -77,28 +80,13 @@ impl Phi1Mode {
         match self {
             Self::Known => "known",
             Self::Zero => "zero",
+            Self::Estimated => "estimated",
         }
     }
 }
 
-/// The forward drive before control (docs/method.md, "Pre-motion").
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Premotion {
-    /// Metres driven straight ahead.
-    pub distance: f64,
-    /// m/s.
-    pub speed: f64,
-}
-
-impl Default for Premotion {
-    fn default() -> Self {
-        Self {
-            distance: 0.1,
-            speed: 0.1,
-        }
-    }
-}
+/// The forward drive before control: the robot's own (`omniservo::control::Premotion`).
+pub use omniservo::control::Premotion;
 
 /// When a run counts as having reached the target.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -240,6 +228,37 @@ fn toml_error(text: &str, e: &toml::de::Error) -> ConfigError {
 }
 
 impl Config {
+    /// What the robot side of the loop is set up with: the law (the paper's told `phi1`,
+    /// radians), estimator, fail-safe, limits and pre-motion.
+    pub fn servo(&self, phi1: f64) -> ServoConfig {
+        let law = match self.sim.controller {
+            LawKind::Paper if self.sim.phi1 == Phi1Mode::Estimated => {
+                LawConfig::PaperEstimatedPhi1(self.law)
+            }
+            LawKind::Paper => LawConfig::Paper(LawParams { phi1, ..self.law }),
+            LawKind::Robust => LawConfig::Robust(self.robust),
+        };
+        ServoConfig {
+            law,
+            estimator: self.sim.estimator,
+            msac: self.sim.msac,
+            failsafe: self.failsafe,
+            limits: self.law.saturation,
+            premotion: self.sim.premotion,
+        }
+    }
+
+    /// The φ1 the simulated robot's paper law is told for a run from `start` (`sim.phi1`,
+    /// with the `phi1_error_deg` fault).
+    pub fn phi1(&self, start: Pose2) -> f64 {
+        let told = match self.sim.phi1 {
+            // Estimated: the servo replaces it with its estimate (and the fault does not apply).
+            Phi1Mode::Known | Phi1Mode::Estimated => start.phi,
+            Phi1Mode::Zero => 0.0,
+        };
+        told + self.sim.faults.phi1_error_deg.to_radians()
+    }
+
     /// With rendered images the correspondences are found, not simulated: the faults and
     /// noise that act on simulated correspondences do not apply.
     fn validate_images(&self) -> Result<(), ConfigError> {

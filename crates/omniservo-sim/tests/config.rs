@@ -93,7 +93,7 @@ proptest! {
     }
 
     #[test]
-    fn arbitrary_values_in_known_keys_never_panic(key in prop::sample::select(vec!["law.tau", "law.threshold", "sim.dt", "sim.points", "sim.noise_px", "sim.seed", "law.k_omega", "sim.premotion.speed", "robust.v_max", "robust.k_alpha", "robust.drive_deg", "robust.max_seconds", "robust.localizer.gain", "robust.localizer.cauchy_rad", "robust.localizer.resect_period_s"]), value in prop_oneof![any::<f64>().prop_map(|x| x.to_string()), any::<i64>().prop_map(|x| x.to_string()), Just("inf".to_string()), Just("-inf".to_string()), Just("nan".to_string())]) {
+    fn arbitrary_values_in_known_keys_never_panic(key in prop::sample::select(vec!["law.tau", "law.threshold", "law.boundary_layer", "sim.dt", "sim.points", "sim.noise_px", "sim.seed", "law.k_omega", "sim.premotion.speed", "robust.v_max", "robust.k_alpha", "robust.drive_deg", "robust.max_seconds", "robust.localizer.gain", "robust.localizer.cauchy_rad", "robust.localizer.resect_period_s"]), value in prop_oneof![any::<f64>().prop_map(|x| x.to_string()), any::<i64>().prop_map(|x| x.to_string()), Just("inf".to_string()), Just("-inf".to_string()), Just("nan".to_string())]) {
         let (table, field) = key.rsplit_once('.').unwrap();
         let text = format!("[{table}]\n{field} = {value}\n");
         if let Ok(c) = Config::from_toml(&text) {

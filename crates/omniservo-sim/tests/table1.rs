@@ -62,3 +62,82 @@ fn other_cameras_reach_the_target() {
         );
     }
 }
+
+/// Total variation of the commands over the control part of a run, (m/s, rad/s).
+fn total_variation(r: &omniservo_sim::RunResult) -> (f64, f64) {
+    let control: Vec<_> = r.samples.iter().filter(|s| s.t >= 0.0).collect();
+    control.windows(2).fold((0.0, 0.0), |(v, w), p| {
+        (
+            v + (p[1].command.v - p[0].command.v).abs(),
+            w + (p[1].command.omega - p[0].command.omega).abs(),
+        )
+    })
+}
+
+/// The paper's sign terms chatter the commands at every period; sat(s/ε) does not, at the cost
+/// of a steady-state error of the order of ε (measured: ≤ 1.8 cm with ε = 0.001, 0.9 cm without).
+#[test]
+fn a_boundary_layer_ends_the_chattering_and_keeps_table1_within_2_cm() {
+    let mut smooth = Config::default();
+    smooth.law.boundary_layer = Some(1e-3);
+    for (start, phi1) in [
+        ((5.0, -5.0, 45.0), Phi1Mode::Known),
+        ((1.0, -14.0, -6.0), Phi1Mode::Zero),
+    ] {
+        let pose = omniservo::Pose2::from_degrees(start.0, start.1, start.2);
+        let mut paper = Config::default();
+        paper.sim.phi1 = phi1;
+        smooth.sim.phi1 = phi1;
+        let (chattering, smoothed) = (
+            omniservo_sim::run(&paper, pose),
+            omniservo_sim::run(&smooth, pose),
+        );
+        assert_eq!(
+            smoothed.outcome,
+            Outcome::Reached,
+            "{start:?}: {:?}",
+            smoothed.failure
+        );
+        assert!(
+            smoothed.position_error() < 0.02,
+            "{start:?}: {:?}",
+            smoothed.final_pose
+        );
+        let (tv_paper, tv_smooth) = (total_variation(&chattering), total_variation(&smoothed));
+        assert!(
+            tv_paper.0 > 1000.0,
+            "{start:?}: the paper's law chatters: {tv_paper:?}"
+        );
+        assert!(
+            tv_smooth.0 < 1.0 && tv_smooth.1 < 2.0,
+            "{start:?}: {tv_smooth:?}"
+        );
+    }
+}
+
+/// φ1 from the first tensor's decomposition (the paper's way on its robot) equals the true
+/// initial heading, and the runs end as with φ1 known; where the drive runs along the line to
+/// the target (collinear centres: a double root) there is no geometry, and the run says so.
+#[test]
+fn phi1_estimated_from_the_images_is_the_true_heading() {
+    let mut c = Config::default();
+    c.sim.phi1 = Phi1Mode::Estimated;
+    for start in [(5.0, -5.0, 45.0), (-5.0, -12.0, -30.0), (1.0, -14.0, -6.0)] {
+        let pose = omniservo::Pose2::from_degrees(start.0, start.1, start.2);
+        let r = omniservo_sim::run(&c, pose);
+        let phi1 = r.phi1_estimated.expect("an estimate").to_degrees();
+        assert!(
+            (phi1 - start.2).abs() < 0.01,
+            "{start:?}: φ1 estimated {phi1}°"
+        );
+        assert_eq!(r.outcome, Outcome::Reached, "{start:?}: {:?}", r.failure);
+        assert!(r.position_error() < 0.01, "{start:?}: {:?}", r.final_pose);
+    }
+    let r = omniservo_sim::run(&c, omniservo::Pose2::from_degrees(0.0, -8.0, 0.0));
+    assert_eq!(r.outcome, Outcome::Failed);
+    assert!(
+        r.failure.as_deref().unwrap().contains("no geometry"),
+        "{:?}",
+        r.failure
+    );
+}

@@ -52,7 +52,9 @@ pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
         };
         let (phi1, switch, mse) = if paper_law {
             (
-                r.phi1.name().to_string(),
+                r.phi1_estimated.map_or(r.phi1.name().to_string(), |p| {
+                    format!("{:.1}°", p.to_degrees())
+                }),
                 r.switch_time.map_or("-".into(), |t| format!("{t:.2}")),
                 format!("{:.1e}", r.tracking_mse),
             )

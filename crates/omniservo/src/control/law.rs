@@ -30,7 +30,21 @@ fn sign(x: f64) -> f64 {
     }
 }
 
+/// sat(x) = x clamped to [−1, 1]: sign with a linear layer of width 1 around 0.
+fn sat(x: f64) -> f64 {
+    x.clamp(-1.0, 1.0)
+}
+
 impl TwoStepLaw {
+    /// The switching function of (15) and (16): sign(s), or sat(s/ε) inside a boundary
+    /// layer of width ε.
+    fn switch(&self, s: f64) -> f64 {
+        match self.params.boundary_layer {
+            None => sign(s),
+            Some(eps) => sat(s / eps),
+        }
+    }
+
     pub fn new(params: LawParams) -> Self {
         Self {
             params,
@@ -58,12 +72,12 @@ impl TwoStepLaw {
         s1 * outputs[1] - c1 * outputs[0]
     }
 
-    /// Decoupling-based law (15): u = M⁻¹ (ξ̇ᵈ − kˢᵐ sign(s) − k s).
+    /// Decoupling-based law (15): u = M⁻¹ (ξ̇ᵈ − kˢᵐ sign(s) − k s) (sign: see `switch`).
     fn decoupling(&self, outputs: [f64; 2], s: [f64; 2], rate: [f64; 2]) -> Velocity {
         let p = &self.params;
         let u = Vector2::new(
-            rate[0] - p.k1_sm * sign(s[0]) - p.k1 * s[0],
-            rate[1] - p.k2_sm * sign(s[1]) - p.k2 * s[1],
+            rate[0] - p.k1_sm * self.switch(s[0]) - p.k1 * s[0],
+            rate[1] - p.k2_sm * self.switch(s[1]) - p.k2 * s[1],
         );
         // (20) keeps |det| ≥ T_h / T_N here, so the solve cannot fail; guard anyway.
         match self.decoupling_matrix(outputs).lu().solve(&u) {
@@ -75,8 +89,10 @@ impl TwoStepLaw {
     /// Bounded law (16): v = M sign(s1), ω = −N sign(s2 g(T)), g(T) = T222 − T211 = ξ1.
     fn bounded(&self, outputs: [f64; 2], s: [f64; 2]) -> Velocity {
         Velocity::new(
-            self.params.m_gain * sign(s[0]),
-            -self.params.n_gain * sign(s[1] * outputs[0]),
+            self.params.m_gain * self.switch(s[0]),
+            // sign(s2 g) = sign(s2) sign(g): the layer is on s2 alone (s2 g is of second order
+            // near the target, where g = ξ1 → 0, and a layer on it would switch ω off).
+            -self.params.n_gain * self.switch(s[1]) * sign(outputs[0]),
         )
     }
 
@@ -87,7 +103,7 @@ impl TwoStepLaw {
             return Err(ControlError::NearZeroT112 { value: t112 });
         }
         Ok(Velocity::new(
-            self.params.m_gain * sign(s[0]),
+            self.params.m_gain * self.switch(s[0]),
             self.params.k_omega * tensor.t122() / t112,
         ))
     }

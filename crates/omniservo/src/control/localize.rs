@@ -230,6 +230,31 @@ fn plausible(frame: &Observation<'_>) -> Vec<TensorGeometry> {
         .collect()
 }
 
+/// Of the geometries of a first frame's tensor that its bearings see in front (cheirality),
+/// the one whose current camera sits where the drive `odometry` (metres, in the initial
+/// camera's frame) put it, in units of the initial distance. `Err` when none fits, or when the
+/// best disagrees with the motion by more than `MOTION_GATE` (the tensor's wrong root).
+pub fn motion_geometry(frame: &Observation<'_>, odometry: Pose2) -> Result<TensorGeometry, String> {
+    if frame.any_tensor().is_none() {
+        let e = frame.tensor.err().unwrap_or("none");
+        return Err(format!("no initial tensor: {e}"));
+    }
+    let driven = odometry.position().coords;
+    let prior = |g: &TensorGeometry| {
+        let d = g.initial.to_local(&g.current.position());
+        let along = d.dot(&driven) / (d.norm() * driven.norm()).max(f64::MIN_POSITIVE);
+        wrap_angle(g.current.phi - g.initial.phi - odometry.phi).abs() + (1.0 - along)
+    };
+    let g = plausible(frame)
+        .into_iter()
+        .min_by(|a, b| prior(a).total_cmp(&prior(b)))
+        .ok_or("the initial tensor fits no geometry")?;
+    if prior(&g) > MOTION_GATE {
+        return Err("the initial tensor's geometry disagrees with the motion driven".into());
+    }
+    Ok(g)
+}
+
 /// The initial pose is a constant: refining it against a frame at most this often (seconds)
 /// loses nothing (consecutive frames say nearly the same) and saves most of the work.
 const REFINE_PERIOD_S: f64 = 0.25;
@@ -253,23 +278,8 @@ impl Localizer {
         frame: &Observation<'_>,
         odometry: Pose2,
     ) -> Result<Self, String> {
-        if frame.any_tensor().is_none() {
-            let e = frame.tensor.err().unwrap_or("none");
-            return Err(format!("no initial tensor: {e}"));
-        }
+        let mut g = motion_geometry(frame, odometry)?;
         let driven = odometry.position().coords;
-        let prior = |g: &TensorGeometry| {
-            let d = g.initial.to_local(&g.current.position());
-            let along = d.dot(&driven) / (d.norm() * driven.norm()).max(f64::MIN_POSITIVE);
-            wrap_angle(g.current.phi - g.initial.phi - odometry.phi).abs() + (1.0 - along)
-        };
-        let mut g = plausible(frame)
-            .into_iter()
-            .min_by(|a, b| prior(a).total_cmp(&prior(b)))
-            .ok_or("the initial tensor fits no geometry")?;
-        if prior(&g) > MOTION_GATE {
-            return Err("the initial tensor's geometry disagrees with the motion driven".into());
-        }
         let mut initial = InitialMean::new(&g.initial);
         let cauchy = params.cauchy_rad;
         if let Some(r) = refine_three_view(&g.initial, &g.current, frame.triplets, cauchy)

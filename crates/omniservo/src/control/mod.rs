@@ -10,6 +10,7 @@ mod params;
 mod records;
 mod reference;
 mod robust_law;
+mod servo;
 
 pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState};
 pub use law::TwoStepLaw;
@@ -19,6 +20,7 @@ pub use observation::Observation;
 pub use params::{compact, LawParams, ParamError, Saturation, StopRule};
 pub use reference::CosineReference;
 pub use robust_law::{RobustLaw, RobustLawParams};
+pub use servo::{LawConfig, Measurement, Premotion, Servo, ServoConfig, ServoStep};
 
 use crate::geometry::Velocity;
 use crate::tensor::Tensor1D;

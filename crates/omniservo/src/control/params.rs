@@ -74,6 +74,11 @@ pub struct LawParams {
     pub phi1: f64,
     pub stop: StopRule,
     pub saturation: Saturation,
+    /// Width ε of a boundary layer around the sliding surfaces: sign(s) in (15) and (16)
+    /// becomes sat(s/ε), so the commands stop chattering. `None` (the default, the paper):
+    /// sign itself, and Table 1 as printed.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub boundary_layer: Option<f64>,
 }
 
 impl Default for LawParams {
@@ -92,6 +97,7 @@ impl Default for LawParams {
             phi1: 0.0,
             stop: StopRule::default(),
             saturation: Saturation::default(),
+            boundary_layer: None,
         }
     }
 }
@@ -175,6 +181,9 @@ impl LawParams {
                     "must be in [0, 86400] s",
                 )?;
             }
+        }
+        if let Some(e) = self.boundary_layer {
+            ParamError::check("boundary_layer", e, pos, "must be > 0")?;
         }
         if let Some(v) = self.saturation.v_max {
             ParamError::check("saturation.v_max", v, pos, "must be > 0 m/s")?;

@@ -1,0 +1,364 @@
+//! The robot side of the loop as one object: the tensor's estimation with its warm start and
+//! its memory of wrong correspondences, the law (the paper's or ours), the fail-safe and the
+//! command limits. The simulator, the ROS 2 node and any replay are shells around it: they
+//! supply each frame's identified bearing triplets and apply the command it returns.
+
+use super::localize::motion_geometry;
+use super::{
+    CommandLimiter, ControlError, ControlOutput, Controller, FailSafe, FailSafeParams, LawParams,
+    Miss, Observation, RobustLaw, RobustLawParams, SafetyState, Saturation, TwoStepLaw,
+};
+use crate::bearing::BearingTriplet;
+use crate::geometry::{Pose2, Velocity};
+use crate::tensor::{msac_from, Estimator, InlierMemory, RobustParams, Tensor1D};
+use std::borrow::Cow;
+
+/// Which law drives the robot, with its parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LawConfig {
+    /// The paper's two-step sliding-mode law (§3), told φ1 in its parameters.
+    Paper(LawParams),
+    /// The paper's law with φ1 estimated, as the paper does, from the images: the initial
+    /// camera's heading in the decomposition of the first tensor after the pre-motion (the
+    /// geometry its bearings see in front and whose motion is the straight drive).
+    PaperEstimatedPhi1(LawParams),
+    /// Ours: localize from the images, align, drive, rotate (docs/robust-law.md).
+    Robust(RobustLawParams),
+}
+
+/// The straight drive before control (docs/method.md, "Pre-motion"): identical initial and
+/// current views make the tensor degenerate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct Premotion {
+    /// Metres driven straight ahead.
+    pub distance: f64,
+    /// m/s.
+    pub speed: f64,
+}
+
+impl Default for Premotion {
+    fn default() -> Self {
+        Self {
+            distance: 0.1,
+            speed: 0.1,
+        }
+    }
+}
+
+impl Premotion {
+    /// The drive as whole control periods of `dt`: how many, and the speed that covers the
+    /// distance exactly in them.
+    pub fn plan(&self, dt: f64) -> (usize, Velocity) {
+        let steps = (self.distance / (self.speed * dt)).round() as usize;
+        let v = self.distance / (steps.max(1) as f64 * dt);
+        (steps, Velocity::new(v, 0.0))
+    }
+
+    /// The command `elapsed` seconds after the drive began, or `None` once it is over (for a
+    /// robot whose frames come when they come).
+    pub fn command_at(&self, elapsed: f64) -> Option<Velocity> {
+        (elapsed < self.distance / self.speed.max(1e-6)).then(|| Velocity::new(self.speed, 0.0))
+    }
+}
+
+/// Everything the robot side of the loop is set up with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoConfig {
+    pub law: LawConfig,
+    pub estimator: Estimator,
+    /// MSAC's parameters, when `estimator` is [`Estimator::Msac`].
+    pub msac: RobustParams,
+    pub failsafe: FailSafeParams,
+    /// The robot's command limits (none for the paper's tables).
+    pub limits: Saturation,
+    pub premotion: Premotion,
+}
+
+/// What the camera gave for one frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Measurement<'a> {
+    /// Bearing triplets, each with the id of its feature (stable over the run).
+    Triplets(&'a [(usize, BearingTriplet)]),
+    /// The tensor itself, unnormalized (the simulator's oracle from the true poses, eq. (3)).
+    Tensor(Tensor1D),
+    /// The frame came, but measuring it failed, for this reason.
+    Failed(&'a str),
+    /// No frame arrived this period.
+    Missing,
+}
+
+/// What the servo did with one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ServoStep {
+    /// The command to send, within the limits.
+    pub command: Velocity,
+    /// The law's output, when it produced one (not when the fail-safe held or stopped).
+    pub output: Option<ControlOutput>,
+    pub state: SafetyState,
+    /// The normalized tensor of the frame, when it was estimated and normalized.
+    pub tensor: Option<Tensor1D>,
+    /// How many triplets the law was given (MSAC's inliers with `msac`).
+    pub triplets: usize,
+}
+
+/// The law a servo runs: one of the two, without dynamic dispatch (boxed: both are large).
+#[derive(Debug, Clone)]
+enum Law {
+    Paper(Box<TwoStepLaw>),
+    Robust(Box<RobustLaw>),
+}
+
+impl Controller for Law {
+    fn begin(&mut self, initial: &Observation<'_>) -> Result<(), ControlError> {
+        match self {
+            Self::Paper(l) => l.begin(initial),
+            Self::Robust(l) => l.begin(initial),
+        }
+    }
+
+    fn update(&mut self, t: f64, frame: &Observation<'_>) -> Result<ControlOutput, ControlError> {
+        match self {
+            Self::Paper(l) => l.update(t, frame),
+            Self::Robust(l) => l.update(t, frame),
+        }
+    }
+
+    fn horizon_s(&self) -> f64 {
+        match self {
+            Self::Paper(l) => l.horizon_s(),
+            Self::Robust(l) => l.horizon_s(),
+        }
+    }
+
+    fn wants_tensor(&self) -> bool {
+        match self {
+            Self::Paper(l) => l.wants_tensor(),
+            Self::Robust(l) => l.wants_tensor(),
+        }
+    }
+}
+
+/// One frame's measurement, owned; its triplets' buffer goes back to the servo afterwards.
+struct Frame {
+    /// Mostly a fixed text ("not estimated"), so it is not allocated per frame.
+    tensor: Result<Tensor1D, Cow<'static, str>>,
+    raw: Option<Tensor1D>,
+    triplets: Vec<BearingTriplet>,
+}
+
+impl Frame {
+    fn observation(&self) -> Observation<'_> {
+        Observation {
+            tensor: self.tensor.as_ref().copied().map_err(|e| e.as_ref()),
+            raw: self.raw,
+            triplets: &self.triplets,
+        }
+    }
+}
+
+/// The robot side of the loop; see the module documentation.
+#[derive(Debug, Clone)]
+pub struct Servo {
+    config: ServoConfig,
+    law: FailSafe<Law>,
+    /// φ1 as estimated at `begin`, with [`LawConfig::PaperEstimatedPhi1`].
+    phi1: Option<f64>,
+    limiter: CommandLimiter,
+    estimator: Estimator,
+    msac: RobustParams,
+    premotion: Premotion,
+    /// The last estimate (unnormalized), MSAC's warm start.
+    previous: Option<Tensor1D>,
+    /// Which features MSAC keeps finding wrong.
+    memory: InlierMemory,
+    /// Frames measured so far: MSAC's seed moves with it.
+    frames: u64,
+    /// The triplets' buffer, kept from frame to frame.
+    spare: Vec<BearingTriplet>,
+}
+
+impl Servo {
+    pub fn new(config: &ServoConfig) -> Self {
+        let law = match config.law {
+            LawConfig::Paper(p) | LawConfig::PaperEstimatedPhi1(p) => {
+                Law::Paper(Box::new(TwoStepLaw::new(p)))
+            }
+            LawConfig::Robust(p) => {
+                let mut p = p;
+                p.premotion_m = config.premotion.distance;
+                Law::Robust(Box::new(RobustLaw::new(p)))
+            }
+        };
+        Self {
+            law: FailSafe::new(law, config.failsafe),
+            config: *config,
+            phi1: None,
+            limiter: CommandLimiter::new(config.limits),
+            estimator: config.estimator,
+            msac: config.msac,
+            premotion: config.premotion,
+            previous: None,
+            memory: InlierMemory::new(),
+            frames: 0,
+            spare: Vec::new(),
+        }
+    }
+
+    /// The drive before control.
+    pub fn premotion(&self) -> Premotion {
+        self.premotion
+    }
+
+    /// The longest the law may take once started, seconds.
+    pub fn horizon_s(&self) -> f64 {
+        self.law.inner().horizon_s()
+    }
+
+    /// Starts control on the first frame after the pre-motion (T^ini for the paper's law).
+    pub fn begin(&mut self, measurement: Measurement<'_>) -> Result<(), ControlError> {
+        let frame = self.measure(measurement, true);
+        let result = match &frame {
+            Some(f) => self.start(&f.observation()),
+            None => Err(ControlError::Estimate("no frame".into())),
+        };
+        self.recycle(frame);
+        result
+    }
+
+    /// φ1 as the servo estimated it from the images, once started with
+    /// [`LawConfig::PaperEstimatedPhi1`], radians.
+    pub fn estimated_phi1(&self) -> Option<f64> {
+        self.phi1
+    }
+
+    fn start(&mut self, first: &Observation<'_>) -> Result<(), ControlError> {
+        if let LawConfig::PaperEstimatedPhi1(p) = self.config.law {
+            let drive = Pose2::new(0.0, self.premotion.distance, 0.0);
+            let g = motion_geometry(first, drive).map_err(ControlError::Localize)?;
+            self.phi1 = Some(g.initial.phi);
+            let law = TwoStepLaw::new(LawParams {
+                phi1: g.initial.phi,
+                ..p
+            });
+            self.law = FailSafe::new(Law::Paper(Box::new(law)), self.config.failsafe);
+        }
+        self.law.begin(first)
+    }
+
+    /// The command for the frame taken `t` seconds after [`Servo::begin`], `dt` seconds
+    /// after the previous command, through the fail-safe and the limits.
+    pub fn step(&mut self, t: f64, dt: f64, measurement: Measurement<'_>) -> ServoStep {
+        let wanted = self.law.inner().wants_tensor();
+        let frame = self.measure(measurement, wanted);
+        let observation = frame.as_ref().map(Frame::observation);
+        let triplets = observation.map_or(0, |o| o.triplets.len());
+        let (command, output, state) = self
+            .law
+            .update(t, observation.as_ref().ok_or(Miss::NoFrame));
+        let step = ServoStep {
+            command: self.limiter.apply(command, dt),
+            output,
+            state,
+            tensor: observation.and_then(|o| o.tensor.ok()),
+            triplets,
+        };
+        self.recycle(frame);
+        step
+    }
+
+    /// A command from outside the law (the pre-motion's) through the same limits.
+    pub fn limit(&mut self, wanted: Velocity, dt: f64) -> Velocity {
+        self.limiter.apply(wanted, dt)
+    }
+
+    fn recycle(&mut self, frame: Option<Frame>) {
+        if let Some(f) = frame {
+            self.spare = f.triplets;
+        }
+    }
+
+    /// The frame a measurement makes: its triplets and, when `wanted`, the estimated tensor.
+    fn measure(&mut self, measurement: Measurement<'_>, wanted: bool) -> Option<Frame> {
+        let found = match measurement {
+            Measurement::Missing => return None,
+            Measurement::Tensor(t) => {
+                self.frames += 1;
+                return Some(Frame {
+                    tensor: t.normalized().map_err(|e| e.to_string().into()),
+                    raw: Some(t),
+                    triplets: Vec::new(),
+                });
+            }
+            Measurement::Failed(why) => {
+                self.frames += 1;
+                return Some(Frame {
+                    tensor: Err(why.to_string().into()),
+                    raw: None,
+                    triplets: Vec::new(),
+                });
+            }
+            Measurement::Triplets(found) => found,
+        };
+        self.frames += 1;
+        let mut triplets = std::mem::take(&mut self.spare);
+        triplets.clear();
+        if !wanted {
+            triplets.extend(found.iter().map(|(_, t)| *t));
+            return Some(Frame {
+                tensor: Err(Cow::Borrowed("not estimated: the law did not ask for it")),
+                raw: None,
+                triplets,
+            });
+        }
+        let estimate = match self.estimator {
+            Estimator::Msac => self.msac(found, &mut triplets),
+            e => {
+                triplets.extend(found.iter().map(|(_, t)| *t));
+                e.estimate(&triplets)
+            }
+        };
+        let raw = estimate.as_ref().ok().map(|est| est.tensor);
+        let tensor = estimate.and_then(|est| {
+            self.previous = Some(est.tensor);
+            est.tensor.normalized()
+        });
+        Some(Frame {
+            tensor: tensor.map_err(|e| e.to_string().into()),
+            raw,
+            triplets,
+        })
+    }
+
+    /// MSAC warm-started from the last estimate, over the features not known to be wrong;
+    /// the inliers go to `kept` (all of the candidates when it fails).
+    fn msac(
+        &mut self,
+        found: &[(usize, BearingTriplet)],
+        kept: &mut Vec<BearingTriplet>,
+    ) -> Result<crate::tensor::Estimate, crate::tensor::TensorError> {
+        let (ids, candidates): (Vec<usize>, Vec<BearingTriplet>) = found
+            .iter()
+            .filter(|(id, _)| !self.memory.excluded(*id))
+            .copied()
+            .unzip();
+        let params = RobustParams {
+            seed: self.msac.seed ^ self.frames.wrapping_mul(0x9E37_79B9),
+            ..self.msac
+        };
+        match msac_from(&candidates, &params, self.previous.as_ref()) {
+            Ok(r) => {
+                let mut inlier = vec![false; candidates.len()];
+                r.inliers.iter().for_each(|&i| inlier[i] = true);
+                self.memory.record(&ids, &inlier);
+                kept.extend(r.inliers.iter().map(|&i| candidates[i]));
+                Ok(r.estimate)
+            }
+            Err(e) => {
+                kept.extend(candidates);
+                Err(e)
+            }
+        }
+    }
+}
