@@ -1,0 +1,256 @@
+//! `omniservo ros` and `omniservo ros-sim` against an independent DDS implementation: Eclipse
+//! Cyclone DDS (PyPI `cyclonedds`, its own libddsc, no ROS install), driven by the Python peer
+//! `interop/cyclone_peer.py`. Both sides on the loopback interface only, each test in its own
+//! ROS domain, every wait bounded.
+//!
+//! The peer's Python is `OMNISERVO_CYCLONE_PYTHON` (set by `.ci/run`, which installs the
+//! package in a virtual environment), else `python3` if it can import `cyclonedds`. Without
+//! one the tests say so and pass, except in CI (`CI` set), where they fail.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_omniservo"))
+}
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The Python that has `cyclonedds`, or `None` (outside CI) when this machine has none.
+fn python() -> Option<PathBuf> {
+    let candidate = std::env::var_os("OMNISERVO_CYCLONE_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("python3"));
+    let ok = Command::new(&candidate)
+        .args(["-c", "import cyclonedds, PIL"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if ok {
+        return Some(candidate);
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "CI must run the Cyclone DDS interop tests: no `cyclonedds` for {}",
+        candidate.display()
+    );
+    eprintln!("skipped: no Python with `cyclonedds` and `pillow` (set OMNISERVO_CYCLONE_PYTHON)");
+    None
+}
+
+fn tmp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("omniservo-cyclone-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn render(args: &[&str], out: &Path) {
+    let o = bin()
+        .arg("render")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// Cyclone DDS on the loopback interface alone, multicast on it for discovery.
+fn cyclone_config(dir: &Path) -> String {
+    let path = dir.join("cyclonedds.xml");
+    std::fs::write(
+        &path,
+        r#"<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces></General></Domain></CycloneDDS>"#,
+    )
+    .unwrap();
+    format!("file://{}", path.display())
+}
+
+/// The peer in `mode` with `args`, on `domain`: its JSON document.
+fn peer(python: &Path, dir: &Path, domain: &str, args: &[&str]) -> Value {
+    let o: Output = Command::new(python)
+        .arg(repo().join("interop/cyclone_peer.py"))
+        .args(args)
+        .env("CYCLONEDDS_URI", cyclone_config(dir))
+        .env("ROS_DOMAIN_ID", domain)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "the peer failed: {err}");
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("peer output: {e}: {err}"))
+}
+
+fn spawn(args: &[&str]) -> Child {
+    bin()
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits for a process at most `limit`, killing it after; its stdout as JSON and stderr.
+fn finish(mut child: Child, limit: Duration) -> (Option<Value>, String) {
+    let start = Instant::now();
+    while start.elapsed() < limit && child.try_wait().unwrap().is_none() {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let _ = child.kill();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    (serde_json::from_slice(&out.stdout).ok(), err)
+}
+
+/// The Cyclone peer feeds `omniservo ros` 20 rendered frames in `encoding` with `reliability`,
+/// enlarged `scale` times: every image is answered with a Twist, and when the images stop the
+/// node stops the robot with exactly one zero Twist.
+fn servo_case(domain: &str, encoding: &str, reliability: &str, scale: u32) {
+    let Some(python) = python() else { return };
+    let dir = tmp(&format!("servo-{domain}"));
+    let (frames, teach) = (dir.join("frames"), dir.join("teach"));
+    render(
+        &[
+            "--from",
+            "0,-8,0",
+            "--to",
+            "0,-7.8,0",
+            "--frames",
+            "20",
+            "--samples",
+            "2",
+        ],
+        &frames,
+    );
+    render(&["--pose", "0,0,0", "--samples", "2"], &teach);
+    let mut node = vec![
+        "ros",
+        "--localhost",
+        "--domain",
+        domain,
+        "--exit-when-finished",
+    ];
+    let (target, config);
+    if scale == 1 {
+        target = teach.join("frame_0000.png");
+    } else {
+        // The same camera with every length in pixels `scale` times longer.
+        let s = f64::from(scale);
+        config = dir.join("camera.toml");
+        std::fs::write(
+            &config,
+            format!(
+                "[sim.camera_model]\nxi = 0.9\ngamma_u = {g}\ngamma_v = {g}\nu0 = {u}\nv0 = {v}\n\
+                 width = {w}\nheight = {h}\nmin_elevation = {lo}\nmax_elevation = {hi}\n",
+                g = 230.0 * s,
+                u = 512.0 * s + (s - 1.0) / 2.0,
+                v = 384.0 * s + (s - 1.0) / 2.0,
+                w = 1024 * scale,
+                h = 768 * scale,
+                lo = (-25f64).to_radians(),
+                hi = 60f64.to_radians(),
+            ),
+        )
+        .unwrap();
+        target = dir.join("target.png");
+        let t = image::open(teach.join("frame_0000.png"))
+            .unwrap()
+            .to_luma8();
+        let big = image::imageops::resize(&t, 1024 * scale, 768 * scale, image::imageops::Triangle);
+        big.save(&target).unwrap();
+        node.extend(["--config", config.to_str().unwrap()]);
+    }
+    node.extend(["--target", target.to_str().unwrap()]);
+    let node = spawn(&node);
+    let scale_arg = scale.to_string();
+    let fed = peer(
+        &python,
+        &dir,
+        domain,
+        &[
+            "servo",
+            frames.to_str().unwrap(),
+            encoding,
+            reliability,
+            &scale_arg,
+        ],
+    );
+    let (report, err) = finish(node, Duration::from_secs(30));
+    let report = report.unwrap_or_else(|| panic!("the node gave no report: {err}"));
+    eprintln!("peer: {fed}\nnode: {report}");
+    assert_eq!(fed["sent"], 20, "{fed}");
+    assert_eq!(fed["width"], 1024 * scale, "{fed}");
+    assert_eq!(fed["unanswered"], 0, "an image went unanswered: {fed}");
+    assert_eq!(fed["answers"], 20, "{fed}");
+    assert_eq!(fed["after_stop"], serde_json::json!([[0.0, 0.0]]), "{fed}");
+    assert_eq!(fed["last_status"]["phase"], "stopped", "{fed}");
+    assert_eq!(report["phase"], "stopped", "{report}");
+    assert!(
+        report["reason"].as_str().unwrap().contains("no image"),
+        "{report}"
+    );
+    assert_eq!(report["rejected"], 0, "{report}");
+}
+
+#[test]
+fn cyclone_mono8_reliable_images_are_each_answered_and_the_node_stops_safely() {
+    servo_case("61", "mono8", "reliable", 1);
+}
+
+#[test]
+fn cyclone_rgb8_best_effort_images_are_each_answered_and_the_node_stops_safely() {
+    servo_case("62", "rgb8", "best-effort", 1);
+}
+
+#[test]
+fn cyclone_bgr8_reliable_images_are_each_answered_and_the_node_stops_safely() {
+    servo_case("63", "bgr8", "reliable", 1);
+}
+
+#[test]
+fn cyclone_2048x1536_best_effort_images_are_each_answered_and_the_node_stops_safely() {
+    servo_case("64", "mono8", "best-effort", 2);
+}
+
+/// The other direction: the Cyclone peer is the controller of `omniservo ros-sim`, answering
+/// each of its images with a Twist; the simulated robot's odometry follows the commands.
+#[test]
+fn cyclone_drives_ros_sim_and_reads_its_images_and_odometry() {
+    let Some(python) = python() else { return };
+    let dir = tmp("sim");
+    let sim = spawn(&[
+        "ros-sim",
+        "--localhost",
+        "--domain",
+        "65",
+        "--start",
+        "0,-8,0",
+        "--quit-after",
+        "3",
+    ]);
+    let drove = peer(&python, &dir, "65", &["sim", "20", "0.2", "0.0"]);
+    let (report, err) = finish(sim, Duration::from_secs(30));
+    let report = report.unwrap_or_else(|| panic!("ros-sim gave no report: {err}"));
+    eprintln!("peer: {drove}\nros-sim: {report}");
+    assert_eq!(drove["images"], 20, "{drove}");
+    assert_eq!(
+        drove["shapes"],
+        serde_json::json!([[1024, 768, "mono8", 1024, 786432]]),
+        "{drove}"
+    );
+    // 20 commands of 0.2 m/s, each held for one camera period (0.1 s) in lockstep.
+    assert_eq!(report["commands"], 20, "{report}");
+    let moved = report["final_y"].as_f64().unwrap() + 8.0;
+    assert!(
+        (moved - 0.4).abs() < 1e-9,
+        "the robot moved {moved} m: {report}"
+    );
+    let last = &drove["last"];
+    assert!(
+        (last[1].as_f64().unwrap() - report["final_y"].as_f64().unwrap()).abs() < 1e-9,
+        "{drove}"
+    );
+}
