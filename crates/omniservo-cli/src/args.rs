@@ -208,7 +208,10 @@ pub enum StartSet {
 }
 
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct SweepArgs {
+    #[command(subcommand)]
+    pub merge: Option<SweepCommand>,
     /// Which starts (default: the Table 1 starts, or only --start when it is given; with both,
     /// --start is added to the set).
     #[arg(long)]
@@ -216,8 +219,32 @@ pub struct SweepArgs {
     /// Seeds per start: --seed, --seed + 1, …
     #[arg(long, default_value_t = 1)]
     pub seeds: u64,
+    /// Only the K-th of N disjoint slices of the study (K from 0: every N-th run from the
+    /// K-th); `sweep merge` puts the slices' --out folders together.
+    #[arg(long, value_name = "K/N", value_parser = crate::shard::parse_shard)]
+    pub shard: Option<crate::shard::Shard>,
     #[command(flatten)]
     pub sim: SimulateArgs,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Combine the --out folders of `sweep --shard K/N` into what the whole study writes
+    /// (sweep.csv in the study's order, sweep.json, figures).
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The slices' folders (each written by `sweep --shard K/N --out DIR`), in any order.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Folder for the whole study's sweep.csv, sweep.json and figures.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Print exactly one JSON document on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]

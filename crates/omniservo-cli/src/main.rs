@@ -7,6 +7,7 @@ mod output;
 mod render;
 #[cfg(feature = "ros2")]
 mod ros;
+mod shard;
 mod simulate;
 mod sweep;
 mod track;

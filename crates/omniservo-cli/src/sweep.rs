@@ -1,21 +1,22 @@
 //! `omniservo sweep`: many closed-loop runs over starts and seeds, in parallel, each finished
 //! run streamed to CSV at once, then a summary beside the accuracy floor.
 
-use crate::args::{StartSet, SweepArgs};
+use crate::args::{StartSet, SweepArgs, SweepCommand};
 use crate::error::CliError;
+use crate::shard::Shard;
 use crate::simulate::{build_config, start_pose};
 use indicatif::{ProgressBar, ProgressStyle};
 use omniservo::Pose2;
 use omniservo_sim::{accuracy_floor, run_keeping, Config, Keep, Outcome};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
 use std::sync::Mutex;
 
 /// One finished run, as streamed to `sweep.csv`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepRow {
     pub start_x: f64,
     pub start_y: f64,
@@ -26,7 +27,7 @@ pub struct SweepRow {
     pub final_phi_deg: f64,
     pub position_error_m: f64,
     pub heading_error_deg: f64,
-    pub outcome: &'static str,
+    pub outcome: String,
     pub failure: String,
     pub switch_time_s: Option<f64>,
     /// Distance of the best pose fitting the noisy target image (3D points known).
@@ -56,6 +57,9 @@ struct Document<'a> {
     summary: &'a SweepSummary,
     runs: &'a [SweepRow],
     config: &'a Config,
+    /// Which slice of a study this is (`--shard`); absent for a whole study.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shard: Option<Shard>,
 }
 
 /// The starts of a named set (docs/results.md).
@@ -116,7 +120,7 @@ fn row(config: &Config, start: Pose2, seed: u64) -> SweepRow {
         final_phi_deg: omniservo::geometry::wrap_angle(f.phi).to_degrees(),
         position_error_m: r.position_error(),
         heading_error_deg: r.heading_error_deg(),
-        outcome: r.outcome.name(),
+        outcome: r.outcome.name().to_string(),
         failure: match (&r.failure, r.outcome) {
             (Some(f), _) => f.clone(),
             (None, Outcome::Failed) => "outside the success tolerance".into(),
@@ -194,8 +198,11 @@ pub fn summarize(rows: &[SweepRow]) -> SweepSummary {
     }
 }
 
-/// `omniservo sweep`.
+/// `omniservo sweep` (and `sweep merge`).
 pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
+    if let Some(SweepCommand::Merge(m)) = &args.merge {
+        return crate::shard::merge(m);
+    }
     let config = build_config(&args.sim)?;
     if args.seeds == 0 || args.seeds > 1_000_000 {
         return Err(CliError::bad(format!(
@@ -215,10 +222,21 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
     };
     start_list.extend(extra);
     let first = config.sim.seed;
-    let jobs: Vec<(Pose2, u64)> = start_list
+    let mut jobs: Vec<(Pose2, u64)> = start_list
         .iter()
         .flat_map(|&s| (0..args.seeds).map(move |k| (s, first + k)))
         .collect();
+    let shard = args.shard.map(|s| Shard {
+        runs: jobs.len(),
+        ..s
+    });
+    if let Some(s) = shard {
+        jobs = jobs
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, job)| s.owns(i).then_some(job))
+            .collect();
+    }
     let writer = match &args.sim.out {
         Some(dir) => Some(Mutex::new(open_csv(dir)?)),
         None => None,
@@ -245,21 +263,40 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
         })
         .collect();
     bar.finish_and_clear();
-    let summary = summarize(&rows);
+    finish_study(
+        &rows,
+        &config,
+        shard,
+        args.sim.out.as_deref(),
+        args.sim.json,
+    )
+}
+
+/// A study's rows (in the study's order) to its summary, `sweep.json` and figures under
+/// `out`, and the summary (or the JSON) on stdout.
+pub fn finish_study(
+    rows: &[SweepRow],
+    config: &Config,
+    shard: Option<Shard>,
+    out: Option<&Path>,
+    json: bool,
+) -> Result<(), CliError> {
+    let summary = summarize(rows);
     let doc = Document {
         summary: &summary,
-        runs: &rows,
-        config: &config,
+        runs: rows,
+        config,
+        shard,
     };
     let text =
         serde_json::to_string_pretty(&doc).map_err(|e| CliError::io("cannot encode JSON", e))?;
-    if let Some(dir) = &args.sim.out {
-        write_figures(dir, &rows)?;
+    if let Some(dir) = out {
+        write_figures(dir, rows)?;
         let path = dir.join("sweep.json");
         std::fs::write(&path, &text)
             .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))?;
     }
-    if args.sim.json {
+    if json {
         crate::output::print_document(&text)?;
     } else {
         print_summary(&summary);
@@ -283,7 +320,8 @@ fn write_figures(dir: &Path, rows: &[SweepRow]) -> Result<(), CliError> {
     crate::output::figures::write_figures(dir, &[basin(&points), error_distribution(&points)])
 }
 
-fn open_csv(dir: &Path) -> Result<csv::Writer<std::fs::File>, CliError> {
+/// `dir/sweep.csv`, created with its folder.
+pub fn open_csv(dir: &Path) -> Result<csv::Writer<std::fs::File>, CliError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::io(&format!("cannot create '{}'", dir.display()), e))?;
     let path = dir.join("sweep.csv");

@@ -133,3 +133,89 @@ fn bad_sweep_input_exits_2() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
     }
 }
+
+/// A sweep run as four `--shard K/N` slices and merged is the unsharded sweep: the same rows,
+/// the same sweep.json to the byte, the same figures; a slice missing, given twice, or a
+/// whole study given as a slice is refused with exit 2.
+#[test]
+fn four_shards_merged_equal_the_unsharded_study() {
+    let root = std::env::temp_dir().join(format!("omniservo-shards-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let study = [
+        "sweep",
+        "--starts",
+        "table1",
+        "--seeds",
+        "3",
+        "--law",
+        "robust",
+        "--dt",
+        "0.05",
+        "--noise-px",
+        "0.5",
+    ];
+    let run = |extra: &[&str], out: &std::path::Path| {
+        let o = bin()
+            .args(study)
+            .args(extra)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let whole = root.join("whole");
+    let summary = run(&[], &whole);
+    let slices: Vec<_> = (0..4).map(|k| root.join(format!("slice{k}"))).collect();
+    for (k, dir) in slices.iter().enumerate() {
+        run(&["--shard", &format!("{k}/4")], dir);
+    }
+    let merge = |dirs: &[&std::path::PathBuf], out: &std::path::Path| {
+        bin()
+            .args(["sweep", "merge"])
+            .args(dirs)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let merged = root.join("merged");
+    let o = merge(&[&slices[2], &slices[0], &slices[3], &slices[1]], &merged);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(String::from_utf8(o.stdout).unwrap(), summary);
+    let rows = |dir: &std::path::Path| {
+        let text = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        lines.sort();
+        lines
+    };
+    assert_eq!(rows(&whole).len(), 13);
+    assert_eq!(rows(&merged), rows(&whole));
+    let read = |dir: &std::path::Path, f: &str| std::fs::read(dir.join(f)).unwrap();
+    assert!(read(&merged, "sweep.json") == read(&whole, "sweep.json"));
+    for f in [
+        "figures/basin.svg",
+        "figures/errors.svg",
+        "figures/basin.png",
+    ] {
+        assert!(read(&merged, f) == read(&whole, f), "{f} differs");
+    }
+    for (dirs, why) in [
+        (
+            vec![&slices[0], &slices[1], &slices[2]],
+            "slice 3/4 is missing",
+        ),
+        (
+            vec![&slices[0], &slices[0], &slices[2], &slices[3]],
+            "given twice",
+        ),
+        (vec![&whole], "whole study"),
+    ] {
+        let o = merge(&dirs, &root.join("bad"));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(why), "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}
