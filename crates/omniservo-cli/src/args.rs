@@ -457,6 +457,13 @@ pub struct SimulateArgs {
     /// to msac and the pre-motion to 1 m.
     #[arg(long)]
     pub measure: Option<MeasureArg>,
+    /// Sensor noise of rendered images, gray levels (with --measure images).
+    #[arg(long, value_name = "SIGMA", allow_negative_numbers = true)]
+    pub image_noise: Option<f64>,
+    /// Brightness of the run's views relative to the target image, e.g. 0.8 (with --measure
+    /// images).
+    #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
+    pub illumination: Option<f64>,
     /// Fraction of all correspondences that are wrong, added to the true ones (fault).
     #[arg(long, value_name = "F")]
     pub outliers: Option<f64>,

@@ -86,6 +86,12 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     if let Some(e) = args.boundary_layer {
         c.law.boundary_layer = Some(e);
     }
+    if let Some(n) = args.image_noise {
+        c.sim.image_noise = n;
+    }
+    if let Some(g) = args.illumination {
+        c.sim.illumination = g;
+    }
     if let Some(dt) = args.dt {
         c.sim.dt = dt;
     }

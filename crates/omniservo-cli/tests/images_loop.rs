@@ -60,6 +60,52 @@ fn the_robust_law_through_pictures_ends_within_a_centimetre() {
     assert!(e <= 0.01 && h <= 0.5, "{r}");
 }
 
+/// A real camera's pictures: 2 gray levels of sensor noise in every image and the run's
+/// views 20 % darker than the target image. The front end copes (normalized correlation for
+/// matching, tracking within the run's own views, the current view's brightness matched to
+/// the target image's before refining target positions): from the farthest Table 1 start the
+/// robust law ends within 2 cm and 0.3° (0.36 cm, 0.04° when written; 5.1 cm before the
+/// brightness was matched).
+#[test]
+fn the_robust_law_copes_with_sensor_noise_and_a_change_of_illumination() {
+    let doc = sweep_through_pictures(&[
+        "--start",
+        "1,-14,-6",
+        "--law",
+        "robust",
+        "--image-noise",
+        "2",
+        "--illumination",
+        "0.8",
+    ]);
+    let r = &doc["runs"][0];
+    let (e, h) = (
+        r["position_error_m"].as_f64().unwrap(),
+        r["heading_error_deg"].as_f64().unwrap(),
+    );
+    eprintln!(
+        "robust law, noise 2, illumination 0.8: {:.2} cm, {h:.3}°",
+        100.0 * e
+    );
+    assert_eq!(r["outcome"], "reached", "{r}");
+    assert!(e <= 0.02 && h <= 0.3, "{r}");
+}
+
+/// Appearance belongs to rendered pictures: asked of projected points it is an error.
+#[test]
+fn appearance_is_refused_without_images() {
+    for flags in [["--image-noise", "2"], ["--illumination", "0.8"]] {
+        let mut args = vec!["simulate", "--start", "0,-8,0"];
+        args.extend(flags);
+        let o = omniservo(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("measure = \"images\""), "{err}");
+    }
+    let o = omniservo(&["simulate", "--measure", "images", "--illumination", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
 #[test]
 fn point_faults_are_refused_with_images() {
     for flags in [["--noise-px", "1"], ["--outliers", "0.2"]] {

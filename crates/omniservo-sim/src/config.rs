@@ -129,6 +129,12 @@ pub struct SimParams {
     pub measure: Measure,
     /// Rays per pixel side where rendered pixels straddle an edge (`measure = "images"`).
     pub render_samples: u32,
+    /// Sensor noise of rendered images, gray levels (standard deviation, every pixel, every
+    /// image; `measure = "images"`).
+    pub image_noise: f64,
+    /// Brightness of the initial and current views relative to the target image's (a global
+    /// illumination change, e.g. 0.8; `measure = "images"`).
+    pub illumination: f64,
     pub phi1: Phi1Mode,
     pub premotion: Premotion,
     pub room: Room,
@@ -154,6 +160,8 @@ impl Default for SimParams {
             tensor: TensorSource::Images,
             measure: Measure::Points,
             render_samples: 2,
+            image_noise: 0.0,
+            illumination: 1.0,
             phi1: Phi1Mode::Known,
             premotion: Premotion::default(),
             room: Room::default(),
@@ -363,8 +371,26 @@ impl Config {
         if let Err(reason) = s.msac.validate() {
             return Err(sim_err("msac", "", reason));
         }
+        if !(s.image_noise.is_finite() && (0.0..=64.0).contains(&s.image_noise)) {
+            return Err(sim_err(
+                "image_noise",
+                s.image_noise,
+                "must be 0 to 64 gray levels",
+            ));
+        }
+        if !(s.illumination.is_finite() && s.illumination > 0.0 && s.illumination <= 4.0) {
+            return Err(sim_err("illumination", s.illumination, "must be in (0, 4]"));
+        }
         if s.measure == Measure::Images {
             self.validate_images()?;
+        } else if s.image_noise != 0.0 || s.illumination != 1.0 {
+            let rule = "is a property of rendered images: needs measure = \"images\"";
+            let (name, value) = if s.image_noise != 0.0 {
+                ("image_noise", s.image_noise)
+            } else {
+                ("illumination", s.illumination)
+            };
+            return Err(sim_err(name, value, rule));
         }
         let hold = self.failsafe.hold_s;
         if !(hold.is_finite() && hold >= 0.0) {

@@ -3,18 +3,60 @@
 //! correspondence is used. Bearings come from the pixels through the believed camera.
 
 use crate::config::Config;
+use image::GrayImage;
 use nalgebra::Point2;
 use omniservo::{Bearing, BearingTriplet, Pose2, UnifiedCamera};
 use omniservo_vision::frontend::{Frontend, FrontendParams};
 use omniservo_vision::render::Slab;
 use omniservo_vision::{RenderedScene, Renderer, Room3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
 
 /// One period's correspondences (with feature ids) and the current pixels by id.
 pub type Observed = (Vec<(usize, BearingTriplet)>, Vec<Option<Point2<f64>>>);
 
+/// What a real camera does to a rendered picture: a brightness gain (illumination) and
+/// Gaussian sensor noise in gray levels, drawn afresh for every image from the run's seed.
+#[derive(Debug, Clone)]
+pub struct Appearance {
+    pub gain: f64,
+    noise: Option<Normal<f64>>,
+    rng: ChaCha8Rng,
+}
+
+impl Appearance {
+    /// The camera of a configuration's run: `sim.image_noise`, with `gain` for its views.
+    pub fn new(config: &Config, gain: f64) -> Self {
+        let sigma = config.sim.image_noise;
+        Self {
+            gain,
+            noise: (sigma > 0.0).then(|| Normal::new(0.0, sigma).expect("validated σ")),
+            rng: ChaCha8Rng::seed_from_u64(config.sim.seed ^ 0x6170_7065_6172_616e),
+        }
+    }
+
+    /// The picture as the camera records it (unchanged with gain 1 and no noise).
+    pub fn apply(&mut self, mut image: GrayImage) -> GrayImage {
+        if self.gain == 1.0 && self.noise.is_none() {
+            return image;
+        }
+        for p in image.pixels_mut() {
+            let mut g = self.gain * f64::from(p.0[0]);
+            if let Some(n) = &self.noise {
+                g += n.sample(&mut self.rng);
+            }
+            p.0[0] = g.round().clamp(0.0, 255.0) as u8;
+        }
+        image
+    }
+}
+
 /// Rendered pictures and the front end that reads them.
 pub struct ImageSource {
     renderer: Renderer,
+    /// The camera's effect on the initial and current views.
+    appearance: Appearance,
     extraction: UnifiedCamera,
     frontend: Frontend,
     /// Pixels of the matched features in the initial and target images (ids in order).
@@ -48,13 +90,18 @@ impl ImageSource {
         });
         renderer.samples = sim.render_samples;
         let extraction = sim.faults.believed_camera(&sim.camera());
-        let target = renderer.render(&Pose2::ORIGIN);
-        let initial = renderer.render(&start);
+        // The target image under the reference illumination, the views of this run under
+        // `illumination`; the sensor's noise in every one.
+        let mut appearance = Appearance::new(config, 1.0);
+        let target = appearance.apply(renderer.render(&Pose2::ORIGIN));
+        appearance.gain = sim.illumination;
+        let initial = appearance.apply(renderer.render(&start));
         let frontend = Frontend::new(&target, &initial, &extraction, FrontendParams::default())
             .map_err(|e| format!("images: {e}"))?;
         let (initial, target) = frontend.matched_pixels();
         Ok(Self {
             renderer,
+            appearance,
             extraction,
             frontend,
             initial,
@@ -65,7 +112,7 @@ impl ImageSource {
     /// Renders the view from `pose` and returns its correspondences with their ids, and the
     /// current pixels by id (for the record).
     pub fn observe(&mut self, pose: &Pose2) -> Result<Observed, String> {
-        let image = self.renderer.render(pose);
+        let image = self.appearance.apply(self.renderer.render(pose));
         let found = self.frontend.push(&image).map_err(|e| e.to_string())?;
         let mut pixels = vec![None; self.initial.len()];
         let b = |p: &Point2<f64>| Bearing::from_pixel(&self.extraction, p);
@@ -78,5 +125,36 @@ impl ImageSource {
             })
             .collect();
         Ok((triplets, pixels))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flat(gray: u8) -> GrayImage {
+        GrayImage::from_pixel(200, 200, image::Luma([gray]))
+    }
+
+    #[test]
+    fn the_camera_scales_brightness_and_adds_noise_of_the_given_spread() {
+        let mut c = Config::default();
+        let mut clean = Appearance::new(&c, 1.0);
+        assert_eq!(clean.apply(flat(100)), flat(100));
+        let mut darker = Appearance::new(&c, 0.8);
+        assert_eq!(darker.apply(flat(100)), flat(80));
+        c.sim.image_noise = 3.0;
+        let noisy = Appearance::new(&c, 1.0).apply(flat(100));
+        let values: Vec<f64> = noisy.pixels().map(|p| f64::from(p.0[0])).collect();
+        let mean = values.iter().sum::<f64>() / values.len() as f64;
+        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / values.len() as f64;
+        assert!((mean - 100.0).abs() < 0.1, "mean {mean}");
+        // Rounding to whole gray levels adds 1/12 to the variance.
+        assert!((var - 9.0 - 1.0 / 12.0).abs() < 0.3, "variance {var}");
+        // The same seed gives the same noise; the next image other noise.
+        let mut again = Appearance::new(&c, 1.0);
+        let first = again.apply(flat(100));
+        assert_eq!(first, noisy);
+        assert_ne!(again.apply(flat(100)), noisy);
     }
 }

@@ -8,7 +8,8 @@ use crate::features::{
     describe, match_features, planar_motion, refine_matches, DescriptorParams, MatchParams,
 };
 use crate::track::{
-    shi_tomasi, track_guided, CornerParams, Guess, LkParams, Pyramid, SequenceTracker, TrackStatus,
+    shi_tomasi, track_guided, CornerParams, Guess, Image32, LkParams, Pyramid, SequenceTracker,
+    TrackStatus,
 };
 use image::GrayImage;
 use nalgebra::{Matrix2, Point2};
@@ -270,7 +271,11 @@ impl Frontend {
         if todo.is_empty() {
             return;
         }
-        let pyramid = Pyramid::new(current, self.params.lk.levels);
+        // Tracking assumes constant brightness; the target image may have been taken under
+        // other light. Near the target the two views show the same scene, so the ratio of
+        // their mean gray levels is the change of illumination.
+        let matched = match_brightness(current, &self.target.levels[0]);
+        let pyramid = Pyramid::new(matched.as_ref().unwrap_or(current), self.params.lk.levels);
         let guesses: Vec<Guess> = todo.iter().map(|t| t.1).collect();
         for ((i, _), t) in todo.iter().zip(track_guided(
             &pyramid,
@@ -289,6 +294,35 @@ impl Frontend {
     }
 }
 
+/// Gain changes below this are left alone (two views of one scene differ by less).
+const BRIGHTNESS_TOLERANCE: f64 = 0.01;
+
+/// `image` scaled to the brightness of `reference` (the ratio of their mean gray levels over
+/// the pixels lit in both), or `None` when they differ by less than `BRIGHTNESS_TOLERANCE`.
+fn match_brightness(image: &GrayImage, reference: &Image32) -> Option<GrayImage> {
+    const LIT: f64 = 16.0;
+    let (mut sum, mut sum_ref) = (0.0, 0.0);
+    for (p, &r) in image.pixels().zip(&reference.data) {
+        let (v, r) = (f64::from(p.0[0]), f64::from(r));
+        if v > LIT && r > LIT {
+            sum += v;
+            sum_ref += r;
+        }
+    }
+    if sum == 0.0 {
+        return None;
+    }
+    let gain = sum_ref / sum;
+    if (gain - 1.0).abs() < BRIGHTNESS_TOLERANCE {
+        return None;
+    }
+    let mut out = image.clone();
+    for p in out.pixels_mut() {
+        p.0[0] = (gain * f64::from(p.0[0])).round().clamp(0.0, 255.0) as u8;
+    }
+    Some(out)
+}
+
 /// Pixels whose tracking window lies inside the mirror (corners and centre unproject).
 pub fn window_inside(camera: &UnifiedCamera, half: f64) -> impl Fn(f64, f64) -> bool + '_ {
     move |x, y| {
@@ -301,5 +335,38 @@ pub fn window_inside(camera: &UnifiedCamera, half: f64) -> impl Fn(f64, f64) -> 
         ]
         .iter()
         .all(|(dx, dy)| camera.unproject(&Point2::new(x + dx, y + dy)).is_some())
+    }
+}
+
+#[cfg(test)]
+mod brightness_tests {
+    use super::*;
+
+    fn picture(gain: f64) -> GrayImage {
+        GrayImage::from_fn(64, 48, |x, y| {
+            let v = if (x / 8 + y / 8) % 2 == 0 {
+                200.0
+            } else {
+                60.0
+            };
+            image::Luma([(gain * v + f64::from(x)).round() as u8])
+        })
+    }
+
+    #[test]
+    fn a_darker_view_is_brought_to_the_reference_brightness_and_a_like_one_is_left_alone() {
+        let reference = Image32::from_gray(&picture(1.0));
+        let matched = match_brightness(&picture(0.8), &reference).expect("20 % darker");
+        for (m, r) in matched.pixels().zip(picture(1.0).pixels()) {
+            assert!(
+                (i32::from(m.0[0]) - i32::from(r.0[0])).abs() <= 15,
+                "{m:?} {r:?}"
+            );
+        }
+        let mean = |img: &GrayImage| img.pixels().map(|p| f64::from(p.0[0])).sum::<f64>();
+        let ratio = mean(&matched) / mean(&picture(1.0));
+        assert!((ratio - 1.0).abs() < 0.005, "{ratio}");
+        assert_eq!(match_brightness(&picture(1.0), &reference), None);
+        assert_eq!(match_brightness(&GrayImage::new(64, 48), &reference), None);
     }
 }
