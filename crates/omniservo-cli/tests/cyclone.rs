@@ -7,14 +7,13 @@
 //! package in a virtual environment), else `python3` if it can import `cyclonedds`. Without
 //! one the tests say so and pass, except in CI (`CI` set), where they fail.
 
+mod nodes;
+
+use nodes::{bin, finish, spawn};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_omniservo"))
-}
+use std::process::{Command, Output};
+use std::time::Duration;
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -82,27 +81,6 @@ fn peer(python: &Path, dir: &Path, domain: &str, args: &[&str]) -> Value {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "the peer failed: {err}");
     serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("peer output: {e}: {err}"))
-}
-
-fn spawn(args: &[&str]) -> Child {
-    bin()
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
-/// Waits for a process at most `limit`, killing it after; its stdout as JSON and stderr.
-fn finish(mut child: Child, limit: Duration) -> (Option<Value>, String) {
-    let start = Instant::now();
-    while start.elapsed() < limit && child.try_wait().unwrap().is_none() {
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let _ = child.kill();
-    let out = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    (serde_json::from_slice(&out.stdout).ok(), err)
 }
 
 /// The Cyclone peer feeds `omniservo ros` 20 rendered frames in `encoding` with `reliability`,

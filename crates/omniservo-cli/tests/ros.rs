@@ -6,14 +6,12 @@
 
 use omniservo_ros::msgs::{Header, Image, Twist};
 use omniservo_ros::transport::{reliable, sensor, Network, RosNode};
+mod nodes;
+
+use nodes::{bin, finish, spawn};
 use serde_json::Value;
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_omniservo"))
-}
 
 fn tmp(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("omniservo-ros-{tag}-{}", std::process::id()));
@@ -40,30 +38,6 @@ fn loopback(name: &str, domain: u16) -> RosNode {
         only: vec![std::net::Ipv4Addr::LOCALHOST.into()],
     };
     RosNode::new(name, &net).unwrap()
-}
-
-fn spawn(args: &[&str]) -> Child {
-    bin()
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
-/// Waits for a process at most `limit`, killing it after; its stdout as JSON and stderr.
-fn finish(mut child: Child, limit: Duration) -> (Option<Value>, String) {
-    let start = Instant::now();
-    while start.elapsed() < limit {
-        if child.try_wait().unwrap().is_some() {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let _ = child.kill();
-    let out = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    (serde_json::from_slice(&out.stdout).ok(), err)
 }
 
 /// `ros-sim` from `start` and `ros` with `node_args` on `domain`, in lockstep: the node's

@@ -1,0 +1,32 @@
+//! What the tests of the ROS 2 nodes share: running the `omniservo` binary as a child
+//! process, and waiting for it with a bound.
+
+use serde_json::Value;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_omniservo"))
+}
+
+/// `omniservo ARGS…` started with its output captured.
+pub fn spawn(args: &[&str]) -> Child {
+    bin()
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits for a process at most `limit`, killing it after; its stdout as JSON and stderr.
+pub fn finish(mut child: Child, limit: Duration) -> (Option<Value>, String) {
+    let start = Instant::now();
+    while start.elapsed() < limit && child.try_wait().unwrap().is_none() {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let _ = child.kill();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    (serde_json::from_slice(&out.stdout).ok(), err)
+}
