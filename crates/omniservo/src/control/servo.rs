@@ -166,9 +166,6 @@ pub struct Servo {
     /// φ1 as estimated at `begin`, with [`LawConfig::PaperEstimatedPhi1`].
     phi1: Option<f64>,
     limiter: CommandLimiter,
-    estimator: Estimator,
-    msac: RobustParams,
-    premotion: Premotion,
     /// The last estimate (unnormalized), MSAC's warm start.
     previous: Option<Tensor1D>,
     /// Which features MSAC keeps finding wrong.
@@ -196,9 +193,6 @@ impl Servo {
             config: *config,
             phi1: None,
             limiter: CommandLimiter::new(config.limits),
-            estimator: config.estimator,
-            msac: config.msac,
-            premotion: config.premotion,
             previous: None,
             memory: InlierMemory::new(),
             frames: 0,
@@ -208,7 +202,7 @@ impl Servo {
 
     /// The drive before control.
     pub fn premotion(&self) -> Premotion {
-        self.premotion
+        self.config.premotion
     }
 
     /// The longest the law may take once started, seconds.
@@ -235,7 +229,7 @@ impl Servo {
 
     fn start(&mut self, first: &Observation<'_>) -> Result<(), ControlError> {
         if let LawConfig::PaperEstimatedPhi1(p) = self.config.law {
-            let drive = Pose2::new(0.0, self.premotion.distance, 0.0);
+            let drive = Pose2::new(0.0, self.config.premotion.distance, 0.0);
             let g = motion_geometry(first, drive).map_err(ControlError::Localize)?;
             self.phi1 = Some(g.initial.phi);
             let law = TwoStepLaw::new(LawParams {
@@ -312,7 +306,7 @@ impl Servo {
                 triplets,
             });
         }
-        let estimate = match self.estimator {
+        let estimate = match self.config.estimator {
             Estimator::Msac => self.msac(found, &mut triplets),
             e => {
                 triplets.extend(found.iter().map(|(_, t)| *t));
@@ -344,8 +338,8 @@ impl Servo {
             .copied()
             .unzip();
         let params = RobustParams {
-            seed: self.msac.seed ^ self.frames.wrapping_mul(0x9E37_79B9),
-            ..self.msac
+            seed: self.config.msac.seed ^ self.frames.wrapping_mul(0x9E37_79B9),
+            ..self.config.msac
         };
         match msac_from(&candidates, &params, self.previous.as_ref()) {
             Ok(r) => {
