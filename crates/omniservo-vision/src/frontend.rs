@@ -195,7 +195,7 @@ impl Frontend {
         }
         self.tracker.push(current);
         self.frames += 1;
-        if self.frames % self.params.refine_every.max(1) == 0 {
+        if self.frames.is_multiple_of(self.params.refine_every.max(1)) {
             self.refine_targets(current);
         }
         Ok(self.correspondences())
