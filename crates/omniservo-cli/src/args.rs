@@ -29,6 +29,10 @@ pub enum Command {
     /// A simulated robot on ROS 2: Twist in, rendered images and odometry out (feature `ros2`).
     #[cfg(feature = "ros2")]
     RosSim(Box<RosSimArgs>),
+    /// Feed a ROS 2 bag (MCAP or .db3) through the servo node in the bag's time: what it would
+    /// have commanded, image by image (feature `ros2`).
+    #[cfg(feature = "ros2")]
+    Replay(Box<ReplayArgs>),
 }
 
 /// Where a ROS 2 node joins the graph.
@@ -67,6 +71,33 @@ pub struct RosArgs {
     /// the next image becomes the target.
     #[arg(long, value_name = "FILE")]
     pub target: Option<PathBuf>,
+    #[command(flatten)]
+    pub servo: ServoArgs,
+    /// Topic of the node's JSON status (std_msgs/String).
+    #[arg(long, default_value = "/omniservo/status")]
+    pub status_topic: String,
+    /// Topic of commands (std_msgs/String: "teach", "stop").
+    #[arg(long, default_value = "/omniservo/command")]
+    pub command_topic: String,
+    /// Log odometry in the report (never used for control).
+    #[arg(long)]
+    pub log_odom: bool,
+    /// Leave once done or stopped, printing the report as JSON.
+    #[arg(long)]
+    pub exit_when_finished: bool,
+    /// Record what the node receives and sends (images, commands, status, odometry, the
+    /// target) to this MCAP bag; `omniservo replay` plays it back.
+    #[arg(long, value_name = "OUT.mcap")]
+    pub record: Option<PathBuf>,
+    /// Record every N-th image only (a decimated bag no longer replays to the same commands).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub record_images_every: usize,
+}
+
+/// The servo's law and its watchdog, the same for `ros` and `replay`.
+#[cfg(feature = "ros2")]
+#[derive(Debug, Args)]
+pub struct ServoArgs {
     /// Duration of step 1, seconds.
     #[arg(long, value_name = "SECONDS")]
     pub tau: Option<f64>,
@@ -83,18 +114,44 @@ pub struct RosArgs {
     /// Stop (one zero Twist) after this long without an image while moving, seconds.
     #[arg(long, default_value_t = 1.0)]
     pub image_timeout: f64,
-    /// Topic of the node's JSON status (std_msgs/String).
-    #[arg(long, default_value = "/omniservo/status")]
-    pub status_topic: String,
-    /// Topic of commands (std_msgs/String: "teach", "stop").
+}
+
+#[cfg(feature = "ros2")]
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// The bag: an .mcap or .db3 file, or a rosbag2 folder.
+    pub bag: PathBuf,
+    /// TOML file setting any parameter ([law], [sim], [failsafe]); flags override it.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Camera preset (with --config, the file's camera unless given).
+    #[arg(long)]
+    pub camera: Option<CameraArg>,
+    /// Target image (PNG, JPEG or PGM). Without it and --target-stamp: the recording's own
+    /// target (`omniservo ros --record`), or its "teach" order.
+    #[arg(long, value_name = "FILE", conflicts_with = "target_stamp")]
+    pub target: Option<PathBuf>,
+    /// The bag's image with this header stamp (seconds) is the target.
+    #[arg(long, value_name = "SECONDS")]
+    pub target_stamp: Option<f64>,
+    /// Images stamped before this are skipped, seconds.
+    #[arg(long, value_name = "SECONDS")]
+    pub start_stamp: Option<f64>,
+    /// Topic of the camera images (sensor_msgs/Image or sensor_msgs/CompressedImage).
+    #[arg(long, default_value = "/camera/image_raw")]
+    pub image_topic: String,
+    /// Topic of the orders ("teach", "stop") the node took.
     #[arg(long, default_value = "/omniservo/command")]
     pub command_topic: String,
-    /// Log odometry in the report (never used for control).
-    #[arg(long)]
-    pub log_odom: bool,
-    /// Leave once done or stopped, printing the report as JSON.
-    #[arg(long)]
-    pub exit_when_finished: bool,
+    /// Topic of the odometry, drawn beside the node's belief (never used for control).
+    #[arg(long, default_value = "/odom")]
+    pub odom_topic: String,
+    #[command(flatten)]
+    pub servo: ServoArgs,
+    /// Write DIR/commands.csv, DIR/status.jsonl, and the figures, summary and report of
+    /// `simulate --out`.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 #[cfg(feature = "ros2")]

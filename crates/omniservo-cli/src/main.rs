@@ -6,6 +6,8 @@ mod estimate;
 mod output;
 mod render;
 #[cfg(feature = "ros2")]
+mod replay;
+#[cfg(feature = "ros2")]
 mod ros;
 mod shard;
 mod simulate;
@@ -33,6 +35,8 @@ fn main() -> ExitCode {
         args::Command::Ros(a) => ros::run_servo(&a),
         #[cfg(feature = "ros2")]
         args::Command::RosSim(a) => ros::run_sim(&a),
+        #[cfg(feature = "ros2")]
+        args::Command::Replay(a) => replay::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

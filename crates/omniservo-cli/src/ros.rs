@@ -1,13 +1,17 @@
 //! `omniservo ros` and `omniservo ros-sim` (feature `ros2`): the configuration of the two
 //! ROS 2 nodes from the same TOML and flags as `simulate`, and their reports as JSON.
 
-use crate::args::{RosArgs, RosNetworkArgs, RosSimArgs};
+use crate::args::{CameraArg, RosArgs, RosNetworkArgs, RosSimArgs, ServoArgs};
 use crate::error::CliError;
+use image::GrayImage;
 use omniservo::control::Saturation;
-use omniservo_ros::{Network, RosError, ServoNode, ServoOptions, ServoParams, SimOptions};
+use omniservo_ros::{
+    Network, RecordOptions, RosError, ServoNode, ServoOptions, ServoParams, SimOptions,
+};
 use omniservo_sim::Config;
 use omniservo_vision::frontend::FrontendParams;
 use omniservo_vision::{RenderedScene, Renderer};
+use std::path::Path;
 use std::time::Duration;
 
 /// Velocity and acceleration limits are always on: a configured limit, else these.
@@ -18,12 +22,13 @@ const DEFAULT_LIMITS: Saturation = Saturation {
     alpha_max: Some(1.0),
 };
 
-fn config(net: &RosNetworkArgs) -> Result<Config, CliError> {
-    let mut c = match &net.config {
+/// The configuration file (or the defaults) with the camera preset over it, and limits on.
+pub fn config(file: Option<&Path>, camera: Option<CameraArg>) -> Result<Config, CliError> {
+    let mut c = match file {
         Some(path) => crate::simulate::load_config(path)?,
         None => Config::default(),
     };
-    if let Some(cam) = net.camera {
+    if let Some(cam) = camera {
         c.sim.camera = cam.preset();
         c.sim.camera_model = None;
     }
@@ -57,7 +62,7 @@ fn ros_error(e: RosError) -> CliError {
     }
 }
 
-fn seconds(name: &str, v: f64) -> Result<Duration, CliError> {
+pub fn seconds(name: &str, v: f64) -> Result<Duration, CliError> {
     if v.is_finite() && v > 0.0 {
         Ok(Duration::from_secs_f64(v))
     } else {
@@ -65,15 +70,14 @@ fn seconds(name: &str, v: f64) -> Result<Duration, CliError> {
     }
 }
 
-fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
+pub fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
     let text =
         serde_json::to_string_pretty(value).map_err(|e| CliError::io("cannot encode JSON", e))?;
     crate::output::print_document(&text)
 }
 
-/// `omniservo ros`.
-pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
-    let mut c = config(&a.net)?;
+/// The servo node's setup from the configuration and the law's flags (`ros` and `replay`).
+pub fn servo_params(mut c: Config, a: &ServoArgs) -> Result<ServoParams, CliError> {
     if let Some(t) = a.tau {
         c.law.tau = t;
         c.validate()?;
@@ -84,53 +88,68 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
             a.phi1_deg
         )));
     }
+    seconds("image-timeout", a.image_timeout)?;
     c.sim.controller = a.law.kind();
-    // The robot's own camera: the simulator's faults (`[sim.faults]`) are no part of it.
-    let camera = c.sim.camera();
-    let target = match &a.target {
-        Some(path) => {
-            let img = image::open(path)
-                .map_err(|e| {
-                    CliError::bad(format!(
-                        "cannot read target image '{}': {e}",
-                        path.display()
-                    ))
-                })?
-                .to_luma8();
-            if img.dimensions() != (camera.width, camera.height) {
-                return Err(CliError::bad(format!(
-                    "target image '{}' is {}×{}, the camera's images are {}×{}",
-                    path.display(),
-                    img.width(),
-                    img.height(),
-                    camera.width,
-                    camera.height
-                )));
-            }
-            Some(img)
-        }
-        None => None,
-    };
     // Matched images are not exact: the 1 m pre-motion of `--measure images`, unless set.
     if c.sim.premotion == omniservo_sim::config::Premotion::default() {
         c.sim.premotion.distance = crate::simulate::IMAGES_PREMOTION_M;
     }
     let mut servo = c.servo(a.phi1_deg.to_radians());
     servo.estimator = a.estimator.estimator();
-    let params = ServoParams {
-        camera,
+    Ok(ServoParams {
+        // The robot's own camera: the simulator's faults (`[sim.faults]`) are no part of it.
+        camera: c.sim.camera(),
         servo,
         frontend: FrontendParams::default(),
+    })
+}
+
+/// A target image from a file, of the camera's size.
+pub fn target_image(path: &Path, (width, height): (u32, u32)) -> Result<GrayImage, CliError> {
+    let img = image::open(path)
+        .map_err(|e| {
+            CliError::bad(format!(
+                "cannot read target image '{}': {e}",
+                path.display()
+            ))
+        })?
+        .to_luma8();
+    if img.dimensions() != (width, height) {
+        return Err(CliError::bad(format!(
+            "target image '{}' is {}×{}, the camera's images are {width}×{height}",
+            path.display(),
+            img.width(),
+            img.height(),
+        )));
+    }
+    Ok(img)
+}
+
+/// `omniservo ros`.
+pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
+    let c = config(a.net.config.as_deref(), a.net.camera)?;
+    let params = servo_params(c, &a.servo)?;
+    let size = (params.camera.width, params.camera.height);
+    let target = match &a.target {
+        Some(path) => Some(target_image(path, size)?),
+        None => None,
     };
+    if a.record_images_every == 0 {
+        return Err(CliError::bad("--record-images-every 0: must be at least 1"));
+    }
     let opt = ServoOptions {
         network: network(&a.net),
         image_topic: a.net.image_topic.clone(),
         cmd_vel_topic: a.net.cmd_vel_topic.clone(),
         status_topic: a.status_topic.clone(),
         command_topic: a.command_topic.clone(),
-        odom_topic: a.log_odom.then(|| a.net.odom_topic.clone()),
-        image_timeout: seconds("image-timeout", a.image_timeout)?,
+        odom_topic: (a.log_odom || a.record.is_some()).then(|| a.net.odom_topic.clone()),
+        image_timeout: seconds("image-timeout", a.servo.image_timeout)?,
         exit_when_finished: a.exit_when_finished,
+        record: a.record.as_ref().map(|path| RecordOptions {
+            path: path.clone(),
+            image_every: a.record_images_every,
+        }),
     };
     let report =
         omniservo_ros::run_servo(ServoNode::new(params), target, &opt).map_err(ros_error)?;
@@ -139,7 +158,7 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
 
 /// `omniservo ros-sim`.
 pub fn run_sim(a: &RosSimArgs) -> Result<(), CliError> {
-    let c = config(&a.net)?;
+    let c = config(a.net.config.as_deref(), a.net.camera)?;
     let mut renderer = Renderer::new(RenderedScene {
         room: omniservo_sim::images::room3(&c),
         camera: c.sim.camera(),

@@ -3,7 +3,7 @@
 //! `interop/cyclone_peer.py`. Both sides on the loopback interface only, each test in its own
 //! ROS domain, every wait bounded.
 //!
-//! The peer's Python is `OMNISERVO_CYCLONE_PYTHON` (set by `.ci/run`, which installs the
+//! The peer's Python is `OMNISERVO_INTEROP_PYTHON` (set by `.ci/run`, which installs the
 //! package in a virtual environment), else `python3` if it can import `cyclonedds`. Without
 //! one the tests say so and pass, except in CI (`CI` set), where they fail.
 
@@ -21,23 +21,7 @@ fn repo() -> PathBuf {
 
 /// The Python that has `cyclonedds`, or `None` (outside CI) when this machine has none.
 fn python() -> Option<PathBuf> {
-    let candidate = std::env::var_os("OMNISERVO_CYCLONE_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("python3"));
-    let ok = Command::new(&candidate)
-        .args(["-c", "import cyclonedds, PIL"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if ok {
-        return Some(candidate);
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "CI must run the Cyclone DDS interop tests: no `cyclonedds` for {}",
-        candidate.display()
-    );
-    eprintln!("skipped: no Python with `cyclonedds` and `pillow` (set OMNISERVO_CYCLONE_PYTHON)");
-    None
+    nodes::interop_python("cyclonedds, PIL")
 }
 
 fn tmp(tag: &str) -> PathBuf {
@@ -226,9 +210,10 @@ fn cyclone_drives_ros_sim_and_reads_its_images_and_odometry() {
         (moved - 0.4).abs() < 1e-9,
         "the robot moved {moved} m: {report}"
     );
+    // REP 103 odometry: x is the target's forward axis, our y.
     let last = &drove["last"];
     assert!(
-        (last[1].as_f64().unwrap() - report["final_y"].as_f64().unwrap()).abs() < 1e-9,
+        (last[0].as_f64().unwrap() - report["final_y"].as_f64().unwrap()).abs() < 1e-9,
         "{drove}"
     );
 }

@@ -27,14 +27,16 @@
 //! # Ok::<(), ImageError>(())
 //! ```
 
+pub mod bag;
 pub mod convert;
 pub mod msgs;
+pub mod replay;
 pub mod servo;
 pub mod servo_node;
 pub mod sim_node;
 pub mod transport;
 
 pub use servo::{Belief, Phase, ServoNode, ServoParams, Status};
-pub use servo_node::{run_servo, ServoOptions, ServoReport};
+pub use servo_node::{run_servo, RecordOptions, ServoOptions, ServoReport};
 pub use sim_node::{run_sim, SimOptions, SimReport};
 pub use transport::{Network, RosError};

@@ -12,11 +12,12 @@ pub struct Time {
 }
 
 impl Time {
+    /// The stamp nearest `t` seconds, to the nanosecond (1.0 − 1e-12 is 1 s, not 0.999999999).
     pub fn from_seconds(t: f64) -> Self {
-        let sec = t.floor();
+        let ns = (t * 1e9).round() as i64;
         Self {
-            sec: sec as i32,
-            nanosec: ((t - sec) * 1e9).round().min(999_999_999.0) as u32,
+            sec: ns.div_euclid(1_000_000_000) as i32,
+            nanosec: ns.rem_euclid(1_000_000_000) as u32,
         }
     }
 
@@ -193,4 +194,14 @@ pub struct Odometry {
     pub child_frame_id: String,
     pub pose: PoseWithCovariance,
     pub twist: TwistWithCovariance,
+}
+
+/// sensor_msgs/CompressedImage: `format` names the codec ("jpeg", "png", or image_transport's
+/// "bgr8; jpeg compressed bgr8").
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CompressedImage {
+    pub header: Header,
+    pub format: String,
+    #[serde(with = "serde_bytes")]
+    pub data: Vec<u8>,
 }

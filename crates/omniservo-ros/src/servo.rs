@@ -49,6 +49,8 @@ pub struct Status {
     pub mode: Option<&'static str>,
     /// Where the robust law believes the robot is (target frame), once it has localized.
     pub belief: Option<Belief>,
+    /// The frame's normalized tensor (T111 … T222), when one was estimated.
+    pub tensor: Option<[f64; 8]>,
     pub v: f64,
     pub omega: f64,
 }
@@ -100,6 +102,7 @@ impl ServoNode {
                 references: None,
                 mode: None,
                 belief: None,
+                tensor: None,
                 v: 0.0,
                 omega: 0.0,
             },
@@ -234,6 +237,7 @@ impl ServoNode {
         let step = self.servo.step(t, dt, Measurement::Triplets(found));
         self.status.t = Some(t);
         self.status.triplets = step.triplets;
+        self.status.tensor = step.tensor.map(|t| t.0);
         self.record(step.output);
         if let SafetyState::Stopped { reason } = step.state {
             return self.stop(&reason);

@@ -3,6 +3,7 @@
 //! (std_msgs/String) beside it; "teach" and "stop" arrive as std_msgs/String commands.
 //! Images that stop arriving for `image_timeout` while the robot moves: one zero Twist, stop.
 
+use crate::bag::record::{RecordCounts, RecordTopics, Recorder};
 use crate::convert::{to_gray, ImageError};
 use crate::msgs::{Image, Odometry, Twist};
 use crate::servo::{Phase, ServoNode};
@@ -25,6 +26,17 @@ pub struct ServoOptions {
     pub image_timeout: Duration,
     /// Leave once done or stopped (after the zero Twist), instead of staying up.
     pub exit_when_finished: bool,
+    /// Record what the node receives and sends to this MCAP bag.
+    pub record: Option<RecordOptions>,
+}
+
+/// `--record OUT.mcap`: where, and how many images to keep.
+#[derive(Debug, Clone)]
+pub struct RecordOptions {
+    pub path: std::path::PathBuf,
+    /// Every n-th image is recorded (1: all; a decimated bag does not replay to the same
+    /// commands).
+    pub image_every: usize,
 }
 
 /// What the node measured of itself, printed when it leaves.
@@ -41,6 +53,9 @@ pub struct ServoReport {
     /// Commands per second of wall time while controlling.
     pub control_rate_hz: Option<f64>,
     pub last_odometry: Option<[f64; 3]>,
+    /// What the recording holds, when the node recorded.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recorded: Option<RecordCounts>,
 }
 
 fn quantile(v: &mut [f64], q: f64) -> Option<f64> {
@@ -62,10 +77,20 @@ pub fn run_servo(
         Some(t) => Some(ros.subscription::<Odometry>(t, "nav_msgs", "Odometry", &reliable())?),
         None => None,
     };
+    let mut recorder = match &opt.record {
+        Some(r) => Some(
+            Recorder::create(&r.path, &record_topics(opt), r.image_every)
+                .map_err(RosError::Input)?,
+        ),
+        None => None,
+    };
     let cmd_vel =
         ros.publisher::<Twist>(&opt.cmd_vel_topic, "geometry_msgs", "Twist", &reliable())?;
     let status = ros.publisher::<String>(&opt.status_topic, "std_msgs", "String", &reliable())?;
     if let Some(t) = target {
+        if let Some(rec) = recorder.as_mut() {
+            rec.target(&t);
+        }
         servo.set_target(t);
     }
     let mut report = ServoReport {
@@ -78,16 +103,32 @@ pub fn run_servo(
         latency_ms_p90: None,
         control_rate_hz: None,
         last_odometry: None,
+        recorded: None,
     };
     let (mut latencies, mut first_command, mut last_image) = (Vec::new(), None, Instant::now());
     let log = |text: &str| eprintln!("omniservo ros: {text}");
+    let send = |twist: Twist, rec: &mut Option<Recorder>| {
+        let _ = cmd_vel.publish(twist);
+        if let Some(r) = rec.as_mut() {
+            r.command(&twist);
+        }
+    };
+    let publish_status = |text: String, rec: &mut Option<Recorder>| {
+        if let Some(r) = rec.as_mut() {
+            r.status(&text);
+        }
+        let _ = status.publish(text);
+    };
     loop {
         while let Ok(Some((cmd, _))) = commands.take() {
+            if let Some(r) = recorder.as_mut() {
+                r.order(&cmd);
+            }
             match cmd.trim() {
                 "teach" => servo.teach(),
                 "stop" => {
                     if let Some(v) = servo.stop("stop requested") {
-                        let _ = cmd_vel.publish(Twist::planar(v.v, v.omega));
+                        send(Twist::planar(v.v, v.omega), &mut recorder);
                     }
                 }
                 other => log(&format!("unknown command '{other}' (teach, stop)")),
@@ -95,6 +136,9 @@ pub fn run_servo(
         }
         if let Some(o) = &odom {
             while let Ok(Some((m, _))) = o.take() {
+                if let Some(r) = recorder.as_mut() {
+                    r.odometry(&m);
+                }
                 let p = m.pose.pose;
                 report.last_odometry = Some([p.position.x, p.position.y, p.orientation.to_yaw()]);
             }
@@ -111,22 +155,26 @@ pub fn run_servo(
         match newest {
             Some((msg, received)) => {
                 report.images += 1;
+                if let Some(r) = recorder.as_mut() {
+                    r.image(&msg);
+                }
                 match to_gray(&msg).and_then(|g| check_size(g, &servo)) {
                     Err(e) => {
                         report.rejected += 1;
                         log(&format!("image rejected: {e}"));
-                        let _ = status.publish(format!("{{\"rejected\": {:?}}}", e.to_string()));
+                        let text = format!("{{\"rejected\": {:?}}}", e.to_string());
+                        publish_status(text, &mut recorder);
                     }
                     Ok(gray) => {
                         let stamp = msg.header.stamp.seconds();
                         if let Some(v) = servo.on_image(&gray, stamp) {
-                            let _ = cmd_vel.publish(Twist::planar(v.v, v.omega));
+                            send(Twist::planar(v.v, v.omega), &mut recorder);
                             latencies.push(received.elapsed().as_secs_f64() * 1e3);
                             report.commands += 1;
                             first_command.get_or_insert_with(Instant::now);
                         }
                         let text = serde_json::to_string(servo.status()).unwrap_or_default();
-                        let _ = status.publish(text);
+                        publish_status(text, &mut recorder);
                     }
                 }
                 // The watchdog counts from when the node is ready for the next image: a long
@@ -137,11 +185,11 @@ pub fn run_servo(
                 let reason = format!("no image for {:.2} s", opt.image_timeout.as_secs_f64());
                 log(&reason);
                 if let Some(v) = servo.stop(&reason) {
-                    let _ = cmd_vel.publish(Twist::planar(v.v, v.omega));
+                    send(Twist::planar(v.v, v.omega), &mut recorder);
                     report.commands += 1;
                 }
                 let text = serde_json::to_string(servo.status()).unwrap_or_default();
-                let _ = status.publish(text);
+                publish_status(text, &mut recorder);
             }
             None => std::thread::sleep(Duration::from_millis(1)),
         }
@@ -150,6 +198,9 @@ pub fn run_servo(
             std::thread::sleep(Duration::from_millis(500));
             break;
         }
+    }
+    if let Some(r) = recorder {
+        report.recorded = Some(r.finish().map_err(RosError::Input)?);
     }
     report.phase = servo.phase();
     report.reason = servo.status().reason.clone();
@@ -171,4 +222,14 @@ fn check_size(img: GrayImage, servo: &ServoNode) -> Result<GrayImage, ImageError
         });
     }
     Ok(img)
+}
+
+fn record_topics(opt: &ServoOptions) -> RecordTopics {
+    RecordTopics {
+        image: opt.image_topic.clone(),
+        cmd_vel: opt.cmd_vel_topic.clone(),
+        status: opt.status_topic.clone(),
+        command: opt.command_topic.clone(),
+        odom: opt.odom_topic.clone().unwrap_or_else(|| "/odom".into()),
+    }
 }

@@ -1,13 +1,14 @@
 //! `omniservo ros-sim`: a simulated robot on ROS 2. It takes `geometry_msgs/Twist` on the
 //! command topic, integrates the unicycle at its own rate, renders the omnidirectional image
-//! at its pose and publishes it (mono8) with `nav_msgs/Odometry`. In lockstep (the default)
+//! at its pose and publishes it (mono8) with `nav_msgs/Odometry` (REP 103 axes in a frame at
+//! the target: x along its forward axis, y to its left). In lockstep (the default)
 //! simulated time advances one camera period per command received; without an answer within
 //! `reply_timeout` the same instant's image goes out again. So the pair runs as fast as
 //! rendering and control allow, and neither the machine's load nor a lost image changes the
 //! result.
 
 use crate::convert::from_gray;
-use crate::msgs::{Header, Image, Odometry, Point, Pose, Quaternion, Time, Twist};
+use crate::msgs::{Header, Image, Odometry, Time, Twist};
 use crate::transport::{reliable, sensor, Network, RosError, RosNode};
 use omniservo::{Pose2, Unicycle, Velocity};
 use omniservo_vision::Renderer;
@@ -134,14 +135,7 @@ fn odometry(pose: &Pose2, v: Velocity, header: Header) -> Odometry {
         ..Odometry::default()
     };
     o.header.frame_id = "odom".into();
-    o.pose.pose = Pose {
-        position: Point {
-            x: pose.x,
-            y: pose.y,
-            z: 0.0,
-        },
-        orientation: Quaternion::yaw(pose.phi),
-    };
+    o.pose.pose = crate::convert::to_rep103(pose);
     o.twist.twist = Twist::planar(v.v, v.omega);
     o
 }

@@ -2,6 +2,7 @@
 //! process, and waiting for it with a bound.
 
 use serde_json::Value;
+use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -29,4 +30,26 @@ pub fn finish(mut child: Child, limit: Duration) -> (Option<Value>, String) {
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     (serde_json::from_slice(&out.stdout).ok(), err)
+}
+
+/// The Python of the independent peers (`interop/requirements.txt`, set up by `.ci/run`) when
+/// it can import `modules`; `None` outside CI on a machine without them, a failure in CI.
+pub fn interop_python(modules: &str) -> Option<PathBuf> {
+    let candidate = std::env::var_os("OMNISERVO_INTEROP_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("python3"));
+    let ok = Command::new(&candidate)
+        .args(["-c", &format!("import {modules}")])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if ok {
+        return Some(candidate);
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "CI must run the interop tests: no `{modules}` for {}",
+        candidate.display()
+    );
+    eprintln!("skipped: no Python with `{modules}` (set OMNISERVO_INTEROP_PYTHON)");
+    None
 }

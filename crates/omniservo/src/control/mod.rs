@@ -50,6 +50,23 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// Every mode, in the order above.
+    pub const ALL: [Mode; 8] = [
+        Self::Decoupling,
+        Self::Bounded,
+        Self::Orientation,
+        Self::Align,
+        Self::Drive,
+        Self::Rotate,
+        Self::Reverse,
+        Self::Done,
+    ];
+
+    /// The mode a [`Mode::name`] names (status messages and logs carry names).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Self::Decoupling => "decoupling",
