@@ -87,6 +87,26 @@ fn record_drive() -> Option<Drive> {
     })
 }
 
+/// The recording rewritten by rosbags as six rosbag2 folders ({mcap,db3}-{raw,png,jpeg}).
+fn rewritten(d: &Drive) -> PathBuf {
+    static DONE: OnceLock<PathBuf> = OnceLock::new();
+    DONE.get_or_init(|| {
+        let written = d.dir.join("rewritten");
+        let info = peer(
+            &d.python,
+            &[
+                "rewrite",
+                d.bag.to_str().unwrap(),
+                written.to_str().unwrap(),
+                IMAGES,
+            ],
+        );
+        assert_eq!(info["images"], d.node["recorded"]["images"], "{info}");
+        written
+    })
+    .clone()
+}
+
 fn peer(python: &Path, args: &[&str]) -> Value {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../interop/bag_peer.py");
     let o = Command::new(python)
@@ -249,22 +269,21 @@ fn a_recording_replays_to_the_commands_it_holds_with_figures_and_report() {
     let dx = end["x"].as_f64().unwrap() - d.sim["final_x"].as_f64().unwrap();
     let dy = end["y"].as_f64().unwrap() - d.sim["final_y"].as_f64().unwrap();
     assert!(dx.hypot(dy) < 0.1, "{end} vs {}", d.sim);
+    // Without odometry the poses are unknown (null in JSON), and the report is still made.
+    let blind = d.dir.join("replay-no-odometry");
+    ok(&replay(&d.bag, &blind, &["--odom-topic", "/none"]));
+    assert_live_commands(d, &commands(&blind), "without odometry");
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(blind.join("summary.json")).unwrap())
+            .unwrap();
+    assert!(summary["runs"][0]["final"]["x"].is_null(), "{summary}");
+    assert!(blind.join("report.html").exists());
 }
 
 #[test]
 fn rosbags_written_bags_replay_to_the_live_commands_and_both_storages_agree() {
     let Some(d) = drive() else { return };
-    let written = d.dir.join("rewritten");
-    let info = peer(
-        &d.python,
-        &[
-            "rewrite",
-            d.bag.to_str().unwrap(),
-            written.to_str().unwrap(),
-            IMAGES,
-        ],
-    );
-    assert_eq!(info["images"], d.node["recorded"]["images"], "{info}");
+    let written = rewritten(d);
     let target = d.target.to_str().unwrap();
     for kind in ["raw", "png", "jpeg"] {
         let mut outputs = Vec::new();
@@ -342,9 +361,25 @@ fn bad_bags_are_refused_in_one_line_keeping_what_came_before() {
         &text,
         "not an MCAP file",
     );
+    // A cut SQLite file, as rosbags wrote it.
+    let db3 = std::fs::read_dir(rewritten(d).join("db3-raw"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| p.extension().is_some_and(|x| x == "db3"))
+        .unwrap();
+    let bytes = std::fs::read(&db3).unwrap();
+    let cut = d.dir.join("cut.db3");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let o = replay(&cut, &d.dir.join("r5"), &["--target", target]);
+    refused(&o, &cut, "");
     let db = d.dir.join("notes.db3");
     std::fs::write(&db, "not a bag either").unwrap();
-    refused(&replay(&db, &d.dir.join("r4"), &[]), &db, "");
+    refused(
+        &replay(&db, &d.dir.join("r4"), &[]),
+        &db,
+        "not a rosbag2 SQLite file",
+    );
 }
 
 /// Rows replayed before a fault are the live node's first commands.
@@ -378,4 +413,44 @@ fn a_target_taken_from_the_bag_by_stamp_starts_from_the_next_images() {
     );
     let rows = commands(&out);
     assert!(rows[0].0 > first, "{rows:?}");
+    // --start-stamp: the images before it are not the node's.
+    let out = d.dir.join("replay-start");
+    let target = d.target.to_str().unwrap();
+    ok(&replay(
+        &d.bag,
+        &out,
+        &["--target", target, "--start-stamp", "5"],
+    ));
+    let rows = commands(&out);
+    assert!((rows[0].0 - 5.0).abs() < 1e-9, "{rows:?}");
+}
+
+#[test]
+fn both_laws_replay_the_recording_from_the_same_pre_motion() {
+    let Some(d) = drive() else { return };
+    let robust = d.dir.join("replay-robust");
+    ok(&replay(&d.bag, &robust, &["--law", "robust"]));
+    let paper = d.dir.join("replay-paper");
+    ok(&replay(&d.bag, &paper, &["--law", "paper"]));
+    let phases = |dir: &Path| -> Vec<String> {
+        let text = std::fs::read_to_string(dir.join("commands.csv")).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| l.rsplit(',').next().unwrap().to_string())
+            .collect()
+    };
+    let (r, p) = (commands(&robust), commands(&paper));
+    let premotion = phases(&paper).iter().filter(|s| *s == "premotion").count();
+    assert!(premotion > 50, "{premotion}");
+    assert_eq!(r[..premotion], p[..premotion]);
+    assert!(
+        phases(&paper).iter().any(|s| s == "step1"),
+        "{:?}",
+        phases(&paper)
+    );
+    assert_ne!(
+        r[premotion..],
+        p[premotion..],
+        "the laws differ once control begins"
+    );
 }

@@ -5,11 +5,20 @@ use omniservo::Pose2;
 use omniservo_sim::{Config, PaperCell, RunResult};
 use serde::{Deserialize, Serialize};
 
+/// JSON has no NaN: serde_json writes it as null, which reads back as NaN (a replayed bag
+/// without odometry has no true pose).
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 /// A pose as the contract spells it: metres and degrees.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PoseSummary {
+    #[serde(deserialize_with = "nan_if_null")]
     pub x: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub y: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub phi_deg: f64,
 }
 
@@ -36,7 +45,9 @@ pub struct RunSummary {
     /// φ1 as the robot estimated it (`phi1 = "estimated"`), degrees.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub phi1_estimated_deg: Option<f64>,
+    #[serde(deserialize_with = "nan_if_null")]
     pub position_error_m: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub heading_error_deg: f64,
     pub failure: Option<String>,
     /// Table 1's final location for this cell (metres, degrees), when it is one.

@@ -34,6 +34,7 @@ pub fn finish(mut child: Child, limit: Duration) -> (Option<Value>, String) {
 
 /// The Python of the independent peers (`interop/requirements.txt`, set up by `.ci/run`) when
 /// it can import `modules`; `None` outside CI on a machine without them, a failure in CI.
+#[allow(dead_code)] // the loopback tests (tests/ros.rs) need no peer
 pub fn interop_python(modules: &str) -> Option<PathBuf> {
     let candidate = std::env::var_os("OMNISERVO_INTEROP_PYTHON")
         .map(PathBuf::from)

@@ -62,6 +62,11 @@ pub fn storage_files(bag: &Path) -> Result<Vec<PathBuf>, BagError> {
         }
         return Ok(vec![bag.to_path_buf()]);
     }
+    if let Some(mode) = compression_mode(bag) {
+        return Err(open(format!(
+            "compressed by rosbag2 per {mode} (metadata.yaml): `ros2 bag decompress` it first"
+        )));
+    }
     let entries = std::fs::read_dir(bag).map_err(|e| open(e.to_string()))?;
     let mut files: Vec<PathBuf> = entries
         .flatten()
@@ -73,6 +78,18 @@ pub fn storage_files(bag: &Path) -> Result<Vec<PathBuf>, BagError> {
     }
     files.sort_by_key(|p| split_index(p));
     Ok(files)
+}
+
+/// rosbag2's whole-file or per-message compression, from the folder's metadata.yaml (a line
+/// scan: the key is flat and unique there). MCAP's own chunk compression is not this.
+fn compression_mode(bag: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(bag.join("metadata.yaml")).ok()?;
+    text.lines().find_map(|l| {
+        let mode = l.trim().strip_prefix("compression_mode:")?.trim();
+        let mode = mode.trim_matches(|c| c == '"' || c == '\'');
+        matches!(mode.to_ascii_lowercase().as_str(), "file" | "message")
+            .then(|| mode.to_lowercase())
+    })
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
