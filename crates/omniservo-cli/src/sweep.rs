@@ -137,7 +137,7 @@ fn row(config: &Config, start: Pose2, seed: u64) -> SweepRow {
 /// runs failing for one cause at different times count together.
 fn reason_key(reason: &str) -> String {
     let number = |tok: &str| {
-        let core = tok.trim_matches(|c: char| "(),:;".contains(c));
+        let core = tok.trim_matches(|c: char| "(),:;°".contains(c));
         !core.is_empty() && core.parse::<f64>().is_ok()
     };
     let tokens: Vec<&str> = reason.split(' ').collect();
@@ -155,7 +155,7 @@ fn reason_key(reason: &str) -> String {
         }
         let tok = tokens[i];
         key.push(if number(tok) {
-            let core = tok.trim_matches(|c: char| "(),:;".contains(c));
+            let core = tok.trim_matches(|c: char| "(),:;°".contains(c));
             tok.replace(core, "#")
         } else {
             tok.to_string()
@@ -389,6 +389,10 @@ mod tests {
         assert_eq!(
             reason_key("the stop rule never fired"),
             "the stop rule never fired"
+        );
+        assert_eq!(
+            reason_key("median bearing difference 65.14° over 30 correspondences (limit 1°)"),
+            "median bearing difference #° over # correspondences (limit #°)"
         );
     }
 }

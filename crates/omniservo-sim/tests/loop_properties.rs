@@ -231,3 +231,36 @@ fn the_localizer_skips_every_other_frame_at_20_hz_and_none_at_10_hz() {
         skipping.final_pose
     );
 }
+
+/// The 1 px noise study's configuration (configs/noise-1px.toml), robust law.
+fn noise_study() -> Config {
+    let mut c = Config::default();
+    c.sim.controller = omniservo_sim::LawKind::Robust;
+    c.sim.estimator = omniservo::Estimator::Msac;
+    c.sim.noise_px = 1.0;
+    c.sim.points = 30;
+    c.law.tau = 60.0;
+    c.sim.premotion.distance = 1.0;
+    c
+}
+
+/// No silent failure: a belief gone wrong (seed 398: the tensor's wrong root, a belief that
+/// arrives 2.7 m from the target) is not an arrival. The view there is not the target image,
+/// and the run stops saying so; the runs around it arrive as before.
+#[test]
+fn an_arrival_whose_view_is_not_the_target_image_is_a_stop_with_the_reason() {
+    let start = Pose2::from_degrees(5.0, -10.0, 35.0);
+    let mut c = noise_study();
+    c.sim.seed = 398;
+    let r = run(&c, start);
+    assert!(r.position_error() > 1.0, "{}", r.position_error());
+    let why = r.failure.clone().unwrap_or_default();
+    assert!(why.contains("the view is not the target image"), "{why:?}");
+    assert_eq!(r.outcome, Outcome::Failed);
+    for seed in 390..398 {
+        c.sim.seed = seed;
+        let r = run(&c, start);
+        assert_eq!(r.outcome, Outcome::Reached, "seed {seed}: {:?}", r.failure);
+        assert!(r.position_error() < 0.1, "seed {seed}");
+    }
+}

@@ -13,7 +13,10 @@ fn law() -> FailSafe<TwoStepLaw> {
             phi1: c1.phi,
             ..LawParams::default()
         }),
-        FailSafeParams { hold_s: 0.5 },
+        FailSafeParams {
+            hold_s: 0.5,
+            ..Default::default()
+        },
     );
     let t0 = Tensor1D::from_poses(&c1, &Pose2::from_degrees(4.9, -4.9, 45.0))
         .normalized()
@@ -149,7 +152,13 @@ impl omniservo::control::Controller for GoesBad {
 
 #[test]
 fn a_non_finite_command_never_reaches_the_motors() {
-    let mut f = FailSafe::new(GoesBad { bad_from: 0.1 }, FailSafeParams { hold_s: 0.05 });
+    let mut f = FailSafe::new(
+        GoesBad { bad_from: 0.1 },
+        FailSafeParams {
+            hold_s: 0.05,
+            ..Default::default()
+        },
+    );
     let frame = Observation::tensor_only(tensor_at(4.8));
     f.begin(&frame).unwrap();
     let mut states = Vec::new();
@@ -166,4 +175,86 @@ fn a_non_finite_command_never_reaches_the_motors() {
         panic!("{state:?}")
     };
     assert!(reason.contains("not finite"), "{reason}");
+}
+
+/// A law that believes it has arrived (at the origin, or has no belief at all).
+struct Arrives {
+    localizes: bool,
+}
+
+impl omniservo::control::Controller for Arrives {
+    fn begin(&mut self, _: &Observation<'_>) -> Result<(), omniservo::control::ControlError> {
+        Ok(())
+    }
+
+    fn update(
+        &mut self,
+        _: f64,
+        _: &Observation<'_>,
+    ) -> Result<omniservo::control::ControlOutput, omniservo::control::ControlError> {
+        Ok(omniservo::control::ControlOutput {
+            command: Velocity::ZERO,
+            mode: omniservo::control::Mode::Done,
+            outputs: [f64::NAN; 2],
+            references: [f64::NAN; 2],
+            det: f64::NAN,
+            belief: self.localizes.then_some(Pose2::ORIGIN),
+        })
+    }
+
+    fn horizon_s(&self) -> f64 {
+        10.0
+    }
+}
+
+/// Features 6–12 m around the target, seen from the initial pose, from `at` and from the
+/// target.
+fn views(at: Pose2) -> Vec<omniservo::BearingTriplet> {
+    (0..30)
+        .map(|k| {
+            let a = k as f64 * 2.399;
+            let r = 6.0 + (k % 7) as f64;
+            let p = nalgebra::Point2::new(r * a.cos(), r * a.sin());
+            let b = |c: &Pose2| omniservo::Bearing::of_point(c, &p);
+            omniservo::BearingTriplet::new(
+                b(&Pose2::from_degrees(4.0, -8.0, 30.0)),
+                b(&at),
+                b(&Pose2::ORIGIN),
+            )
+        })
+        .collect()
+}
+
+fn arrive(localizes: bool, at: Pose2) -> SafetyState {
+    let mut f = FailSafe::new(Arrives { localizes }, FailSafeParams::default());
+    let t = views(at);
+    let frame = Observation {
+        tensor: Err("not estimated"),
+        raw: None,
+        triplets: &t,
+    };
+    f.begin(&frame).unwrap();
+    f.update(1.0, Ok(&frame)).2
+}
+
+#[test]
+fn an_arrival_is_believed_only_where_the_view_is_the_target_image() {
+    // At the target, and 1 cm and 0.05° from it (the accuracy floor under 1 px): believed.
+    assert_eq!(arrive(true, Pose2::ORIGIN), SafetyState::Nominal);
+    let near = Pose2::from_degrees(0.01, 0.005, 0.05);
+    assert_eq!(arrive(true, near), SafetyState::Nominal);
+    // 2.7 m away (seed 398 of the noise study): a stop that says why.
+    let SafetyState::Stopped { reason } = arrive(true, Pose2::from_degrees(-2.0, 1.8, 30.0)) else {
+        panic!("believed")
+    };
+    assert!(
+        reason.contains("the view is not the target image"),
+        "{reason}"
+    );
+    assert!(reason.contains("over 30 correspondences"), "{reason}");
+    // The paper's law has no belief: its stop rule is the paper's.
+    assert_eq!(
+        arrive(false, Pose2::from_degrees(-2.0, 1.8, 30.0)),
+        SafetyState::Nominal
+    );
 }

@@ -1,4 +1,5 @@
-use super::{ControlError, ControlOutput, Controller, Observation};
+use super::arrival::view_mismatch;
+use super::{ControlError, ControlOutput, Controller, Mode, Observation};
 use crate::geometry::Velocity;
 
 /// Why a frame gave the controller nothing to work with.
@@ -51,13 +52,23 @@ impl SafetyState {
 pub struct FailSafeParams {
     /// Longest run of misses bridged by holding the last good command, seconds.
     pub hold_s: f64,
+    /// A localizing law's arrival is believed only if the current view is the target image:
+    /// the median bearing difference between them at most this, degrees (`inf`: believe
+    /// every arrival).
+    pub arrival_view_deg: f64,
 }
 
 impl Default for FailSafeParams {
     fn default() -> Self {
-        Self { hold_s: 1.0 }
+        Self {
+            hold_s: 1.0,
+            arrival_view_deg: ARRIVAL_VIEW_DEG,
+        }
     }
 }
+
+/// The default arrival check, degrees: docs/decisions/2026-12-18-no-silent-failure.md.
+pub const ARRIVAL_VIEW_DEG: f64 = 1.0;
 
 /// Wraps a controller so that the robot fails safe: a miss holds the last good command for
 /// at most `hold_s`, after which the robot stops and stays stopped, with the reason kept.
@@ -110,6 +121,7 @@ impl<C: Controller> FailSafe<C> {
             };
             return (Velocity::ZERO, None, state);
         }
+        let triplets = frame.as_ref().ok().map(|f| f.triplets);
         let result = frame.and_then(|f| {
             self.inner.update(t, f).map_err(|e| match e {
                 ControlError::Estimate(reason) => Miss::Estimate(reason),
@@ -124,6 +136,17 @@ impl<C: Controller> FailSafe<C> {
                     Miss::Control(ControlError::NonFiniteCommand { v, omega }),
                 )
             }
+            // Only a law that believes where it is can be wrong about it; the paper's ends
+            // by its stop rule (§3), as the paper's tables do.
+            Ok(out) if out.mode == Mode::Done && out.belief.is_some() => {
+                match self.false_arrival(triplets) {
+                    Some(reason) => {
+                        self.stopped = Some(reason.clone());
+                        (Velocity::ZERO, None, SafetyState::Stopped { reason })
+                    }
+                    None => (out.command, Some(out), SafetyState::Nominal),
+                }
+            }
             Ok(out) => {
                 self.last = Some((t, out));
                 self.misses = 0;
@@ -131,6 +154,20 @@ impl<C: Controller> FailSafe<C> {
             }
             Err(miss) => self.miss(t, miss),
         }
+    }
+
+    /// Why an arrival is not believed, if it is not: the view there is not the target image.
+    fn false_arrival(&self, triplets: Option<&[crate::bearing::BearingTriplet]>) -> Option<String> {
+        let limit = self.params.arrival_view_deg;
+        let triplets = triplets.filter(|t| !t.is_empty())?;
+        let mismatch = view_mismatch(triplets)?.to_degrees();
+        (mismatch > limit).then(|| {
+            format!(
+                "arrived by belief, but the view is not the target image: median bearing \
+                 difference {mismatch:.2}° over {} correspondences (limit {limit}°)",
+                triplets.len()
+            )
+        })
     }
 
     fn miss(&mut self, t: f64, miss: Miss) -> (Velocity, Option<ControlOutput>, SafetyState) {

@@ -1,5 +1,6 @@
 //! Controllers: from the normalized tensor to a unicycle command (§3).
 
+mod arrival;
 mod failsafe;
 mod law;
 mod limiter;
@@ -12,7 +13,8 @@ mod reference;
 mod robust_law;
 mod servo;
 
-pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState};
+pub use arrival::view_mismatch;
+pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState, ARRIVAL_VIEW_DEG};
 pub use law::TwoStepLaw;
 pub use limiter::CommandLimiter;
 pub use localize::{Localizer, LocalizerParams};
