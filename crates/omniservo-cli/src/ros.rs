@@ -90,10 +90,8 @@ pub fn servo_params(mut c: Config, a: &ServoArgs) -> Result<ServoParams, CliErro
     }
     seconds("image-timeout", a.image_timeout)?;
     c.sim.controller = a.law.kind();
-    // Matched images are not exact: the 1 m pre-motion of `--measure images`, unless set.
-    if c.sim.premotion == omniservo_sim::config::Premotion::default() {
-        c.sim.premotion.distance = crate::simulate::IMAGES_PREMOTION_M;
-    }
+    // The robot's frames are images: their pre-motion (1 m unless set).
+    c.sim.measure = omniservo_sim::Measure::Images;
     let mut servo = c.servo(a.phi1_deg.to_radians());
     servo.estimator = a.estimator.estimator();
     Ok(ServoParams {

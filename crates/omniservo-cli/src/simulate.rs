@@ -3,7 +3,6 @@ use crate::error::CliError;
 use crate::output::{csv, figures, json, table};
 use omniservo::control::compact;
 use omniservo::{Estimator, Pose2};
-use omniservo_sim::config::Premotion;
 use omniservo_sim::{Config, Measure, PaperCell, Phi1Mode, RunResult, TensorSource};
 use rayon::prelude::*;
 
@@ -63,9 +62,6 @@ pub fn build_config(args: &SimulateArgs) -> Result<Config, CliError> {
     Ok(config)
 }
 
-/// Pre-motion with `--measure images` unless the configuration sets one, metres.
-pub const IMAGES_PREMOTION_M: f64 = 1.0;
-
 fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     if let Some(cam) = args.camera {
         c.sim.camera = cam.preset();
@@ -109,15 +105,10 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
             MeasureArg::Points => Measure::Points,
             MeasureArg::Images => Measure::Images,
         };
-        // Wide-baseline matches always hold some wrong ones, and are not exact: MSAC, and
-        // the 1 m pre-motion docs/method.md asks for when the images are not exact (unless set).
-        if m == MeasureArg::Images {
-            if args.estimator.is_none() {
-                c.sim.estimator = Estimator::Msac;
-            }
-            if c.sim.premotion == Premotion::default() {
-                c.sim.premotion.distance = IMAGES_PREMOTION_M;
-            }
+        // Wide-baseline matches always hold some wrong ones: MSAC. (And, unless set, the
+        // 1 m pre-motion of images: `PremotionConfig::resolve`.)
+        if m == MeasureArg::Images && args.estimator.is_none() {
+            c.sim.estimator = Estimator::Msac;
         }
     }
     if let Some(e) = args.estimator {

@@ -443,6 +443,11 @@ fn both_laws_replay_the_recording_from_the_same_pre_motion() {
     let premotion = phases(&paper).iter().filter(|s| *s == "premotion").count();
     assert!(premotion > 50, "{premotion}");
     assert_eq!(r[..premotion], p[..premotion]);
+    // Each law's own phases: ours localizes, aligns, drives, rotates; the paper's has steps.
+    let ours = phases(&robust);
+    let known = ["premotion", "localize", "align", "drive", "rotate", "done"];
+    assert!(ours.iter().all(|p| known.contains(&p.as_str())), "{ours:?}");
+    assert!(ours.iter().any(|p| p == "drive"), "{ours:?}");
     assert!(
         phases(&paper).iter().any(|s| s == "step1"),
         "{:?}",

@@ -154,10 +154,7 @@ impl Run<'_> {
             return Ok(());
         }
         self.out.images += 1;
-        let moving = matches!(
-            self.node.phase(),
-            Phase::Premotion | Phase::Step1 | Phase::Step2
-        );
+        let moving = self.node.phase().is_moving();
         if let Some(last) = self.last_stamp {
             if moving && stamp - last > self.opt.image_timeout_s {
                 let reason = format!(

@@ -5,7 +5,7 @@
 //! [`Servo`], the same object the simulator runs; this node turns images into its triplets.
 
 use image::GrayImage;
-use omniservo::control::{Measurement, SafetyState, Servo, ServoConfig};
+use omniservo::control::{LawConfig, Measurement, SafetyState, Servo, ServoConfig};
 use omniservo::{Bearing, BearingTriplet, ControlOutput, Mode, UnifiedCamera, Velocity};
 use omniservo_vision::frontend::{Frontend, FrontendParams};
 use serde::Serialize;
@@ -21,7 +21,8 @@ pub struct ServoParams {
     pub frontend: FrontendParams,
 }
 
-/// Where the node is in its task.
+/// Where the node is in its task: the paper's law goes through step 1 and step 2 (§3); ours
+/// localizes, then aligns, drives and rotates (docs/robust-law.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Phase {
@@ -30,8 +31,37 @@ pub enum Phase {
     Premotion,
     Step1,
     Step2,
+    /// The robust law has started but does not know where it is yet.
+    Localize,
+    Align,
+    /// Driving to the target position (or backing onto it).
+    Drive,
+    Rotate,
     Done,
     Stopped,
+}
+
+impl Phase {
+    /// Whether the robot is being driven (the image watchdog is armed).
+    pub fn is_moving(self) -> bool {
+        !matches!(
+            self,
+            Self::WaitingForTarget | Self::WaitingForStart | Self::Done | Self::Stopped
+        )
+    }
+
+    /// The phase a law's output puts the node in.
+    fn of(out: &ControlOutput) -> Self {
+        match out.mode {
+            Mode::Decoupling | Mode::Bounded => Self::Step1,
+            Mode::Orientation => Self::Step2,
+            Mode::Done => Self::Done,
+            _ if out.belief.is_none() => Self::Localize,
+            Mode::Align => Self::Align,
+            Mode::Drive | Mode::Reverse => Self::Drive,
+            Mode::Rotate => Self::Rotate,
+        }
+    }
 }
 
 /// What the node publishes on its status topic after every image.
@@ -173,7 +203,12 @@ impl ServoNode {
             Phase::WaitingForTarget => None,
             Phase::WaitingForStart => self.start(img, stamp),
             Phase::Premotion => self.premotion(img, stamp),
-            Phase::Step1 | Phase::Step2 => self.control(img, stamp),
+            Phase::Step1
+            | Phase::Step2
+            | Phase::Localize
+            | Phase::Align
+            | Phase::Drive
+            | Phase::Rotate => self.control(img, stamp),
             // The zero command went out when the node got here: silence now.
             Phase::Done | Phase::Stopped => None,
         };
@@ -218,7 +253,10 @@ impl ServoNode {
         if let Err(e) = self.servo.begin(Measurement::Triplets(&found)) {
             return self.stop(&format!("initial tensor: {e}"));
         }
-        self.phase = Phase::Step1;
+        self.phase = match self.params.servo.law {
+            LawConfig::Robust(_) => Phase::Localize,
+            _ => Phase::Step1,
+        };
         self.control_stamp = stamp;
         self.update(&found, stamp)
     }
@@ -245,13 +283,11 @@ impl ServoNode {
         if let SafetyState::Holding { reason, .. } = step.state {
             self.status.reason = Some(reason);
         }
-        match step.output.map(|o| o.mode) {
-            Some(Mode::Done) => {
-                self.phase = Phase::Done;
+        if let Some(out) = step.output {
+            self.phase = Phase::of(&out);
+            if self.phase == Phase::Done {
                 return Some(Velocity::ZERO);
             }
-            Some(Mode::Orientation) => self.phase = Phase::Step2,
-            _ => {}
         }
         Some(step.command)
     }

@@ -148,10 +148,7 @@ pub fn run_servo(
         while let Ok(Some((m, _))) = images.take() {
             newest = Some((m, Instant::now()));
         }
-        let moving = matches!(
-            servo.phase(),
-            Phase::Premotion | Phase::Step1 | Phase::Step2
-        );
+        let moving = servo.phase().is_moving();
         match newest {
             Some((msg, received)) => {
                 report.images += 1;

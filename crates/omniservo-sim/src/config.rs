@@ -88,6 +88,47 @@ impl Phi1Mode {
 /// The forward drive before control: the robot's own (`omniservo::control::Premotion`).
 pub use omniservo::control::Premotion;
 
+/// `[sim.premotion]`: the drive before control as configured. An unset distance is the one
+/// the measurement needs (docs/method.md, "Pre-motion"): 0.1 m with exact points, 1 m with
+/// images or noise that is not exact — unset, not "whatever equals the default", so that an
+/// explicit 0.1 m stays 0.1 m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PremotionConfig {
+    /// Metres straight ahead; `None`: the measurement's default.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distance: Option<f64>,
+    /// m/s.
+    pub speed: f64,
+}
+
+impl Default for PremotionConfig {
+    fn default() -> Self {
+        Self {
+            distance: None,
+            speed: Premotion::default().speed,
+        }
+    }
+}
+
+impl PremotionConfig {
+    /// The distance with images when none is set, metres.
+    pub const IMAGES_M: f64 = 1.0;
+
+    /// The drive for frames that are rendered images (`images`) or projected points.
+    pub fn resolve(&self, images: bool) -> Premotion {
+        let unset = if images {
+            Self::IMAGES_M
+        } else {
+            Premotion::default().distance
+        };
+        Premotion {
+            distance: self.distance.unwrap_or(unset),
+            speed: self.speed,
+        }
+    }
+}
+
 /// When a run counts as having reached the target.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -136,7 +177,7 @@ pub struct SimParams {
     /// illumination change, e.g. 0.8; `measure = "images"`).
     pub illumination: f64,
     pub phi1: Phi1Mode,
-    pub premotion: Premotion,
+    pub premotion: PremotionConfig,
     pub room: Room,
     pub success: Success,
     /// Measurement faults (all off by default).
@@ -163,7 +204,7 @@ impl Default for SimParams {
             image_noise: 0.0,
             illumination: 1.0,
             phi1: Phi1Mode::Known,
-            premotion: Premotion::default(),
+            premotion: PremotionConfig::default(),
             room: Room::default(),
             success: Success::default(),
             faults: Faults::default(),
@@ -252,7 +293,10 @@ impl Config {
             msac: self.sim.msac,
             failsafe: self.failsafe,
             limits: self.law.saturation,
-            premotion: self.sim.premotion,
+            premotion: self
+                .sim
+                .premotion
+                .resolve(self.sim.measure == Measure::Images),
         }
     }
 
@@ -344,9 +388,10 @@ impl Config {
                 "must be at least the estimator's minimum (5 calibrated, 7 linear) and at most 100000",
             ));
         }
-        if !(s.premotion.distance.is_finite() && s.premotion.distance >= 0.0) {
-            let d = s.premotion.distance;
-            return Err(sim_err("premotion.distance", d, "must be >= 0 m"));
+        if let Some(d) = s.premotion.distance {
+            if !(d.is_finite() && d >= 0.0) {
+                return Err(sim_err("premotion.distance", d, "must be >= 0 m"));
+            }
         }
         if !pos(s.premotion.speed) {
             let v = s.premotion.speed;

@@ -21,8 +21,24 @@ fn a_partial_file_sets_only_its_fields() {
     assert_eq!(c.law.saturation.v_max, Some(0.3));
     assert_eq!(c.sim.noise_px, 1.0);
     assert_eq!(c.sim.camera, omniservo::CameraPreset::Para);
-    assert_eq!(c.sim.premotion.distance, 1.0);
+    assert_eq!(c.sim.premotion.distance, Some(1.0));
     assert_eq!(c.law.k1, Config::default().law.k1);
+}
+
+/// An unset pre-motion is the measurement's (0.1 m with points, 1 m with images); a set one
+/// is kept, even when it equals the points' default.
+#[test]
+fn the_premotion_distance_is_unset_or_what_was_written() {
+    let images = |text: &str| {
+        let mut c = Config::from_toml(text).unwrap();
+        let points = c.servo(0.0).premotion.distance;
+        c.sim.measure = omniservo_sim::Measure::Images;
+        (points, c.servo(0.0).premotion.distance)
+    };
+    assert_eq!(images(""), (0.1, 1.0));
+    assert_eq!(images("[sim.premotion]\ndistance = 0.1\n"), (0.1, 0.1));
+    assert_eq!(images("[sim.premotion]\ndistance = 2.5\n"), (2.5, 2.5));
+    assert_eq!(images("[sim.premotion]\nspeed = 0.2\n"), (0.1, 1.0));
 }
 
 #[test]

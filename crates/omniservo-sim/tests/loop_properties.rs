@@ -36,7 +36,7 @@ fn premotion_drives_straight_ahead_by_its_distance() {
         .find(|s| s.phase != Phase::Premotion)
         .unwrap();
     let moved = first.pose.position() - start.position();
-    assert!((moved.norm() - c.sim.premotion.distance).abs() < 1e-12);
+    assert!((moved.norm() - c.servo(0.0).premotion.distance).abs() < 1e-12);
     assert!((moved.normalize() - start.forward_axis()).norm() < 1e-9);
     assert_eq!(first.pose.phi, start.phi);
 }
@@ -45,7 +45,7 @@ fn premotion_drives_straight_ahead_by_its_distance() {
 fn runs_are_deterministic_for_a_seed() {
     let mut c = Config::default();
     c.sim.noise_px = 1.0;
-    c.sim.premotion.distance = 1.0;
+    c.sim.premotion.distance = Some(1.0);
     c.law.tau = 60.0;
     let start = Pose2::from_degrees(5.0, -10.0, 35.0);
     let (a, b) = (run(&c, start), run(&c, start));
@@ -58,7 +58,7 @@ fn runs_are_deterministic_for_a_seed() {
 fn noisy_run_stays_bounded_and_reports() {
     let mut c = Config::default();
     c.sim.noise_px = 1.0;
-    c.sim.premotion.distance = 1.0;
+    c.sim.premotion.distance = Some(1.0);
     c.law.tau = 60.0;
     let r = run(&c, Pose2::from_degrees(5.0, -10.0, 35.0));
     assert!(r.final_pose.is_finite());
@@ -93,7 +93,7 @@ fn t122_stop_rule_ends_step2_early() {
 fn saturation_bounds_every_command() {
     let mut c = Config::default();
     c.sim.noise_px = 1.0;
-    c.sim.premotion.distance = 1.0;
+    c.sim.premotion.distance = Some(1.0);
     c.law.saturation.v_max = Some(0.3);
     c.law.saturation.omega_max = Some(0.5);
     let r = run(&c, Pose2::from_degrees(5.0, -10.0, 35.0));
@@ -240,7 +240,7 @@ fn noise_study() -> Config {
     c.sim.noise_px = 1.0;
     c.sim.points = 30;
     c.law.tau = 60.0;
-    c.sim.premotion.distance = 1.0;
+    c.sim.premotion.distance = Some(1.0);
     c
 }
 
