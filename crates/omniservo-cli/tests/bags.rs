@@ -176,12 +176,7 @@ fn assert_live_commands(d: &Drive, replayed: &[(f64, f64, f64)], what: &str) {
     let live = live_twists(d);
     assert_eq!(live.len(), replayed.len() + 1, "{what}: {live:?}");
     assert_eq!(live.last(), Some(&(0.0, 0.0)), "{what}");
-    for (k, (l, r)) in live.iter().zip(replayed).enumerate() {
-        assert!(
-            (l.0 - r.1).abs() < 1e-12 && (l.1 - r.2).abs() < 1e-12,
-            "{what}: command {k}: live {l:?}, replayed {r:?}"
-        );
-    }
+    assert_live_commands_prefix(d, replayed, what);
 }
 
 #[test]
@@ -330,7 +325,7 @@ fn bad_bags_are_refused_in_one_line_keeping_what_came_before() {
     refused(&replay(&cut, &out, &[]), &cut, "after ");
     let kept = commands(&out);
     assert!(kept.len() > 10, "{} rows kept", kept.len());
-    assert_live_commands_prefix(d, &kept);
+    assert_live_commands_prefix(d, &kept, "before the cut");
     // Written by rosbags.
     let bad = d.dir.join("bad");
     peer(&d.python, &["bad", bad.to_str().unwrap(), IMAGES]);
@@ -382,13 +377,13 @@ fn bad_bags_are_refused_in_one_line_keeping_what_came_before() {
     );
 }
 
-/// Rows replayed before a fault are the live node's first commands.
-fn assert_live_commands_prefix(d: &Drive, rows: &[(f64, f64, f64)]) {
+/// The replayed rows are the live node's first commands, to rounding.
+fn assert_live_commands_prefix(d: &Drive, rows: &[(f64, f64, f64)], what: &str) {
     let live = live_twists(d);
     for (k, (l, r)) in live.iter().zip(rows).enumerate() {
         assert!(
             (l.0 - r.1).abs() < 1e-12 && (l.1 - r.2).abs() < 1e-12,
-            "command {k}: live {l:?}, replayed {r:?}"
+            "{what}: command {k}: live {l:?}, replayed {r:?}"
         );
     }
 }
