@@ -33,8 +33,8 @@ struct ReplayReport {
 
 /// `omniservo replay`.
 pub fn run(a: &ReplayArgs) -> Result<(), CliError> {
-    let c = config(a.config.as_deref(), a.camera)?;
-    let params = servo_params(c.clone(), &a.servo)?;
+    let mut c = config(a.config.as_deref(), a.camera)?;
+    let params = servo_params(&mut c, &a.servo)?;
     let size = (params.camera.width, params.camera.height);
     let target = match (&a.target, a.target_stamp) {
         (Some(path), _) => TargetSource::Image(target_image(path, size)?),
@@ -59,7 +59,7 @@ pub fn run(a: &ReplayArgs) -> Result<(), CliError> {
     let result = replay(&a.bag, ServoNode::new(params), &opt);
     let elapsed = clock.elapsed().as_secs_f64();
     if let Some(dir) = &a.out {
-        write_out(dir, &result, &with_law(c, a))?;
+        write_out(dir, &result, &c)?;
     }
     let last = result.rows.last().map(|r| &r.status);
     let report = ReplayReport {
@@ -76,13 +76,6 @@ pub fn run(a: &ReplayArgs) -> Result<(), CliError> {
         Some(e) => Err(CliError::bad(e.to_string())),
         None => Ok(()),
     }
-}
-
-/// The configuration the figures and summary describe: the law the node ran.
-fn with_law(mut c: Config, a: &ReplayArgs) -> Config {
-    c.sim.controller = a.servo.law.kind();
-    c.sim.estimator = a.servo.estimator.estimator();
-    c
 }
 
 fn write_out(dir: &Path, r: &Replay, config: &Config) -> Result<(), CliError> {

@@ -76,8 +76,9 @@ pub fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
     crate::output::print_document(&text)
 }
 
-/// The servo node's setup from the configuration and the law's flags (`ros` and `replay`).
-pub fn servo_params(mut c: Config, a: &ServoArgs) -> Result<ServoParams, CliError> {
+/// The servo node's setup from the configuration and the law's flags (`ros` and `replay`);
+/// the flags are written into `c`, which then describes what the node runs.
+pub fn servo_params(c: &mut Config, a: &ServoArgs) -> Result<ServoParams, CliError> {
     if let Some(t) = a.tau {
         c.law.tau = t;
         c.validate()?;
@@ -90,14 +91,13 @@ pub fn servo_params(mut c: Config, a: &ServoArgs) -> Result<ServoParams, CliErro
     }
     seconds("image-timeout", a.image_timeout)?;
     c.sim.controller = a.law.kind();
+    c.sim.estimator = a.estimator.estimator();
     // The robot's frames are images: their pre-motion (1 m unless set).
     c.sim.measure = omniservo_sim::Measure::Images;
-    let mut servo = c.servo(a.phi1_deg.to_radians());
-    servo.estimator = a.estimator.estimator();
     Ok(ServoParams {
         // The robot's own camera: the simulator's faults (`[sim.faults]`) are no part of it.
         camera: c.sim.camera(),
-        servo,
+        servo: c.servo(a.phi1_deg.to_radians()),
         frontend: FrontendParams::default(),
     })
 }
@@ -125,8 +125,8 @@ pub fn target_image(path: &Path, (width, height): (u32, u32)) -> Result<GrayImag
 
 /// `omniservo ros`.
 pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
-    let c = config(a.net.config.as_deref(), a.net.camera)?;
-    let params = servo_params(c, &a.servo)?;
+    let mut c = config(a.net.config.as_deref(), a.net.camera)?;
+    let params = servo_params(&mut c, &a.servo)?;
     let size = (params.camera.width, params.camera.height);
     let target = match &a.target {
         Some(path) => Some(target_image(path, size)?),

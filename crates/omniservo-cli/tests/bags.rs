@@ -367,13 +367,13 @@ fn bad_bags_are_refused_in_one_line_keeping_what_came_before() {
     let cut = d.dir.join("cut.db3");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let o = replay(&cut, &d.dir.join("r5"), &["--target", target]);
-    refused(&o, &cut, "");
+    refused(&o, &cut, "database disk image is malformed");
     let db = d.dir.join("notes.db3");
     std::fs::write(&db, "not a bag either").unwrap();
     refused(
         &replay(&db, &d.dir.join("r4"), &[]),
         &db,
-        "not a rosbag2 SQLite file",
+        "cannot read it as a rosbag2 SQLite file: file is not a database",
     );
 }
 

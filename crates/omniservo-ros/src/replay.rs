@@ -118,12 +118,18 @@ struct Run<'a> {
 impl Run<'_> {
     fn message(&mut self, m: BagMessage<'_>) -> Result<(), BagError> {
         let kind = bag::normalize_type(m.type_name);
-        let seen = self
-            .topics
-            .entry(m.topic.to_string())
-            .or_insert((kind.clone(), 0));
-        seen.1 += 1;
-        let index = seen.1;
+        // The tally of topics: a string allocated once per topic, not per message.
+        let index = match self.topics.get_mut(m.topic) {
+            Some(seen) => {
+                seen.1 += 1;
+                seen.1
+            }
+            None => {
+                let first = (kind.to_string(), 1);
+                self.topics.insert(m.topic.to_string(), first);
+                1
+            }
+        };
         if m.topic == self.opt.image_topic {
             let size = self.node.image_size();
             let (img, stamp) = decode_image(&self.bag, m.topic, size, &kind, m.data, index)?;

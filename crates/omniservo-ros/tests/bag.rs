@@ -196,7 +196,10 @@ fn sqlite_bags_read_in_timestamp_order_and_refuse_other_serializations() {
     let text = tmp("text.db3");
     std::fs::write(&text, "not a database").unwrap();
     let err = read_all(&text).1.unwrap_err().to_string();
-    assert!(err.contains("not a rosbag2 SQLite file"), "{err}");
+    assert!(
+        err.contains("cannot read it as a rosbag2 SQLite file: file is not a database"),
+        "{err}"
+    );
 }
 
 #[test]

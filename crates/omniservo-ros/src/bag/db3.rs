@@ -24,7 +24,8 @@ pub(super) fn visit(
     };
     let db = Connection::open_with_flags(file, OpenFlags::SQLITE_OPEN_READ_ONLY)
         .map_err(|e| open(e.to_string()))?;
-    let topics = topics(&db).map_err(|e| open(format!("not a rosbag2 SQLite file: {e}")))?;
+    let topics =
+        topics(&db).map_err(|e| open(format!("cannot read it as a rosbag2 SQLite file: {e}")))?;
     let record = |read: usize, e: rusqlite::Error| BagError::Record {
         bag: file.to_path_buf(),
         read,
@@ -87,12 +88,12 @@ fn topics(db: &Connection) -> rusqlite::Result<HashMap<i64, TopicRow>> {
 pub(super) fn declared(file: &Path) -> Result<Vec<(String, String)>, BagError> {
     let open = |e: rusqlite::Error| BagError::Open {
         bag: file.to_path_buf(),
-        reason: format!("not a rosbag2 SQLite file: {e}"),
+        reason: format!("cannot read it as a rosbag2 SQLite file: {e}"),
     };
     let db = Connection::open_with_flags(file, OpenFlags::SQLITE_OPEN_READ_ONLY).map_err(open)?;
     let topics = topics(&db).map_err(open)?;
     Ok(topics
         .into_values()
-        .map(|t| (t.name, super::normalize_type(&t.type_name)))
+        .map(|t| (t.name, super::normalize_type(&t.type_name).into_owned()))
         .collect())
 }

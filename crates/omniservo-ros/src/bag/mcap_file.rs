@@ -65,7 +65,7 @@ pub(super) fn declared(file: &Path) -> Result<Vec<(String, String)>, BagError> {
                 .values()
                 .map(|c| {
                     let kind = c.schema.as_ref().map_or("", |s| s.name.as_str());
-                    (c.topic.clone(), super::normalize_type(kind))
+                    (c.topic.clone(), super::normalize_type(kind).into_owned())
                 })
                 .collect()
         })

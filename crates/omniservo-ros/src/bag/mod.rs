@@ -136,11 +136,12 @@ pub fn visit(
     Ok(count)
 }
 
-/// `sensor_msgs/msg/Image` for `sensor_msgs/Image` too (ROS 1 style names in old bags).
-pub fn normalize_type(name: &str) -> String {
-    match name.split('/').collect::<Vec<_>>()[..] {
-        [package, kind] => format!("{package}/msg/{kind}"),
-        _ => name.to_string(),
+/// `sensor_msgs/msg/Image` for `sensor_msgs/Image` too (ROS 1 style names in old bags);
+/// borrowed when the name is already in that form.
+pub fn normalize_type(name: &str) -> std::borrow::Cow<'_, str> {
+    match name.split_once('/') {
+        Some((package, kind)) if !kind.contains('/') => format!("{package}/msg/{kind}").into(),
+        _ => name.into(),
     }
 }
 
