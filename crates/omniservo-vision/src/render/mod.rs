@@ -1,10 +1,12 @@
 //! Ray casting: a ray per (sub-)pixel through the inverse camera model, intersected with the
 //! room's planes and boxes, shaded by a procedural texture.
 
+mod cast;
 mod rays;
 mod room;
 mod texture;
 
+use cast::Caster;
 use rays::RayTable;
 pub use room::{Hit, Room3, Slab};
 pub use texture::texture;
@@ -62,55 +64,91 @@ impl Renderer {
 
     /// The robot-frame rays through the pixel corners, computed once per camera.
     fn table(&self) -> std::borrow::Cow<'_, RayTable> {
-        let cached = self.table.get_or_init(|| RayTable::new(&self.scene.camera));
-        if cached.camera == self.scene.camera {
+        let n = self.samples.max(1);
+        let cached = self
+            .table
+            .get_or_init(|| RayTable::new(&self.scene.camera, n));
+        if cached.camera == self.scene.camera && cached.samples == n {
             std::borrow::Cow::Borrowed(cached)
         } else {
-            // The scene's camera was changed after the first render: build afresh.
-            std::borrow::Cow::Owned(RayTable::new(&self.scene.camera))
+            // The scene's camera or the sampling was changed after the first render.
+            std::borrow::Cow::Owned(RayTable::new(&self.scene.camera, n))
         }
     }
 
-    /// What a robot-frame ray from `pose` sees: the texture's gray level and the cell it lies
-    /// in (equal cells on all four corners of a pixel mean one uniform gray inside it).
-    fn look(&self, pose: &Pose2, ray: &Vector3<f64>) -> Option<(f64, u64)> {
-        let hit = self
-            .scene
-            .room
-            .cast(&self.centre(pose), &Self::to_world(pose, ray))?;
-        Some(texture::shade(&hit))
-    }
-
-    /// Mean texture over `samples`² sub-samples of pixel (u, v): rays interpolated between
-    /// the corner rays, or through the exact model at the mirror's rim; 0 where unlit.
-    fn supersample(&self, pose: &Pose2, table: &RayTable, u: u32, v: u32) -> f64 {
+    /// Mean texture over `samples`² sub-samples of pixel (u, v) whose corners see `quad`:
+    /// rays interpolated between the corner rays, or through the exact model at the mirror's
+    /// rim; 0 where unlit. With `surface`, the sub-samples are known to meet it first; in a
+    /// `clear` block, to miss every box.
+    fn supersample(
+        &self,
+        caster: &Caster,
+        table: &RayTable,
+        (u, v): (u32, u32),
+        quad: &Quad,
+        surface: Option<u32>,
+        clear: bool,
+    ) -> f64 {
         let n = self.samples.max(1);
         let corners = table.corners(u, v);
+        if let (Some(c), Some(s)) = (corners, surface) {
+            return Self::supersample_on(
+                caster,
+                &caster.face(s),
+                &c.map(|r| caster.world(&r)),
+                quad,
+                &table.weights,
+            );
+        }
+        let rim = match corners {
+            Some(_) => None,
+            None => table.rim(u, v),
+        };
         let mut sum = 0.0;
-        for i in 0..n {
-            for j in 0..n {
-                let a = (f64::from(i) + 0.5) / f64::from(n);
-                let b = (f64::from(j) + 0.5) / f64::from(n);
-                let ray = match corners {
-                    Some([c00, c10, c01, c11]) => Some(
-                        (c00 * ((1.0 - a) * (1.0 - b))
-                            + c10 * (a * (1.0 - b))
-                            + c01 * ((1.0 - a) * b)
-                            + c11 * (a * b))
-                            .normalize(),
-                    ),
-                    None => {
-                        let px = Point2::new(f64::from(u) + a - 0.5, f64::from(v) + b - 0.5);
-                        self.scene.camera.unproject(&px).map(|r| r.into_inner())
-                    }
-                };
-                if let Some((g, _)) = ray.and_then(|r| self.look(pose, &r)) {
-                    sum += g;
+        for (k, (a, b)) in sub_samples(n).enumerate() {
+            let ray = match (corners, rim) {
+                (Some(c), _) => Some(Vector3::from(bilinear(&c.map(|r| r.into()), a, b))),
+                (None, Some(rays)) => rays[k],
+                (None, None) => {
+                    let px = Point2::new(f64::from(u) + a - 0.5, f64::from(v) + b - 0.5);
+                    table.projector.unproject(&px).map(|r| r.into_inner())
                 }
+            };
+            let seen = ray.and_then(|r| match clear {
+                true => caster.look_clear(&r),
+                false => caster.look(&r),
+            });
+            if let Some((g, _)) = seen {
+                sum += g;
             }
         }
         // Partly covered pixels at the mirror's rim fade to black.
         sum / f64::from(n * n)
+    }
+
+    /// [`Renderer::supersample`] of a pixel whose sub-samples all meet `face`, from its
+    /// corners' world directions and the sub-samples' bilinear `weights`.
+    fn supersample_on(
+        caster: &Caster,
+        face: &cast::Face,
+        corners: &[[f64; 3]; 4],
+        quad: &Quad,
+        weights: &[[f64; 4]],
+    ) -> f64 {
+        let sum: f64 = weights
+            .iter()
+            .filter_map(|w| {
+                let d = std::array::from_fn(|k| {
+                    corners[0][k] * w[0]
+                        + corners[1][k] * w[1]
+                        + corners[2][k] * w[2]
+                        + corners[3][k] * w[3]
+                });
+                caster.on_face(face, &d)
+            })
+            .map(|x| face.shade(texture::cell_in_cells(face.surface, x), quad).0)
+            .sum();
+        sum / weights.len() as f64
     }
 
     /// The image seen from `pose`, rows of blocks in parallel, deterministic. Rays go through
@@ -120,15 +158,16 @@ impl Renderer {
     /// occlusion or the mirror's rim is supersampled.
     pub fn render(&self, pose: &Pose2) -> GrayImage {
         let table = self.table();
+        let caster = Caster::new(&self.scene.room, pose, self.centre(pose));
         let (w, h) = (self.scene.camera.width, self.scene.camera.height);
         let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
         let coarse: Vec<Option<(f64, u64)>> = (0..=bh)
             .into_par_iter()
             .flat_map_iter(|j| {
-                let table = &table;
+                let (table, caster) = (&table, &caster);
                 (0..=bw).map(move |i| {
                     let (u, v) = ((i * BLOCK).min(w), (j * BLOCK).min(h));
-                    table.ray(u, v).and_then(|r| self.look(pose, &r))
+                    table.ray(u, v).and_then(|r| caster.look(&r))
                 })
             })
             .collect();
@@ -156,7 +195,7 @@ impl Renderer {
                         Some(gray) => block.fill(&mut band, w, |_, _| gray),
                         None if quad.iter().all(Option::is_none)
                             && block.all(|u, v| table.dark(u, v)) => {}
-                        None => self.resolve(pose, &table, &block, &mut band, w),
+                        None => self.resolve(&caster, &table, &block, &quad, &mut band, w),
                     }
                 }
                 band
@@ -166,19 +205,56 @@ impl Renderer {
     }
 
     /// A block pixel by pixel: rays through its pixel corners, supersampling where needed.
-    fn resolve(&self, pose: &Pose2, table: &RayTable, b: &Block, band: &mut [u8], width: u32) {
+    /// Where no box can be seen in the block (`Caster::clear`), rays whose corners all meet
+    /// one surface meet only its plane: the block's, or a pixel's.
+    fn resolve(
+        &self,
+        caster: &Caster,
+        table: &RayTable,
+        b: &Block,
+        quad: &Quad,
+        band: &mut [u8],
+        width: u32,
+    ) {
+        let rays = [
+            table.ray(b.u0, b.v0),
+            table.ray(b.u0 + b.cols, b.v0),
+            table.ray(b.u0, b.v0 + b.rows),
+            table.ray(b.u0 + b.cols, b.v0 + b.rows),
+        ];
+        let one = one_surface(quad);
+        let (clear, surface) = match rays {
+            [Some(a), Some(b), Some(c), Some(d)] => {
+                let rays = [a, b, c, d];
+                let own_box = one.and_then(texture::box_of);
+                let surface = one.filter(|_| caster.clear(&rays, own_box));
+                (surface.is_some() || caster.clear(&rays, None), surface)
+            }
+            _ => (false, None),
+        };
         let n = (b.cols + 1) as usize;
-        let seen: Vec<Option<(f64, u64)>> = (0..=b.rows)
-            .flat_map(|dv| (0..=b.cols).map(move |du| (b.u0 + du, b.v0 + dv)))
-            .map(|(u, v)| table.ray(u, v).and_then(|r| self.look(pose, &r)))
-            .collect();
+        let face = surface.map(|s| caster.face(s));
+        let mut seen = [None; CORNERS];
+        for dv in 0..=b.rows {
+            for du in 0..=b.cols {
+                let ray = table.ray(b.u0 + du, b.v0 + dv);
+                seen[dv as usize * n + du as usize] = ray.and_then(|r| match &face {
+                    Some(f) => caster.look_on(f, &caster.world(&r), quad),
+                    None if clear => caster.look_clear(&r),
+                    None => caster.look(&r),
+                });
+            }
+        }
         b.fill(band, width, |u, v| {
             let k = (v - b.v0) as usize * n + (u - b.u0) as usize;
             let quad = [seen[k], seen[k + 1], seen[k + n], seen[k + n + 1]];
             match uniform(&quad) {
                 Some(gray) => gray,
                 None if quad.iter().all(Option::is_none) && table.dark(u, v) => 0.0,
-                None => self.supersample(pose, table, u, v),
+                None => {
+                    let one = if clear { one_surface(&quad) } else { None };
+                    self.supersample(caster, table, (u, v), &quad, one, clear)
+                }
             }
         });
     }
@@ -204,12 +280,44 @@ impl Renderer {
 /// Side of the blocks the renderer first tries to fill uniformly, pixels.
 const BLOCK: u32 = 4;
 
+/// Pixel corners of a block.
+const CORNERS: usize = ((BLOCK + 1) * (BLOCK + 1)) as usize;
+
+/// What the four corners of a pixel or block see: gray and texture cell, `None` if unlit.
+type Quad = [Option<(f64, u64)>; 4];
+
 /// The gray of four corner looks that all see the same texture cell.
-fn uniform(quad: &[Option<(f64, u64)>; 4]) -> Option<f64> {
+fn uniform(quad: &Quad) -> Option<f64> {
     let first = quad[0]?;
     quad.iter()
         .all(|q| q.is_some_and(|q| q.1 == first.1))
         .then_some(first.0)
+}
+
+/// The sub-sample offsets (a, b) ∈ (0, 1)² of an n × n supersampling, row by row.
+fn sub_samples(n: u32) -> impl Iterator<Item = (f64, f64)> {
+    let at = move |i: u32| (f64::from(i) + 0.5) / f64::from(n);
+    (0..n).flat_map(move |i| (0..n).map(move |j| (at(i), at(j))))
+}
+
+/// The weights at (a, b) of four corners (top-left, top-right, bottom-left, bottom-right)
+/// in their bilinear blend.
+fn bilinear_weights(a: f64, b: f64) -> [f64; 4] {
+    [(1.0 - a) * (1.0 - b), a * (1.0 - b), (1.0 - a) * b, a * b]
+}
+
+/// The bilinear blend at (a, b) of four corners.
+fn bilinear(c: &[[f64; 3]; 4], a: f64, b: f64) -> [f64; 3] {
+    let w = bilinear_weights(a, b);
+    std::array::from_fn(|k| c[0][k] * w[0] + c[1][k] * w[1] + c[2][k] * w[2] + c[3][k] * w[3])
+}
+
+/// The surface all four corner looks see, if they see one.
+fn one_surface(quad: &Quad) -> Option<u32> {
+    let first = texture::surface(quad[0]?.1);
+    quad.iter()
+        .all(|q| q.is_some_and(|q| texture::surface(q.1) == first))
+        .then_some(first)
 }
 
 /// A rectangle of pixels inside a band of `BLOCK` image rows starting at row `v0`.
@@ -234,7 +342,85 @@ impl Block {
     fn fill(&self, band: &mut [u8], width: u32, gray: impl Fn(u32, u32) -> f64) {
         for (u, v) in self.pixels() {
             let k = ((v - self.v0) * width + u) as usize;
-            band[k] = (255.0 * gray(u, v)).round().clamp(0.0, 255.0) as u8;
+            // Round half up (grays are ≥ 0; `as` saturates): no libm call per pixel.
+            band[k] = (255.0 * gray(u, v) + 0.5) as u8;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use omniservo::CameraPreset;
+
+    /// The image as the definition reads, pixel by pixel without shortcuts: a pixel whose
+    /// four corner rays see one texture cell takes its gray, any other the mean of its
+    /// sub-samples, every ray cast through the whole room by [`Room3::cast`].
+    fn reference(r: &Renderer, pose: &Pose2) -> GrayImage {
+        let table = r.table();
+        let look = |ray: &Vector3<f64>| {
+            let hit = r
+                .scene
+                .room
+                .cast(&r.centre(pose), &Renderer::to_world(pose, ray))?;
+            Some(texture::shade(&hit))
+        };
+        let n = r.samples;
+        GrayImage::from_fn(r.scene.camera.width, r.scene.camera.height, |u, v| {
+            let rays =
+                [(u, v), (u + 1, v), (u, v + 1), (u + 1, v + 1)].map(|(u, v)| table.ray(u, v));
+            let quad = rays.map(|r| r.and_then(|r| look(&r)));
+            let gray = match (uniform(&quad), table.corners(u, v)) {
+                (Some(g), _) => g,
+                (None, _) if quad.iter().all(Option::is_none) && table.dark(u, v) => 0.0,
+                (None, corners) => {
+                    let sum: f64 = sub_samples(n)
+                        .enumerate()
+                        .filter_map(|(k, (a, b))| match corners {
+                            Some(c) => look(&Vector3::from(bilinear(&c.map(Into::into), a, b))),
+                            None => table
+                                .rim(u, v)
+                                .and_then(|rays| rays[k])
+                                .and_then(|r| look(&r)),
+                        })
+                        .map(|(g, _)| g)
+                        .sum();
+                    sum / f64::from(n * n)
+                }
+            };
+            image::Luma([(255.0 * gray + 0.5) as u8])
+        })
+    }
+
+    /// The renderer's shortcuts (uniform 4×4 blocks, rays that meet one plane, boxes out of
+    /// a block's cone) change no pixel of the reference image from generic poses (at
+    /// symmetric ones, a sub-ulp difference may decide a ray exactly on a cell's edge).
+    #[test]
+    fn the_shortcuts_render_the_reference_image() {
+        for preset in [CameraPreset::Hyper, CameraPreset::Para] {
+            let mut r = Renderer::new(RenderedScene {
+                room: Room3::default(),
+                camera: preset.camera(),
+                camera_height: 1.0,
+            });
+            for samples in [2, 3] {
+                r.samples = samples;
+                for pose in [
+                    Pose2::from_degrees(1.3, -6.1, 21.0),
+                    Pose2::from_degrees(-4.2, -9.7, 133.0),
+                ] {
+                    let (fast, slow) = (r.render(&pose), reference(&r, &pose));
+                    let differ = fast
+                        .pixels()
+                        .zip(slow.pixels())
+                        .filter(|(a, b)| a != b)
+                        .count();
+                    assert!(
+                        differ == 0,
+                        "{preset:?} {samples} {pose:?}: {differ} pixels differ"
+                    );
+                }
+            }
         }
     }
 }

@@ -1,21 +1,33 @@
 use nalgebra::{Point2, Vector3};
+use omniservo::camera::Projector;
 use omniservo::{CameraModel, UnifiedCamera};
 use rayon::prelude::*;
 
 /// The robot-frame unit rays through every pixel corner (u − ½, v − ½) of a camera, `None`
 /// outside the mirror: the inverse camera model evaluated once instead of per frame.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct RayTable {
     pub camera: UnifiedCamera,
+    /// The camera ready for the rays between corners at the mirror's rim.
+    pub projector: Projector,
     rays: Vec<Option<Vector3<f64>>>,
     /// Pixels none of whose sub-samples can be lit (all corners and the centre unlit, and
     /// the centre farther than two pixels from any lit corner's pixel).
     dark: Vec<bool>,
+    /// Sub-samples per pixel side the rim rays and weights are for.
+    pub samples: u32,
+    /// The corners' bilinear weights at each sub-sample.
+    pub weights: Vec<[f64; 4]>,
+    /// The sub-sample rays of the pixels at the mirror's rim (some corner unlit, the pixel
+    /// not dark), through the exact model: rays between unlit corners cannot be blended.
+    rim: std::collections::HashMap<(u32, u32), Vec<Option<Vector3<f64>>>>,
 }
 
 impl RayTable {
-    pub fn new(camera: &UnifiedCamera) -> Self {
-        let (w, h) = (camera.width, camera.height);
+    pub fn new(model: &UnifiedCamera, samples: u32) -> Self {
+        let (w, h) = (model.width, model.height);
+        let projector = model.projector();
+        let camera = &projector;
         let rays: Vec<Option<Vector3<f64>>> = (0..=h)
             .into_par_iter()
             .flat_map_iter(|v| {
@@ -33,15 +45,46 @@ impl RayTable {
         };
         // A pixel is dark when no corner within two pixels is lit: the mirror's rim is smooth
         // at that scale, so no sub-sample of it can be.
-        let dark = (0..h as i64)
-            .flat_map(|v| (0..w as i64).map(move |u| (u, v)))
+        let dark: Vec<bool> = (0..h as i64)
+            .into_par_iter()
+            .flat_map_iter(|v| (0..w as i64).map(move |u| (u, v)))
             .map(|(u, v)| !(-2..=3).any(|dv| (-2..=3).any(|du| lit(u + du, v + dv))))
             .collect();
+        let rim_pixel = |&(u, v): &(u32, u32)| {
+            let corner = |du: u32, dv: u32| lit(i64::from(u + du), i64::from(v + dv));
+            let inside = corner(0, 0) && corner(1, 0) && corner(0, 1) && corner(1, 1);
+            !(inside || dark[(v * w + u) as usize])
+        };
+        let rim = (0..h)
+            .into_par_iter()
+            .flat_map_iter(|v| (0..w).map(move |u| (u, v)))
+            .filter(rim_pixel)
+            .map(|(u, v)| {
+                let rays = super::sub_samples(samples)
+                    .map(|(a, b)| {
+                        let px = Point2::new(f64::from(u) + a - 0.5, f64::from(v) + b - 0.5);
+                        projector.unproject(&px).map(|r| r.into_inner())
+                    })
+                    .collect();
+                ((u, v), rays)
+            })
+            .collect();
         Self {
-            camera: *camera,
+            camera: *model,
+            projector,
             rays,
             dark,
+            samples,
+            weights: super::sub_samples(samples)
+                .map(|(a, b)| super::bilinear_weights(a, b))
+                .collect(),
+            rim,
         }
+    }
+
+    /// The sub-sample rays of a pixel at the mirror's rim, `None` where unlit.
+    pub fn rim(&self, u: u32, v: u32) -> Option<&[Option<Vector3<f64>>]> {
+        self.rim.get(&(u, v)).map(Vec::as_slice)
     }
 
     /// The ray through corner (u − ½, v − ½).

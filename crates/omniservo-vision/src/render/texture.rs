@@ -25,13 +25,48 @@ const CELL: f64 = 0.4;
 /// have equal gray): each cell a random gray (corners everywhere, for trackers), modulated
 /// by 1.6 m cells so that no two patches look alike.
 pub fn shade(h: &Hit) -> (f64, u64) {
-    let (a, b) = h.uv;
-    let (i, j) = (floor(a / CELL), floor(b / CELL));
-    let s = u64::from(h.surface);
+    shade_at(h.surface, h.uv)
+}
+
+/// [`shade`] of the point at `uv` on `surface`.
+pub(crate) fn shade_at(surface: u32, uv: (f64, f64)) -> (f64, u64) {
+    let (i, j, cell) = cell_at(surface, uv);
+    (gray(surface, i, j), cell)
+}
+
+/// The texture cell of the point at `uv` on `surface`: its indices and its key.
+pub(crate) fn cell_at(surface: u32, uv: (f64, f64)) -> (i64, i64, u64) {
+    cell_in_cells(surface, in_cells(uv))
+}
+
+/// Surface coordinates in units of texture cells.
+pub(crate) fn in_cells((a, b): (f64, f64)) -> (f64, f64) {
+    (a / CELL, b / CELL)
+}
+
+/// [`cell_at`] of coordinates already in cells ([`in_cells`]).
+pub(crate) fn cell_in_cells(surface: u32, (a, b): (f64, f64)) -> (i64, i64, u64) {
+    let (i, j) = (floor(a), floor(b));
+    let key = (u64::from(surface) << 48) ^ ((i as u64 & 0xFF_FFFF) << 24) ^ (j as u64 & 0xFF_FFFF);
+    (i, j, key)
+}
+
+/// The gray level of cell (i, j) of `surface`.
+pub(crate) fn gray(surface: u32, i: i64, j: i64) -> f64 {
+    let s = u64::from(surface);
     let fine = hash(s, i, j);
     let coarse = hash(s + 1000, i.div_euclid(4), j.div_euclid(4));
-    let cell = (s << 48) ^ ((i as u64 & 0xFF_FFFF) << 24) ^ (j as u64 & 0xFF_FFFF);
-    (0.1 + 0.8 * (0.7 * fine + 0.3 * coarse), cell)
+    0.1 + 0.8 * (0.7 * fine + 0.3 * coarse)
+}
+
+/// The surface a texture cell of [`shade`] lies on.
+pub(crate) fn surface(cell: u64) -> u32 {
+    (cell >> 48) as u32
+}
+
+/// The box a surface belongs to (surfaces 6 + 6k + f), if it is a box's face.
+pub(crate) fn box_of(surface: u32) -> Option<usize> {
+    surface.checked_sub(6).map(|s| s as usize / 6)
 }
 
 /// Gray level in [0, 1] of a surface point (see `shade`).

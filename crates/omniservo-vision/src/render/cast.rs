@@ -1,0 +1,273 @@
+use nalgebra::{Point3, Vector3};
+use omniservo::Pose2;
+
+use super::room::Room3;
+use super::{texture, Quad};
+
+/// The room as seen from one robot pose, prepared for many rays: the rotation taken once,
+/// the planes and boxes relative to the camera centre, slab tests without branches on the
+/// ray's sign. Rays need not be unit vectors. [`Room3::cast`] stays the reference it is
+/// tested against.
+pub(crate) struct Caster {
+    centre: Point3<f64>,
+    /// The centre in texture cells ([`texture::in_cells`]).
+    centre_cells: [f64; 3],
+    /// The robot's (right, forward) axes in world coordinates.
+    axes: (f64, f64),
+    /// The room's (low, high) planes per axis, relative to the centre.
+    walls: [(f64, f64); 3],
+    /// Each box's (min, max) corners relative to the centre.
+    boxes: Vec<([f64; 3], [f64; 3])>,
+    /// Each box's bounding sphere: centre relative to the camera centre, radius.
+    spheres: Vec<([f64; 3], f64)>,
+}
+
+impl Caster {
+    pub(crate) fn new(room: &Room3, pose: &Pose2, centre: Point3<f64>) -> Self {
+        let (sin, cos) = pose.phi.sin_cos();
+        let o = [centre.x, centre.y, centre.z];
+        let rel = |p: &Point3<f64>| std::array::from_fn(|k| p[k] - o[k]);
+        let (cx, cy) = texture::in_cells((centre.x, centre.y));
+        Self {
+            centre,
+            centre_cells: [cx, cy, texture::in_cells((centre.z, 0.0)).0],
+            axes: (cos, sin),
+            walls: [
+                (room.x.0 - o[0], room.x.1 - o[0]),
+                (room.y.0 - o[1], room.y.1 - o[1]),
+                (-o[2], room.height - o[2]),
+            ],
+            boxes: room
+                .boxes
+                .iter()
+                .map(|s| (rel(&s.min), rel(&s.max)))
+                .collect(),
+            spheres: room
+                .boxes
+                .iter()
+                .map(|s| {
+                    (
+                        rel(&nalgebra::center(&s.min, &s.max)),
+                        0.5 * (s.max - s.min).norm(),
+                    )
+                })
+                .collect(),
+        }
+    }
+
+    /// A robot-frame ray as a world direction (see `Renderer::to_world`).
+    pub(crate) fn world(&self, ray: &Vector3<f64>) -> [f64; 3] {
+        let (c, s) = self.axes;
+        [ray.x * c - ray.y * s, ray.x * s + ray.y * c, ray.z]
+    }
+
+    /// The texture's gray level and cell seen along a robot-frame ray, as
+    /// `texture::shade(room.cast(…))` gives them.
+    pub(crate) fn look(&self, ray: &Vector3<f64>) -> Option<(f64, u64)> {
+        self.look_among(ray, &self.boxes)
+    }
+
+    /// [`Caster::look`] for a ray known to miss every box ([`Caster::clear`]).
+    pub(crate) fn look_clear(&self, ray: &Vector3<f64>) -> Option<(f64, u64)> {
+        self.look_among(ray, &[])
+    }
+
+    /// [`Caster::look`] among some of the boxes (relative (min, max) corners).
+    fn look_among(&self, ray: &Vector3<f64>, boxes: &[([f64; 3], [f64; 3])]) -> Option<(f64, u64)> {
+        let d = self.world(ray);
+        // A zero component gives ±∞, which the comparisons below treat as "never".
+        let inv = d.map(|x| 1.0 / x);
+        let (mut t, mut surface, mut axis) = (f64::INFINITY, 0, 0);
+        for (k, (&(lo, hi), &inv)) in self.walls.iter().zip(&inv).enumerate() {
+            let (plane, high) = if inv > 0.0 { (hi, 1) } else { (lo, 0) };
+            let tk = plane * inv;
+            if tk > 1e-9 && tk < t {
+                (t, surface, axis) = (tk, 2 * k as u32 + high, k);
+            }
+        }
+        if !t.is_finite() {
+            return None;
+        }
+        for (b, (lo, hi)) in boxes.iter().enumerate() {
+            if let Some((tb, face)) = enter(lo, hi, &inv, t) {
+                (t, surface, axis) = (tb, 6 + 6 * b as u32 + face, face as usize / 2);
+            }
+        }
+        Some(self.shade(surface, axis, &d, t))
+    }
+
+    /// The plane of a surface, for rays known to meet it first ([`Caster::look_on`]).
+    pub(crate) fn face(&self, surface: u32) -> Face {
+        let (axis, high, (lo, hi)) = match surface {
+            0..6 => {
+                let axis = surface as usize / 2;
+                (axis, surface % 2 == 1, self.walls[axis])
+            }
+            _ => {
+                let face = (surface - 6) % 6;
+                let axis = face as usize / 2;
+                let (lo, hi) = &self.boxes[(surface as usize - 6) / 6];
+                (axis, face % 2 == 1, (lo[axis], hi[axis]))
+            }
+        };
+        let plane = if high { hi } else { lo };
+        Face {
+            surface,
+            axis,
+            plane,
+            plane_cells: texture::in_cells((plane, 0.0)).0,
+        }
+    }
+
+    /// [`Caster::look`] for a world direction known to meet `face` first: its plane alone.
+    /// A cell among `known` (cells already looked at) takes its gray without hashing.
+    pub(crate) fn look_on(&self, face: &Face, d: &[f64; 3], known: &Quad) -> Option<(f64, u64)> {
+        let t = face.plane / d[face.axis];
+        if !(t > 1e-9 && t.is_finite()) {
+            return None;
+        }
+        let cell = texture::cell_at(face.surface, self.uv(face.axis, d, t));
+        Some(face.shade(cell, known))
+    }
+
+    /// Where a world direction meets `face`'s plane, in texture cells ([`texture::in_cells`]):
+    /// one division.
+    pub(crate) fn on_face(&self, face: &Face, d: &[f64; 3]) -> Option<(f64, f64)> {
+        let t = face.plane_cells / d[face.axis];
+        let p = |k: usize| self.centre_cells[k] + d[k] * t;
+        (t > 0.0 && t.is_finite()).then(|| match face.axis {
+            0 => (p(1), p(2)),
+            1 => (p(0), p(2)),
+            _ => (p(0), p(1)),
+        })
+    }
+
+    /// Whether no box but `except` can be seen within the cone of four robot-frame rays
+    /// (a block's corners), widened by a margin for the mirror's curvature between them:
+    /// within it, rays that meet one surface at the corners meet it everywhere (walls and a
+    /// box's faces are convex).
+    pub(crate) fn clear(&self, rays: &[Vector3<f64>; 4], except: Option<usize>) -> bool {
+        let d = rays.map(|r| Vector3::from(self.world(&r)).normalize());
+        let axis = (d[0] + d[1] + d[2] + d[3]).normalize();
+        let cos_half = d.iter().map(|r| r.dot(&axis)).fold(1.0, f64::min);
+        let sin_half = (1.0 - cos_half * cos_half).max(0.0).sqrt();
+        self.spheres.iter().enumerate().all(|(k, (c, r))| {
+            if Some(k) == except {
+                return true;
+            }
+            let c = Vector3::from(*c);
+            let dist = c.norm();
+            let sin_s = r / dist + CONE_MARGIN;
+            // Clear iff the angle from the axis to the sphere's centre is at least the cone's
+            // half angle plus the sphere's angular radius: cos(angle) ≤ cos(half + s).
+            sin_s < 1.0 && {
+                let cos_s = (1.0 - sin_s * sin_s).sqrt();
+                c.dot(&axis) / dist <= cos_half * cos_s - sin_half * sin_s
+            }
+        })
+    }
+
+    /// The texture at distance `t` along world direction `d`, on a face perpendicular to `axis`.
+    fn shade(&self, surface: u32, axis: usize, d: &[f64; 3], t: f64) -> (f64, u64) {
+        texture::shade_at(surface, self.uv(axis, d, t))
+    }
+
+    /// Coordinates on a face perpendicular to `axis` of the point at `t` along `d`.
+    fn uv(&self, axis: usize, d: &[f64; 3], t: f64) -> (f64, f64) {
+        let p = |k: usize| self.centre[k] + d[k] * t;
+        match axis {
+            0 => (p(1), p(2)),
+            1 => (p(0), p(2)),
+            _ => (p(0), p(1)),
+        }
+    }
+}
+
+/// A surface's plane: the surface, the axis it is perpendicular to, its offset from the
+/// camera centre along that axis.
+pub(crate) struct Face {
+    pub(crate) surface: u32,
+    axis: usize,
+    plane: f64,
+    /// The plane's offset in texture cells.
+    plane_cells: f64,
+}
+
+impl Face {
+    /// The gray and key of cell (i, j, key) of this face; a cell among `known` (cells
+    /// already looked at) takes its gray without hashing.
+    pub(crate) fn shade(&self, (i, j, key): (i64, i64, u64), known: &Quad) -> (f64, u64) {
+        let gray = known
+            .iter()
+            .flatten()
+            .find(|k| k.1 == key)
+            .map_or_else(|| texture::gray(self.surface, i, j), |k| k.0);
+        (gray, key)
+    }
+}
+
+/// Angular margin (sine) added to a box's bounding sphere in [`Caster::clear`]: the rays
+/// between a block's corners leave the cone of its corner rays by far less (0.6°).
+const CONE_MARGIN: f64 = 0.01;
+
+/// Entry distance and face of a ray into a box (slab test), if it enters in front of the
+/// centre and before `limit`.
+fn enter(lo: &[f64; 3], hi: &[f64; 3], inv: &[f64; 3], limit: f64) -> Option<(f64, u32)> {
+    let (mut t0, mut t1, mut face) = (f64::NEG_INFINITY, limit, 0);
+    for k in 0..3 {
+        let (a, b) = (lo[k] * inv[k], hi[k] * inv[k]);
+        let (near, far, f) = if a < b {
+            (a, b, 2 * k)
+        } else {
+            (b, a, 2 * k + 1)
+        };
+        if near > t0 {
+            (t0, face) = (near, f as u32);
+        }
+        t1 = t1.min(far);
+    }
+    (t0 <= t1 && t0 > 1e-9 && t0 < limit).then_some((t0, face))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::{texture, Renderer};
+    use nalgebra::Point2;
+    use omniservo::{CameraModel, CameraPreset};
+
+    /// Every pixel of every preset from generic poses (off the symmetric angles and the boxes'
+    /// planes, where a sub-ulp difference decides a tie between two cells): the same gray
+    /// and cell as the reference cast.
+    #[test]
+    fn looks_are_the_reference_casts() {
+        let room = Room3::default();
+        for preset in CameraPreset::ALL {
+            let cam = preset.camera();
+            for pose in [
+                Pose2::from_degrees(1.3, -6.1, 21.0),
+                Pose2::from_degrees(-4.2, -9.7, 133.0),
+                Pose2::from_degrees(3.7, 2.1, -67.0),
+            ] {
+                let centre = Point3::new(pose.x, pose.y, 1.0);
+                let caster = Caster::new(&room, &pose, centre);
+                let (mut seen, mut same) = (0, 0);
+                for v in 0..cam.height {
+                    for u in 0..cam.width {
+                        let px = Point2::new(f64::from(u) + 0.25, f64::from(v) - 0.125);
+                        let Some(ray) = cam.unproject(&px) else {
+                            continue;
+                        };
+                        let hit = room.cast(&centre, &Renderer::to_world(&pose, &ray));
+                        seen += 1;
+                        same += usize::from(caster.look(&ray) == hit.map(|h| texture::shade(&h)));
+                    }
+                }
+                assert!(
+                    seen > 200_000 && same == seen,
+                    "{preset:?} {pose:?}: {same}/{seen}"
+                );
+            }
+        }
+    }
+}
