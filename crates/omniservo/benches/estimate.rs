@@ -10,8 +10,12 @@ fn main() {
 }
 
 fn triplets(n: usize) -> Vec<BearingTriplet> {
+    triplets_from(n, Pose2::from_degrees(3.0, -6.0, 20.0))
+}
+
+/// `n` triplets with the current view from `c2`.
+fn triplets_from(n: usize, c2: Pose2) -> Vec<BearingTriplet> {
     let c1 = Pose2::from_degrees(5.0, -10.0, 35.0);
-    let c2 = Pose2::from_degrees(3.0, -6.0, 20.0);
     (0..n)
         .map(|k| {
             let a = k as f64 * 2.399_963;
@@ -31,6 +35,19 @@ fn triplets(n: usize) -> Vec<BearingTriplet> {
 fn estimate_30(bencher: divan::Bencher, estimator: Estimator) {
     let t = triplets(30);
     bencher.bench(|| estimator.estimate(black_box(&t)).unwrap());
+}
+
+/// One period of a closed loop: the estimate warm-started from the previous period's system
+/// (the robot 1 cm and 0.1° back along its path, 1 mm per period at 10 cm/s and 10 ms).
+#[divan::bench(args = [Estimator::Linear, Estimator::Calibrated])]
+fn estimate_30_warm(bencher: divan::Bencher, estimator: Estimator) {
+    let t = triplets(30);
+    let mut warm = omniservo::WarmStart::default();
+    let before = triplets_from(30, Pose2::from_degrees(2.99, -6.0, 19.9));
+    estimator.estimate_warm(&before, &mut warm).unwrap();
+    bencher
+        .with_inputs(|| warm.clone())
+        .bench_local_refs(|w| estimator.estimate_warm(black_box(&t), w).unwrap());
 }
 
 #[divan::bench(args = [Estimator::Linear, Estimator::Calibrated])]

@@ -59,4 +59,6 @@ pub use control::{
 };
 pub use geometry::{Pose2, Velocity};
 pub use robot::Unicycle;
-pub use tensor::{Conditioning, Estimate, Estimator, RobustParams, Tensor1D, TensorError};
+pub use tensor::{
+    Conditioning, Estimate, Estimator, RobustParams, Tensor1D, TensorError, WarmStart,
+};

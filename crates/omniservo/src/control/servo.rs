@@ -10,7 +10,7 @@ use super::{
 };
 use crate::bearing::BearingTriplet;
 use crate::geometry::{Pose2, Velocity};
-use crate::tensor::{msac_from, Estimator, InlierMemory, RobustParams, Tensor1D};
+use crate::tensor::{msac_from, Estimator, InlierMemory, RobustParams, Tensor1D, WarmStart};
 use std::borrow::Cow;
 
 /// Which law drives the robot, with its parameters.
@@ -168,6 +168,8 @@ pub struct Servo {
     limiter: CommandLimiter,
     /// The last estimate (unnormalized), MSAC's warm start.
     previous: Option<Tensor1D>,
+    /// The last system's eigenbasis, the least-squares estimators' warm start.
+    warm: WarmStart,
     /// Which features MSAC keeps finding wrong.
     memory: InlierMemory,
     /// Frames measured so far: MSAC's seed moves with it.
@@ -194,6 +196,7 @@ impl Servo {
             phi1: None,
             limiter: CommandLimiter::new(config.limits),
             previous: None,
+            warm: WarmStart::default(),
             memory: InlierMemory::new(),
             frames: 0,
             spare: Vec::new(),
@@ -310,7 +313,7 @@ impl Servo {
             Estimator::Msac => self.msac(found, &mut triplets),
             e => {
                 triplets.extend(found.iter().map(|(_, t)| *t));
-                e.estimate(&triplets)
+                e.estimate_warm(&triplets, &mut self.warm)
             }
         };
         let raw = estimate.as_ref().ok().map(|est| est.tensor);

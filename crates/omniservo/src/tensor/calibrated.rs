@@ -1,6 +1,7 @@
 use super::estimate::Estimate;
 use super::linear::design_matrix;
-use super::nullspace::smallest_right_singular;
+use super::normal::{self, Square};
+use super::nullspace::with_basis;
 use super::Tensor1D;
 use crate::bearing::BearingTriplet;
 use nalgebra::SMatrix;
@@ -33,22 +34,93 @@ pub(crate) fn constraint_basis() -> SMatrix<f64, 8, 6> {
 /// Calibrated estimate (§2.2): least squares on (2) within the subspace of the calibration
 /// constraints, so five triplets suffice.
 pub(super) fn solve(triplets: &[BearingTriplet]) -> Estimate {
+    solve_svd(triplets).0
+}
+
+/// [`solve`] by SVD, and the eigenbasis of the reduced system's normal equations.
+fn solve_svd(triplets: &[BearingTriplet]) -> (Estimate, Square<6>) {
     let basis = constraint_basis();
     let d = design_matrix(triplets);
     let reduced = nalgebra::DMatrix::from_fn(d.nrows(), 6, |r, c| (d.row(r) * basis.column(c))[0]);
-    let (s, conditioning) = smallest_right_singular(reduced);
+    let (s, conditioning, v_t) = with_basis(reduced);
     let x = basis * s;
     let mut t = [0.0; 8];
     t.copy_from_slice(x.as_slice());
-    Estimate {
+    let eigenbasis = std::array::from_fn(|i| std::array::from_fn(|j| v_t[(j, i)]));
+    let estimate = Estimate {
         tensor: Tensor1D(t),
         conditioning,
-    }
+    };
+    (estimate, eigenbasis)
+}
+
+/// [`solve`] from the eigenbasis of the last reduced system (`warm`), updated: the normal
+/// equations where they can be trusted, else the SVD.
+pub(super) fn solve_warm(triplets: &[BearingTriplet], warm: &mut Option<Square<6>>) -> Estimate {
+    let rows: Vec<[f64; 6]> = triplets.iter().map(|t| reduce(&t.kron_row())).collect();
+    let fast = warm
+        .as_ref()
+        .and_then(|b| normal::smallest_right_singular(&rows, b));
+    let (estimate, eigenbasis) = match fast {
+        Some((s, conditioning, eigenbasis)) => (
+            Estimate {
+                tensor: Tensor1D(expand(&s)),
+                conditioning,
+            },
+            eigenbasis,
+        ),
+        None => solve_svd(triplets),
+    };
+    *warm = Some(eigenbasis);
+    estimate
+}
+
+/// The tensor of coordinates `s` in [`constraint_basis`] (the basis times `s`, written out).
+pub(crate) fn expand(s: &[f64; 6]) -> [f64; 8] {
+    let (h, r) = (0.5, std::f64::consts::FRAC_1_SQRT_2);
+    [
+        r * s[0] + h * s[2],
+        r * s[3] + h * s[5],
+        -r * s[3] + h * s[5],
+        r * s[0] - h * s[2],
+        r * s[4] - h * s[5],
+        r * s[1] + h * s[2],
+        -r * s[1] + h * s[2],
+        r * s[4] + h * s[5],
+    ]
+}
+
+/// A row of (2) in the coordinates of [`constraint_basis`] (its transpose times the row,
+/// written out: each column has two to four nonzero elements).
+pub(crate) fn reduce(t: &[f64; 8]) -> [f64; 6] {
+    let (h, r) = (0.5, std::f64::consts::FRAC_1_SQRT_2);
+    [
+        r * (t[0] + t[3]),
+        r * (t[5] - t[6]),
+        h * (t[0] - t[3] + t[5] + t[6]),
+        r * (t[1] - t[2]),
+        r * (t[4] + t[7]),
+        h * (t[1] + t[2] - t[4] + t[7]),
+    ]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn reduce_and_expand_are_the_basis_written_out() {
+        let row = [0.3, -1.2, 0.7, 2.2, -0.4, 1.1, 0.05, -0.9];
+        let want = constraint_basis().transpose() * nalgebra::SVector::<f64, 8>::from(row);
+        for (a, b) in reduce(&row).iter().zip(want.iter()) {
+            assert!((a - b).abs() < 1e-15, "{a} vs {b}");
+        }
+        let s = [0.4, -0.1, 1.3, 0.8, -2.0, 0.25];
+        let want = constraint_basis() * nalgebra::SVector::<f64, 6>::from(s);
+        for (a, b) in expand(&s).iter().zip(want.iter()) {
+            assert!((a - b).abs() < 1e-15, "{a} vs {b}");
+        }
+    }
 
     #[test]
     fn basis_is_orthonormal_and_satisfies_constraints() {

@@ -1,3 +1,4 @@
+use super::normal::Square;
 use super::{calibrated, linear, Tensor1D, TensorError};
 use crate::bearing::BearingTriplet;
 
@@ -89,21 +90,58 @@ impl Estimator {
         }
     }
 
-    /// Estimates the tensor from bearing triplets (rows of eq. (2)).
+    /// Estimates the tensor from bearing triplets (rows of eq. (2)), by the SVD of the
+    /// stacked system: the reference.
     pub fn estimate(self, triplets: &[BearingTriplet]) -> Result<Estimate, TensorError> {
         check_input(self, triplets)?;
-        let estimate = match self {
+        accept(match self {
             Self::Linear => linear::solve(triplets),
             Self::Calibrated => calibrated::solve(triplets),
             Self::Msac => super::robust::msac(triplets, &Default::default())?.estimate,
-        };
-        if estimate.conditioning.gap() < DEGENERATE_GAP || !estimate.tensor.is_finite() {
-            return Err(TensorError::Degenerate {
-                ratio: estimate.conditioning.gap(),
-            });
-        }
-        Ok(estimate)
+        })
     }
+
+    /// [`Estimator::estimate`] from the last estimate's system (`warm`, updated): a closed
+    /// loop's consecutive systems differ little, so their normal equations, rotated into
+    /// the last eigenbasis, are diagonalized in a sweep or two. The same tensor (to 1e-9,
+    /// up to sign) and conditioning; the SVD answers the first call, after a failure, and
+    /// wherever the normal equations cannot be trusted (second/largest singular value below
+    /// 1e-4), so every degenerate case is decided as by [`Estimator::estimate`]. MSAC
+    /// ignores `warm`.
+    pub fn estimate_warm(
+        self,
+        triplets: &[BearingTriplet],
+        warm: &mut WarmStart,
+    ) -> Result<Estimate, TensorError> {
+        check_input(self, triplets)?;
+        let estimate = accept(match self {
+            Self::Linear => linear::solve_warm(triplets, &mut warm.linear),
+            Self::Calibrated => calibrated::solve_warm(triplets, &mut warm.calibrated),
+            Self::Msac => super::robust::msac(triplets, &Default::default())?.estimate,
+        });
+        if estimate.is_err() {
+            *warm = WarmStart::default();
+        }
+        estimate
+    }
+}
+
+/// What [`Estimator::estimate_warm`] starts from: the eigenbasis of the last system's normal
+/// equations, per estimator. Empty at first.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WarmStart {
+    linear: Option<Square<8>>,
+    calibrated: Option<Square<6>>,
+}
+
+/// An estimate, or the error its degenerate system is.
+fn accept(estimate: Estimate) -> Result<Estimate, TensorError> {
+    if estimate.conditioning.gap() < DEGENERATE_GAP || !estimate.tensor.is_finite() {
+        return Err(TensorError::Degenerate {
+            ratio: estimate.conditioning.gap(),
+        });
+    }
+    Ok(estimate)
 }
 
 fn check_input(estimator: Estimator, triplets: &[BearingTriplet]) -> Result<(), TensorError> {

@@ -1,5 +1,6 @@
 use super::estimate::Estimate;
-use super::nullspace::smallest_right_singular;
+use super::normal::{self, Square};
+use super::nullspace::with_basis;
 use super::Tensor1D;
 use crate::bearing::BearingTriplet;
 use nalgebra::DMatrix;
@@ -15,13 +16,41 @@ pub(super) fn design_matrix(triplets: &[BearingTriplet]) -> DMatrix<f64> {
     a
 }
 
-/// Linear estimate (§2.2): the unit null vector of the stacked constraints (2).
+/// Linear estimate (§2.2): the unit null vector of the stacked constraints (2), by SVD.
 pub(super) fn solve(triplets: &[BearingTriplet]) -> Estimate {
-    let (x, conditioning) = smallest_right_singular(design_matrix(triplets));
+    solve_svd(triplets).0
+}
+
+/// [`solve`], and the eigenbasis of the system's normal equations for a warm start.
+fn solve_svd(triplets: &[BearingTriplet]) -> (Estimate, Square<8>) {
+    let (x, conditioning, v_t) = with_basis(design_matrix(triplets));
     let mut t = [0.0; 8];
     t.copy_from_slice(x.as_slice());
-    Estimate {
+    let basis = std::array::from_fn(|i| std::array::from_fn(|j| v_t[(j, i)]));
+    let estimate = Estimate {
         tensor: Tensor1D(t),
         conditioning,
-    }
+    };
+    (estimate, basis)
+}
+
+/// [`solve`] from the eigenbasis of the last system (`warm`), updated: the normal equations
+/// where they can be trusted, else the SVD.
+pub(super) fn solve_warm(triplets: &[BearingTriplet], warm: &mut Option<Square<8>>) -> Estimate {
+    let rows: Vec<[f64; 8]> = triplets.iter().map(BearingTriplet::kron_row).collect();
+    let fast = warm
+        .as_ref()
+        .and_then(|basis| normal::smallest_right_singular(&rows, basis));
+    let (estimate, basis) = match fast {
+        Some((x, conditioning, basis)) => (
+            Estimate {
+                tensor: Tensor1D(x),
+                conditioning,
+            },
+            basis,
+        ),
+        None => solve_svd(triplets),
+    };
+    *warm = Some(basis);
+    estimate
 }

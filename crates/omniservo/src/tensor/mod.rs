@@ -6,11 +6,12 @@ mod element;
 mod error;
 mod estimate;
 mod linear;
+mod normal;
 mod nullspace;
 pub mod robust;
 
 pub use decompose::{score_cheirality, TensorGeometry};
 pub use element::Tensor1D;
 pub use error::TensorError;
-pub use estimate::{Conditioning, Estimate, Estimator};
+pub use estimate::{Conditioning, Estimate, Estimator, WarmStart};
 pub use robust::{angular_residual, msac, msac_from, InlierMemory, RobustEstimate, RobustParams};

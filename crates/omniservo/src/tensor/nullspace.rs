@@ -4,6 +4,12 @@ use nalgebra::{DMatrix, DVector};
 /// The unit vector minimizing ‖A x‖ and the conditioning of A, via SVD. A is padded with zero
 /// rows to be at least square, so the full right singular basis is available.
 pub(super) fn smallest_right_singular(a: DMatrix<f64>) -> (DVector<f64>, Conditioning) {
+    let (x, conditioning, _) = with_basis(a);
+    (x, conditioning)
+}
+
+/// [`smallest_right_singular`] and the right singular basis (rows of Vᵀ).
+pub(super) fn with_basis(a: DMatrix<f64>) -> (DVector<f64>, Conditioning, DMatrix<f64>) {
     let cols = a.ncols();
     let a = if a.nrows() < cols {
         a.resize_vertically(cols, 0.0)
@@ -20,5 +26,5 @@ pub(super) fn smallest_right_singular(a: DMatrix<f64>) -> (DVector<f64>, Conditi
         second: sv[order[1]],
         largest: sv[order[sv.len() - 1]],
     };
-    (v_t.row(order[0]).transpose(), conditioning)
+    (v_t.row(order[0]).transpose(), conditioning, v_t)
 }

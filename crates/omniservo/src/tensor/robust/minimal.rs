@@ -1,15 +1,13 @@
 use super::residual::PreparedTriplet;
-use crate::tensor::calibrated::constraint_basis;
+use crate::tensor::calibrated::{expand, reduce};
 use crate::tensor::estimate::{Estimate, DEGENERATE_GAP};
+use crate::tensor::normal::{self, Square};
 use crate::tensor::nullspace::smallest_right_singular;
 use crate::tensor::Tensor1D;
 use nalgebra::{DMatrix, SMatrix, SVector};
 
 fn from_reduced(s: &SVector<f64, 6>) -> Tensor1D {
-    let t = constraint_basis() * s;
-    let mut out = [0.0; 8];
-    out.copy_from_slice(t.as_slice());
-    Tensor1D(out)
+    Tensor1D(expand(&(*s).into()))
 }
 
 /// The calibrated minimal solver: five triplets fix the 6-dimensional constrained tensor up to
@@ -58,7 +56,7 @@ pub(super) fn refit_normal(
     }
     let shift = 1e-12 * ata.trace();
     let chol = (ata + SMatrix::<f64, 6, 6>::identity() * shift).cholesky()?;
-    let mut x = constraint_basis().transpose() * SVector::<f64, 8>::from(start.0);
+    let mut x = SVector::<f64, 6>::from(reduce(&start.0));
     for _ in 0..3 {
         x = chol.solve(&x);
         let n = x.norm();
@@ -72,23 +70,40 @@ pub(super) fn refit_normal(
 
 /// Sampson-weighted calibrated least squares on `inliers`: each reduced row is divided by the
 /// gradient norm of (2) under `prev`, so the fit minimizes first-order angular error rather
-/// than the algebraic one. SVD, for accuracy.
+/// than the algebraic one. The normal equations from the eigenbasis `basis` (updated; the
+/// polish's rounds refit nearly the same rows), else the SVD where they cannot be trusted.
 pub(super) fn refit_weighted(
     data: &[PreparedTriplet],
     inliers: &[usize],
     prev: &Tensor1D,
+    basis: &mut Square<6>,
 ) -> Option<Estimate> {
     if inliers.len() < 5 {
         return None;
     }
-    let a = DMatrix::from_fn(inliers.len(), 6, |r, c| {
-        let d = &data[inliers[r]];
-        let g = d.gradient_norm(prev);
-        let w = if g > 1e-12 { 1.0 / g } else { 0.0 };
-        d.reduced[c] * w
-    });
-    let (s, conditioning) = smallest_right_singular(a);
-    let s = SVector::<f64, 6>::from_iterator(s.iter().copied());
+    let rows: Vec<[f64; 6]> = inliers
+        .iter()
+        .map(|&i| {
+            let d = &data[i];
+            let g = d.gradient_norm(prev);
+            let w = if g > 1e-12 { 1.0 / g } else { 0.0 };
+            d.reduced.map(|x| x * w)
+        })
+        .collect();
+    let (s, conditioning) = match normal::smallest_right_singular(&rows, basis) {
+        Some((s, conditioning, eigenbasis)) => {
+            *basis = eigenbasis;
+            (SVector::<f64, 6>::from(s), conditioning)
+        }
+        None => {
+            let a = DMatrix::from_fn(rows.len(), 6, |r, c| rows[r][c]);
+            let (s, conditioning) = smallest_right_singular(a);
+            (
+                SVector::<f64, 6>::from_iterator(s.iter().copied()),
+                conditioning,
+            )
+        }
+    };
     let tensor = from_reduced(&s);
     (tensor.is_finite() && conditioning.gap() >= DEGENERATE_GAP).then_some(Estimate {
         tensor,

@@ -284,8 +284,9 @@ fn polish(
     let (mut best_cost, mut best) = (score(model, data, thr).0, *model);
     let mut conditioning = None;
     let mut current = *model;
+    let mut basis = crate::tensor::normal::identity();
     for _ in 0..POLISH_ROUNDS {
-        let Some(e) = refit_weighted(data, &inliers, &current) else {
+        let Some(e) = refit_weighted(data, &inliers, &current, &mut basis) else {
             break;
         };
         // The conditioning of the inliers' system is reported even when the refit is not kept.

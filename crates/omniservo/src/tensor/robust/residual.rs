@@ -1,5 +1,5 @@
 use crate::bearing::BearingTriplet;
-use crate::tensor::calibrated::constraint_basis;
+use crate::tensor::calibrated::reduce;
 use crate::tensor::Tensor1D;
 
 /// A triplet with everything scoring needs precomputed, so that a residual is four dot
@@ -36,11 +36,7 @@ impl PreparedTriplet {
             kron(m[0], dm[1], m[2]),
             kron(m[0], m[1], dm[2]),
         ];
-        let basis = constraint_basis();
-        let mut reduced = [0.0; 6];
-        for (c, r) in reduced.iter_mut().enumerate() {
-            *r = (0..8).map(|k| rows[0][k] * basis[(k, c)]).sum();
-        }
+        let reduced = reduce(&rows[0]);
         Self { rows, reduced }
     }
 
