@@ -117,8 +117,7 @@ fn score_below(t: &Tensor1D, data: &[PreparedTriplet], thr: f64, bound: f64) -> 
         if cost >= bound {
             return (f64::INFINITY, n);
         }
-        let r = d.residual(t);
-        let r2 = r * r;
+        let r2 = d.residual2(t);
         if r2 < thr2 {
             cost += r2;
             n += 1;
@@ -130,31 +129,53 @@ fn score_below(t: &Tensor1D, data: &[PreparedTriplet], thr: f64, bound: f64) -> 
 }
 
 fn inliers_of(t: &Tensor1D, data: &[PreparedTriplet], thr: f64) -> Vec<usize> {
+    let thr2 = thr * thr;
     (0..data.len())
-        .filter(|&i| data[i].residual(t) < thr)
+        .filter(|&i| data[i].residual2(t) < thr2)
         .collect()
 }
 
-/// LO step: refit on the inliers and rescore while the MSAC cost drops.
+/// [`score`], and which triplets are inliers into `inlier`.
+fn classify(t: &Tensor1D, data: &[PreparedTriplet], thr: f64, inlier: &mut Vec<bool>) -> f64 {
+    let thr2 = thr * thr;
+    inlier.clear();
+    data.iter()
+        .map(|d| {
+            let r2 = d.residual2(t);
+            inlier.push(r2 < thr2);
+            r2.min(thr2)
+        })
+        .sum()
+}
+
+/// LO step: refit on the inliers and rescore while the MSAC cost drops. The cost, the model
+/// and its number of inliers.
 fn local_optimize(
     data: &[PreparedTriplet],
     thr: f64,
     mut cost: f64,
     mut model: Tensor1D,
     rounds: usize,
-) -> (f64, Tensor1D) {
+) -> (f64, Tensor1D, usize) {
+    let (mut inlier, mut next) = (Vec::with_capacity(data.len()), Vec::new());
+    classify(&model, data, thr, &mut inlier);
     for _ in 0..rounds {
-        let inl = (0..data.len()).filter(|&i| data[i].residual(&model) < thr);
+        let inl = inlier
+            .iter()
+            .enumerate()
+            .filter(|(_, &b)| b)
+            .map(|(i, _)| i);
         let Some(t) = refit_normal(data, inl, &model) else {
             break;
         };
-        let (c, _) = score(&t, data, thr);
+        let c = classify(&t, data, thr, &mut next);
         if c >= cost {
             break;
         }
         (cost, model) = (c, t);
+        std::mem::swap(&mut inlier, &mut next);
     }
-    (cost, model)
+    (cost, model, inlier.iter().filter(|&&b| b).count())
 }
 
 /// Refit-and-reclassify rounds of the final polish.
@@ -208,16 +229,22 @@ pub fn msac_from(
     let mut rng = SplitMix64::new(params.seed ^ n as u64);
     let mut best: Option<(f64, Tensor1D)> = None;
     let mut margin = 1.0;
+    let mut needed_for_hint = None;
     if let Some(h) = hint.filter(|h| h.is_finite() && h.norm() > 0.0) {
         let h = h.scaled(1.0 / h.norm());
         let start = score(&h, &data, thr).0;
-        best = Some(local_optimize(&data, thr, start, h, params.local_refits));
+        let (cost, model, inl) = local_optimize(&data, thr, start, h, params.local_refits);
+        best = Some((cost, model));
         margin = 1.0 - params.hint_margin;
+        needed_for_hint = Some(inl);
     }
     let (mut iterations, mut needed) = (0, params.max_iterations);
-    if let Some((_, model)) = &best {
-        let inl = score(model, &data, thr).1 as f64 / n as f64;
-        needed = needed_iterations(inl, params.confidence, params.max_iterations);
+    if let Some(inl) = needed_for_hint {
+        needed = needed_iterations(
+            inl as f64 / n as f64,
+            params.confidence,
+            params.max_iterations,
+        );
     }
     while iterations < needed {
         iterations += 1;
@@ -229,12 +256,11 @@ pub fn msac_from(
         if cost >= bound {
             continue;
         }
-        let (cost, model) = local_optimize(&data, thr, cost, model, params.local_refits);
+        let (cost, model, inl) = local_optimize(&data, thr, cost, model, params.local_refits);
         if cost >= bound {
             continue;
         }
         margin = 1.0;
-        let (_, inl) = score(&model, &data, thr);
         best = Some((cost, model));
         needed = needed_iterations(
             inl as f64 / n as f64,

@@ -52,10 +52,15 @@ impl PreparedTriplet {
     /// First-order (Sampson) angular distance to the constraint (2):
     /// |f| / ‖∂f/∂(θ1, θ2, θ3)‖, in radians, for f = Σ T_ijk u_i v_j w_k.
     pub fn residual(&self, t: &Tensor1D) -> f64 {
+        self.residual2(t).sqrt()
+    }
+
+    /// The square of [`PreparedTriplet::residual`], without its square root.
+    pub fn residual2(&self, t: &Tensor1D) -> f64 {
         let f = dot8(&self.rows[0], &t.0);
         let g2: f64 = self.rows[1..].iter().map(|r| dot8(r, &t.0).powi(2)).sum();
         if g2 > 0.0 {
-            f.abs() / g2.sqrt()
+            f * f / g2
         } else if f == 0.0 {
             0.0
         } else {
