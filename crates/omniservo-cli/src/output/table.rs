@@ -71,9 +71,9 @@ pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
                 round2(r.start.phi.to_degrees())
             ),
             phi1,
-            f.x * 100.0,
-            f.y * 100.0,
-            omniservo::geometry::wrap_angle(f.phi).to_degrees(),
+            round2(f.x * 100.0),
+            round2(f.y * 100.0),
+            round2(omniservo::geometry::wrap_angle(f.phi).to_degrees()),
             paper_cols,
             switch,
             mse,
@@ -85,8 +85,9 @@ pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
     }
 }
 
+/// `x` to two decimals, a rounded −0 printed as 0.
 fn round2(x: f64) -> f64 {
-    (x * 100.0).round() / 100.0
+    (x * 100.0).round() / 100.0 + 0.0
 }
 
 fn serde_name<T: serde::Serialize>(v: &T) -> String {

@@ -32,13 +32,6 @@ pub(super) fn smallest_right_singular<const N: usize>(
     // M' = Vᵀ M V: nearly diagonal when V is the last system's eigenbasis.
     let rotated = product(&transpose(basis), &product(&gram, basis));
     let (values, w) = jacobi_eigen(rotated)?;
-    if std::env::var("DBG_JAC").is_ok() {
-        let na = nalgebra::DMatrix::<f64>::from_fn(N, N, |i, j| gram[i][j]).symmetric_eigenvalues();
-        eprintln!(
-            "jacobi {values:?}\nnalgebra {na:?}\nrot diag {:?}",
-            (0..N).map(|k| rotated[k][k]).collect::<Vec<_>>()
-        );
-    }
     let basis = product(basis, &w);
     let mut order: [usize; N] = std::array::from_fn(|k| k);
     order.sort_unstable_by(|&i, &j| values[i].total_cmp(&values[j]));
@@ -104,7 +97,14 @@ pub(super) fn jacobi_eigen<const N: usize>(mut a: Square<N>) -> Option<([f64; N]
             // What is left moves the eigenvalues by < ε‖M‖; the smallest one's vector is
             // polished by the rotations of its own row alone.
             let p0 = (0..N).min_by(|&i, &j| a[i][i].total_cmp(&a[j][j]))?;
+            // Until its vector moves by < 1e-15 (element over the diagonal gap), at most 3.
+            let coupled = |a: &Square<N>| {
+                (0..N).any(|q| q != p0 && a[p0][q].abs() > 1e-15 * (a[q][q] - a[p0][p0]).abs())
+            };
             for _ in 0..3 {
+                if !coupled(&a) {
+                    break;
+                }
                 for q in (0..N).filter(|&q| q != p0) {
                     rotate(&mut a, &mut v, (p0.min(q), p0.max(q)), tiny);
                 }
