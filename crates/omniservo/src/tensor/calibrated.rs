@@ -58,21 +58,7 @@ fn solve_svd(triplets: &[BearingTriplet]) -> (Estimate, Square<6>) {
 /// equations where they can be trusted, else the SVD.
 pub(super) fn solve_warm(triplets: &[BearingTriplet], warm: &mut Option<Square<6>>) -> Estimate {
     let rows: Vec<[f64; 6]> = triplets.iter().map(|t| reduce(&t.kron_row())).collect();
-    let fast = warm
-        .as_ref()
-        .and_then(|b| normal::smallest_right_singular(&rows, b));
-    let (estimate, eigenbasis) = match fast {
-        Some((s, conditioning, eigenbasis)) => (
-            Estimate {
-                tensor: Tensor1D(expand(&s)),
-                conditioning,
-            },
-            eigenbasis,
-        ),
-        None => solve_svd(triplets),
-    };
-    *warm = Some(eigenbasis);
-    estimate
+    normal::solve_warm(&rows, warm, |s| Tensor1D(expand(s)), || solve_svd(triplets))
 }
 
 /// The tensor of coordinates `s` in [`constraint_basis`] (the basis times `s`, written out).

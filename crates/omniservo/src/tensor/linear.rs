@@ -38,19 +38,5 @@ fn solve_svd(triplets: &[BearingTriplet]) -> (Estimate, Square<8>) {
 /// where they can be trusted, else the SVD.
 pub(super) fn solve_warm(triplets: &[BearingTriplet], warm: &mut Option<Square<8>>) -> Estimate {
     let rows: Vec<[f64; 8]> = triplets.iter().map(BearingTriplet::kron_row).collect();
-    let fast = warm
-        .as_ref()
-        .and_then(|basis| normal::smallest_right_singular(&rows, basis));
-    let (estimate, basis) = match fast {
-        Some((x, conditioning, basis)) => (
-            Estimate {
-                tensor: Tensor1D(x),
-                conditioning,
-            },
-            basis,
-        ),
-        None => solve_svd(triplets),
-    };
-    *warm = Some(basis);
-    estimate
+    normal::solve_warm(&rows, warm, |x| Tensor1D(*x), || solve_svd(triplets))
 }

@@ -4,7 +4,8 @@
 //! A squares its condition number, so below [`TRUSTED_GAP`] the caller answers with the SVD
 //! path instead, which stays the reference and decides every degenerate case.
 
-use super::estimate::Conditioning;
+use super::estimate::{Conditioning, Estimate};
+use super::Tensor1D;
 
 /// second/largest singular value above which the normal equations are trusted: their
 /// eigenvalues then carry ≥ 8 of the SVD's digits (relative error ε / gap²).
@@ -48,6 +49,32 @@ pub(super) fn smallest_right_singular<const N: usize>(
         smallest,
     };
     (x.iter().all(|v| v.is_finite()) && smallest.is_finite()).then_some((x, conditioning, basis))
+}
+
+/// An estimate from `rows` warm-started from `warm` (updated): the tensor of the normal
+/// equations' null vector (`tensor` maps its coordinates to the eight elements), else what
+/// `svd` answers with its eigenbasis.
+pub(super) fn solve_warm<const N: usize>(
+    rows: &[[f64; N]],
+    warm: &mut Option<Square<N>>,
+    tensor: impl Fn(&[f64; N]) -> Tensor1D,
+    svd: impl FnOnce() -> (Estimate, Square<N>),
+) -> Estimate {
+    let fast = warm
+        .as_ref()
+        .and_then(|basis| smallest_right_singular(rows, basis));
+    let (estimate, basis) = match fast {
+        Some((x, conditioning, basis)) => (
+            Estimate {
+                tensor: tensor(&x),
+                conditioning,
+            },
+            basis,
+        ),
+        None => svd(),
+    };
+    *warm = Some(basis);
+    estimate
 }
 
 /// AᵀA of the rows (whole rows at a time, which vectorizes better than a triangle).
