@@ -23,6 +23,9 @@ pub enum Command {
     Render(RenderArgs),
     /// Track features through a folder of images and estimate the tensor per frame (§5.2).
     Track(TrackArgs),
+    /// What a calibration file says (OpenCV cv::omnidir YAML or XML, Kalibr camchain, our
+    /// TOML): model, parameters, image, field of view; pixels to rays and rays to pixels.
+    Camera(CameraArgs),
     /// The servo node on ROS 2: images in, geometry_msgs/Twist out (feature `ros2`).
     #[cfg(feature = "ros2")]
     Ros(Box<RosArgs>),
@@ -302,6 +305,23 @@ pub struct MergeArgs {
     /// Print exactly one JSON document on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct CameraArgs {
+    /// The calibration file; its format is found from its content.
+    pub file: PathBuf,
+    /// The camera of a file of several (Kalibr: cam0 unless given).
+    #[arg(long, value_name = "NAME")]
+    pub camera_name: Option<String>,
+    /// CSV with columns u, v: writes u,v,x,y,z,theta, each pixel's unit ray in the optical
+    /// frame (x along u, y along v, z along the optical axis) and its bearing (radians).
+    #[arg(long, value_name = "CSV", conflicts_with = "rays")]
+    pub pixels: Option<PathBuf>,
+    /// CSV with columns x, y, z (optical frame): writes x,y,z,u,v, empty u, v where the ray
+    /// is not seen.
+    #[arg(long, value_name = "CSV")]
+    pub rays: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

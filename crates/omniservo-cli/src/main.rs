@@ -1,6 +1,8 @@
 //! `omniservo`: the command-line face of the method and its simulator.
 
 mod args;
+mod calibration;
+mod camera;
 mod error;
 mod estimate;
 mod output;
@@ -31,6 +33,7 @@ fn main() -> ExitCode {
         args::Command::Sweep(a) => sweep::run_sweep(&a),
         args::Command::Render(a) => render::run(&a),
         args::Command::Track(a) => track::run(&a),
+        args::Command::Camera(a) => camera::run(&a),
         #[cfg(feature = "ros2")]
         args::Command::Ros(a) => ros::run_servo(&a),
         #[cfg(feature = "ros2")]

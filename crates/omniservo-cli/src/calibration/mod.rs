@@ -1,0 +1,214 @@
+//! Calibration files as other tools write them, read into the camera model they describe:
+//! OpenCV `cv::omnidir` (YAML or XML, `cv::FileStorage`), Kalibr camchains, and our own TOML.
+//! The format is found from the content, not the name. Only the unified model (Mei, with
+//! radial-tangential distortion, ξ = 0 being a pinhole) is known to this build: a file that
+//! describes another model (OCamCalib's polynomial, Basalt's double sphere, EUCM, KB4, …) is
+//! refused naming it.
+//!
+//! What a file does not say stays ours, with a documented default: the mounting (identity
+//! image axes: u along the robot's right, v along its forward axis, optical axis up) and the
+//! band of elevations (none: every pixel the model maps).
+
+mod kalibr;
+mod opencv;
+
+use omniservo::UnifiedCamera;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// A calibration file's camera, and what the file was.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibration {
+    pub format: Format,
+    pub camera: UnifiedCamera,
+    /// The camera's name in a file of several (Kalibr's `cam0`, …).
+    pub name: Option<String>,
+}
+
+/// The formats read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    OpenCvYaml,
+    OpenCvXml,
+    Kalibr,
+    Toml,
+}
+
+impl Format {
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::OpenCvYaml => "OpenCV cv::omnidir, YAML (cv::FileStorage)",
+            Self::OpenCvXml => "OpenCV cv::omnidir, XML (cv::FileStorage)",
+            Self::Kalibr => "Kalibr camchain YAML",
+            Self::Toml => "omniservo TOML ([sim.camera_model] or [sim] camera)",
+        }
+    }
+}
+
+/// What is wrong with a calibration file: the file, the key, and why.
+#[derive(Debug, Error, PartialEq)]
+#[error("calibration '{file}': {key}: {what}")]
+pub struct CalibrationError {
+    pub file: PathBuf,
+    pub key: String,
+    pub what: String,
+}
+
+/// A problem found while reading a file's text, before the file's name is attached.
+#[derive(Debug, PartialEq)]
+pub(crate) struct Problem {
+    pub key: String,
+    pub what: String,
+}
+
+impl Problem {
+    pub fn new(key: impl Into<String>, what: impl Into<String>) -> Self {
+        Self {
+            key: key.into(),
+            what: what.into(),
+        }
+    }
+}
+
+/// Reads the calibration in `path`; `camera_name` picks one camera of a multi-camera file
+/// (Kalibr: `cam0` unless given).
+pub fn load(path: &Path, camera_name: Option<&str>) -> Result<Calibration, CalibrationError> {
+    let fail = |p: Problem| CalibrationError {
+        file: path.to_path_buf(),
+        key: p.key,
+        what: p.what,
+    };
+    let bytes = std::fs::read(path).map_err(|e| fail(Problem::new("file", e.to_string())))?;
+    let text =
+        String::from_utf8(bytes).map_err(|_| fail(Problem::new("file", "not UTF-8 text")))?;
+    parse(&text, camera_name).map_err(fail)
+}
+
+/// [`load`] of a file's text.
+pub(crate) fn parse(text: &str, camera_name: Option<&str>) -> Result<Calibration, Problem> {
+    let head = text.trim_start();
+    let calibration = if head.starts_with("<?xml") || head.starts_with("<opencv_storage") {
+        opencv::from_xml(text)?
+    } else if head.starts_with('{') {
+        return Err(json_model(text));
+    } else if head.starts_with("%YAML") || text.contains("camera_matrix") || has_key(text, "K") {
+        opencv::from_yaml(text)?
+    } else if text.contains("camera_model") && text.contains("intrinsics") {
+        kalibr::from_yaml(text, camera_name)?
+    } else if text.contains("polynomial coefficients") || text.contains("#polynomial") {
+        return Err(Problem::new(
+            "model",
+            "OCamCalib's polynomial (Scaramuzza) model is not known to this build",
+        ));
+    } else {
+        from_toml(text)?
+    };
+    check(&calibration.camera)?;
+    Ok(calibration)
+}
+
+/// Whether a YAML text has `key:` at the start of a line.
+fn has_key(text: &str, key: &str) -> bool {
+    text.lines().any(|l| {
+        l.strip_prefix(key)
+            .is_some_and(|r| r.trim_start().starts_with(':'))
+    })
+}
+
+/// JSON calibrations (Basalt's) describe models this build does not know: say which.
+fn json_model(text: &str) -> Problem {
+    let model = serde_json::from_str::<serde_json::Value>(text)
+        .ok()
+        .and_then(|v| {
+            let cams = v.get("value0")?.get("intrinsics")?.as_array()?.clone();
+            cams.first()?
+                .get("camera_type")?
+                .as_str()
+                .map(str::to_string)
+        });
+    match model {
+        Some(m) => Problem::new(
+            "camera_type",
+            format!("Basalt's '{m}' model is not known to this build"),
+        ),
+        None => Problem::new("file", "JSON, but not a calibration this build reads"),
+    }
+}
+
+/// Our own TOML: a configuration's `[sim.camera_model]`, else its `[sim] camera` preset.
+fn from_toml(text: &str) -> Result<Calibration, Problem> {
+    let config =
+        omniservo_sim::Config::from_toml(text).map_err(|e| Problem::new("toml", e.to_string()))?;
+    Ok(Calibration {
+        format: Format::Toml,
+        camera: config.sim.camera(),
+        name: None,
+    })
+}
+
+/// Every parameter finite and in its range: an imported model never silently misbehaves.
+fn check(c: &UnifiedCamera) -> Result<(), Problem> {
+    let d = &c.distortion;
+    let values = [
+        ("xi", c.xi),
+        ("fx", c.gamma_u),
+        ("fy", c.gamma_v),
+        ("cx", c.u0),
+        ("cy", c.v0),
+        ("k1", d.k1),
+        ("k2", d.k2),
+        ("p1", d.p1),
+        ("p2", d.p2),
+    ];
+    if let Some((key, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
+        return Err(Problem::new(*key, format!("{v} is not a finite number")));
+    }
+    if c.xi < 0.0 {
+        return Err(Problem::new("xi", format!("{} is negative", c.xi)));
+    }
+    if !(c.gamma_u > 0.0 && c.gamma_v > 0.0) {
+        return Err(Problem::new(
+            "focal length",
+            format!("fx = {}, fy = {}: both must be > 0", c.gamma_u, c.gamma_v),
+        ));
+    }
+    if c.width == 0 || c.height == 0 {
+        return Err(Problem::new(
+            "image size",
+            format!("{} × {} pixels", c.width, c.height),
+        ));
+    }
+    Ok(())
+}
+
+/// The unified model with identity mounting and no elevation band, from a calibration's
+/// numbers (OpenCV's names: fx, fy, cx, cy; D = k1 k2 p1 p2).
+pub(crate) fn unified(
+    xi: f64,
+    [fx, fy, cx, cy]: [f64; 4],
+    [k1, k2, p1, p2]: [f64; 4],
+    (width, height): (u32, u32),
+) -> UnifiedCamera {
+    UnifiedCamera {
+        xi,
+        gamma_u: fx,
+        gamma_v: fy,
+        u0: cx,
+        v0: cy,
+        width,
+        height,
+        min_elevation: -std::f64::consts::FRAC_PI_2,
+        max_elevation: std::f64::consts::FRAC_PI_2,
+        axes: omniservo::camera::ImageAxes::default(),
+        distortion: omniservo::camera::Distortion { k1, k2, p1, p2 },
+    }
+}
+
+/// An image dimension from a number read as f64.
+pub(crate) fn dimension(key: &str, v: f64) -> Result<u32, Problem> {
+    if v.fract() == 0.0 && v >= 1.0 && v <= f64::from(u32::MAX) {
+        Ok(v as u32)
+    } else {
+        Err(Problem::new(key, format!("{v} is not a pixel count")))
+    }
+}

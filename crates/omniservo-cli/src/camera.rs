@@ -1,0 +1,192 @@
+//! `omniservo camera FILE`: what a calibration file says (model, parameters, image size,
+//! field of view), and its maps: pixels to unit rays and bearings, rays to pixels. Users check
+//! an import with it.
+
+use crate::args::CameraArgs;
+use crate::calibration::{self, Calibration};
+use crate::error::CliError;
+use nalgebra::{Point2, Vector3};
+use omniservo::{Bearing, CameraModel, UnifiedCamera};
+use std::fmt::Write as _;
+use std::path::Path;
+
+pub fn run(a: &CameraArgs) -> Result<(), CliError> {
+    let cal = calibration::load(&a.file, a.camera_name.as_deref())
+        .map_err(|e| CliError::bad(e.to_string()))?;
+    let out = match (&a.pixels, &a.rays) {
+        (Some(csv), _) => pixels_to_rays(&cal.camera, csv)?,
+        (None, Some(csv)) => rays_to_pixels(&cal.camera, csv)?,
+        (None, None) => describe(&a.file, &cal),
+    };
+    crate::outln!("{}", out.trim_end());
+    Ok(())
+}
+
+/// The model, its parameters, the image and the field of view, one line each.
+fn describe(file: &Path, cal: &Calibration) -> String {
+    let c = &cal.camera;
+    let d = &c.distortion;
+    let mut s = String::new();
+    let _ = writeln!(s, "file: {}", file.display());
+    let _ = writeln!(s, "format: {}", cal.format.describe());
+    if let Some(name) = &cal.name {
+        let _ = writeln!(s, "camera: {name}");
+    }
+    let model = if c.xi == 0.0 {
+        "pinhole (unified, ξ = 0)"
+    } else {
+        "unified (Mei)"
+    };
+    let _ = writeln!(s, "model: {model}, radial-tangential distortion");
+    let _ = writeln!(s, "image: {} × {} pixels", c.width, c.height);
+    let _ = writeln!(s, "xi: {}", c.xi);
+    let _ = writeln!(s, "fx, fy: {}, {} px", c.gamma_u, c.gamma_v);
+    let _ = writeln!(
+        s,
+        "cx, cy: {}, {} px (the top-left pixel's centre is 0, 0)",
+        c.u0, c.v0
+    );
+    let _ = writeln!(
+        s,
+        "distortion k1 k2 p1 p2: {} {} {} {}",
+        d.k1, d.k2, d.p1, d.p2
+    );
+    let _ = writeln!(
+        s,
+        "mount: image u along the robot's right, v along its forward axis, optical axis up"
+    );
+    let fov = field_of_view(c);
+    let _ = writeln!(
+        s,
+        "field of view: {:.1} % of the pixels seen, up to {:.1}° from the optical axis, elevations {:.1}° to {:.1}°",
+        100.0 * fov.seen,
+        fov.off_axis.to_degrees(),
+        fov.elevation.0.to_degrees(),
+        fov.elevation.1.to_degrees()
+    );
+    s
+}
+
+/// What the pixels of an image see: the fraction with a ray, the largest angle from the
+/// optical axis, the elevation range.
+struct FieldOfView {
+    seen: f64,
+    off_axis: f64,
+    elevation: (f64, f64),
+}
+
+/// Every second pixel of the image through the model.
+fn field_of_view(c: &UnifiedCamera) -> FieldOfView {
+    let p = c.projector();
+    let (mut n, mut seen, mut off, mut lo, mut hi) = (0u64, 0u64, 0.0f64, f64::MAX, f64::MIN);
+    for v in (0..c.height).step_by(2) {
+        for u in (0..c.width).step_by(2) {
+            n += 1;
+            if let Some(r) = p.unproject(&Point2::new(f64::from(u), f64::from(v))) {
+                seen += 1;
+                off = off.max(r.z.clamp(-1.0, 1.0).acos());
+                let e = UnifiedCamera::elevation(&r);
+                (lo, hi) = (lo.min(e), hi.max(e));
+            }
+        }
+    }
+    FieldOfView {
+        seen: seen as f64 / n.max(1) as f64,
+        off_axis: off,
+        elevation: if seen > 0 {
+            (lo, hi)
+        } else {
+            (f64::NAN, f64::NAN)
+        },
+    }
+}
+
+/// `u,v,x,y,z,theta` per pixel of `csv` (columns u, v): the unit ray in the optical frame
+/// (x along u, y along v, z along the optical axis; with the identity mount the robot's
+/// frame) and its bearing in the robot frame, radians; empty where the pixel sees nothing.
+fn pixels_to_rays(c: &UnifiedCamera, csv: &Path) -> Result<String, CliError> {
+    let rows = read_columns(csv, &["u", "v"])?;
+    let p = c.projector();
+    let mut s = String::from("u,v,x,y,z,theta\n");
+    for r in rows {
+        let (u, v) = (r[0], r[1]);
+        match p.unproject(&Point2::new(u, v)) {
+            Some(ray) => {
+                let theta = Bearing::from_ray(&ray).radians();
+                let _ = writeln!(s, "{u},{v},{},{},{},{theta}", ray.x, ray.y, ray.z);
+            }
+            None => {
+                let _ = writeln!(s, "{u},{v},,,,");
+            }
+        }
+    }
+    Ok(s)
+}
+
+/// `x,y,z,u,v` per ray of `csv` (columns x, y, z, optical frame; any length): the pixel it
+/// lands on, empty where the ray is not seen.
+fn rays_to_pixels(c: &UnifiedCamera, csv: &Path) -> Result<String, CliError> {
+    let rows = read_columns(csv, &["x", "y", "z"])?;
+    let p = c.projector();
+    let mut s = String::from("x,y,z,u,v\n");
+    for r in rows {
+        let ray = Vector3::new(r[0], r[1], r[2]);
+        match p.project(&ray) {
+            Some(px) => {
+                let _ = writeln!(s, "{},{},{},{},{}", r[0], r[1], r[2], px.x, px.y);
+            }
+            None => {
+                let _ = writeln!(s, "{},{},{},,", r[0], r[1], r[2]);
+            }
+        }
+    }
+    Ok(s)
+}
+
+/// The columns `names` of a CSV with a header (any order, other columns ignored), every value
+/// a finite number; errors name the file, the line and the column.
+fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::bad(format!("{}: {e}", path.display())))?;
+    let bad = |what: String| CliError::bad(format!("{}: {what}", path.display()));
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header = reader.headers().map_err(|e| bad(e.to_string()))?.clone();
+    let columns: Vec<usize> = names
+        .iter()
+        .map(|n| {
+            header
+                .iter()
+                .position(|h| h.eq_ignore_ascii_case(n))
+                .ok_or_else(|| {
+                    bad(format!(
+                        "no column '{n}' (the header needs {})",
+                        names.join(", ")
+                    ))
+                })
+        })
+        .collect::<Result<_, _>>()?;
+    let mut rows = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| bad(e.to_string()))?;
+        let line = record.position().map_or(0, |p| p.line());
+        let row = columns
+            .iter()
+            .zip(names)
+            .map(|(&i, n)| {
+                let cell = record.get(i).unwrap_or("");
+                cell.parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "line {line}, column '{n}': '{cell}' is not a finite number"
+                        ))
+                    })
+            })
+            .collect::<Result<Vec<f64>, _>>()?;
+        rows.push(row);
+    }
+    Ok(rows)
+}

@@ -1,0 +1,316 @@
+//! `omniservo camera`: the calibration files other tools write (`../shared/data/calibrations/`)
+//! read as what they say, the same camera from different files giving the same rays, and
+//! every malformed or unknown file refused in one line naming the file and the key.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_omniservo"))
+}
+
+fn calibrations() -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/calibrations");
+    assert!(
+        dir.is_dir(),
+        "calibrations not found at {} (shared/ beside the repo)",
+        dir.display()
+    );
+    dir
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn camera(args: &[&std::ffi::OsStr]) -> Output {
+    bin().arg("camera").args(args).output().unwrap()
+}
+
+fn ok(o: &Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+/// Exit 2 and one line on stderr holding every `needle`.
+fn refused(o: &Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    for n in needles {
+        assert!(err.contains(n), "'{n}' not in: {err}");
+    }
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("omniservo-camera-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// What each file of the shared set gives: the unified model's parameters for OpenCV's and
+/// Kalibr's, a refusal naming the model for the models this build does not know.
+#[test]
+fn every_shared_calibration_file_says_what_it_is() {
+    let c = calibrations();
+    let read = |f: &str| ok(&camera(&[c.join(f).as_os_str()]));
+    let vmr = read("opencv-omnidir/vmr_omnidir.yml");
+    for line in [
+        "format: OpenCV cv::omnidir, YAML",
+        "image: 1024 × 768 pixels",
+        "xi: 1.1626668803623734",
+        "fx, fy: 284.9424244402918, 284.40317559199866 px",
+        "cx, cy: 515.3985352777304, 384.73989407742437 px",
+        "distortion k1 k2 p1 p2: 0.08408965457148428 0.0377960292357215 0.0009844419326225091 0.0017215002410017847",
+    ] {
+        assert!(vmr.contains(line), "'{line}' not in:\n{vmr}");
+    }
+    assert!(read("opencv-omnidir/vmr_omnidir.xml").contains("format: OpenCV cv::omnidir, XML"));
+    let mei = read("opencv-omnidir/mei_omnidir.yml");
+    assert!(
+        mei.contains("image: 1280 × 1024 pixels") && mei.contains("xi: 1.6870076634789"),
+        "{mei}"
+    );
+    // The %YAML:1.0 header of OpenCV 3 and 4: the same camera, the same description.
+    let mei10 = read("opencv-omnidir/mei_omnidir_yaml10.yml");
+    assert_eq!(
+        mei.lines().skip(1).collect::<Vec<_>>(),
+        mei10.lines().skip(1).collect::<Vec<_>>()
+    );
+    let kalibr = read("kalibr/kalibr-wiki-omni-radtan-camchain.yaml");
+    for line in [
+        "camera: cam0",
+        "xi: 0.671111239995445",
+        "fx, fy: 770.7765589675081, 770.5559465743702 px",
+        "image: 752 × 480 pixels",
+    ] {
+        assert!(kalibr.contains(line), "'{line}' not in:\n{kalibr}");
+    }
+    let cam1 = ok(&camera(&[
+        c.join("kalibr/kalibr-wiki-omni-radtan-camchain.yaml")
+            .as_os_str(),
+        "--camera-name".as_ref(),
+        "cam1".as_ref(),
+    ]));
+    assert!(cam1.contains("xi: 0.7476616047651173"), "{cam1}");
+    for (file, model) in [
+        ("ocamcalib/calib_results.txt", "OCamCalib's polynomial"),
+        ("basalt/tumvi_512_ds_calib.json", "Basalt's 'ds' model"),
+        ("basalt/tumvi_512_eucm_calib.json", "Basalt's 'eucm' model"),
+        ("basalt/euroc_ds_calib.json", "Basalt's 'ds' model"),
+        ("basalt/euroc_eucm_calib.json", "Basalt's 'eucm' model"),
+        ("basalt/t265_kb4_calib.json", "Basalt's 'kb4' model"),
+    ] {
+        refused(
+            &camera(&[c.join(file).as_os_str()]),
+            &[file, model, "not known to this build"],
+        );
+    }
+}
+
+fn pixel_csv(points: &[(f64, f64)]) -> PathBuf {
+    let path = tmp("pixels.csv");
+    let mut s = String::from("u,v\n");
+    for (u, v) in points {
+        s += &format!("{u},{v}\n");
+    }
+    std::fs::write(&path, s).unwrap();
+    path
+}
+
+/// Parsed `u,v,x,y,z,theta` rows (None where the pixel sees nothing).
+fn rays(out: &str) -> Vec<Option<[f64; 4]>> {
+    out.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (!f[2].is_empty()).then(|| std::array::from_fn(|k| f[2 + k].parse().unwrap()))
+        })
+        .collect()
+}
+
+/// The VMR camera from OpenCV's YAML, OpenCV's XML and our TOML (configs/vmr-camera.toml):
+/// the same ray and bearing at every pixel the TOML's elevation band keeps, to 1e-12.
+#[test]
+fn one_camera_from_three_files_gives_the_same_rays() {
+    let grid: Vec<(f64, f64)> = (0..1024)
+        .step_by(37)
+        .flat_map(|u| {
+            (0..768)
+                .step_by(29)
+                .map(move |v| (f64::from(u) + 0.25, f64::from(v) - 0.5))
+        })
+        .collect();
+    let csv = pixel_csv(&grid);
+    let c = calibrations();
+    let run = |file: &Path| {
+        rays(&ok(&camera(&[
+            file.as_os_str(),
+            "--pixels".as_ref(),
+            csv.as_os_str(),
+        ])))
+    };
+    let yaml = run(&c.join("opencv-omnidir/vmr_omnidir.yml"));
+    let xml = run(&c.join("opencv-omnidir/vmr_omnidir.xml"));
+    let toml = run(&repo().join("configs/vmr-camera.toml"));
+    let mut compared = 0;
+    for ((a, b), t) in yaml.iter().zip(&xml).zip(&toml) {
+        assert_eq!(a, b, "YAML and XML differ");
+        if let (Some(a), Some(t)) = (a, t) {
+            let d = a
+                .iter()
+                .zip(t)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(d < 1e-12, "{a:?} vs {t:?}");
+            compared += 1;
+        }
+        // The TOML's band keeps a subset of what the file's model sees.
+        assert!(t.is_none() || a.is_some());
+    }
+    assert!(compared > 300, "{compared} pixels compared");
+}
+
+/// Pixels to rays and back through `--rays`: the same pixels to 1e-9, and rays the camera
+/// does not see left empty.
+#[test]
+fn rays_go_back_to_their_pixels() {
+    let c = calibrations().join("opencv-omnidir/mei_omnidir.yml");
+    let grid: Vec<(f64, f64)> = (0..1280)
+        .step_by(53)
+        .flat_map(|u| {
+            (0..1024)
+                .step_by(47)
+                .map(move |v| (f64::from(u), f64::from(v)))
+        })
+        .collect();
+    let csv = pixel_csv(&grid);
+    let out = ok(&camera(&[
+        c.as_os_str(),
+        "--pixels".as_ref(),
+        csv.as_os_str(),
+    ]));
+    let seen: Vec<((f64, f64), [f64; 4])> = grid
+        .iter()
+        .zip(rays(&out))
+        .filter_map(|(p, r)| r.map(|r| (*p, r)))
+        .collect();
+    assert!(seen.len() > 200, "{}", seen.len());
+    let ray_csv = tmp("rays.csv");
+    let mut s = String::from("x,y,z\n");
+    for (_, r) in &seen {
+        s += &format!("{},{},{}\n", r[0], r[1], r[2]);
+    }
+    s += "0,0,-1\n";
+    std::fs::write(&ray_csv, s).unwrap();
+    let back = ok(&camera(&[
+        c.as_os_str(),
+        "--rays".as_ref(),
+        ray_csv.as_os_str(),
+    ]));
+    let lines: Vec<&str> = back.lines().collect();
+    assert_eq!(lines[0], "x,y,z,u,v");
+    for (((u, v), _), line) in seen.iter().zip(&lines[1..]) {
+        let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!(
+            (f[3] - u).abs() < 1e-9 && (f[4] - v).abs() < 1e-9,
+            "{line} vs ({u}, {v})"
+        );
+    }
+    assert!(
+        lines.last().unwrap().ends_with(",,"),
+        "{}",
+        lines.last().unwrap()
+    );
+}
+
+/// Malformed files: one line naming the file and the key, exit 2; never a silent default.
+#[test]
+fn malformed_calibrations_are_refused_naming_the_key() {
+    let vmr =
+        std::fs::read_to_string(calibrations().join("opencv-omnidir/vmr_omnidir.yml")).unwrap();
+    let kalibr = std::fs::read_to_string(
+        calibrations().join("kalibr/kalibr-wiki-omni-radtan-camchain.yaml"),
+    )
+    .unwrap();
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "no-xi.yml",
+            vmr.replace("xi: !!opencv-matrix", "chi: !!opencv-matrix"),
+            vec!["xi", "missing"],
+        ),
+        (
+            "five-d.yml",
+            vmr.replace("   cols: 4", "   cols: 5")
+                .replace("0.0017215002410017847 ]", "0.0017215002410017847, 0.1 ]"),
+            vec!["distortion_coefficients", "5 values"],
+        ),
+        (
+            "nan.yml",
+            vmr.replace("data: [ 1.1626668803623734 ]", "data: [ .nan ]"),
+            vec!["xi", "not a finite number"],
+        ),
+        (
+            "skew.yml",
+            vmr.replace("284.9424244402918, 0.,", "284.9424244402918, 0.5,"),
+            vec!["camera_matrix", "skew"],
+        ),
+        (
+            "equidistant.yaml",
+            kalibr.replacen(
+                "distortion_model: radtan",
+                "distortion_model: equidistant",
+                1,
+            ),
+            vec![
+                "cam0.distortion_model",
+                "omni + equidistant",
+                "not known to this build",
+            ],
+        ),
+        (
+            "ds.yaml",
+            kalibr.replacen("camera_model: omni", "camera_model: ds", 1),
+            vec!["cam0.camera_model", "'ds'"],
+        ),
+        (
+            "short.yaml",
+            kalibr.replacen("intrinsics: [0.671111239995445, ", "intrinsics: [", 1),
+            vec!["cam0.intrinsics", "4 values", "has 5"],
+        ),
+        (
+            "garbage.yml",
+            "%YAML 1.2\n---\n: : [\n".to_string(),
+            vec!["yaml"],
+        ),
+        (
+            "bad.xml",
+            "<?xml version=\"1.0\"?><opencv_storage><xi>1</xi>".to_string(),
+            vec!["xml"],
+        ),
+    ];
+    for (name, text, needles) in cases {
+        let path = tmp(name);
+        std::fs::write(&path, text).unwrap();
+        let mut n = vec![name];
+        n.extend(needles);
+        refused(&camera(&[path.as_os_str()]), &n);
+    }
+    let k = calibrations().join("kalibr/kalibr-wiki-omni-radtan-camchain.yaml");
+    refused(
+        &camera(&[k.as_os_str(), "--camera-name".as_ref(), "cam7".as_ref()]),
+        &["cam7", "no such camera", "cam0, cam1"],
+    );
+    refused(
+        &camera(&["/nonexistent/calib.yml".as_ref()]),
+        &["/nonexistent/calib.yml", "file"],
+    );
+    // A bad pixel CSV names its line and column.
+    let csv = tmp("bad-pixels.csv");
+    std::fs::write(&csv, "u,v\n1,2\n3,NaN\n").unwrap();
+    let vmr_file = calibrations().join("opencv-omnidir/vmr_omnidir.yml");
+    refused(
+        &camera(&[vmr_file.as_os_str(), "--pixels".as_ref(), csv.as_os_str()]),
+        &["line 3", "column 'v'", "'NaN'"],
+    );
+}
