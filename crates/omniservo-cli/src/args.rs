@@ -54,6 +54,9 @@ pub struct RosNetworkArgs {
     /// Camera preset (with --config, the file's camera unless given).
     #[arg(long)]
     pub camera: Option<CameraArg>,
+    /// The camera from a calibration file (see `omniservo camera`), over --config's.
+    #[arg(long, value_name = "FILE", conflicts_with = "camera")]
+    pub calibration: Option<PathBuf>,
     /// Topic of the camera images (sensor_msgs/Image).
     #[arg(long, default_value = "/camera/image_raw")]
     pub image_topic: String,
@@ -130,6 +133,9 @@ pub struct ReplayArgs {
     /// Camera preset (with --config, the file's camera unless given).
     #[arg(long)]
     pub camera: Option<CameraArg>,
+    /// The camera from a calibration file (see `omniservo camera`), over --config's.
+    #[arg(long, value_name = "FILE", conflicts_with = "camera")]
+    pub calibration: Option<PathBuf>,
     /// Target image (PNG, JPEG or PGM). Without it and --target-stamp: the recording's own
     /// target (`omniservo ros --record`), or its "teach" order.
     #[arg(long, value_name = "FILE", conflicts_with = "target_stamp")]
@@ -198,6 +204,10 @@ pub struct TrackArgs {
     /// the full model (distortion, image axes), its centre unless --centre is given.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// The camera from a calibration file (see `omniservo camera`): bearings through its
+    /// model, as with --config.
+    #[arg(long, value_name = "FILE", conflicts_with = "config")]
+    pub calibration: Option<PathBuf>,
     /// Which frame is the target image: "first", "last" or a 0-based index.
     #[arg(long, default_value = "last")]
     pub target: String,
@@ -242,6 +252,9 @@ pub struct RenderArgs {
     /// Camera preset.
     #[arg(long, default_value = "hyper")]
     pub camera: CameraArg,
+    /// The camera from a calibration file (see `omniservo camera`), instead of the preset.
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
     /// Rays per pixel along each axis where a pixel straddles a texture edge, an occlusion or
     /// the mirror's rim (antialiasing; other pixels take one ray's gray).
     #[arg(long, default_value_t = 3)]
@@ -501,6 +514,10 @@ pub struct SimulateArgs {
     /// Camera preset.
     #[arg(long)]
     pub camera: Option<CameraArg>,
+    /// The camera from a calibration file (OpenCV cv::omnidir YAML or XML, Kalibr camchain,
+    /// our TOML; see `omniservo camera`), replacing the preset and the config's camera.
+    #[arg(long, value_name = "FILE", conflicts_with = "camera")]
+    pub calibration: Option<PathBuf>,
     /// Image noise, standard deviation in pixels per coordinate.
     #[arg(long, value_name = "PX", allow_negative_numbers = true)]
     pub noise_px: Option<f64>,

@@ -61,7 +61,14 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             )));
         }
     }
-    let camera = args.camera.preset().camera();
+    let camera = match &args.calibration {
+        Some(file) => {
+            crate::calibration::load(file, None)
+                .map_err(|e| CliError::bad(e.to_string()))?
+                .camera
+        }
+        None => args.camera.preset().camera(),
+    };
     let mut renderer = Renderer::new(RenderedScene {
         room,
         camera,

@@ -33,7 +33,7 @@ struct ReplayReport {
 
 /// `omniservo replay`.
 pub fn run(a: &ReplayArgs) -> Result<(), CliError> {
-    let mut c = config(a.config.as_deref(), a.camera)?;
+    let mut c = config(a.config.as_deref(), a.camera, a.calibration.as_deref())?;
     let params = servo_params(&mut c, &a.servo)?;
     let size = (params.camera.width, params.camera.height);
     let target = match (&a.target, a.target_stamp) {

@@ -22,8 +22,13 @@ const DEFAULT_LIMITS: Saturation = Saturation {
     alpha_max: Some(1.0),
 };
 
-/// The configuration file (or the defaults) with the camera preset over it, and limits on.
-pub fn config(file: Option<&Path>, camera: Option<CameraArg>) -> Result<Config, CliError> {
+/// The configuration file (or the defaults) with the camera preset or calibration file over
+/// it, and limits on.
+pub fn config(
+    file: Option<&Path>,
+    camera: Option<CameraArg>,
+    calibration: Option<&Path>,
+) -> Result<Config, CliError> {
     let mut c = match file {
         Some(path) => crate::simulate::load_config(path)?,
         None => Config::default(),
@@ -31,7 +36,9 @@ pub fn config(file: Option<&Path>, camera: Option<CameraArg>) -> Result<Config, 
     if let Some(cam) = camera {
         c.sim.camera = cam.preset();
         c.sim.camera_model = None;
+        c.sim.calibration = None;
     }
+    crate::simulate::apply_calibration(&mut c, calibration)?;
     let s = &mut c.law.saturation;
     s.v_max = s.v_max.or(DEFAULT_LIMITS.v_max);
     s.omega_max = s.omega_max.or(DEFAULT_LIMITS.omega_max);
@@ -125,7 +132,11 @@ pub fn target_image(path: &Path, (width, height): (u32, u32)) -> Result<GrayImag
 
 /// `omniservo ros`.
 pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
-    let mut c = config(a.net.config.as_deref(), a.net.camera)?;
+    let mut c = config(
+        a.net.config.as_deref(),
+        a.net.camera,
+        a.net.calibration.as_deref(),
+    )?;
     let params = servo_params(&mut c, &a.servo)?;
     let size = (params.camera.width, params.camera.height);
     let target = match &a.target {
@@ -156,7 +167,11 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
 
 /// `omniservo ros-sim`.
 pub fn run_sim(a: &RosSimArgs) -> Result<(), CliError> {
-    let c = config(a.net.config.as_deref(), a.net.camera)?;
+    let c = config(
+        a.net.config.as_deref(),
+        a.net.camera,
+        a.net.calibration.as_deref(),
+    )?;
     let mut renderer = Renderer::new(RenderedScene {
         room: omniservo_sim::images::room3(&c),
         camera: c.sim.camera(),

@@ -47,8 +47,48 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
 pub fn load_config(path: &std::path::Path) -> Result<Config, CliError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| CliError::bad(format!("cannot read config file '{}': {e}", path.display())))?;
-    Config::from_toml(&text)
-        .map_err(|e| CliError::bad(format!("config file '{}': {e}", path.display())))
+    let mut config = Config::from_toml(&text)
+        .map_err(|e| CliError::bad(format!("config file '{}': {e}", path.display())))?;
+    if config.sim.calibration.is_some() && config.sim.camera_model.is_some() {
+        return Err(CliError::bad(format!(
+            "config file '{}': sim.calibration and sim.camera_model both give the camera",
+            path.display()
+        )));
+    }
+    resolve_calibration(&mut config, path.parent())?;
+    Ok(config)
+}
+
+/// Reads `sim.calibration` (relative to `base`, the TOML file's folder) into
+/// `sim.camera_model`, unless a model is already there.
+pub fn resolve_calibration(
+    config: &mut Config,
+    base: Option<&std::path::Path>,
+) -> Result<(), CliError> {
+    let (Some(file), None) = (&config.sim.calibration, &config.sim.camera_model) else {
+        return Ok(());
+    };
+    let path = match base {
+        Some(base) if file.is_relative() => base.join(file),
+        _ => file.clone(),
+    };
+    let cal = crate::calibration::load(&path, None).map_err(|e| CliError::bad(e.to_string()))?;
+    config.sim.camera_model = Some(cal.camera);
+    config.sim.calibration = Some(path);
+    Ok(())
+}
+
+/// `--calibration FILE` over a configuration: its camera replaces the configuration's.
+pub fn apply_calibration(
+    config: &mut Config,
+    file: Option<&std::path::Path>,
+) -> Result<(), CliError> {
+    if let Some(file) = file {
+        config.sim.calibration = Some(file.to_path_buf());
+        config.sim.camera_model = None;
+        resolve_calibration(config, None)?;
+    }
+    Ok(())
 }
 
 /// The config file (if any), then the flags over it, validated.
@@ -58,6 +98,7 @@ pub fn build_config(args: &SimulateArgs) -> Result<Config, CliError> {
         None => Config::default(),
     };
     apply_flags(args, &mut config);
+    apply_calibration(&mut config, args.calibration.as_deref())?;
     config.validate()?;
     Ok(config)
 }
@@ -66,6 +107,7 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     if let Some(cam) = args.camera {
         c.sim.camera = cam.preset();
         c.sim.camera_model = None;
+        c.sim.calibration = None;
     }
     if let Some(n) = args.noise_px {
         c.sim.noise_px = n;

@@ -179,19 +179,28 @@ impl Bearings {
     }
 }
 
-/// The bearing model and the projection centre from --centre and --config.
+/// The bearing model and the projection centre from --centre, --config and --calibration.
 fn bearings(args: &TrackArgs, size: (u32, u32)) -> Result<(Bearings, [f64; 2]), CliError> {
-    let Some(path) = &args.config else {
-        let c = args.centre.ok_or_else(|| {
-            CliError::bad("--centre U0,V0 or --config FILE (a camera model) is required")
-        })?;
-        return Ok((Bearings::Centre(c), c));
+    let (path, cam) = match (&args.config, &args.calibration) {
+        (Some(path), _) => (path, crate::simulate::load_config(path)?.sim.camera()),
+        (None, Some(path)) => (
+            path,
+            crate::calibration::load(path, None)
+                .map_err(|e| CliError::bad(e.to_string()))?
+                .camera,
+        ),
+        (None, None) => {
+            let c = args.centre.ok_or_else(|| {
+                CliError::bad(
+                    "--centre U0,V0, --config FILE or --calibration FILE (a camera model) is required",
+                )
+            })?;
+            return Ok((Bearings::Centre(c), c));
+        }
     };
-    let config = crate::simulate::load_config(path)?;
-    let cam = config.sim.camera();
     if (cam.width, cam.height) != size {
         return Err(CliError::bad(format!(
-            "config file '{}': the camera's images are {}×{}, the folder's {}×{}",
+            "'{}': the camera's images are {}×{}, the folder's {}×{}",
             path.display(),
             cam.width,
             cam.height,

@@ -314,3 +314,116 @@ fn malformed_calibrations_are_refused_naming_the_key() {
         &["line 3", "column 'v'", "'NaN'"],
     );
 }
+
+/// `--calibration FILE` and `[sim] calibration = "FILE"` (relative to the TOML's folder) give
+/// the simulator the file's camera: the same run either way; a bad file is refused by the
+/// commands as by `omniservo camera`.
+#[test]
+fn the_commands_take_a_calibration_file() {
+    let yml = calibrations().join("opencv-omnidir/vmr_omnidir.yml");
+    let sim = |extra: &[&std::ffi::OsStr]| {
+        let o = bin()
+            .args(["simulate", "--start", "1,-6,20", "--json"])
+            .args(extra)
+            .output()
+            .unwrap();
+        let out = ok(&o);
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        v
+    };
+    let flag = sim(&["--calibration".as_ref(), yml.as_os_str()]);
+    let dir = tmp("cfg");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(&yml, dir.join("cam.yml")).unwrap();
+    std::fs::write(dir.join("robot.toml"), "[sim]\ncalibration = \"cam.yml\"\n").unwrap();
+    let toml = sim(&["--config".as_ref(), dir.join("robot.toml").as_os_str()]);
+    assert_eq!(flag["runs"], toml["runs"]);
+    assert_eq!(flag["runs"][0]["outcome"], "reached", "{flag}");
+    let preset = sim(&[]);
+    assert_ne!(flag["runs"][0]["final"], preset["runs"][0]["final"]);
+    assert!(
+        flag["config"]["sim"]["camera_model"]["xi"] == 1.1626668803623734,
+        "{flag}"
+    );
+    // Both a calibration and a full model in one TOML: refused.
+    let both = std::fs::read_to_string(repo().join("configs/vmr-camera.toml"))
+        .unwrap()
+        .replace(
+            "[sim.camera_model]",
+            "[sim]\ncalibration = \"cam.yml\"\n\n[sim.camera_model]",
+        );
+    std::fs::write(dir.join("both.toml"), both).unwrap();
+    refused(
+        &bin()
+            .args(["simulate", "--config"])
+            .arg(dir.join("both.toml"))
+            .output()
+            .unwrap(),
+        &["both.toml", "sim.calibration and sim.camera_model"],
+    );
+    // render with the calibration: its image size; two frames for track.
+    let frames = dir.join("frames");
+    let o = bin()
+        .args([
+            "render",
+            "--pose",
+            "0,-6,0",
+            "--pose",
+            "0.1,-5.9,1",
+            "--samples",
+            "1",
+        ])
+        .arg("--calibration")
+        .arg(&yml)
+        .arg("--out")
+        .arg(&frames)
+        .output()
+        .unwrap();
+    ok(&o);
+    let img = image::open(frames.join("frame_0000.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (1024, 768));
+    let tracked = bin()
+        .arg("track")
+        .arg(&frames)
+        .arg("--calibration")
+        .arg(&yml)
+        .arg("--json")
+        .output()
+        .unwrap();
+    ok(&tracked);
+    let bad = tmp("bad-cal.yml");
+    std::fs::write(&bad, "%YAML 1.2\n---\nimage_width: 10\n").unwrap();
+    for args in [
+        vec![
+            "simulate".as_ref(),
+            "--calibration".as_ref(),
+            bad.as_os_str(),
+        ],
+        vec![
+            "render".as_ref(),
+            "--pose".as_ref(),
+            "0,0,0".as_ref(),
+            "--calibration".as_ref(),
+            bad.as_os_str(),
+            "--out".as_ref(),
+            dir.as_os_str(),
+        ],
+        vec![
+            "track".as_ref(),
+            frames.as_os_str(),
+            "--calibration".as_ref(),
+            bad.as_os_str(),
+        ],
+    ] {
+        refused(
+            &bin().args(&args).output().unwrap(),
+            &["bad-cal.yml", "camera_matrix or K", "missing"],
+        );
+    }
+    let o = bin()
+        .args(["simulate", "--camera", "para", "--calibration"])
+        .arg(&yml)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}

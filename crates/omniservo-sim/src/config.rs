@@ -155,6 +155,10 @@ pub struct SimParams {
     pub camera: CameraPreset,
     /// A full camera model, overriding the preset.
     pub camera_model: Option<UnifiedCamera>,
+    /// A calibration file in another tool's format (OpenCV cv::omnidir YAML or XML, Kalibr),
+    /// relative to the TOML file's folder. The command line reads it into `camera_model`; a
+    /// library caller must do so itself (a configuration with only this is refused).
+    pub calibration: Option<std::path::PathBuf>,
     /// Camera centre above the floor, metres.
     pub camera_height: f64,
     /// Pixel noise σ per coordinate.
@@ -192,6 +196,7 @@ impl Default for SimParams {
             dt: 0.01,
             camera: CameraPreset::Hyper,
             camera_model: None,
+            calibration: None,
             camera_height: 1.0,
             noise_px: 0.0,
             points: 30,
@@ -347,12 +352,26 @@ impl Config {
     /// Parses TOML text, then validates it.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
         let config: Config = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
-        config.validate()?;
+        config.validate_values()?;
         Ok(config)
     }
 
     /// Checks every value a user may set; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        let s = &self.sim;
+        if let (Some(file), None) = (&s.calibration, &s.camera_model) {
+            return Err(sim_err(
+                "calibration",
+                file.display(),
+                "is read by the command line into sim.camera_model; load it before running",
+            ));
+        }
+        self.validate_values()
+    }
+
+    /// [`Config::validate`] but for an unread `sim.calibration`: what a file may say before
+    /// the calibration it names is loaded.
+    fn validate_values(&self) -> Result<(), ConfigError> {
         self.law.validate()?;
         self.robust.validate().map_err(ConfigError::Robust)?;
         let s = &self.sim;
