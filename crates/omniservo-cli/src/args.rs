@@ -347,6 +347,10 @@ pub struct EstimateArgs {
     /// Projection centre for pixel columns, U0,V0.
     #[arg(long, visible_alias = "center", value_name = "U0,V0", value_parser = parse_pair)]
     pub centre: Option<[f64; 2]>,
+    /// Pixel columns through this calibration file's camera model (see `omniservo camera`)
+    /// instead of about --centre.
+    #[arg(long, value_name = "FILE", conflicts_with = "centre")]
+    pub calibration: Option<PathBuf>,
     /// Estimator (msac is robust to wrong correspondences).
     #[arg(long, default_value = "msac")]
     pub estimator: EstimatorArg,

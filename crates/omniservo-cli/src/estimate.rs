@@ -27,9 +27,18 @@ struct Report {
 pub fn run(args: &EstimateArgs) -> Result<(), CliError> {
     let text = std::fs::read_to_string(&args.file)
         .map_err(|e| CliError::bad(format!("cannot read '{}': {e}", args.file.display())))?;
+    let camera = match &args.calibration {
+        Some(file) => Some(
+            crate::calibration::load(file, None)
+                .map_err(|e| CliError::bad(e.to_string()))?
+                .camera,
+        ),
+        None => None,
+    };
     let layout = Layout {
         degrees: args.degrees,
         centre: args.centre,
+        camera,
     };
     let triplets = parse(&text, layout)
         .map_err(|e| CliError::bad(format!("'{}': {e}", args.file.display())))?;

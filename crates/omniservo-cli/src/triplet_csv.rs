@@ -3,7 +3,8 @@
 //! Two layouts, told apart by the header (column order free, extra columns ignored):
 //! - bearings: `initial,current,target`, radians (or degrees with `--degrees`);
 //! - pixels: `u1,v1,u2,v2,u3,v3` (top-left pixel centre at (0, 0)) with a projection centre,
-//!   θ = atan2(u − u0, v − v0) in each image (image u along the robot's right, v forward).
+//!   θ = atan2(u − u0, v − v0) in each image (image u along the robot's right, v forward),
+//!   or through a camera model (distortion and mount included).
 
 use omniservo::{Bearing, BearingTriplet};
 use thiserror::Error;
@@ -19,8 +20,12 @@ pub enum CsvError {
         "header needs columns initial,current,target (bearings) or u1,v1,u2,v2,u3,v3 (pixels); got '{0}'"
     )]
     Header(String),
-    #[error("pixel columns need a projection centre (--centre U0,V0)")]
+    #[error(
+        "pixel columns need a projection centre (--centre U0,V0) or a camera (--calibration FILE)"
+    )]
     NoCentre,
+    #[error("line {line}: pixel ({u}, {v}) sees nothing through the camera model")]
+    Unseen { line: u64, u: f64, v: f64 },
     #[error("line {line}, column '{column}': '{value}' is not a finite number")]
     Value {
         line: u64,
@@ -34,6 +39,8 @@ pub enum CsvError {
 pub struct Layout {
     pub degrees: bool,
     pub centre: Option<[f64; 2]>,
+    /// Pixels through this model rather than about `centre`.
+    pub camera: Option<omniservo::UnifiedCamera>,
 }
 
 const BEARINGS: [&str; 3] = ["initial", "current", "target"];
@@ -64,7 +71,7 @@ pub fn parse(text: &str, layout: Layout) -> Result<Vec<BearingTriplet>, CsvError
             ))
         }
     };
-    if pixels && layout.centre.is_none() {
+    if pixels && layout.centre.is_none() && layout.camera.is_none() {
         return Err(CsvError::NoCentre);
     }
     let mut out = Vec::new();
@@ -85,21 +92,36 @@ pub fn parse(text: &str, layout: Layout) -> Result<Vec<BearingTriplet>, CsvError
                 })?;
             values.push(v);
         }
-        out.push(to_triplet(&values, pixels, layout));
+        out.push(to_triplet(&values, pixels, layout, line)?);
     }
     Ok(out)
 }
 
-fn to_triplet(v: &[f64], pixels: bool, layout: Layout) -> BearingTriplet {
-    let b = if pixels {
-        let [u0, v0] = layout.centre.unwrap_or([0.0, 0.0]);
-        [0, 1, 2].map(|k| Bearing::new((v[2 * k] - u0).atan2(v[2 * k + 1] - v0)))
-    } else if layout.degrees {
-        [0, 1, 2].map(|k| Bearing::new(v[k].to_radians()))
-    } else {
-        [0, 1, 2].map(|k| Bearing::new(v[k]))
-    };
-    BearingTriplet::new(b[0], b[1], b[2])
+fn to_triplet(
+    v: &[f64],
+    pixels: bool,
+    layout: Layout,
+    line: u64,
+) -> Result<BearingTriplet, CsvError> {
+    let b =
+        if let (true, Some(camera)) = (pixels, &layout.camera) {
+            let p = camera.projector();
+            let mut b = [Bearing::default(); 3];
+            for (k, b) in b.iter_mut().enumerate() {
+                let (u, v) = (v[2 * k], v[2 * k + 1]);
+                *b = Bearing::from_pixel(&p, &nalgebra::Point2::new(u, v))
+                    .ok_or(CsvError::Unseen { line, u, v })?;
+            }
+            b
+        } else if pixels {
+            let [u0, v0] = layout.centre.unwrap_or([0.0, 0.0]);
+            [0, 1, 2].map(|k| Bearing::new((v[2 * k] - u0).atan2(v[2 * k + 1] - v0)))
+        } else if layout.degrees {
+            [0, 1, 2].map(|k| Bearing::new(v[k].to_radians()))
+        } else {
+            [0, 1, 2].map(|k| Bearing::new(v[k]))
+        };
+    Ok(BearingTriplet::new(b[0], b[1], b[2]))
 }
 
 fn malformed(e: &csv::Error) -> CsvError {
@@ -124,6 +146,7 @@ mod tests {
     const RAD: Layout = Layout {
         degrees: false,
         centre: None,
+        camera: None,
     };
 
     #[test]
@@ -133,12 +156,14 @@ mod tests {
         let deg = Layout {
             degrees: true,
             centre: None,
+            camera: None,
         };
         let t = parse("target,current,initial\n90,0,-90\n", deg).unwrap();
         assert!((t[0].initial.radians() + std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         let px = Layout {
             degrees: false,
             centre: Some([512.0, 384.0]),
+            camera: None,
         };
         let t = parse("u1,v1,u2,v2,u3,v3\n612,384,512,484,512,284\n", px).unwrap();
         assert!((t[0].initial.radians() - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
@@ -178,7 +203,7 @@ mod tests {
         #[test]
         fn arbitrary_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..300)) {
             let text = String::from_utf8_lossy(&bytes);
-            let layout = Layout { degrees: false, centre: Some([1.0, 2.0]) };
+            let layout = Layout { degrees: false, centre: Some([1.0, 2.0]), camera: None };
             if let Ok(t) = parse(&text, layout) {
                 prop_assert!(t.iter().all(|x| x.is_finite()));
             }

@@ -427,3 +427,95 @@ fn the_commands_take_a_calibration_file() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// `estimate --calibration FILE` with pixel columns: bearings through the file's model. Pixels
+/// made by the model itself (`camera --rays`) give the tensor of the exact bearings.
+#[test]
+fn estimate_takes_pixels_through_a_calibration() {
+    use omniservo::{Bearing, Pose2};
+    let yml = calibrations().join("opencv-omnidir/vmr_omnidir.yml");
+    let poses = [
+        Pose2::from_degrees(5.0, -10.0, 35.0),
+        Pose2::from_degrees(3.0, -6.0, 20.0),
+        Pose2::ORIGIN,
+    ];
+    // Points around the cameras, 0.4 m below to 1.5 m above the lens.
+    let points: Vec<(nalgebra::Point2<f64>, f64)> = (0..40)
+        .map(|k| {
+            let a = f64::from(k) * 2.399_963;
+            let r = 6.0 + f64::from(k % 7) * 2.0;
+            (
+                nalgebra::Point2::new(r * a.cos(), r * a.sin() - 7.0),
+                -0.4 + 0.05 * f64::from(k % 39),
+            )
+        })
+        .collect();
+    let mut rays = String::from("x,y,z\n");
+    let mut bearings = String::from("initial,current,target\n");
+    for (p, dz) in &points {
+        let mut row = Vec::new();
+        for pose in &poses {
+            let l = pose.to_local(p);
+            rays += &format!("{},{},{}\n", l.x, l.y, dz);
+            row.push(Bearing::of_point(pose, p).radians().to_string());
+        }
+        bearings += &(row.join(",") + "\n");
+    }
+    let (ray_csv, bearing_csv) = (tmp("est-rays.csv"), tmp("est-bearings.csv"));
+    std::fs::write(&ray_csv, rays).unwrap();
+    std::fs::write(&bearing_csv, bearings).unwrap();
+    let px = ok(&camera(&[
+        yml.as_os_str(),
+        "--rays".as_ref(),
+        ray_csv.as_os_str(),
+    ]));
+    let uv: Vec<String> = px
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            assert!(!f[3].is_empty(), "a ray not seen: {l}");
+            format!("{},{}", f[3], f[4])
+        })
+        .collect();
+    let mut pixels = String::from("u1,v1,u2,v2,u3,v3\n");
+    for t in uv.chunks(3) {
+        pixels += &(t.join(",") + "\n");
+    }
+    let pixel_csv = tmp("est-pixels.csv");
+    std::fs::write(&pixel_csv, pixels).unwrap();
+    let estimate = |args: &[&std::ffi::OsStr]| -> Vec<f64> {
+        let o = bin()
+            .arg("estimate")
+            .args(args)
+            .args(["--estimator", "linear", "--json"])
+            .output()
+            .unwrap();
+        let v: serde_json::Value = serde_json::from_str(&ok(&o)).unwrap();
+        v["normalized"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let from_pixels = estimate(&[
+        pixel_csv.as_os_str(),
+        "--calibration".as_ref(),
+        yml.as_os_str(),
+    ]);
+    let exact = estimate(&[bearing_csv.as_os_str()]);
+    for (a, b) in from_pixels.iter().zip(&exact) {
+        assert!((a - b).abs() < 1e-9, "{from_pixels:?} vs {exact:?}");
+    }
+    // A pixel the model does not map (ξ > 1: nothing 5000 px out) names its line.
+    std::fs::write(&pixel_csv, "u1,v1,u2,v2,u3,v3\n500,380,510,390,-5000,384\n").unwrap();
+    let o = bin()
+        .args(["estimate"])
+        .arg(&pixel_csv)
+        .arg("--calibration")
+        .arg(&yml)
+        .output()
+        .unwrap();
+    refused(&o, &["line 2", "(-5000, 384)", "sees nothing"]);
+}
