@@ -211,7 +211,9 @@ impl Face {
 const CONE_MARGIN: f64 = 0.01;
 
 /// Entry distance and face of a ray into a box (slab test), if it enters in front of the
-/// centre and before `limit`.
+/// centre and before `limit`. The slab test of `room::enter_box` on bounds relative to the
+/// centre, parallel rays as ±∞ instead of a branch; kept apart on purpose: `Room3::cast` is
+/// the reference this file is tested against.
 fn enter(lo: &[f64; 3], hi: &[f64; 3], inv: &[f64; 3], limit: f64) -> Option<(f64, u32)> {
     let (mut t0, mut t1, mut face) = (f64::NEG_INFINITY, limit, 0);
     for k in 0..3 {
