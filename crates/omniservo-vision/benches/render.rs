@@ -22,6 +22,15 @@ fn render_1024x768_hyper(bencher: divan::Bencher) {
     bencher.bench(|| r.render(divan::black_box(&Pose2::from_degrees(5.0, -5.0, 45.0))));
 }
 
+/// The same frame at 2×2 rays across edges: what `--measure images` renders each period
+/// (`sim.render_samples = 2`).
+#[divan::bench(sample_count = 10)]
+fn render_1024x768_hyper_2x2(bencher: divan::Bencher) {
+    let mut r = room_renderer();
+    r.samples = 2;
+    bencher.bench(|| r.render(divan::black_box(&Pose2::from_degrees(5.0, -5.0, 45.0))));
+}
+
 /// Tracking 100 corners between two 1024×768 frames (pyramids built once), one thread.
 #[divan::bench(sample_count = 20)]
 fn track_100_corners(bencher: divan::Bencher) {

@@ -18,8 +18,29 @@ pub(crate) struct Caster {
     walls: [(f64, f64); 3],
     /// Each box's (min, max) corners relative to the centre.
     boxes: Vec<([f64; 3], [f64; 3])>,
-    /// Each box's bounding sphere: centre relative to the camera centre, radius.
-    spheres: Vec<([f64; 3], f64)>,
+    /// Each box's bounding sphere as seen from the camera centre.
+    spheres: Vec<Sphere>,
+}
+
+/// A bounding sphere seen from the camera centre: the unit direction to its centre and the
+/// sine and cosine of its angular radius (widened by [`CONE_MARGIN`]; sin ≥ 1 when the camera
+/// is inside it).
+struct Sphere {
+    dir: Vector3<f64>,
+    sin: f64,
+    cos: f64,
+}
+
+impl Sphere {
+    fn new(centre: Vector3<f64>, radius: f64) -> Self {
+        let dist = centre.norm();
+        let sin = radius / dist + CONE_MARGIN;
+        Self {
+            dir: centre / dist,
+            sin,
+            cos: (1.0 - sin * sin).max(0.0).sqrt(),
+        }
+    }
 }
 
 impl Caster {
@@ -46,10 +67,8 @@ impl Caster {
                 .boxes
                 .iter()
                 .map(|s| {
-                    (
-                        rel(&nalgebra::center(&s.min, &s.max)),
-                        0.5 * (s.max - s.min).norm(),
-                    )
+                    let c: [f64; 3] = rel(&nalgebra::center(&s.min, &s.max));
+                    Sphere::new(Vector3::from(c), 0.5 * (s.max - s.min).norm())
                 })
                 .collect(),
         }
@@ -114,7 +133,6 @@ impl Caster {
         Face {
             surface,
             axis,
-            plane,
             plane_cells: texture::in_cells((plane, 0.0)).0,
         }
     }
@@ -122,12 +140,8 @@ impl Caster {
     /// [`Caster::look`] for a world direction known to meet `face` first: its plane alone.
     /// A cell among `known` (cells already looked at) takes its gray without hashing.
     pub(crate) fn look_on(&self, face: &Face, d: &[f64; 3], known: &Quad) -> Option<(f64, u64)> {
-        let t = face.plane / d[face.axis];
-        if !(t > 1e-9 && t.is_finite()) {
-            return None;
-        }
-        let cell = texture::cell_at(face.surface, self.uv(face.axis, d, t));
-        Some(face.shade(cell, known))
+        let x = self.on_face(face, d)?;
+        Some(face.shade(texture::cell_in_cells(face.surface, x), known))
     }
 
     /// Where a world direction meets `face`'s plane, in texture cells ([`texture::in_cells`]):
@@ -142,29 +156,24 @@ impl Caster {
         })
     }
 
-    /// Whether no box but `except` can be seen within the cone of four robot-frame rays
+    /// The boxes (bit k for box k) that may be seen within the cone of four robot-frame rays
     /// (a block's corners), widened by a margin for the mirror's curvature between them:
-    /// within it, rays that meet one surface at the corners meet it everywhere (walls and a
-    /// box's faces are convex).
-    pub(crate) fn clear(&self, rays: &[Vector3<f64>; 4], except: Option<usize>) -> bool {
+    /// where no box but a face's own is in it, rays that meet that face at the corners meet it
+    /// everywhere (walls and a box's faces are convex).
+    pub(crate) fn boxes_in_cone(&self, rays: &[Vector3<f64>; 4]) -> u64 {
         let d = rays.map(|r| Vector3::from(self.world(&r)).normalize());
         let axis = (d[0] + d[1] + d[2] + d[3]).normalize();
         let cos_half = d.iter().map(|r| r.dot(&axis)).fold(1.0, f64::min);
         let sin_half = (1.0 - cos_half * cos_half).max(0.0).sqrt();
-        self.spheres.iter().enumerate().all(|(k, (c, r))| {
-            if Some(k) == except {
-                return true;
-            }
-            let c = Vector3::from(*c);
-            let dist = c.norm();
-            let sin_s = r / dist + CONE_MARGIN;
-            // Clear iff the angle from the axis to the sphere's centre is at least the cone's
-            // half angle plus the sphere's angular radius: cos(angle) ≤ cos(half + s).
-            sin_s < 1.0 && {
-                let cos_s = (1.0 - sin_s * sin_s).sqrt();
-                c.dot(&axis) / dist <= cos_half * cos_s - sin_half * sin_s
-            }
-        })
+        self.spheres
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| {
+                // Seen iff the angle from the axis to the sphere's centre is less than the
+                // cone's half angle plus the sphere's angular radius: cos(angle) > cos(half + s).
+                s.sin >= 1.0 || s.dir.dot(&axis) > cos_half * s.cos - sin_half * s.sin
+            })
+            .fold(0, |mask, (k, _)| mask | 1 << k)
     }
 
     /// The texture at distance `t` along world direction `d`, on a face perpendicular to `axis`.
@@ -188,7 +197,6 @@ impl Caster {
 pub(crate) struct Face {
     pub(crate) surface: u32,
     axis: usize,
-    plane: f64,
     /// The plane's offset in texture cells.
     plane_cells: f64,
 }

@@ -225,10 +225,10 @@ impl Renderer {
         let one = one_surface(quad);
         let (clear, surface) = match rays {
             [Some(a), Some(b), Some(c), Some(d)] => {
-                let rays = [a, b, c, d];
-                let own_box = one.and_then(texture::box_of);
-                let surface = one.filter(|_| caster.clear(&rays, own_box));
-                (surface.is_some() || caster.clear(&rays, None), surface)
+                let seen = caster.boxes_in_cone(&[a, b, c, d]);
+                let own = one.and_then(texture::box_of).map_or(0, |k| 1 << k);
+                let surface = one.filter(|_| seen & !own == 0);
+                (surface.is_some() || seen == 0, surface)
             }
             _ => (false, None),
         };

@@ -10,7 +10,9 @@ pub struct RayTable {
     pub camera: UnifiedCamera,
     /// The camera ready for the rays between corners at the mirror's rim.
     pub projector: Projector,
-    rays: Vec<Option<Vector3<f64>>>,
+    /// x is NaN where unlit: 24 bytes a corner instead of an `Option`'s 32 (a frame reads
+    /// the table, 19 MB at 1024×768, from memory).
+    rays: Vec<[f64; 3]>,
     /// Pixels none of whose sub-samples can be lit (all corners and the centre unlit, and
     /// the centre farther than two pixels from any lit corner's pixel).
     dark: Vec<bool>,
@@ -28,12 +30,14 @@ impl RayTable {
         let (w, h) = (model.width, model.height);
         let projector = model.projector();
         let camera = &projector;
-        let rays: Vec<Option<Vector3<f64>>> = (0..=h)
+        let rays: Vec<[f64; 3]> = (0..=h)
             .into_par_iter()
             .flat_map_iter(|v| {
                 (0..=w).map(move |u| {
                     let px = Point2::new(f64::from(u) - 0.5, f64::from(v) - 0.5);
-                    camera.unproject(&px).map(|r| r.into_inner())
+                    camera
+                        .unproject(&px)
+                        .map_or([f64::NAN; 3], |r| [r.x, r.y, r.z])
                 })
             })
             .collect();
@@ -41,7 +45,7 @@ impl RayTable {
         let lit = |u: i64, v: i64| {
             (0..=w as i64).contains(&u)
                 && (0..=h as i64).contains(&v)
-                && rays[v as usize * stride + u as usize].is_some()
+                && !rays[v as usize * stride + u as usize][0].is_nan()
         };
         // A pixel is dark when no corner within two pixels is lit: the mirror's rim is smooth
         // at that scale, so no sub-sample of it can be.
@@ -89,7 +93,8 @@ impl RayTable {
 
     /// The ray through corner (u − ½, v − ½).
     pub fn ray(&self, u: u32, v: u32) -> Option<Vector3<f64>> {
-        self.rays[v as usize * (self.camera.width + 1) as usize + u as usize]
+        let r = self.rays[v as usize * (self.camera.width + 1) as usize + u as usize];
+        (!r[0].is_nan()).then(|| Vector3::from(r))
     }
 
     /// The four corner rays of pixel (u, v) (top-left, top-right, bottom-left, bottom-right)
