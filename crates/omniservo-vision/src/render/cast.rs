@@ -159,8 +159,12 @@ impl Caster {
     /// The boxes (bit k for box k) that may be seen within the cone of four robot-frame rays
     /// (a block's corners), widened by a margin for the mirror's curvature between them:
     /// where no box but a face's own is in it, rays that meet that face at the corners meet it
-    /// everywhere (walls and a box's faces are convex).
+    /// everywhere (walls and a box's faces are convex). A room of more than 64 boxes has every
+    /// bit set: no shortcut, every ray cast through the whole room.
     pub(crate) fn boxes_in_cone(&self, rays: &[Vector3<f64>; 4]) -> u64 {
+        if self.spheres.len() > 64 {
+            return u64::MAX;
+        }
         let d = rays.map(|r| Vector3::from(self.world(&r)).normalize());
         let axis = (d[0] + d[1] + d[2] + d[3]).normalize();
         let cos_half = d.iter().map(|r| r.dot(&axis)).fold(1.0, f64::min);

@@ -226,7 +226,9 @@ impl Renderer {
         let (clear, surface) = match rays {
             [Some(a), Some(b), Some(c), Some(d)] => {
                 let seen = caster.boxes_in_cone(&[a, b, c, d]);
-                let own = one.and_then(texture::box_of).map_or(0, |k| 1 << k);
+                let own = one
+                    .and_then(texture::box_of)
+                    .map_or(0, |k| 1u64.checked_shl(k as u32).unwrap_or(0));
                 let surface = one.filter(|_| seen & !own == 0);
                 (surface.is_some() || seen == 0, surface)
             }
@@ -390,6 +392,33 @@ mod tests {
             };
             image::Luma([(255.0 * gray + 0.5) as u8])
         })
+    }
+
+    /// A room of 70 boxes (more than the shortcut's mask holds): the reference image still.
+    #[test]
+    fn a_room_of_many_boxes_renders_the_reference_image() {
+        let mut room = Room3::default();
+        for k in 0..65 {
+            let x = -11.0 + 0.3 * f64::from(k);
+            room.boxes.push(Slab {
+                min: nalgebra::Point3::new(x, 6.0, 0.0),
+                max: nalgebra::Point3::new(x + 0.1, 6.2, 0.5 + 0.02 * f64::from(k)),
+            });
+        }
+        let mut r = Renderer::new(RenderedScene {
+            room,
+            camera: CameraPreset::Hyper.camera(),
+            camera_height: 1.0,
+        });
+        r.samples = 2;
+        let pose = Pose2::from_degrees(1.3, -6.1, 21.0);
+        let (fast, slow) = (r.render(&pose), reference(&r, &pose));
+        let differ = fast
+            .pixels()
+            .zip(slow.pixels())
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(differ, 0);
     }
 
     /// The renderer's shortcuts (uniform 4×4 blocks, rays that meet one plane, boxes out of
