@@ -106,13 +106,11 @@ impl Renderer {
         };
         let mut sum = 0.0;
         for (k, (a, b)) in sub_samples(n).enumerate() {
+            // A pixel with an unlit corner is at the rim, whose sub-sample rays the table holds
+            // (every such pixel that is not dark).
             let ray = match (corners, rim) {
                 (Some(c), _) => Some(Vector3::from(bilinear(&c.map(|r| r.into()), a, b))),
-                (None, Some(rays)) => rays[k],
-                (None, None) => {
-                    let px = Point2::new(f64::from(u) + a - 0.5, f64::from(v) + b - 0.5);
-                    table.projector.unproject(&px).map(|r| r.into_inner())
-                }
+                (None, rays) => rays.and_then(|r| r[k]),
             };
             let seen = ray.and_then(|r| match clear {
                 true => caster.look_clear(&r),
@@ -394,6 +392,15 @@ mod tests {
         })
     }
 
+    /// How many pixels of the frame from `pose` differ from the reference image.
+    fn off_reference(r: &Renderer, pose: &Pose2) -> usize {
+        let (fast, slow) = (r.render(pose), reference(r, pose));
+        fast.pixels()
+            .zip(slow.pixels())
+            .filter(|(a, b)| a != b)
+            .count()
+    }
+
     /// A room of 70 boxes (more than the shortcut's mask holds): the reference image still.
     #[test]
     fn a_room_of_many_boxes_renders_the_reference_image() {
@@ -411,14 +418,7 @@ mod tests {
             camera_height: 1.0,
         });
         r.samples = 2;
-        let pose = Pose2::from_degrees(1.3, -6.1, 21.0);
-        let (fast, slow) = (r.render(&pose), reference(&r, &pose));
-        let differ = fast
-            .pixels()
-            .zip(slow.pixels())
-            .filter(|(a, b)| a != b)
-            .count();
-        assert_eq!(differ, 0);
+        assert_eq!(off_reference(&r, &Pose2::from_degrees(1.3, -6.1, 21.0)), 0);
     }
 
     /// The renderer's shortcuts (uniform 4×4 blocks, rays that meet one plane, boxes out of
@@ -438,12 +438,7 @@ mod tests {
                     Pose2::from_degrees(1.3, -6.1, 21.0),
                     Pose2::from_degrees(-4.2, -9.7, 133.0),
                 ] {
-                    let (fast, slow) = (r.render(&pose), reference(&r, &pose));
-                    let differ = fast
-                        .pixels()
-                        .zip(slow.pixels())
-                        .filter(|(a, b)| a != b)
-                        .count();
+                    let differ = off_reference(&r, &pose);
                     assert!(
                         differ == 0,
                         "{preset:?} {samples} {pose:?}: {differ} pixels differ"

@@ -1,5 +1,4 @@
 use nalgebra::{Point2, Vector3};
-use omniservo::camera::Projector;
 use omniservo::{CameraModel, UnifiedCamera};
 use rayon::prelude::*;
 
@@ -8,8 +7,6 @@ use rayon::prelude::*;
 #[derive(Debug, Clone)]
 pub struct RayTable {
     pub camera: UnifiedCamera,
-    /// The camera ready for the rays between corners at the mirror's rim.
-    pub projector: Projector,
     /// x is NaN where unlit: 24 bytes a corner instead of an `Option`'s 32 (a frame reads
     /// the table, 19 MB at 1024×768, from memory).
     rays: Vec<[f64; 3]>,
@@ -29,13 +26,12 @@ impl RayTable {
     pub fn new(model: &UnifiedCamera, samples: u32) -> Self {
         let (w, h) = (model.width, model.height);
         let projector = model.projector();
-        let camera = &projector;
         let rays: Vec<[f64; 3]> = (0..=h)
             .into_par_iter()
             .flat_map_iter(|v| {
                 (0..=w).map(move |u| {
                     let px = Point2::new(f64::from(u) - 0.5, f64::from(v) - 0.5);
-                    camera
+                    projector
                         .unproject(&px)
                         .map_or([f64::NAN; 3], |r| [r.x, r.y, r.z])
                 })
@@ -75,7 +71,6 @@ impl RayTable {
             .collect();
         Self {
             camera: *model,
-            projector,
             rays,
             dark,
             samples,
