@@ -37,6 +37,7 @@ fn solve_svd(triplets: &[BearingTriplet]) -> (Estimate, Square<8>) {
 /// [`solve`] from the eigenbasis of the last system (`warm`), updated: the normal equations
 /// where they can be trusted, else the SVD.
 pub(super) fn solve_warm(triplets: &[BearingTriplet], warm: &mut Option<Square<8>>) -> Estimate {
-    let rows: Vec<[f64; 8]> = triplets.iter().map(BearingTriplet::kron_row).collect();
-    normal::solve_warm(&rows, warm, |x| Tensor1D(*x), || solve_svd(triplets))
+    normal::with_rows(triplets, BearingTriplet::kron_row, |rows| {
+        normal::solve_warm(rows, warm, |x| Tensor1D(*x), || solve_svd(triplets))
+    })
 }

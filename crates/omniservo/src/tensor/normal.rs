@@ -11,6 +11,15 @@ use super::Tensor1D;
 /// eigenvalues then carry ≥ 8 of the SVD's digits (relative error ε / gap²).
 pub(super) const TRUSTED_GAP: f64 = 1e-4;
 
+/// Relative change of each eigenvalue that the off-diagonal elements left may still make:
+/// singular values to 5e-11, far inside what the SVD reference is tested against (1e-8).
+/// From a warm basis one sweep reaches it (the elements left are of order δ², δ ≈ 1e-3).
+const RELATIVE: f64 = 1e-10;
+
+/// Error of the smallest eigenvalue's vector up to which first-order perturbation stands in
+/// for the rotations of its row: the tensor to 1e-11, against 1e-9 promised.
+const FIRST_ORDER: f64 = 1e-11;
+
 /// Jacobi sweeps at most; from a warm basis 2–3 suffice, from scratch 5–7.
 const MAX_SWEEPS: usize = 10;
 
@@ -32,15 +41,13 @@ pub(super) fn smallest_right_singular<const N: usize>(
     let gram = gram(rows);
     // M' = Vᵀ M V: nearly diagonal when V is the last system's eigenbasis.
     let rotated = product(&transpose(basis), &product(&gram, basis));
-    let (values, w) = jacobi_eigen(rotated)?;
-    let basis = product(basis, &w);
+    let (values, basis, x) = jacobi_eigen_from(rotated, transpose(basis))?;
     let mut order: [usize; N] = std::array::from_fn(|k| k);
     order.sort_unstable_by(|&i, &j| values[i].total_cmp(&values[j]));
     let (largest, second) = (values[order[N - 1]], values[order[1]]);
     if !(largest > 0.0 && second >= TRUSTED_GAP * TRUSTED_GAP * largest) {
         return None;
     }
-    let x: [f64; N] = std::array::from_fn(|k| basis[k][order[0]]);
     // ‖A x‖ from the rows: no cancellation, unlike xᵀ AᵀA x.
     let smallest = rows.iter().map(|r| dot(r, &x).powi(2)).sum::<f64>().sqrt();
     let conditioning = Conditioning {
@@ -77,17 +84,29 @@ pub(super) fn solve_warm<const N: usize>(
     estimate
 }
 
-/// AᵀA of the rows (whole rows at a time, which vectorizes better than a triangle).
+/// `f` of the rows `row` makes of `items`, kept on the stack for the loop's usual sizes (no
+/// allocation per estimate, no storage initialized twice).
+pub(super) fn with_rows<T, const N: usize, R>(
+    items: &[T],
+    row: impl Fn(&T) -> [f64; N],
+    f: impl FnOnce(&[[f64; N]]) -> R,
+) -> R {
+    let mut rows = smallvec::SmallVec::<[[f64; N]; 64]>::new();
+    rows.extend(items.iter().map(row));
+    f(&rows)
+}
+
+/// AᵀA of the rows: the upper triangle accumulated (it stays in registers), then mirrored.
 fn gram<const N: usize>(rows: &[[f64; N]]) -> Square<N> {
     let mut m = [[0.0; N]; N];
     for r in rows {
-        for (mi, ri) in m.iter_mut().zip(r) {
-            for (mij, rj) in mi.iter_mut().zip(r) {
-                *mij += ri * rj;
+        for i in 0..N {
+            for j in i..N {
+                m[i][j] += r[i] * r[j];
             }
         }
     }
-    m
+    std::array::from_fn(|i| std::array::from_fn(|j| m[i.min(j)][i.max(j)]))
 }
 
 fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
@@ -102,14 +121,84 @@ fn product<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
     std::array::from_fn(|i| std::array::from_fn(|j| (0..N).map(|k| a[i][k] * b[k][j]).sum()))
 }
 
-/// Eigenvalues and eigenvectors (columns) of a symmetric matrix by Jacobi rotations, in
-/// rounds of disjoint pairs (round-robin order: the rotations of a round do not wait on each
-/// other): accurate to ε‖M‖, and quadratically convergent from a nearly diagonal start, which
-/// is what a warm basis gives. Hand-written: nalgebra's fixed-size solver (tridiagonal form,
+/// Eigenvalues, eigenvectors (columns) and the smallest eigenvalue's vector of a symmetric
+/// matrix by Jacobi rotations, in rounds of disjoint pairs (round-robin order: the rotations
+/// of a round do not wait on each other): eigenvalues to [`RELATIVE`] (or ε‖M‖), the
+/// smallest one's vector to 1e-12; quadratically convergent from a nearly diagonal start,
+/// which is what a warm basis gives. Hand-written: nalgebra's fixed-size solver (tridiagonal form,
 /// then QR) cannot start from a known basis. `None` if it does not converge.
-pub(super) fn jacobi_eigen<const N: usize>(mut a: Square<N>) -> Option<([f64; N], Square<N>)> {
+#[cfg(test)]
+pub(super) fn jacobi_eigen<const N: usize>(
+    a: Square<N>,
+) -> Option<([f64; N], Square<N>, [f64; N])> {
+    jacobi_eigen_from(a, identity())
+}
+
+/// The vector of the smallest eigenvalue (diagonal `p0`) once the others have settled, from
+/// V's rows `v`. Where its row's elements are small against their diagonal gaps (ratio r ≤
+/// 1e-6, a warm start's case), first-order perturbation gives it to r² ≤ 1e-12 without a
+/// rotation; else the rotations of its own row, until they move it by < 1e-15 (at most three
+/// rounds): once that row is zero, it is an eigenvector exactly.
+fn smallest_vector<const N: usize>(
+    a: &mut Square<N>,
+    v: &mut Square<N>,
+    p0: usize,
+    tiny: f64,
+) -> [f64; N] {
+    let ratio = |a: &Square<N>, q: usize| {
+        if q == p0 {
+            0.0
+        } else {
+            a[p0][q] / (a[p0][p0] - a[q][q])
+        }
+    };
+    // The first-order vector's error: r² from its own row, r κ from the other rows'
+    // elements left (κ: their sum over the gap to the smallest eigenvalue).
+    let r = (0..N).map(|q| ratio(a, q).abs()).fold(0.0, f64::max);
+    let kappa = (0..N)
+        .filter(|&q| q != p0)
+        .map(|q| {
+            let coupling: f64 = (0..N)
+                .filter(|&k| k != q && k != p0)
+                .map(|k| a[q][k].abs())
+                .sum();
+            coupling / (a[q][q] - a[p0][p0]).abs()
+        })
+        .fold(0.0, f64::max);
+    if r * (r + kappa) <= FIRST_ORDER {
+        let mut x = v[p0];
+        for (q, vq) in v.iter().enumerate() {
+            let c = ratio(a, q);
+            for (xk, vqk) in x.iter_mut().zip(vq) {
+                *xk += c * vqk;
+            }
+        }
+        let norm = dot(&x, &x).sqrt();
+        return x.map(|xk| xk / norm);
+    }
+    for _ in 0..3 {
+        if (0..N).all(|q| ratio(a, q).abs() <= 1e-15) {
+            break;
+        }
+        for q in 0..N {
+            if ratio(a, q).abs() > 1e-15 {
+                rotate(a, v, (p0.min(q), p0.max(q)), tiny);
+            }
+        }
+    }
+    v[p0]
+}
+
+/// [`jacobi_eigen`] of Vᵀ M V given `v0` = Vᵀ: the eigenvalues, the eigenvectors of M itself
+/// (columns; the rotations accumulated straight into V's rows), and the smallest eigenvalue's
+/// vector to ~1e-12 (see [`smallest_vector`]). Sweeps stop once every eigenvalue but the
+/// smallest is within ε‖M‖ or [`RELATIVE`].
+fn jacobi_eigen_from<const N: usize>(
+    mut a: Square<N>,
+    v0: Square<N>,
+) -> Option<([f64; N], Square<N>, [f64; N])> {
     // Rows of `v` are the eigenvectors while rotating.
-    let mut v = identity::<N>();
+    let mut v = v0;
     let scale: f64 = (0..N).map(|k| a[k][k].abs()).sum();
     if !scale.is_finite() {
         return None;
@@ -120,23 +209,10 @@ pub(super) fn jacobi_eigen<const N: usize>(mut a: Square<N>) -> Option<([f64; N]
         if !a.iter().flatten().all(|x| x.is_finite()) {
             return None;
         }
-        if eigenvalues_settled(&a, tiny) {
-            // What is left moves the eigenvalues by < ε‖M‖; the smallest one's vector is
-            // polished by the rotations of its own row alone.
-            let p0 = (0..N).min_by(|&i, &j| a[i][i].total_cmp(&a[j][j]))?;
-            // Until its vector moves by < 1e-15 (element over the diagonal gap), at most 3.
-            let coupled = |a: &Square<N>| {
-                (0..N).any(|q| q != p0 && a[p0][q].abs() > 1e-15 * (a[q][q] - a[p0][p0]).abs())
-            };
-            for _ in 0..3 {
-                if !coupled(&a) {
-                    break;
-                }
-                for q in (0..N).filter(|&q| q != p0) {
-                    rotate(&mut a, &mut v, (p0.min(q), p0.max(q)), tiny);
-                }
-            }
-            return Some((std::array::from_fn(|k| a[k][k]), transpose(&v)));
+        let p0 = (0..N).min_by(|&i, &j| a[i][i].total_cmp(&a[j][j]))?;
+        if eigenvalues_settled(&a, tiny, p0) {
+            let smallest = smallest_vector(&mut a, &mut v, p0, tiny);
+            return Some((std::array::from_fn(|k| a[k][k]), transpose(&v), smallest));
         }
         for round in 0..rounds {
             for (p, q) in round_robin::<N>(round) {
@@ -147,13 +223,21 @@ pub(super) fn jacobi_eigen<const N: usize>(mut a: Square<N>) -> Option<([f64; N]
     None
 }
 
-/// Whether every off-diagonal element moves the eigenvalues by less than ε‖M‖ (`tiny`):
-/// a_pq² ≤ tiny · |a_pp − a_qq| (its second-order effect), or a_pq ≤ tiny.
-fn eigenvalues_settled<const N: usize>(a: &Square<N>, tiny: f64) -> bool {
+/// Whether every off-diagonal element moves the eigenvalues by less than ε‖M‖ (`tiny`) or
+/// by less than [`RELATIVE`] of each (a_pq² against the diagonal gap, its second-order
+/// effect). The smallest eigenvalue, which nothing reads, is left out: its vector is polished
+/// afterwards.
+fn eigenvalues_settled<const N: usize>(a: &Square<N>, tiny: f64, smallest: usize) -> bool {
     (0..N).all(|p| {
         (p + 1..N).all(|q| {
             let e = a[p][q].abs();
-            e <= tiny || e * e <= tiny * (a[p][p] - a[q][q]).abs()
+            let (app, aqq) = (a[p][p].abs(), a[q][q].abs());
+            let size = match (p == smallest, q == smallest) {
+                (true, _) => aqq,
+                (_, true) => app,
+                _ => app.min(aqq),
+            };
+            e <= tiny || e * e <= tiny.max(RELATIVE * size) * (a[p][p] - a[q][q]).abs()
         })
     })
 }
@@ -245,22 +329,39 @@ mod tests {
         product(&q, &product(&d, &transpose(&q)))
     }
 
+    /// Whether two eigenvalue lists agree to what the solver promises: each to 1e-9 of
+    /// itself (five pairs at [`RELATIVE`] each, with margin), or 1e-12 of the largest.
+    fn eigenvalues_agree(got: &[f64], want: &[f64]) -> bool {
+        let (mut a, mut b) = (got.to_vec(), want.to_vec());
+        a.sort_by(f64::total_cmp);
+        b.sort_by(f64::total_cmp);
+        let largest = b[b.len() - 1];
+        a.iter()
+            .zip(&b)
+            .all(|(x, y)| (x - y).abs() <= 1e-9 * y.abs() + 1e-12 * largest)
+    }
+
+    /// ‖M x − λ x‖ for a unit x.
+    fn eigen_residual(m: &Square<6>, x: &[f64; 6], lambda: f64) -> f64 {
+        let mx: [f64; 6] = std::array::from_fn(|i| dot(&m[i], x));
+        mx.iter()
+            .zip(x)
+            .map(|(a, b)| (a - lambda * b).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
     #[test]
     fn jacobi_finds_known_eigenpairs() {
         let values = [4.0, 1e-3, 2.5, 7.0, 0.5, 3.0];
         let m = known(values);
-        let (got, vectors) = jacobi_eigen(m).unwrap();
-        let (mut a, mut b) = (got, values);
-        a.sort_by(f64::total_cmp);
-        b.sort_by(f64::total_cmp);
-        for (x, y) in a.iter().zip(&b) {
-            assert!((x - y).abs() < 1e-13, "{a:?} vs {b:?}");
-        }
-        let mv = product(&m, &vectors);
+        let (got, vectors, smallest) = jacobi_eigen(m).unwrap();
+        assert!(eigenvalues_agree(&got, &values), "{got:?} vs {values:?}");
+        // The smallest eigenvalue's vector exactly; the others to √RELATIVE.
+        assert!(eigen_residual(&m, &smallest, 1e-3) < 1e-12 * 7.0);
         for k in 0..6 {
-            for i in 0..6 {
-                assert!((mv[i][k] - vectors[i][k] * got[k]).abs() < 1e-13);
-            }
+            let column = std::array::from_fn(|i| vectors[i][k]);
+            assert!(eigen_residual(&m, &column, got[k]) < 1e-4 * 7.0, "{k}");
         }
         let gram = product(&transpose(&vectors), &vectors);
         for (i, row) in gram.iter().enumerate() {
@@ -310,29 +411,29 @@ mod tests {
                 nalgebra::SMatrix::<f64, 6, 6>::from_fn(|i, j| m[i][j]).symmetric_eigenvalues();
             let mut want: Vec<f64> = want.iter().copied().collect();
             want.sort_by(f64::total_cmp);
-            let (mut got, v) = jacobi_eigen(m).unwrap();
-            got.sort_by(f64::total_cmp);
-            for (a, b) in got.iter().zip(&want) {
-                assert!(
-                    (a - b).abs() < 1e-12 * want[5],
-                    "case {case}: {got:?} vs {want:?}"
-                );
-            }
+            let (got, v, x) = jacobi_eigen(m).unwrap();
+            assert!(
+                eigenvalues_agree(&got, &want),
+                "case {case}: {got:?} vs {want:?}"
+            );
+            let error = eigen_residual(&m, &x, want[0]) / (want[1] - want[0]);
+            assert!(error < 1e-10, "case {case}: {error}");
             // From that basis, for the rows slightly moved.
             let moved: Vec<[f64; 6]> = rows.iter().map(|r| r.map(|x| x + 1e-3 * next())).collect();
             let m2 = gram(&moved);
-            let (mut warm, _) = jacobi_eigen(product(&transpose(&v), &product(&m2, &v))).unwrap();
-            warm.sort_by(f64::total_cmp);
             let want2 =
                 nalgebra::SMatrix::<f64, 6, 6>::from_fn(|i, j| m2[i][j]).symmetric_eigenvalues();
             let mut want2: Vec<f64> = want2.iter().copied().collect();
             want2.sort_by(f64::total_cmp);
-            for (a, b) in warm.iter().zip(&want2) {
-                assert!(
-                    (a - b).abs() < 1e-12 * want2[5],
-                    "case {case} warm: {warm:?} vs {want2:?}"
-                );
-            }
+            let rotated = product(&transpose(&v), &product(&m2, &v));
+            let (warm, _, x) = jacobi_eigen_from(rotated, transpose(&v)).unwrap();
+            assert!(
+                eigenvalues_agree(&warm, &want2),
+                "case {case} warm: {warm:?} vs {want2:?}"
+            );
+            // The vector's error: its residual over the gap to the next eigenvalue.
+            let error = eigen_residual(&m2, &x, want2[0]) / (want2[1] - want2[0]);
+            assert!(error < 1e-10, "case {case}: {error}");
         }
     }
 
