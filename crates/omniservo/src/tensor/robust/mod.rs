@@ -5,6 +5,7 @@
 //! off for thousands of points, not for the ~100 triplets of a frame, and its inlier-count
 //! scoring has no truncated-quadratic cost or inlier refit; MSAC + LO is a few dozen lines.
 
+mod lanes;
 mod memory;
 mod minimal;
 mod residual;
@@ -13,9 +14,11 @@ mod sampler;
 pub use memory::InlierMemory;
 pub use residual::{angular_residual, PreparedTriplet};
 
+use super::calibrated::reduce;
 use super::estimate::Estimate;
 use super::{Tensor1D, TensorError};
 use crate::bearing::BearingTriplet;
+use lanes::Lanes;
 use minimal::{refit_normal, refit_weighted, solve_minimal};
 use sampler::SplitMix64;
 
@@ -102,73 +105,62 @@ impl RobustEstimate {
     }
 }
 
+/// The triplets prepared for scoring, one by one and four lanes at a time.
+struct Prepared {
+    triplets: Vec<PreparedTriplet>,
+    lanes: Lanes,
+}
+
+impl Prepared {
+    fn new(triplets: &[BearingTriplet]) -> Self {
+        let triplets: Vec<PreparedTriplet> = triplets.iter().map(PreparedTriplet::new).collect();
+        let lanes = Lanes::new(&triplets);
+        Self { triplets, lanes }
+    }
+}
+
 /// MSAC cost: Σ min(r², t²) over all triplets, and the inliers (r < t).
-fn score(t: &Tensor1D, data: &[PreparedTriplet], thr: f64) -> (f64, usize) {
-    score_below(t, data, thr, f64::INFINITY)
+fn score(t: &Tensor1D, lanes: &Lanes, thr: f64) -> (f64, usize) {
+    score_below(t, lanes, thr, f64::INFINITY)
 }
 
 /// [`score`], giving up (cost = ∞) as soon as the partial cost reaches `bound`: most sampled
-/// models are bad, and this skips most of their triplets.
-fn score_below(t: &Tensor1D, data: &[PreparedTriplet], thr: f64, bound: f64) -> (f64, usize) {
-    let thr2 = thr * thr;
-    let mut cost = 0.0;
-    let mut n = 0;
-    for d in data {
-        if cost >= bound {
-            return (f64::INFINITY, n);
-        }
-        let r2 = d.residual2(t);
-        if r2 < thr2 {
-            cost += r2;
-            n += 1;
-        } else {
-            cost += thr2;
-        }
-    }
-    (cost, n)
+/// models are bad, and this skips most of their triplets. Models are scored in calibrated
+/// coordinates (all MSAC draws and refits are calibrated).
+fn score_below(t: &Tensor1D, lanes: &Lanes, thr: f64, bound: f64) -> (f64, usize) {
+    lanes.score_below(&reduce(&t.0), thr, bound)
 }
 
-fn inliers_of(t: &Tensor1D, data: &[PreparedTriplet], thr: f64) -> Vec<usize> {
-    let thr2 = thr * thr;
-    (0..data.len())
-        .filter(|&i| data[i].residual2(t) < thr2)
-        .collect()
+fn inliers_of(t: &Tensor1D, lanes: &Lanes, thr: f64) -> Vec<usize> {
+    lanes.inliers(&reduce(&t.0), thr)
 }
 
 /// [`score`], and which triplets are inliers into `inlier`.
-fn classify(t: &Tensor1D, data: &[PreparedTriplet], thr: f64, inlier: &mut Vec<bool>) -> f64 {
-    let thr2 = thr * thr;
-    inlier.clear();
-    data.iter()
-        .map(|d| {
-            let r2 = d.residual2(t);
-            inlier.push(r2 < thr2);
-            r2.min(thr2)
-        })
-        .sum()
+fn classify(t: &Tensor1D, lanes: &Lanes, thr: f64, inlier: &mut Vec<bool>) -> f64 {
+    lanes.classify(&reduce(&t.0), thr, inlier)
 }
 
 /// LO step: refit on the inliers and rescore while the MSAC cost drops. The cost, the model
 /// and its number of inliers.
 fn local_optimize(
-    data: &[PreparedTriplet],
+    data: &Prepared,
     thr: f64,
     mut cost: f64,
     mut model: Tensor1D,
     rounds: usize,
 ) -> (f64, Tensor1D, usize) {
-    let (mut inlier, mut next) = (Vec::with_capacity(data.len()), Vec::new());
-    classify(&model, data, thr, &mut inlier);
+    let (mut inlier, mut next) = (Vec::with_capacity(data.triplets.len()), Vec::new());
+    classify(&model, &data.lanes, thr, &mut inlier);
     for _ in 0..rounds {
         let inl = inlier
             .iter()
             .enumerate()
             .filter(|(_, &b)| b)
             .map(|(i, _)| i);
-        let Some(t) = refit_normal(data, inl, &model) else {
+        let Some(t) = refit_normal(&data.triplets, inl, &model) else {
             break;
         };
-        let c = classify(&t, data, thr, &mut next);
+        let c = classify(&t, &data.lanes, thr, &mut next);
         if c >= cost {
             break;
         }
@@ -207,7 +199,9 @@ pub fn msac(
 /// [`msac`] warm-started from a hint (e.g. the previous frame's tensor, any scale): the hint
 /// is refined first, and a sampled model replaces it only if its cost is lower by the
 /// fraction `params.hint_margin`. In a loop this keeps consecutive estimates in one basin,
-/// where short baselines would otherwise let a wrong model win a frame now and then.
+/// where short baselines would otherwise let a wrong model win a frame now and then. Every
+/// model is scored in the calibrated subspace, so a hint outside it (a linear estimate) is
+/// scored, and refined, from its projection onto it.
 pub fn msac_from(
     triplets: &[BearingTriplet],
     params: &RobustParams,
@@ -224,7 +218,7 @@ pub fn msac_from(
             got: n,
         });
     }
-    let data: Vec<PreparedTriplet> = triplets.iter().map(PreparedTriplet::new).collect();
+    let data = Prepared::new(triplets);
     let thr = params.threshold_rad;
     let mut rng = SplitMix64::new(params.seed ^ n as u64);
     let mut best: Option<(f64, Tensor1D)> = None;
@@ -232,7 +226,7 @@ pub fn msac_from(
     let mut needed_for_hint = None;
     if let Some(h) = hint.filter(|h| h.is_finite() && h.norm() > 0.0) {
         let h = h.scaled(1.0 / h.norm());
-        let start = score(&h, &data, thr).0;
+        let start = score(&h, &data.lanes, thr).0;
         let (cost, model, inl) = local_optimize(&data, thr, start, h, params.local_refits);
         best = Some((cost, model));
         margin = 1.0 - params.hint_margin;
@@ -248,11 +242,11 @@ pub fn msac_from(
     }
     while iterations < needed {
         iterations += 1;
-        let Some(model) = solve_minimal(&data, &rng.sample5(n)) else {
+        let Some(model) = solve_minimal(&data.triplets, &rng.sample5(n)) else {
             continue;
         };
         let bound = best.as_ref().map_or(f64::INFINITY, |(c, _)| *c * margin);
-        let (cost, _) = score_below(&model, &data, thr, bound);
+        let (cost, _) = score_below(&model, &data.lanes, thr, bound);
         if cost >= bound {
             continue;
         }
@@ -269,9 +263,11 @@ pub fn msac_from(
         );
     }
     let (_, model) = best.ok_or(TensorError::Degenerate { ratio: 0.0 })?;
-    let thr = adaptive_threshold(&model, &data, thr);
+    let thr = adaptive_threshold(&model, &data.triplets, thr);
     let (estimate, inliers) = polish(&model, &data, thr)?;
-    let residuals: Vec<f64> = data.iter().map(|d| d.residual(&estimate.tensor)).collect();
+    let residuals: Vec<f64> = (data.triplets.iter())
+        .map(|d| d.residual(&estimate.tensor))
+        .collect();
     Ok(RobustEstimate {
         estimate,
         inliers,
@@ -284,16 +280,17 @@ pub fn msac_from(
 /// median absolute residual, 1.4826·MAD), never above the search threshold. With clean data
 /// this shrinks to the data's own precision, so that no outlier passes for an inlier.
 fn adaptive_threshold(model: &Tensor1D, data: &[PreparedTriplet], thr: f64) -> f64 {
+    let s = reduce(&model.0);
     let mut r: Vec<f64> = data
         .iter()
-        .map(|d| d.residual(model))
+        .map(|d| d.residual2_calibrated(&s).sqrt())
         .filter(|&r| r < thr)
         .collect();
     if r.len() < 5 {
         return thr;
     }
-    r.sort_by(f64::total_cmp);
-    let sigma = 1.4826 * r[r.len() / 2];
+    let mid = r.len() / 2;
+    let sigma = 1.4826 * *r.select_nth_unstable_by(mid, f64::total_cmp).1;
     // Never above the threshold, even one under the floor.
     (4.0 * sigma).max(1e-9).min(thr)
 }
@@ -303,27 +300,27 @@ fn adaptive_threshold(model: &Tensor1D, data: &[PreparedTriplet], thr: f64) -> f
 /// the MSAC cost, so the polish cannot drift toward a model that absorbs outliers.
 fn polish(
     model: &Tensor1D,
-    data: &[PreparedTriplet],
+    data: &Prepared,
     thr: f64,
 ) -> Result<(Estimate, Vec<usize>), TensorError> {
-    let mut inliers = inliers_of(model, data, thr);
-    let (mut best_cost, mut best) = (score(model, data, thr).0, *model);
+    let mut inliers = inliers_of(model, &data.lanes, thr);
+    let (mut best_cost, mut best) = (score(model, &data.lanes, thr).0, *model);
     let mut conditioning = None;
     let mut current = *model;
     let mut basis = crate::tensor::normal::identity();
     for _ in 0..POLISH_ROUNDS {
-        let Some(e) = refit_weighted(data, &inliers, &current, &mut basis) else {
+        let Some(e) = refit_weighted(&data.triplets, &inliers, &current, &mut basis) else {
             break;
         };
         // The conditioning of the inliers' system is reported even when the refit is not kept.
         conditioning.get_or_insert(e.conditioning);
-        let (c, _) = score(&e.tensor, data, thr);
+        let (c, _) = score(&e.tensor, &data.lanes, thr);
         if c >= best_cost {
             break;
         }
         (best_cost, best) = (c, e.tensor);
         conditioning = Some(e.conditioning);
-        let next = inliers_of(&e.tensor, data, thr);
+        let next = inliers_of(&e.tensor, &data.lanes, thr);
         current = e.tensor;
         if next == inliers || next.len() < 5 {
             break;
@@ -337,6 +334,6 @@ fn polish(
             tensor,
             conditioning,
         },
-        inliers_of(&tensor, data, thr),
+        inliers_of(&tensor, &data.lanes, thr),
     ))
 }

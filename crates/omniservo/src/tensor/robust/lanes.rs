@@ -1,0 +1,107 @@
+//! MSAC's scoring, four triplets at a time: the reduced rows of (2) and of its three
+//! derivatives laid out lane-wise (structure of arrays), so that one model's Sampson
+//! residuals are six vector multiply-adds per row across four triplets, and the division
+//! is one vector division. Scoring is most of MSAC's time (every sampled model meets every
+//! triplet until its cost passes the best). Written on `wide`'s lanes: no crate scores
+//! trifocal models.
+
+use super::residual::PreparedTriplet;
+use wide::f64x4;
+
+const LANES: usize = 4;
+
+/// The triplets' reduced rows, [`LANES`] triplets per group (the last one padded with zero
+/// rows, which `valid` leaves out).
+pub(super) struct Lanes {
+    /// groups[g][row][k]: element k of the row (f, ∂θ1, ∂θ2, ∂θ3) of triplets 4g … 4g + 3.
+    groups: Vec<[[f64x4; 6]; 4]>,
+    len: usize,
+}
+
+impl Lanes {
+    pub(super) fn new(data: &[PreparedTriplet]) -> Self {
+        let mut groups = vec![[[f64x4::ZERO; 6]; 4]; data.len().div_ceil(LANES)];
+        for (i, d) in data.iter().enumerate() {
+            let (group, lane) = (&mut groups[i / LANES], i % LANES);
+            for (rows, reduced) in group.iter_mut().zip(d.reduced_rows()) {
+                for (x, r) in rows.iter_mut().zip(reduced) {
+                    x.as_mut_array()[lane] = *r;
+                }
+            }
+        }
+        Self {
+            groups,
+            len: data.len(),
+        }
+    }
+
+    /// The lanes of group `g` that hold a triplet, as a bit mask.
+    fn valid(&self, g: usize) -> u32 {
+        let n = (self.len - g * LANES).min(LANES);
+        (1 << n) - 1
+    }
+
+    /// MSAC's truncated cost min(r², `thr2`) of each lane of group `g` under the model of
+    /// calibrated coordinates `s` (splatted), and which lanes are inliers (r² < `thr2`, or
+    /// f = 0), as bits. Padded lanes cost 0.
+    fn truncated(&self, g: usize, s: &[f64x4; 6], thr2: f64x4) -> (f64x4, u32) {
+        let dot = |row: &[f64x4; 6]| {
+            (row[0] * s[0] + row[2] * s[2] + row[4] * s[4])
+                + (row[1] * s[1] + row[3] * s[3] + row[5] * s[5])
+        };
+        let [r0, r1, r2, r3] = &self.groups[g];
+        let f = dot(r0);
+        let (g1, g2, g3) = (dot(r1), dot(r2), dot(r3));
+        let (f2, g2) = (f * f, g1 * g1 + g2 * g2 + g3 * g3);
+        let zero = f2.simd_eq(f64x4::ZERO);
+        let inlier = f2.simd_lt(thr2 * g2) | zero;
+        // 0/0 in a lane with f = 0 = g is replaced by 0 below.
+        let r2 = zero.select(f64x4::ZERO, f2 / g2);
+        (inlier.select(r2, thr2), inlier.to_bitmask() & self.valid(g))
+    }
+
+    /// Σ min(r², thr²) over all triplets and the number of inliers, or (∞, _) as soon as the
+    /// partial cost reaches `bound` (checked every four triplets).
+    pub(super) fn score_below(&self, s: &[f64; 6], thr: f64, bound: f64) -> (f64, usize) {
+        let (s, thr2) = (s.map(f64x4::splat), f64x4::splat(thr * thr));
+        let (mut cost, mut n) = (0.0, 0);
+        for g in 0..self.groups.len() {
+            if cost >= bound {
+                return (f64::INFINITY, n);
+            }
+            let (c, bits) = self.truncated(g, &s, thr2);
+            cost += c.reduce_add();
+            n += bits.count_ones() as usize;
+        }
+        (cost, n)
+    }
+
+    /// The MSAC cost, and whether each triplet is an inlier into `inlier`.
+    pub(super) fn classify(&self, s: &[f64; 6], thr: f64, inlier: &mut Vec<bool>) -> f64 {
+        let (s, thr2) = (s.map(f64x4::splat), f64x4::splat(thr * thr));
+        inlier.clear();
+        let mut cost = 0.0;
+        for g in 0..self.groups.len() {
+            let (c, bits) = self.truncated(g, &s, thr2);
+            cost += c.reduce_add();
+            let n = (self.len - g * LANES).min(LANES);
+            inlier.extend((0..n).map(|lane| bits & (1 << lane) != 0));
+        }
+        cost
+    }
+
+    /// The indices of the inliers, ascending.
+    pub(super) fn inliers(&self, s: &[f64; 6], thr: f64) -> Vec<usize> {
+        let (s, thr2) = (s.map(f64x4::splat), f64x4::splat(thr * thr));
+        let mut out = Vec::with_capacity(self.len);
+        for g in 0..self.groups.len() {
+            let (_, bits) = self.truncated(g, &s, thr2);
+            out.extend(
+                (0..LANES)
+                    .filter(|lane| bits & (1 << lane) != 0)
+                    .map(|l| g * LANES + l),
+            );
+        }
+        out
+    }
+}
