@@ -43,7 +43,7 @@ impl Lanes {
 
     /// MSAC's truncated cost min(r², `thr2`) of each lane of group `g` under the model of
     /// calibrated coordinates `s` (splatted), and which lanes are inliers (r² < `thr2`, or
-    /// f = 0), as bits. Padded lanes cost 0.
+    /// f = 0), as bits. Padded lanes cost 0 and are never inliers.
     fn truncated(&self, g: usize, s: &[f64x4; 6], thr2: f64x4) -> (f64x4, u32) {
         let dot = |row: &[f64x4; 6]| {
             (row[0] * s[0] + row[2] * s[2] + row[4] * s[4])
@@ -57,7 +57,14 @@ impl Lanes {
         let inlier = f2.simd_lt(thr2 * g2) | zero;
         // 0/0 in a lane with f = 0 = g is replaced by 0 below.
         let r2 = zero.select(f64x4::ZERO, f2 / g2);
-        (inlier.select(r2, thr2), inlier.to_bitmask() & self.valid(g))
+        let (mut cost, valid) = (inlier.select(r2, thr2), self.valid(g));
+        if valid != (1 << LANES) - 1 {
+            // Padded lanes cost nothing whatever the model (a NaN one included).
+            let mut lanes = cost.to_array();
+            lanes[valid.count_ones() as usize..].fill(0.0);
+            cost = f64x4::from(lanes);
+        }
+        (cost, inlier.to_bitmask() & valid)
     }
 
     /// Σ min(r², thr²) over all triplets and the number of inliers, or (∞, _) as soon as the
@@ -103,5 +110,78 @@ impl Lanes {
             );
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bearing::{Bearing, BearingTriplet};
+    use crate::tensor::calibrated::expand;
+    use crate::tensor::Tensor1D;
+
+    fn data(n: usize, seed: u64) -> Vec<PreparedTriplet> {
+        let mut s = seed;
+        let mut next = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * std::f64::consts::TAU
+        };
+        (0..n)
+            .map(|_| {
+                let t = BearingTriplet::new(
+                    Bearing::new(next()),
+                    Bearing::new(next()),
+                    Bearing::new(next()),
+                );
+                PreparedTriplet::new(&t)
+            })
+            .collect()
+    }
+
+    /// Every count of triplets (padded groups included): the lanes' costs, inlier flags and
+    /// inlier lists are the scalar Sampson residual's, under calibrated models.
+    #[test]
+    fn lanes_score_as_the_scalar_residual() {
+        for n in 1..14 {
+            let d = data(n, n as u64);
+            let lanes = Lanes::new(&d);
+            let s = [0.3, -0.8, 0.1, 0.5, -0.2, 0.9];
+            let t = Tensor1D(expand(&s));
+            let r2: Vec<f64> = d.iter().map(|p| p.residual(&t).powi(2)).collect();
+            // A threshold at the median, so both sides are met.
+            let mut sorted = r2.clone();
+            sorted.sort_by(f64::total_cmp);
+            let thr = sorted[n / 2].sqrt() * 1.0001;
+            let want: f64 = r2.iter().map(|r| r.min(thr * thr)).sum();
+            let mut flags = Vec::new();
+            let cost = lanes.classify(&s, thr, &mut flags);
+            assert!((cost - want).abs() <= 1e-12 * want, "{n}: {cost} vs {want}");
+            let want_flags: Vec<bool> = r2.iter().map(|&r| r < thr * thr).collect();
+            assert_eq!(flags, want_flags, "{n}");
+            let want_list: Vec<usize> = (0..n).filter(|&i| want_flags[i]).collect();
+            assert_eq!(lanes.inliers(&s, thr), want_list, "{n}");
+            let (c, count) = lanes.score_below(&s, thr, f64::INFINITY);
+            assert_eq!((c, count), (cost, want_list.len()), "{n}");
+            // Giving up once the cost passes a bound below it.
+            if n > LANES {
+                assert_eq!(lanes.score_below(&s, thr, 1e-30).0, f64::INFINITY);
+            }
+        }
+    }
+
+    /// The zero model meets f = 0 = ∂f everywhere: every triplet an inlier at cost 0, as the
+    /// scalar residual says (0 for f = 0); a NaN model makes every triplet an outlier.
+    #[test]
+    fn zero_and_nan_models() {
+        let d = data(6, 9);
+        let lanes = Lanes::new(&d);
+        let mut flags = Vec::new();
+        assert_eq!(lanes.classify(&[0.0; 6], 0.01, &mut flags), 0.0);
+        assert_eq!(flags, vec![true; 6]);
+        let cost = lanes.classify(&[f64::NAN; 6], 0.01, &mut flags);
+        assert_eq!(flags, vec![false; 6]);
+        assert!((cost - 6.0 * 1e-4).abs() < 1e-18);
     }
 }
