@@ -2,7 +2,7 @@ use nalgebra::{Point3, Vector3};
 use omniservo::Pose2;
 
 use super::room::Room3;
-use super::{texture, Quad};
+use super::texture::{self, Grays};
 
 /// The room as seen from one robot pose, prepared for many rays: the rotation taken once,
 /// the planes and boxes relative to the camera centre, slab tests without branches on the
@@ -81,18 +81,23 @@ impl Caster {
     }
 
     /// The texture's gray level and cell seen along a robot-frame ray, as
-    /// `texture::shade(room.cast(…))` gives them.
-    pub(crate) fn look(&self, ray: &Vector3<f64>) -> Option<(f64, u64)> {
-        self.look_among(ray, &self.boxes)
+    /// `texture::shade(room.cast(…))` gives them (grays through `grays`).
+    pub(crate) fn look(&self, ray: &Vector3<f64>, grays: &mut Grays) -> Option<(f64, u64)> {
+        self.look_among(ray, &self.boxes, grays)
     }
 
     /// [`Caster::look`] for a ray known to miss every box ([`Caster::clear`]).
-    pub(crate) fn look_clear(&self, ray: &Vector3<f64>) -> Option<(f64, u64)> {
-        self.look_among(ray, &[])
+    pub(crate) fn look_clear(&self, ray: &Vector3<f64>, grays: &mut Grays) -> Option<(f64, u64)> {
+        self.look_among(ray, &[], grays)
     }
 
     /// [`Caster::look`] among some of the boxes (relative (min, max) corners).
-    fn look_among(&self, ray: &Vector3<f64>, boxes: &[([f64; 3], [f64; 3])]) -> Option<(f64, u64)> {
+    fn look_among(
+        &self,
+        ray: &Vector3<f64>,
+        boxes: &[([f64; 3], [f64; 3])],
+        grays: &mut Grays,
+    ) -> Option<(f64, u64)> {
         let d = self.world(ray);
         // A zero component gives ±∞, which the comparisons below treat as "never".
         let inv = d.map(|x| 1.0 / x);
@@ -112,7 +117,7 @@ impl Caster {
                 (t, surface, axis) = (tb, 6 + 6 * b as u32 + face, face as usize / 2);
             }
         }
-        Some(self.shade(surface, axis, &d, t))
+        Some(grays.shade_at(surface, self.uv(axis, &d, t)))
     }
 
     /// The plane of a surface, for rays known to meet it first ([`Caster::look_on`]).
@@ -138,10 +143,14 @@ impl Caster {
     }
 
     /// [`Caster::look`] for a world direction known to meet `face` first: its plane alone.
-    /// A cell among `known` (cells already looked at) takes its gray without hashing.
-    pub(crate) fn look_on(&self, face: &Face, d: &[f64; 3], known: &Quad) -> Option<(f64, u64)> {
+    pub(crate) fn look_on(
+        &self,
+        face: &Face,
+        d: &[f64; 3],
+        grays: &mut Grays,
+    ) -> Option<(f64, u64)> {
         let x = self.on_face(face, d)?;
-        Some(face.shade(texture::cell_in_cells(face.surface, x), known))
+        Some(face.shade(x, grays))
     }
 
     /// Where a world direction meets `face`'s plane, in texture cells ([`texture::in_cells`]):
@@ -180,11 +189,6 @@ impl Caster {
             .fold(0, |mask, (k, _)| mask | 1 << k)
     }
 
-    /// The texture at distance `t` along world direction `d`, on a face perpendicular to `axis`.
-    fn shade(&self, surface: u32, axis: usize, d: &[f64; 3], t: f64) -> (f64, u64) {
-        texture::shade_at(surface, self.uv(axis, d, t))
-    }
-
     /// Coordinates on a face perpendicular to `axis` of the point at `t` along `d`.
     fn uv(&self, axis: usize, d: &[f64; 3], t: f64) -> (f64, f64) {
         let p = |k: usize| self.centre[k] + d[k] * t;
@@ -206,15 +210,10 @@ pub(crate) struct Face {
 }
 
 impl Face {
-    /// The gray and key of cell (i, j, key) of this face; a cell among `known` (cells
-    /// already looked at) takes its gray without hashing.
-    pub(crate) fn shade(&self, (i, j, key): (i64, i64, u64), known: &Quad) -> (f64, u64) {
-        let gray = known
-            .iter()
-            .flatten()
-            .find(|k| k.1 == key)
-            .map_or_else(|| texture::gray(self.surface, i, j), |k| k.0);
-        (gray, key)
+    /// The gray and key of the cell at `x` on this face (in cells, [`Caster::on_face`]).
+    pub(crate) fn shade(&self, x: (f64, f64), grays: &mut Grays) -> (f64, u64) {
+        let cell = texture::cell_in_cells(self.surface, x);
+        (grays.gray(self.surface, cell), cell.2)
     }
 }
 
@@ -265,6 +264,7 @@ mod tests {
             ] {
                 let centre = Point3::new(pose.x, pose.y, 1.0);
                 let caster = Caster::new(&room, &pose, centre);
+                let mut grays = Grays::new();
                 let (mut seen, mut same) = (0, 0);
                 for v in 0..cam.height {
                     for u in 0..cam.width {
@@ -274,7 +274,9 @@ mod tests {
                         };
                         let hit = room.cast(&centre, &Renderer::to_world(&pose, &ray));
                         seen += 1;
-                        same += usize::from(caster.look(&ray) == hit.map(|h| texture::shade(&h)));
+                        same += usize::from(
+                            caster.look(&ray, &mut grays) == hit.map(|h| texture::shade(&h)),
+                        );
                     }
                 }
                 assert!(

@@ -10,6 +10,7 @@ use cast::Caster;
 use rays::RayTable;
 pub use room::{Hit, Room3, Slab};
 pub use texture::texture;
+use texture::Grays;
 
 use image::GrayImage;
 use nalgebra::{Point2, Point3, Vector3};
@@ -85,9 +86,9 @@ impl Renderer {
         caster: &Caster,
         table: &RayTable,
         (u, v): (u32, u32),
-        quad: &Quad,
         surface: Option<u32>,
         clear: bool,
+        grays: &mut Grays,
     ) -> f64 {
         let n = self.samples.max(1);
         let corners = table.corners(u, v);
@@ -96,8 +97,8 @@ impl Renderer {
                 caster,
                 &caster.face(s),
                 &c.map(|r| caster.world(&r)),
-                quad,
                 &table.weights,
+                grays,
             );
         }
         let rim = match corners {
@@ -113,8 +114,8 @@ impl Renderer {
                 (None, rays) => rays.and_then(|r| r[k]),
             };
             let seen = ray.and_then(|r| match clear {
-                true => caster.look_clear(&r),
-                false => caster.look(&r),
+                true => caster.look_clear(&r, grays),
+                false => caster.look(&r, grays),
             });
             if let Some((g, _)) = seen {
                 sum += g;
@@ -130,8 +131,8 @@ impl Renderer {
         caster: &Caster,
         face: &cast::Face,
         corners: &[[f64; 3]; 4],
-        quad: &Quad,
         weights: &[[f64; 4]],
+        grays: &mut Grays,
     ) -> f64 {
         let sum: f64 = weights
             .iter()
@@ -144,7 +145,7 @@ impl Renderer {
                 });
                 caster.on_face(face, &d)
             })
-            .map(|x| face.shade(texture::cell_in_cells(face.surface, x), quad).0)
+            .map(|x| face.shade(x, grays).0)
             .sum();
         sum / weights.len() as f64
     }
@@ -163,9 +164,10 @@ impl Renderer {
             .into_par_iter()
             .flat_map_iter(|j| {
                 let (table, caster) = (&table, &caster);
+                let mut grays = Grays::new();
                 (0..=bw).map(move |i| {
                     let (u, v) = ((i * BLOCK).min(w), (j * BLOCK).min(h));
-                    table.ray(u, v).and_then(|r| caster.look(&r))
+                    table.ray(u, v).and_then(|r| caster.look(&r, &mut grays))
                 })
             })
             .collect();
@@ -175,6 +177,7 @@ impl Renderer {
             .map(|j| {
                 let v0 = j * BLOCK;
                 let mut band = vec![0u8; (BLOCK.min(h - v0) * w) as usize];
+                let mut grays = Grays::new();
                 for i in 0..bw {
                     let k = j as usize * stride + i as usize;
                     let quad = [
@@ -193,7 +196,10 @@ impl Renderer {
                         Some(gray) => block.fill(&mut band, w, |_, _| gray),
                         None if quad.iter().all(Option::is_none)
                             && block.all(|u, v| table.dark(u, v)) => {}
-                        None => self.resolve(&caster, &table, &block, &quad, &mut band, w),
+                        None => {
+                            let out = (&mut band[..], w);
+                            self.resolve(&caster, &table, &block, &quad, out, &mut grays)
+                        }
                     }
                 }
                 band
@@ -211,8 +217,8 @@ impl Renderer {
         table: &RayTable,
         b: &Block,
         quad: &Quad,
-        band: &mut [u8],
-        width: u32,
+        (band, width): (&mut [u8], u32),
+        grays: &mut Grays,
     ) {
         let rays = [
             table.ray(b.u0, b.v0),
@@ -239,9 +245,9 @@ impl Renderer {
             for du in 0..=b.cols {
                 let ray = table.ray(b.u0 + du, b.v0 + dv);
                 seen[dv as usize * n + du as usize] = ray.and_then(|r| match &face {
-                    Some(f) => caster.look_on(f, &caster.world(&r), quad),
-                    None if clear => caster.look_clear(&r),
-                    None => caster.look(&r),
+                    Some(f) => caster.look_on(f, &caster.world(&r), grays),
+                    None if clear => caster.look_clear(&r, grays),
+                    None => caster.look(&r, grays),
                 });
             }
         }
@@ -253,7 +259,7 @@ impl Renderer {
                 None if quad.iter().all(Option::is_none) && table.dark(u, v) => 0.0,
                 None => {
                     let one = if clear { one_surface(&quad) } else { None };
-                    self.supersample(caster, table, (u, v), &quad, one, clear)
+                    self.supersample(caster, table, (u, v), one, clear, grays)
                 }
             }
         });
@@ -339,7 +345,7 @@ impl Block {
     }
 
     /// Writes gray levels in [0, 1] into the band (rows `v0`.., `width` pixels each).
-    fn fill(&self, band: &mut [u8], width: u32, gray: impl Fn(u32, u32) -> f64) {
+    fn fill(&self, band: &mut [u8], width: u32, mut gray: impl FnMut(u32, u32) -> f64) {
         for (u, v) in self.pixels() {
             let k = ((v - self.v0) * width + u) as usize;
             // Round half up (grays are ≥ 0; `as` saturates): no libm call per pixel.

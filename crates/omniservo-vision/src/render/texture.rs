@@ -59,6 +59,41 @@ pub(crate) fn gray(surface: u32, i: i64, j: i64) -> f64 {
     0.1 + 0.8 * (0.7 * fine + 0.3 * coarse)
 }
 
+/// The grays of cells seen lately, direct-mapped by cell: neighbouring rays see the same few
+/// cells, and a gray costs two hashes. Exactly [`gray`]'s values.
+pub(crate) struct Grays {
+    slots: [(u64, f64); GRAY_SLOTS],
+}
+
+const GRAY_SLOTS: usize = 64;
+
+impl Grays {
+    pub(crate) fn new() -> Self {
+        Self {
+            slots: [(u64::MAX, 0.0); GRAY_SLOTS],
+        }
+    }
+
+    /// The gray of cell (i, j, key) of `surface` ([`cell_in_cells`]).
+    pub(crate) fn gray(&mut self, surface: u32, (i, j, key): (i64, i64, u64)) -> f64 {
+        // Keys are injective in (surface, i, j) for any room; u64::MAX marks an empty slot.
+        let index = (i as u64).wrapping_mul(3) ^ (j as u64).wrapping_mul(5) ^ u64::from(surface);
+        let slot = &mut self.slots[index as usize % GRAY_SLOTS];
+        if slot.0 == key && key != u64::MAX {
+            return slot.1;
+        }
+        let g = gray(surface, i, j);
+        *slot = (key, g);
+        g
+    }
+
+    /// [`shade_at`] through the cache.
+    pub(crate) fn shade_at(&mut self, surface: u32, uv: (f64, f64)) -> (f64, u64) {
+        let cell = cell_at(surface, uv);
+        (self.gray(surface, cell), cell.2)
+    }
+}
+
 /// The surface a texture cell of [`shade`] lies on.
 pub(crate) fn surface(cell: u64) -> u32 {
     (cell >> 48) as u32
