@@ -264,3 +264,24 @@ fn an_arrival_whose_view_is_not_the_target_image_is_a_stop_with_the_reason() {
         assert!(r.position_error() < 0.1, "seed {seed}");
     }
 }
+
+/// No leaving the room: a belief built on a wrong first geometry stalls while the robot
+/// drives on (seed 6050 of the 1 px noise study, seed 554 of it with 30 % outliers: both
+/// drove out of the room, 13 m and 24 m off). The law sees the images stop following the
+/// motion, stops, starts its localizer afresh from the whole way driven, and arrives.
+#[test]
+fn a_belief_that_stalls_while_the_robot_drives_is_started_afresh() {
+    let start = Pose2::from_degrees(5.0, -10.0, 35.0);
+    for (seed, outliers) in [(6050, 0.0), (554, 0.3)] {
+        let mut c = noise_study();
+        c.sim.seed = seed;
+        c.sim.faults.outliers = outliers;
+        let r = run(&c, start);
+        assert_eq!(r.outcome, Outcome::Reached, "seed {seed}: {:?}", r.failure);
+        assert!(
+            r.position_error() < 0.05,
+            "seed {seed}: {}",
+            r.position_error()
+        );
+    }
+}

@@ -328,6 +328,12 @@ impl Localizer {
         self.map.initial().unwrap_or_else(|| self.initial.mean())
     }
 
+    /// The dead reckoning from the commands since the start, metres, in the initial camera's
+    /// frame (what a new start from a later frame is given, see [`Localizer::begin`]).
+    pub fn odometry_m(&self) -> Pose2 {
+        self.odometry
+    }
+
     /// The believed initial pose in metres.
     pub fn initial_m(&self) -> Pose2 {
         let (p, k) = (self.initial_pose(), self.scale.mean());

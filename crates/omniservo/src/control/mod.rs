@@ -6,6 +6,7 @@ mod law;
 mod limiter;
 mod localize;
 mod map;
+mod motion_check;
 mod observation;
 mod params;
 mod records;
@@ -134,6 +135,10 @@ pub trait Controller {
     fn wants_tensor(&self) -> bool {
         true
     }
+
+    /// The command the robot was actually sent for the last update's (through its limits):
+    /// a law that dead-reckons uses it instead of its own wish.
+    fn applied(&mut self, _command: Velocity) {}
 }
 
 /// The tensor of a frame, or the estimator's reason as a control error.
@@ -158,5 +163,9 @@ impl<C: Controller + ?Sized> Controller for Box<C> {
 
     fn wants_tensor(&self) -> bool {
         (**self).wants_tensor()
+    }
+
+    fn applied(&mut self, command: Velocity) {
+        (**self).applied(command)
     }
 }

@@ -2,6 +2,7 @@
 //! position, drive to it steering at it, then turn in place to the target heading. It starts
 //! from any heading, needs no φ1, and its end point is the image-matching pose.
 
+use super::motion_check::{MotionCheck, Stalled};
 use super::{
     ControlError, ControlOutput, Controller, Localizer, LocalizerParams, Mode, Observation,
     ParamError,
@@ -126,6 +127,9 @@ const SETTLE: (f64, f64) = (10.0, 15.0);
 /// do), and spinning on would never end; the law turns to the heading instead.
 const MAX_ALIGN_TURN: f64 = std::f64::consts::TAU;
 
+/// Fresh starts from a later frame (see [`RobustLaw::relocalize`]) before the law gives up.
+const MAX_RELOCALIZATIONS: usize = 1;
+
 /// The robust law's state (see the module doc).
 #[derive(Debug, Clone)]
 pub struct RobustLaw {
@@ -143,6 +147,10 @@ pub struct RobustLaw {
     odometry: Pose2,
     /// The last control period seen before the localizer started, seconds.
     period_s: f64,
+    /// The command the robot was last sent (through its limits), if the caller says.
+    applied: Option<Velocity>,
+    motion: MotionCheck,
+    relocalizations: usize,
 }
 
 impl RobustLaw {
@@ -157,6 +165,9 @@ impl RobustLaw {
             near_since: None,
             odometry: Pose2::ORIGIN,
             period_s: 0.0,
+            applied: None,
+            motion: MotionCheck::default(),
+            relocalizations: 0,
         }
     }
 
@@ -243,6 +254,9 @@ impl Controller for RobustLaw {
         self.turned = 0.0;
         self.near_since = None;
         self.period_s = 0.0;
+        self.applied = None;
+        self.motion = MotionCheck::default();
+        self.relocalizations = 0;
         self.odometry = Pose2::new(0.0, self.params.premotion_m, 0.0);
         self.localizer = if self.params.premotion_m >= MIN_BASELINE.1 {
             Localizer::begin(self.params.localizer, initial, self.odometry).ok()
@@ -262,6 +276,10 @@ impl Controller for RobustLaw {
             .update(frame, sent, t - t0)
             .map_err(ControlError::Localize)?;
         let pose = localizer.pose_m();
+        self.motion.applied(self.applied.unwrap_or(sent), t - t0);
+        if let Err(stalled) = self.motion.observe(t, &pose) {
+            return self.relocalize(t, frame, stalled);
+        }
         let alpha = target_bearing(&pose);
         if t > self.params.max_seconds {
             self.mode = Mode::Done;
@@ -297,9 +315,47 @@ impl Controller for RobustLaw {
         let ahead = 2.0 * MIN_BASELINE.0 * self.period_s;
         self.localizer.is_none() && self.odometry.distance_to_origin() + ahead >= MIN_BASELINE.1
     }
+
+    fn applied(&mut self, command: Velocity) {
+        self.applied = Some(command);
+    }
 }
 
 impl RobustLaw {
+    /// The belief stalled while the robot drove ([`MotionCheck`]): the first geometry was
+    /// wrong. The robot stops, and the next frame (its tensor asked for) starts the localizer
+    /// afresh from the whole way driven, a far wider baseline than the first; a second stall,
+    /// or a frame that fits no geometry, stops the run with the reason.
+    fn relocalize(
+        &mut self,
+        t: f64,
+        frame: &Observation<'_>,
+        stalled: Stalled,
+    ) -> Result<ControlOutput, ControlError> {
+        let why = format!(
+            "the images stopped following the motion (the belief moved {:.2} m while the robot \
+             drove {:.2} m)",
+            stalled.believed_m, stalled.driven_m
+        );
+        if self.relocalizations >= MAX_RELOCALIZATIONS {
+            return Err(ControlError::Localize(why));
+        }
+        let localizer = self.localizer.take().ok_or(ControlError::NotStarted)?;
+        self.relocalizations += 1;
+        self.odometry = localizer.odometry_m();
+        self.motion.reset();
+        self.mode = Mode::Align;
+        self.last = Some((t, Velocity::ZERO));
+        Ok(ControlOutput {
+            command: Velocity::ZERO,
+            mode: self.mode,
+            outputs: frame.tensor.map_or([f64::NAN; 2], |t| t.outputs()),
+            references: [f64::NAN; 2],
+            det: f64::NAN,
+            belief: None,
+        })
+    }
+
     /// Extends the pre-motion until a frame fits a geometry (see [`EXTRA_PREMOTION`]).
     fn start_late(
         &mut self,

@@ -138,6 +138,13 @@ impl Controller for Law {
             Self::Robust(l) => l.wants_tensor(),
         }
     }
+
+    fn applied(&mut self, command: Velocity) {
+        match self {
+            Self::Paper(l) => l.applied(command),
+            Self::Robust(l) => l.applied(command),
+        }
+    }
 }
 
 /// One frame's measurement, owned; its triplets' buffer goes back to the servo afterwards.
@@ -254,8 +261,10 @@ impl Servo {
         let (command, output, state) = self
             .law
             .update(t, observation.as_ref().ok_or(Miss::NoFrame));
+        let command = self.limiter.apply(command, dt);
+        self.law.inner_mut().applied(command);
         let step = ServoStep {
-            command: self.limiter.apply(command, dt),
+            command,
             output,
             state,
             tensor: observation.and_then(|o| o.tensor.ok()),

@@ -1,0 +1,150 @@
+//! Whether the images still follow the motion: a belief built on a wrong first geometry
+//! (the tensor's wrong root, or noise on a short baseline) stalls while the robot drives on,
+//! and the robot leaves the room with the law still "approaching" a target it never nears
+//! (seeds 554 of the 30 %-outlier and 6050 of the clean 1 px noise studies). Dead reckoning
+//! from the commands sent says how far the robot went; the resected belief must have moved a
+//! fair part of that.
+
+use std::collections::VecDeque;
+
+use crate::geometry::{Pose2, Velocity};
+use crate::robot::Unicycle;
+
+/// The window over which the belief's motion is compared with the commands', seconds.
+const WINDOW_S: f64 = 10.0;
+
+/// Below this straight-line distance driven over the window (metres) nothing is judged:
+/// turning in place, the slow final approach.
+const MIN_DRIVEN_M: f64 = 1.5;
+
+/// The belief must move at least this fraction of the distance driven. A good geometry
+/// moves it by about the whole (to the scale's accuracy, a few per cent); a robot whose
+/// limits hold it far below the law's speeds moves less than commanded, which the servo
+/// reports back ([`MotionCheck::applied`]).
+const MIN_FRACTION: f64 = 0.25;
+
+/// A belief that moves by more than this between two frames (metres, beyond what the
+/// commands drove) has jumped: the localizer re-adjusted its map (`Map::jumped`), and the
+/// window starts again from there. A correction backwards along the path would otherwise
+/// pass for a stall.
+const JUMP_M: f64 = 0.2;
+
+/// The last window of dead reckoning and belief, marked once a second.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct MotionCheck {
+    /// Dead reckoning from the commands applied, metres, in any fixed frame.
+    odometry: Pose2,
+    marks: VecDeque<(f64, Pose2, Pose2)>,
+    /// The dead reckoning and belief at the last observation.
+    last: Option<(Pose2, Pose2)>,
+}
+
+/// What the check found wrong: metres driven and metres the belief moved over the window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Stalled {
+    pub driven_m: f64,
+    pub believed_m: f64,
+}
+
+impl MotionCheck {
+    /// Starts over (a new belief).
+    pub(crate) fn reset(&mut self) {
+        self.marks.clear();
+        self.last = None;
+    }
+
+    /// The robot moved by `command` for `dt` seconds.
+    pub(crate) fn applied(&mut self, command: Velocity, dt: f64) {
+        self.odometry = Unicycle::step(&self.odometry, command, dt);
+    }
+
+    /// The belief at time `t` (metres); `Err` when, over the last window, the robot drove
+    /// at least [`MIN_DRIVEN_M`] and the belief moved less than [`MIN_FRACTION`] of that.
+    pub(crate) fn observe(&mut self, t: f64, belief: &Pose2) -> Result<(), Stalled> {
+        if let Some((odometry, then)) = self.last {
+            let driven = (self.odometry.position() - odometry.position()).norm();
+            if (belief.position() - then.position()).norm() > JUMP_M + driven {
+                self.marks.clear();
+            }
+        }
+        self.last = Some((self.odometry, *belief));
+        if self.marks.back().is_none_or(|m| t - m.0 >= 1.0) {
+            self.marks.push_back((t, self.odometry, *belief));
+        }
+        while self.marks.len() > 1 && t - self.marks[1].0 >= WINDOW_S {
+            self.marks.pop_front();
+        }
+        let &(t0, odometry, then) = self.marks.front().expect("a mark was just pushed");
+        if t - t0 < WINDOW_S {
+            return Ok(());
+        }
+        let driven_m = (self.odometry.position() - odometry.position()).norm();
+        let believed_m = (belief.position() - then.position()).norm();
+        if driven_m >= MIN_DRIVEN_M && believed_m < MIN_FRACTION * driven_m {
+            return Err(Stalled {
+                driven_m,
+                believed_m,
+            });
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Drives straight at 0.3 m/s for 30 s at 10 Hz, the belief moving `follow` of the way:
+    /// the time the check first fails, if it does.
+    fn drive(follow: f64) -> Option<f64> {
+        let mut check = MotionCheck::default();
+        let (dt, v) = (0.1, 0.3);
+        for k in 0..300 {
+            let t = k as f64 * dt;
+            let belief = Pose2::new(0.0, follow * v * t, 0.0);
+            if check.observe(t, &belief).is_err() {
+                return Some(t);
+            }
+            check.applied(Velocity::new(v, 0.0), dt);
+        }
+        None
+    }
+
+    #[test]
+    fn a_belief_that_follows_the_motion_passes() {
+        assert_eq!(drive(1.0), None);
+        assert_eq!(drive(0.5), None);
+    }
+
+    #[test]
+    fn a_stalled_belief_fails_after_one_window() {
+        let t = drive(0.1).expect("a belief moving a tenth of the way must fail");
+        assert!((WINDOW_S..WINDOW_S + 1.5).contains(&t), "{t}");
+        assert!(drive(0.0).is_some());
+    }
+
+    /// A belief that jumps back along the path (a map re-adjusted) and then follows the
+    /// motion passes: the window starts again at the jump.
+    #[test]
+    fn a_jump_starts_the_window_again() {
+        let mut check = MotionCheck::default();
+        for k in 0..300 {
+            let t = k as f64 * 0.1;
+            let back = if t >= 3.0 { 2.0 } else { 0.0 };
+            let belief = Pose2::new(0.0, 0.3 * t - back, 0.0);
+            assert!(check.observe(t, &belief).is_ok(), "{t}");
+            check.applied(Velocity::new(0.3, 0.0), 0.1);
+        }
+    }
+
+    /// Turning in place, or creeping under the distance judged, never fails.
+    #[test]
+    fn turning_in_place_is_not_judged() {
+        let mut check = MotionCheck::default();
+        for k in 0..600 {
+            let t = k as f64 * 0.1;
+            assert!(check.observe(t, &Pose2::ORIGIN).is_ok(), "{t}");
+            check.applied(Velocity::new(0.02, 0.6), 0.1);
+        }
+    }
+}
