@@ -26,6 +26,9 @@ pub enum Command {
     /// What a calibration file says (OpenCV cv::omnidir YAML or XML, Kalibr camchain, our
     /// TOML): model, parameters, image, field of view; pixels to rays and rays to pixels.
     Camera(CameraArgs),
+    /// The projection centre of a catadioptric camera from its images: the centre of the
+    /// mirror's rim, with its uncertainty.
+    Centre(CentreArgs),
     /// The servo node on ROS 2: images in, geometry_msgs/Twist out (feature `ros2`).
     #[cfg(feature = "ros2")]
     Ros(Box<RosArgs>),
@@ -335,6 +338,19 @@ pub struct CameraArgs {
     /// is not seen.
     #[arg(long, value_name = "CSV")]
     pub rays: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct CentreArgs {
+    /// Images of the camera (any scene; several show the rim best), all of one size.
+    #[arg(required = true, value_name = "IMAGES")]
+    pub images: Vec<PathBuf>,
+    /// Where to start looking, U0,V0 pixels (the image's centre by default).
+    #[arg(long, value_name = "U0,V0", value_parser = parse_pair)]
+    pub guess: Option<[f64; 2]>,
+    /// Print the estimate as JSON: {"centre": [u0, v0], "sigma": [su, sv], …}.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]

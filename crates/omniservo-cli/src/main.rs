@@ -3,6 +3,7 @@
 mod args;
 mod calibration;
 mod camera;
+mod centre;
 mod error;
 mod estimate;
 mod output;
@@ -34,6 +35,7 @@ fn main() -> ExitCode {
         args::Command::Render(a) => render::run(&a),
         args::Command::Track(a) => track::run(&a),
         args::Command::Camera(a) => camera::run(&a),
+        args::Command::Centre(a) => centre::run(&a),
         #[cfg(feature = "ros2")]
         args::Command::Ros(a) => ros::run_servo(&a),
         #[cfg(feature = "ros2")]

@@ -45,8 +45,8 @@ fn image_files(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     Ok(files)
 }
 
-/// Decodes every frame to grayscale; all must have the first one's size.
-fn load(files: &[PathBuf]) -> Result<Vec<GrayImage>, CliError> {
+/// Decodes every frame to grayscale; all must have the first one's size (also `omniservo centre`).
+pub(crate) fn load(files: &[PathBuf]) -> Result<Vec<GrayImage>, CliError> {
     let mut frames: Vec<GrayImage> = Vec::with_capacity(files.len());
     for f in files {
         let img = image::open(f)

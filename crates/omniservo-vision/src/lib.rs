@@ -27,6 +27,7 @@
 //! assert!((moved - pixel).norm() < 10.0);
 //! ```
 
+pub mod centre;
 pub mod features;
 pub mod frontend;
 pub mod render;
