@@ -23,8 +23,8 @@ pub enum Command {
     Render(RenderArgs),
     /// Track features through a folder of images and estimate the tensor per frame (§5.2).
     Track(TrackArgs),
-    /// What a calibration file says (OpenCV cv::omnidir YAML or XML, Kalibr camchain, our
-    /// TOML): model, parameters, image, field of view; pixels to rays and rays to pixels.
+    /// What a calibration file says (OpenCV cv::omnidir YAML or XML, Kalibr camchain, Basalt
+    /// JSON, our TOML): model, parameters, image, field of view; pixels to rays and back.
     Camera(CameraArgs),
     /// The projection centre of a catadioptric camera from its images: the centre of the
     /// mirror's rim, with its uncertainty.

@@ -3,7 +3,7 @@
 //! an import with it.
 
 use crate::args::CameraArgs;
-use crate::calibration::{self, Calibration};
+use crate::calibration::{self, AnyCalibration, Camera};
 use crate::error::CliError;
 use nalgebra::{Point2, Vector3};
 use omniservo::{Bearing, CameraModel, UnifiedCamera};
@@ -11,11 +11,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 pub fn run(a: &CameraArgs) -> Result<(), CliError> {
-    let cal = calibration::load(&a.file, a.camera_name.as_deref())
+    let cal = calibration::load_any(&a.file, a.camera_name.as_deref())
         .map_err(|e| CliError::bad(e.to_string()))?;
+    let model = cal.camera.as_model();
     let out = match (&a.pixels, &a.rays) {
-        (Some(csv), _) => pixels_to_rays(&cal.camera, csv)?,
-        (None, Some(csv)) => rays_to_pixels(&cal.camera, csv)?,
+        (Some(csv), _) => pixels_to_rays(model, csv)?,
+        (None, Some(csv)) => rays_to_pixels(model, csv)?,
         (None, None) => describe(&a.file, &cal),
     };
     crate::outln!("{}", out.trim_end());
@@ -23,39 +24,61 @@ pub fn run(a: &CameraArgs) -> Result<(), CliError> {
 }
 
 /// The model, its parameters, the image and the field of view, one line each.
-fn describe(file: &Path, cal: &Calibration) -> String {
-    let c = &cal.camera;
-    let d = &c.distortion;
+fn describe(file: &Path, cal: &AnyCalibration) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "file: {}", file.display());
     let _ = writeln!(s, "format: {}", cal.format.describe());
     if let Some(name) = &cal.name {
         let _ = writeln!(s, "camera: {name}");
     }
-    let model = if c.xi == 0.0 {
-        "pinhole (unified, ξ = 0)"
-    } else {
-        "unified (Mei)"
-    };
-    let _ = writeln!(s, "model: {model}, radial-tangential distortion");
-    let _ = writeln!(s, "image: {} × {} pixels", c.width, c.height);
-    let _ = writeln!(s, "xi: {}", c.xi);
-    let _ = writeln!(s, "fx, fy: {}, {} px", c.gamma_u, c.gamma_v);
-    let _ = writeln!(
-        s,
-        "cx, cy: {}, {} px (the top-left pixel's centre is 0, 0)",
-        c.u0, c.v0
-    );
-    let _ = writeln!(
-        s,
-        "distortion k1 k2 p1 p2: {} {} {} {}",
-        d.k1, d.k2, d.p1, d.p2
-    );
+    let (w, h) = cal.camera.size();
+    let centre =
+        |cx: f64, cy: f64| format!("cx, cy: {cx}, {cy} px (the top-left pixel's centre is 0, 0)");
+    match &cal.camera {
+        Camera::Unified(c) => {
+            let d = &c.distortion;
+            let model = if c.xi == 0.0 {
+                "pinhole (unified, ξ = 0)"
+            } else {
+                "unified (Mei)"
+            };
+            let _ = writeln!(s, "model: {model}, radial-tangential distortion");
+            let _ = writeln!(s, "image: {w} × {h} pixels");
+            let _ = writeln!(s, "xi: {}", c.xi);
+            let _ = writeln!(s, "fx, fy: {}, {} px", c.gamma_u, c.gamma_v);
+            let _ = writeln!(s, "{}", centre(c.u0, c.v0));
+            let _ = writeln!(
+                s,
+                "distortion k1 k2 p1 p2: {} {} {} {}",
+                d.k1, d.k2, d.p1, d.p2
+            );
+        }
+        Camera::DoubleSphere(c) => {
+            let _ = writeln!(s, "model: double sphere (Usenko et al. 2018)");
+            let _ = writeln!(s, "image: {w} × {h} pixels");
+            let _ = writeln!(s, "xi, alpha: {}, {}", c.xi, c.alpha);
+            let _ = writeln!(s, "fx, fy: {}, {} px", c.fx, c.fy);
+            let _ = writeln!(s, "{}", centre(c.cx, c.cy));
+        }
+        Camera::Eucm(c) => {
+            let _ = writeln!(s, "model: extended unified (EUCM, Khomutenko et al. 2016)");
+            let _ = writeln!(s, "image: {w} × {h} pixels");
+            let _ = writeln!(s, "alpha, beta: {}, {}", c.alpha, c.beta);
+            let _ = writeln!(s, "fx, fy: {}, {} px", c.fx, c.fy);
+            let _ = writeln!(s, "{}", centre(c.cx, c.cy));
+        }
+    }
     let _ = writeln!(
         s,
         "mount: image u along the robot's right, v along its forward axis, optical axis up"
     );
-    let fov = field_of_view(c);
+    if !matches!(cal.camera, Camera::Unified(_)) {
+        let _ = writeln!(
+            s,
+            "use: this model is read and mapped here; simulating or servoing with it needs the unified model"
+        );
+    }
+    let fov = field_of_view(cal.camera.as_model(), (w, h));
     let _ = writeln!(
         s,
         "field of view: {:.1} % of the pixels seen, up to {:.1}° from the optical axis, elevations {:.1}° to {:.1}°",
@@ -76,11 +99,10 @@ struct FieldOfView {
 }
 
 /// Every second pixel of the image through the model.
-fn field_of_view(c: &UnifiedCamera) -> FieldOfView {
-    let p = c.projector();
+fn field_of_view(p: &dyn CameraModel, (width, height): (u32, u32)) -> FieldOfView {
     let (mut n, mut seen, mut off, mut lo, mut hi) = (0u64, 0u64, 0.0f64, f64::MAX, f64::MIN);
-    for v in (0..c.height).step_by(2) {
-        for u in (0..c.width).step_by(2) {
+    for v in (0..height).step_by(2) {
+        for u in (0..width).step_by(2) {
             n += 1;
             if let Some(r) = p.unproject(&Point2::new(f64::from(u), f64::from(v))) {
                 seen += 1;
@@ -104,9 +126,8 @@ fn field_of_view(c: &UnifiedCamera) -> FieldOfView {
 /// `u,v,x,y,z,theta` per pixel of `csv` (columns u, v): the unit ray in the optical frame
 /// (x along u, y along v, z along the optical axis; with the identity mount the robot's
 /// frame) and its bearing in the robot frame, radians; empty where the pixel sees nothing.
-fn pixels_to_rays(c: &UnifiedCamera, csv: &Path) -> Result<String, CliError> {
+fn pixels_to_rays(p: &dyn CameraModel, csv: &Path) -> Result<String, CliError> {
     let rows = read_columns(csv, &["u", "v"])?;
-    let p = c.projector();
     let mut s = String::from("u,v,x,y,z,theta\n");
     for r in rows {
         let (u, v) = (r[0], r[1]);
@@ -125,9 +146,8 @@ fn pixels_to_rays(c: &UnifiedCamera, csv: &Path) -> Result<String, CliError> {
 
 /// `x,y,z,u,v` per ray of `csv` (columns x, y, z, optical frame; any length): the pixel it
 /// lands on, empty where the ray is not seen.
-fn rays_to_pixels(c: &UnifiedCamera, csv: &Path) -> Result<String, CliError> {
+fn rays_to_pixels(p: &dyn CameraModel, csv: &Path) -> Result<String, CliError> {
     let rows = read_columns(csv, &["x", "y", "z"])?;
-    let p = c.projector();
     let mut s = String::from("x,y,z,u,v\n");
     for r in rows {
         let ray = Vector3::new(r[0], r[1], r[2]);

@@ -93,17 +93,110 @@ fn every_shared_calibration_file_says_what_it_is() {
         "cam1".as_ref(),
     ]));
     assert!(cam1.contains("xi: 0.7476616047651173"), "{cam1}");
+    let ds = read("basalt/tumvi_512_ds_calib.json");
+    for line in [
+        "format: Basalt calibration JSON",
+        "camera: cam0",
+        "model: double sphere",
+        "image: 512 × 512 pixels",
+        "xi, alpha: -0.17213086034353242, 0.5931177593944744",
+        "fx, fy: 158.28600034966976, 158.2743455478755 px",
+    ] {
+        assert!(
+            ds.contains(line),
+            "'{line}' not in:
+{ds}"
+        );
+    }
+    let eucm = read("basalt/euroc_eucm_calib.json");
+    for line in [
+        "model: extended unified (EUCM",
+        "image: 752 × 480 pixels",
+        "alpha, beta: 0.5903365915227143, 1.127468196965374",
+    ] {
+        assert!(
+            eucm.contains(line),
+            "'{line}' not in:
+{eucm}"
+        );
+    }
+    let cam1 = ok(&camera(&[
+        c.join("basalt/euroc_ds_calib.json").as_os_str(),
+        "--camera-name".as_ref(),
+        "cam1".as_ref(),
+    ]));
+    assert!(
+        cam1.contains("camera: cam1") && !cam1.contains("349.7560023050409"),
+        "{cam1}"
+    );
+    assert!(read("basalt/tumvi_512_eucm_calib.json").contains("alpha, beta: 0.6291060881178562"));
+    assert!(read("basalt/euroc_ds_calib.json").contains("xi, alpha: -0.2409573942178872"));
     for (file, model) in [
         ("ocamcalib/calib_results.txt", "OCamCalib's polynomial"),
-        ("basalt/tumvi_512_ds_calib.json", "Basalt's 'ds' model"),
-        ("basalt/tumvi_512_eucm_calib.json", "Basalt's 'eucm' model"),
-        ("basalt/euroc_ds_calib.json", "Basalt's 'ds' model"),
-        ("basalt/euroc_eucm_calib.json", "Basalt's 'eucm' model"),
         ("basalt/t265_kb4_calib.json", "Basalt's 'kb4' model"),
     ] {
         refused(
             &camera(&[c.join(file).as_os_str()]),
             &[file, model, "not known to this build"],
+        );
+    }
+    // Read and checked, but the pipeline runs the unified model: a one-line refusal.
+    let o = bin()
+        .args(["simulate", "--start", "1,-6,20", "--calibration"])
+        .arg(c.join("basalt/tumvi_512_ds_calib.json"))
+        .output()
+        .unwrap();
+    refused(
+        &o,
+        &[
+            "tumvi_512_ds_calib.json",
+            "camera_type",
+            "'ds' model",
+            "unified",
+        ],
+    );
+}
+
+/// One camera calibrated twice by Basalt, as double sphere and as EUCM: the two models'
+/// rays agree to what the calibrations allow (TUM-VI inside its 250 px image circle: median
+/// 0.0026°, max 0.0063°; EuRoC over the whole image: median 0.0006°, max 0.0069°).
+#[test]
+fn basalts_ds_and_eucm_of_one_camera_give_the_same_rays() {
+    let c = calibrations();
+    for (camera_name, (w, h), (cx, cy), circle) in [
+        ("tumvi_512", (512, 512), (255.0, 257.0), 250.0),
+        ("euroc", (752, 480), (366.0, 249.0), f64::INFINITY),
+    ] {
+        let pixels: Vec<(f64, f64)> = (0..h)
+            .step_by(8)
+            .flat_map(|v| (0..w).step_by(8).map(move |u| (f64::from(u), f64::from(v))))
+            .filter(|(u, v)| (u - cx).hypot(v - cy) <= circle)
+            .collect();
+        let csv = pixel_csv(&pixels);
+        let run = |model: &str| {
+            let file = c.join(format!("basalt/{camera_name}_{model}_calib.json"));
+            rays(&ok(&camera(&[
+                file.as_os_str(),
+                "--pixels".as_ref(),
+                csv.as_os_str(),
+            ])))
+        };
+        let (ds, eucm) = (run("ds"), run("eucm"));
+        let mut angles: Vec<f64> = ds
+            .iter()
+            .zip(&eucm)
+            .map(|(a, b)| {
+                let (a, b) = (a.expect("ds sees it"), b.expect("eucm sees it"));
+                let dot: f64 = (0..3).map(|k| a[k] * b[k]).sum();
+                dot.min(1.0).acos().to_degrees()
+            })
+            .collect();
+        angles.sort_by(f64::total_cmp);
+        let (median, max) = (angles[angles.len() / 2], angles[angles.len() - 1]);
+        assert!(angles.len() > 3000, "{camera_name}: {}", angles.len());
+        assert!(
+            median < 0.005 && max < 0.01,
+            "{camera_name}: median {median}°, max {max}°"
         );
     }
 }
@@ -233,7 +326,29 @@ fn malformed_calibrations_are_refused_naming_the_key() {
         calibrations().join("kalibr/kalibr-wiki-omni-radtan-camchain.yaml"),
     )
     .unwrap();
+    let basalt =
+        std::fs::read_to_string(calibrations().join("basalt/tumvi_512_ds_calib.json")).unwrap();
     let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "no-alpha.json",
+            basalt.replacen("\"alpha\"", "\"alfa\"", 1),
+            vec!["value0.intrinsics[0].intrinsics.alpha", "missing"],
+        ),
+        (
+            "alpha-out-of-range.json",
+            basalt.replacen("\"alpha\": 0.5931177593944744", "\"alpha\": 1.5", 1),
+            vec!["value0.intrinsics[0].intrinsics", "alpha must be in [0, 1]"],
+        ),
+        (
+            "no-resolution.json",
+            basalt.replacen("\"resolution\"", "\"size\"", 1),
+            vec!["value0.resolution[0]", "missing"],
+        ),
+        (
+            "not-basalt.json",
+            "{\"cameras\": []}".to_string(),
+            vec!["value0", "not a Basalt calibration"],
+        ),
         (
             "no-xi.yml",
             vmr.replace("xi: !!opencv-matrix", "chi: !!opencv-matrix"),

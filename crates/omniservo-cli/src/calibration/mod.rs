@@ -1,18 +1,20 @@
 //! Calibration files as other tools write them, read into the camera model they describe:
 //! OpenCV `cv::omnidir` (YAML or XML, `cv::FileStorage`), Kalibr camchains, and our own TOML.
-//! The format is found from the content, not the name. Only the unified model (Mei, with
-//! radial-tangential distortion, ξ = 0 being a pinhole) is known to this build: a file that
-//! describes another model (OCamCalib's polynomial, Basalt's double sphere, EUCM, KB4, …) is
-//! refused naming it.
+//! The format is found from the content, not the name. The unified model (Mei, with
+//! radial-tangential distortion, ξ = 0 being a pinhole) is what the pipeline runs; Basalt's
+//! double sphere and EUCM files are read too, for `omniservo camera` ([`load_any`]), and
+//! refused by every command that simulates or servoes ([`load`]). A file that describes
+//! another model (OCamCalib's polynomial, KB4, UCM, …) is refused naming it.
 //!
 //! What a file does not say stays ours, with a documented default: the mounting (identity
 //! image axes: u along the robot's right, v along its forward axis, optical axis up) and the
 //! band of elevations (none: every pixel the model maps).
 
+mod basalt;
 mod kalibr;
 mod opencv;
 
-use omniservo::UnifiedCamera;
+use omniservo::{CameraModel, DoubleSphereCamera, EucmCamera, UnifiedCamera};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -25,12 +27,58 @@ pub struct Calibration {
     pub name: Option<String>,
 }
 
+/// A calibration file's camera of any model this build reads.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnyCalibration {
+    pub format: Format,
+    pub camera: Camera,
+    pub name: Option<String>,
+}
+
+/// The models read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Camera {
+    Unified(UnifiedCamera),
+    DoubleSphere(DoubleSphereCamera),
+    Eucm(EucmCamera),
+}
+
+impl Camera {
+    /// The model's name as the files say it.
+    pub fn model(&self) -> &'static str {
+        match self {
+            Self::Unified(_) => "unified",
+            Self::DoubleSphere(_) => "ds",
+            Self::Eucm(_) => "eucm",
+        }
+    }
+
+    /// The model behind the common maps.
+    pub fn as_model(&self) -> &dyn CameraModel {
+        match self {
+            Self::Unified(c) => c,
+            Self::DoubleSphere(c) => c,
+            Self::Eucm(c) => c,
+        }
+    }
+
+    /// Image width and height, pixels.
+    pub fn size(&self) -> (u32, u32) {
+        match self {
+            Self::Unified(c) => (c.width, c.height),
+            Self::DoubleSphere(c) => (c.width, c.height),
+            Self::Eucm(c) => (c.width, c.height),
+        }
+    }
+}
+
 /// The formats read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     OpenCvYaml,
     OpenCvXml,
     Kalibr,
+    Basalt,
     Toml,
 }
 
@@ -40,6 +88,7 @@ impl Format {
             Self::OpenCvYaml => "OpenCV cv::omnidir, YAML (cv::FileStorage)",
             Self::OpenCvXml => "OpenCV cv::omnidir, XML (cv::FileStorage)",
             Self::Kalibr => "Kalibr camchain YAML",
+            Self::Basalt => "Basalt calibration JSON",
             Self::Toml => "omniservo TOML ([sim.camera_model] or [sim] camera)",
         }
     }
@@ -70,9 +119,33 @@ impl Problem {
     }
 }
 
-/// Reads the calibration in `path`; `camera_name` picks one camera of a multi-camera file
-/// (Kalibr: `cam0` unless given).
+/// Reads the unified-model calibration in `path`, for the commands that simulate or servo;
+/// `camera_name` picks one camera of a multi-camera file (Kalibr: `cam0` unless given).
 pub fn load(path: &Path, camera_name: Option<&str>) -> Result<Calibration, CalibrationError> {
+    let any = load_any(path, camera_name)?;
+    match any.camera {
+        Camera::Unified(camera) => Ok(Calibration {
+            format: any.format,
+            camera,
+            name: any.name,
+        }),
+        other => Err(CalibrationError {
+            file: path.to_path_buf(),
+            key: "camera_type".into(),
+            what: format!(
+                "the '{}' model can be read and checked (`omniservo camera`) but not yet \
+                 simulated or servoed: this build's pipeline runs the unified model",
+                other.model()
+            ),
+        }),
+    }
+}
+
+/// Reads the calibration in `path` whatever its model (`omniservo camera`).
+pub fn load_any(
+    path: &Path,
+    camera_name: Option<&str>,
+) -> Result<AnyCalibration, CalibrationError> {
     let fail = |p: Problem| CalibrationError {
         file: path.to_path_buf(),
         key: p.key,
@@ -81,16 +154,24 @@ pub fn load(path: &Path, camera_name: Option<&str>) -> Result<Calibration, Calib
     let bytes = std::fs::read(path).map_err(|e| fail(Problem::new("file", e.to_string())))?;
     let text =
         String::from_utf8(bytes).map_err(|_| fail(Problem::new("file", "not UTF-8 text")))?;
-    parse(&text, camera_name).map_err(fail)
+    if text.trim_start().starts_with('{') {
+        return basalt::from_json(&text, camera_name).map_err(fail);
+    }
+    let c = parse(&text, camera_name).map_err(fail)?;
+    Ok(AnyCalibration {
+        format: c.format,
+        camera: Camera::Unified(c.camera),
+        name: c.name,
+    })
 }
 
-/// [`load`] of a file's text.
+/// [`load`] of a unified-model file's text.
 pub(crate) fn parse(text: &str, camera_name: Option<&str>) -> Result<Calibration, Problem> {
     let head = text.trim_start();
     let calibration = if head.starts_with("<?xml") || head.starts_with("<opencv_storage") {
         opencv::from_xml(text)?
     } else if head.starts_with('{') {
-        return Err(json_model(text));
+        return Err(Problem::new("file", "JSON: read with load_any"));
     } else if head.starts_with("%YAML") || text.contains("camera_matrix") || has_key(text, "K") {
         opencv::from_yaml(text)?
     } else if text.contains("camera_model") && text.contains("intrinsics") {
@@ -113,26 +194,6 @@ fn has_key(text: &str, key: &str) -> bool {
         l.strip_prefix(key)
             .is_some_and(|r| r.trim_start().starts_with(':'))
     })
-}
-
-/// JSON calibrations (Basalt's) describe models this build does not know: say which.
-fn json_model(text: &str) -> Problem {
-    let model = serde_json::from_str::<serde_json::Value>(text)
-        .ok()
-        .and_then(|v| {
-            let cams = v.get("value0")?.get("intrinsics")?.as_array()?.clone();
-            cams.first()?
-                .get("camera_type")?
-                .as_str()
-                .map(str::to_string)
-        });
-    match model {
-        Some(m) => Problem::new(
-            "camera_type",
-            format!("Basalt's '{m}' model is not known to this build"),
-        ),
-        None => Problem::new("file", "JSON, but not a calibration this build reads"),
-    }
 }
 
 /// Our own TOML: a configuration's `[sim.camera_model]`, else its `[sim] camera` preset.

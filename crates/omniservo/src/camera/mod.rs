@@ -5,13 +5,17 @@
 //! its image axes and the robot axes, so nothing downstream knows about it.
 
 mod batch;
+mod double_sphere;
+mod eucm;
 mod preset;
 mod unified;
 
+pub use double_sphere::DoubleSphereCamera;
+pub use eucm::EucmCamera;
 pub use preset::CameraPreset;
 pub use unified::{Distortion, ImageAxes, Projector, UnifiedCamera};
 
-use nalgebra::{Point2, Unit, Vector3};
+use nalgebra::{Matrix2x3, Matrix3, Matrix3x2, Point2, Unit, Vector3};
 
 /// A central camera: the two maps between pixels and rays.
 pub trait CameraModel {
@@ -22,4 +26,34 @@ pub trait CameraModel {
 
     /// The unit ray (robot frame) through a pixel, or `None` outside the valid image region.
     fn unproject(&self, pixel: &Point2<f64>) -> Option<Unit<Vector3<f64>>>;
+
+    /// ∂pixel/∂p (2 × 3) at a point the camera sees, `None` where [`CameraModel::project`]
+    /// is. Our models give it in closed form; the default is central differences (step
+    /// 1e-6 of |p|), for models of users' own.
+    fn project_jacobian(&self, p: &Vector3<f64>) -> Option<Matrix2x3<f64>> {
+        let h = 1e-6 * p.norm();
+        let mut j = Matrix2x3::zeros();
+        for k in 0..3 {
+            let e = Vector3::ith(k, h);
+            let d = self.project(&(p + e))? - self.project(&(p - e))?;
+            j.set_column(k, &(d / (2.0 * h)));
+        }
+        Some(j)
+    }
+
+    /// ∂ray/∂pixel (3 × 2) of the unit ray through a pixel: from the projection's Jacobian
+    /// at that ray by the inverse function theorem (J_project J = I, and rᵀ J = 0 for a
+    /// unit ray r), so it is as exact as [`CameraModel::project_jacobian`].
+    fn unproject_jacobian(&self, pixel: &Point2<f64>) -> Option<Matrix3x2<f64>> {
+        let r = self.unproject(pixel)?;
+        let jp = self.project_jacobian(&r)?;
+        let m = Matrix3::from_rows(&[
+            jp.row(0).into_owned(),
+            jp.row(1).into_owned(),
+            r.transpose(),
+        ]);
+        let inv = m.try_inverse()?;
+        let j = inv.fixed_columns::<2>(0).into_owned();
+        j.iter().all(|x| x.is_finite()).then_some(j)
+    }
 }

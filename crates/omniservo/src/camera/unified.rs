@@ -1,5 +1,5 @@
 use super::CameraModel;
-use nalgebra::{Point2, Rotation2, Unit, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix2x3, Point2, Rotation2, Unit, Vector2, Vector3};
 use std::f64::consts::FRAC_PI_2;
 
 /// How the image axes sit on the robot: the image is rotated by `rotation` (radians,
@@ -29,6 +29,16 @@ impl ImageAxes {
             Vector2::new(-s.x, s.y)
         } else {
             s
+        }
+    }
+
+    /// [`ImageAxes::to_sensor`] as a matrix (it is linear).
+    fn sensor_matrix(self) -> Matrix2<f64> {
+        let r = Rotation2::new(-self.rotation).into_inner();
+        if self.mirrored {
+            Matrix2::new(-1.0, 0.0, 0.0, 1.0) * r
+        } else {
+            r
         }
     }
 
@@ -67,6 +77,22 @@ impl Distortion {
         Vector2::new(
             x * radial + 2.0 * self.p1 * x * y + self.p2 * (r2 + 2.0 * x * x),
             y * radial + self.p1 * (r2 + 2.0 * y * y) + 2.0 * self.p2 * x * y,
+        )
+    }
+
+    /// ∂m_d/∂m of [`Distortion::apply`].
+    pub fn jacobian(&self, m: Vector2<f64>) -> Matrix2<f64> {
+        let (x, y) = (m.x, m.y);
+        let r2 = x * x + y * y;
+        let radial = 1.0 + self.k1 * r2 + self.k2 * r2 * r2;
+        // ∂radial/∂x = dr x, ∂radial/∂y = dr y.
+        let dr = 2.0 * self.k1 + 4.0 * self.k2 * r2;
+        let (p1, p2) = (self.p1, self.p2);
+        Matrix2::new(
+            radial + dr * x * x + 2.0 * p1 * y + 6.0 * p2 * x,
+            dr * x * y + 2.0 * p1 * x + 2.0 * p2 * y,
+            dr * x * y + 2.0 * p1 * x + 2.0 * p2 * y,
+            radial + dr * y * y + 6.0 * p1 * y + 2.0 * p2 * x,
         )
     }
 
@@ -218,6 +244,10 @@ impl CameraModel for UnifiedCamera {
     fn unproject(&self, pixel: &Point2<f64>) -> Option<Unit<Vector3<f64>>> {
         self.projector().unproject(pixel)
     }
+
+    fn project_jacobian(&self, p: &Vector3<f64>) -> Option<Matrix2x3<f64>> {
+        self.projector().project_jacobian(p)
+    }
 }
 
 /// A [`UnifiedCamera`] with its field of view as bounds on the sine of the elevation
@@ -261,6 +291,27 @@ impl CameraModel for Projector {
         };
         let px = Point2::new(c.u0 + c.gamma_u * md.x, c.v0 + c.gamma_v * md.y);
         c.in_image(&px).then_some(px)
+    }
+
+    /// The chain of the projection's steps: the unit sphere ((I − s sᵀ)/|p|), the normalized
+    /// plane through the mount ([A | −m]/(s_z + ξ)), the distortion, the focal lengths.
+    fn project_jacobian(&self, p: &Vector3<f64>) -> Option<Matrix2x3<f64>> {
+        self.project(p)?;
+        let c = &self.camera;
+        let n = p.norm();
+        let s = p / n;
+        let sphere = (nalgebra::Matrix3::identity() - s * s.transpose()) / n;
+        let a = c.axes.sensor_matrix();
+        let w = s.z + c.xi;
+        let m = a * Vector2::new(s.x, s.y) / w;
+        let plane = Matrix2x3::from_columns(&[a.column(0) / w, a.column(1) / w, -m / w]);
+        let lens = if self.distorted {
+            c.distortion.jacobian(m)
+        } else {
+            Matrix2::identity()
+        };
+        let focal = Matrix2::new(c.gamma_u, 0.0, 0.0, c.gamma_v);
+        Some(focal * lens * plane * sphere)
     }
 
     fn unproject(&self, pixel: &Point2<f64>) -> Option<Unit<Vector3<f64>>> {
