@@ -60,6 +60,14 @@ fn describe(file: &Path, cal: &AnyCalibration) -> String {
             let _ = writeln!(s, "fx, fy: {}, {} px", c.fx, c.fy);
             let _ = writeln!(s, "{}", centre(c.cx, c.cy));
         }
+        Camera::KannalaBrandt(c) => {
+            let _ = writeln!(s, "model: Kannala–Brandt (KB4, equidistant)");
+            let _ = writeln!(s, "image: {w} × {h} pixels");
+            let [k1, k2, k3, k4] = c.k;
+            let _ = writeln!(s, "k1 k2 k3 k4: {k1} {k2} {k3} {k4}");
+            let _ = writeln!(s, "fx, fy: {}, {} px", c.fx, c.fy);
+            let _ = writeln!(s, "{}", centre(c.cx, c.cy));
+        }
         Camera::Eucm(c) => {
             let _ = writeln!(s, "model: extended unified (EUCM, Khomutenko et al. 2016)");
             let _ = writeln!(s, "image: {w} × {h} pixels");

@@ -131,15 +131,19 @@ fn every_shared_calibration_file_says_what_it_is() {
     );
     assert!(read("basalt/tumvi_512_eucm_calib.json").contains("alpha, beta: 0.6291060881178562"));
     assert!(read("basalt/euroc_ds_calib.json").contains("xi, alpha: -0.2409573942178872"));
-    for (file, model) in [
-        ("ocamcalib/calib_results.txt", "OCamCalib's polynomial"),
-        ("basalt/t265_kb4_calib.json", "Basalt's 'kb4' model"),
+    let kb4 = read("basalt/t265_kb4_calib.json");
+    for line in [
+        "model: Kannala–Brandt (KB4",
+        "image: 848 × 800 pixels",
+        "k1 k2 k3 k4: -0.006762412326815424 0.045170283325720005 -0.043515167278210636 0.008374959821591333",
     ] {
-        refused(
-            &camera(&[c.join(file).as_os_str()]),
-            &[file, model, "not known to this build"],
-        );
+        assert!(kb4.contains(line), "'{line}' not in:\n{kb4}");
     }
+    let file = "ocamcalib/calib_results.txt";
+    refused(
+        &camera(&[c.join(file).as_os_str()]),
+        &[file, "OCamCalib's polynomial", "not known to this build"],
+    );
     // Read and checked, but the pipeline runs the unified model: a one-line refusal.
     let o = bin()
         .args(["simulate", "--start", "1,-6,20", "--calibration"])
@@ -343,6 +347,14 @@ fn malformed_calibrations_are_refused_naming_the_key() {
             "no-resolution.json",
             basalt.replacen("\"resolution\"", "\"size\"", 1),
             vec!["value0.resolution[0]", "missing"],
+        ),
+        (
+            "pinhole.json",
+            basalt.replacen("\"camera_type\": \"ds\"", "\"camera_type\": \"pinhole\"", 1),
+            vec![
+                "camera_type",
+                "Basalt's 'pinhole' model is not known to this build",
+            ],
         ),
         (
             "not-basalt.json",

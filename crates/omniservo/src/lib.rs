@@ -53,7 +53,9 @@ pub mod robot;
 pub mod tensor;
 
 pub use bearing::{Bearing, BearingTriplet};
-pub use camera::{CameraModel, CameraPreset, DoubleSphereCamera, EucmCamera, UnifiedCamera};
+pub use camera::{
+    CameraModel, CameraPreset, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera, UnifiedCamera,
+};
 pub use control::{
     ControlError, ControlOutput, Controller, LawParams, Mode, Saturation, StopRule, TwoStepLaw,
 };

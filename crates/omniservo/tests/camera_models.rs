@@ -5,7 +5,9 @@
 
 use nalgebra::{Matrix2x3, Matrix3x2, Point2, Vector3};
 use omniservo::camera::{Distortion, ImageAxes};
-use omniservo::{CameraModel, CameraPreset, DoubleSphereCamera, EucmCamera, UnifiedCamera};
+use omniservo::{
+    CameraModel, CameraPreset, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera, UnifiedCamera,
+};
 
 /// A model and its image size.
 struct Case {
@@ -116,6 +118,24 @@ fn cases() -> Vec<Case> {
             height: 480,
         }),
         size: (752, 480),
+    });
+    v.push(Case {
+        name: "kb4 t265",
+        model: Box::new(KannalaBrandtCamera {
+            fx: 286.60144163375526,
+            fy: 286.4617087423328,
+            cx: 422.2765876951761,
+            cy: 395.2246466040553,
+            k: [
+                -0.006762412326815424,
+                0.045170283325720005,
+                -0.043515167278210636,
+                0.008374959821591333,
+            ],
+            width: 848,
+            height: 800,
+        }),
+        size: (848, 800),
     });
     v
 }

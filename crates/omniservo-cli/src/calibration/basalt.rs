@@ -1,11 +1,12 @@
 //! Basalt's calibration JSON (`basalt_calibrate`, cereal's `value0` object): per camera a
 //! `camera_type` with its `intrinsics`, and a `resolution` [width, height]. The double sphere
-//! (`ds`) and extended unified (`eucm`) models are read; `kb4`, `ucm` and `pinhole` are
+//! (`ds`), extended unified (`eucm`), unified (`ucm`: EUCM with β = 1, Khomutenko et al.'s
+//! own reduction) and Kannala–Brandt (`kb4`) models are read; others (`pinhole`, …) are
 //! refused naming the model. Pixel (0, 0) is taken to be the top-left pixel's centre, as in
 //! OpenCV and Kalibr.
 
 use super::{dimension, AnyCalibration, Camera, Format, Problem};
-use omniservo::{DoubleSphereCamera, EucmCamera};
+use omniservo::{DoubleSphereCamera, EucmCamera, KannalaBrandtCamera};
 use serde_json::Value;
 
 /// The camera `camera_name` (`camN` or `N`; camera 0 unless given) of a Basalt file.
@@ -75,16 +76,38 @@ pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<AnyCali
             width,
             height,
         }),
+        "ucm" => Camera::Eucm(EucmCamera {
+            fx,
+            fy,
+            cx,
+            cy,
+            alpha: num("alpha")?,
+            beta: 1.0,
+            width,
+            height,
+        }),
+        "kb4" => Camera::KannalaBrandt(KannalaBrandtCamera {
+            fx,
+            fy,
+            cx,
+            cy,
+            k: [num("k1")?, num("k2")?, num("k3")?, num("k4")?],
+            width,
+            height,
+        }),
         other => {
             return Err(Problem::new(
                 format!("{key}.camera_type"),
-                format!("Basalt's '{other}' model is not known to this build (ds and eucm are)"),
+                format!(
+                "Basalt's '{other}' model is not known to this build (ds, eucm, ucm and kb4 are)"
+            ),
             ))
         }
     };
     let valid = match &camera {
         Camera::DoubleSphere(c) => c.validate(),
         Camera::Eucm(c) => c.validate(),
+        Camera::KannalaBrandt(c) => c.validate(),
         Camera::Unified(c) => c.validate(),
     };
     valid.map_err(|e| Problem::new(format!("{key}.intrinsics"), e))?;

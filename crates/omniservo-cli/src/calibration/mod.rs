@@ -2,9 +2,9 @@
 //! OpenCV `cv::omnidir` (YAML or XML, `cv::FileStorage`), Kalibr camchains, and our own TOML.
 //! The format is found from the content, not the name. The unified model (Mei, with
 //! radial-tangential distortion, ξ = 0 being a pinhole) is what the pipeline runs; Basalt's
-//! double sphere and EUCM files are read too, for `omniservo camera` ([`load_any`]), and
-//! refused by every command that simulates or servoes ([`load`]). A file that describes
-//! another model (OCamCalib's polynomial, KB4, UCM, …) is refused naming it.
+//! double sphere, EUCM, UCM and KB4 files are read too, for `omniservo camera`
+//! ([`load_any`]), and refused by every command that simulates or servoes ([`load`]). A file
+//! that describes another model (OCamCalib's polynomial, …) is refused naming it.
 //!
 //! What a file does not say stays ours, with a documented default: the mounting (identity
 //! image axes: u along the robot's right, v along its forward axis, optical axis up) and the
@@ -14,7 +14,7 @@ mod basalt;
 mod kalibr;
 mod opencv;
 
-use omniservo::{CameraModel, DoubleSphereCamera, EucmCamera, UnifiedCamera};
+use omniservo::{CameraModel, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera, UnifiedCamera};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -41,6 +41,7 @@ pub enum Camera {
     Unified(UnifiedCamera),
     DoubleSphere(DoubleSphereCamera),
     Eucm(EucmCamera),
+    KannalaBrandt(KannalaBrandtCamera),
 }
 
 impl Camera {
@@ -50,6 +51,7 @@ impl Camera {
             Self::Unified(_) => "unified",
             Self::DoubleSphere(_) => "ds",
             Self::Eucm(_) => "eucm",
+            Self::KannalaBrandt(_) => "kb4",
         }
     }
 
@@ -59,6 +61,7 @@ impl Camera {
             Self::Unified(c) => c,
             Self::DoubleSphere(c) => c,
             Self::Eucm(c) => c,
+            Self::KannalaBrandt(c) => c,
         }
     }
 
@@ -68,6 +71,7 @@ impl Camera {
             Self::Unified(c) => (c.width, c.height),
             Self::DoubleSphere(c) => (c.width, c.height),
             Self::Eucm(c) => (c.width, c.height),
+            Self::KannalaBrandt(c) => (c.width, c.height),
         }
     }
 }

@@ -7,11 +7,13 @@
 mod batch;
 mod double_sphere;
 mod eucm;
+mod kannala_brandt;
 mod preset;
 mod unified;
 
 pub use double_sphere::DoubleSphereCamera;
 pub use eucm::EucmCamera;
+pub use kannala_brandt::KannalaBrandtCamera;
 pub use preset::CameraPreset;
 pub use unified::{Distortion, ImageAxes, Projector, UnifiedCamera};
 
