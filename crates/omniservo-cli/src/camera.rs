@@ -60,6 +60,21 @@ fn describe(file: &Path, cal: &AnyCalibration) -> String {
             let _ = writeln!(s, "fx, fy: {}, {} px", c.fx, c.fy);
             let _ = writeln!(s, "{}", centre(c.cx, c.cy));
         }
+        Camera::Scaramuzza(c) => {
+            let _ = writeln!(s, "model: Scaramuzza's polynomial (OCamCalib)");
+            let _ = writeln!(s, "image: {w} × {h} pixels");
+            let join = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(" ");
+            let _ = writeln!(s, "polynomial: {}", join(&c.pol));
+            let _ = writeln!(s, "inverse polynomial: {} coefficients", c.invpol.len());
+            let _ = writeln!(s, "affine c d e: {} {} {}", c.c, c.d, c.e);
+            let _ = writeln!(
+                s,
+                "{} (OCamCalib's row, column: {}, {})",
+                centre(c.centre_col, c.centre_row),
+                c.centre_row,
+                c.centre_col
+            );
+        }
         Camera::KannalaBrandt(c) => {
             let _ = writeln!(s, "model: Kannala–Brandt (KB4, equidistant)");
             let _ = writeln!(s, "image: {w} × {h} pixels");

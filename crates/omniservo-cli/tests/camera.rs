@@ -139,11 +139,18 @@ fn every_shared_calibration_file_says_what_it_is() {
     ] {
         assert!(kb4.contains(line), "'{line}' not in:\n{kb4}");
     }
-    let file = "ocamcalib/calib_results.txt";
-    refused(
-        &camera(&[c.join(file).as_os_str()]),
-        &[file, "OCamCalib's polynomial", "not known to this build"],
-    );
+    let ocam = read("ocamcalib/calib_results.txt");
+    for line in [
+        "format: OCamCalib calib_results.txt",
+        "model: Scaramuzza's polynomial",
+        "image: 748 × 480 pixels",
+        "polynomial: -206.3866 0 0.00216561 -0.000004495456 0.00000001810639",
+        "inverse polynomial: 12 coefficients",
+        "affine c d e: 0.998881 -0.042038 0.045079",
+        "cx, cy: 385.783141, 241.019976 px",
+    ] {
+        assert!(ocam.contains(line), "'{line}' not in:\n{ocam}");
+    }
     // Read and checked, but the pipeline runs the unified model: a one-line refusal.
     let o = bin()
         .args(["simulate", "--start", "1,-6,20", "--calibration"])
@@ -332,7 +339,28 @@ fn malformed_calibrations_are_refused_naming_the_key() {
     .unwrap();
     let basalt =
         std::fs::read_to_string(calibrations().join("basalt/tumvi_512_ds_calib.json")).unwrap();
+    let ocam = std::fs::read_to_string(calibrations().join("ocamcalib/calib_results.txt")).unwrap();
     let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "ocam-count.txt",
+            ocam.replacen("5 -2.063866e+02", "6 -2.063866e+02", 1),
+            vec!["polynomial", "says 6 coefficients and has 5"],
+        ),
+        (
+            "ocam-word.txt",
+            ocam.replacen("0.998881", "zero", 1),
+            vec!["affine", "'zero' is not a finite number"],
+        ),
+        (
+            "ocam-positive.txt",
+            ocam.replacen("5 -2.063866e+02", "5 2.063866e+02", 1),
+            vec!["model", "constant term must be negative"],
+        ),
+        (
+            "ocam-short.txt",
+            ocam.replacen("480 748", "480", 1),
+            vec!["image size", "1 values, expected 2"],
+        ),
         (
             "no-alpha.json",
             basalt.replacen("\"alpha\"", "\"alfa\"", 1),

@@ -54,7 +54,8 @@ pub mod tensor;
 
 pub use bearing::{Bearing, BearingTriplet};
 pub use camera::{
-    CameraModel, CameraPreset, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera, UnifiedCamera,
+    CameraModel, CameraPreset, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera,
+    ScaramuzzaCamera, UnifiedCamera,
 };
 pub use control::{
     ControlError, ControlOutput, Controller, LawParams, Mode, Saturation, StopRule, TwoStepLaw,

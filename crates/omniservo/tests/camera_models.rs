@@ -6,7 +6,8 @@
 use nalgebra::{Matrix2x3, Matrix3x2, Point2, Vector3};
 use omniservo::camera::{Distortion, ImageAxes};
 use omniservo::{
-    CameraModel, CameraPreset, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera, UnifiedCamera,
+    CameraModel, CameraPreset, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera,
+    ScaramuzzaCamera, UnifiedCamera,
 };
 
 /// A model and its image size.
@@ -136,6 +137,31 @@ fn cases() -> Vec<Case> {
             height: 800,
         }),
         size: (848, 800),
+    });
+    // OCamCalib's sample camera (shared/data/calibrations/ocamcalib/calib_results.txt).
+    v.push(Case {
+        name: "ocamcalib",
+        model: Box::new(ScaramuzzaCamera {
+            pol: vec![
+                -2.063866e+02,
+                0.0,
+                2.165610e-03,
+                -4.495456e-06,
+                1.810639e-08,
+            ],
+            invpol: vec![
+                293.052431, 151.538629, -11.130942, 27.892086, 7.952091, -1.062672, 10.373416,
+                1.171771, -6.054173, 0.762221, 3.136665, 0.865190,
+            ],
+            centre_row: 241.019976,
+            centre_col: 385.783141,
+            c: 0.998881,
+            d: -0.042038,
+            e: 0.045079,
+            width: 748,
+            height: 480,
+        }),
+        size: (748, 480),
     });
     v
 }

@@ -109,6 +109,7 @@ pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<AnyCali
         Camera::Eucm(c) => c.validate(),
         Camera::KannalaBrandt(c) => c.validate(),
         Camera::Unified(c) => c.validate(),
+        Camera::Scaramuzza(c) => c.validate(),
     };
     valid.map_err(|e| Problem::new(format!("{key}.intrinsics"), e))?;
     Ok(AnyCalibration {

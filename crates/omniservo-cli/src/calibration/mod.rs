@@ -1,10 +1,11 @@
 //! Calibration files as other tools write them, read into the camera model they describe:
-//! OpenCV `cv::omnidir` (YAML or XML, `cv::FileStorage`), Kalibr camchains, and our own TOML.
+//! OpenCV `cv::omnidir` (YAML or XML, `cv::FileStorage`), Kalibr camchains, Basalt's JSON,
+//! OCamCalib's `calib_results.txt`, and our own TOML.
 //! The format is found from the content, not the name. The unified model (Mei, with
 //! radial-tangential distortion, ξ = 0 being a pinhole) is what the pipeline runs; Basalt's
-//! double sphere, EUCM, UCM and KB4 files are read too, for `omniservo camera`
-//! ([`load_any`]), and refused by every command that simulates or servoes ([`load`]). A file
-//! that describes another model (OCamCalib's polynomial, …) is refused naming it.
+//! double sphere, EUCM, UCM and KB4 files and OCamCalib's polynomial model are read too, for
+//! `omniservo camera` ([`load_any`]), and refused by every command that simulates or servoes
+//! ([`load`]). A file that describes another model is refused naming it.
 //!
 //! What a file does not say stays ours, with a documented default: the mounting (identity
 //! image axes: u along the robot's right, v along its forward axis, optical axis up) and the
@@ -12,9 +13,13 @@
 
 mod basalt;
 mod kalibr;
+mod ocamcalib;
 mod opencv;
 
-use omniservo::{CameraModel, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera, UnifiedCamera};
+use omniservo::{
+    CameraModel, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera, ScaramuzzaCamera,
+    UnifiedCamera,
+};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -36,12 +41,13 @@ pub struct AnyCalibration {
 }
 
 /// The models read.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Camera {
     Unified(UnifiedCamera),
     DoubleSphere(DoubleSphereCamera),
     Eucm(EucmCamera),
     KannalaBrandt(KannalaBrandtCamera),
+    Scaramuzza(Box<ScaramuzzaCamera>),
 }
 
 impl Camera {
@@ -52,6 +58,7 @@ impl Camera {
             Self::DoubleSphere(_) => "ds",
             Self::Eucm(_) => "eucm",
             Self::KannalaBrandt(_) => "kb4",
+            Self::Scaramuzza(_) => "ocamcalib",
         }
     }
 
@@ -62,6 +69,7 @@ impl Camera {
             Self::DoubleSphere(c) => c,
             Self::Eucm(c) => c,
             Self::KannalaBrandt(c) => c,
+            Self::Scaramuzza(c) => c.as_ref(),
         }
     }
 
@@ -72,6 +80,7 @@ impl Camera {
             Self::DoubleSphere(c) => (c.width, c.height),
             Self::Eucm(c) => (c.width, c.height),
             Self::KannalaBrandt(c) => (c.width, c.height),
+            Self::Scaramuzza(c) => (c.width, c.height),
         }
     }
 }
@@ -83,6 +92,7 @@ pub enum Format {
     OpenCvXml,
     Kalibr,
     Basalt,
+    OcamCalib,
     Toml,
 }
 
@@ -93,6 +103,7 @@ impl Format {
             Self::OpenCvXml => "OpenCV cv::omnidir, XML (cv::FileStorage)",
             Self::Kalibr => "Kalibr camchain YAML",
             Self::Basalt => "Basalt calibration JSON",
+            Self::OcamCalib => "OCamCalib calib_results.txt",
             Self::Toml => "omniservo TOML ([sim.camera_model] or [sim] camera)",
         }
     }
@@ -161,6 +172,9 @@ pub fn load_any(
     if text.trim_start().starts_with('{') {
         return basalt::from_json(&text, camera_name).map_err(fail);
     }
+    if is_ocamcalib(&text) {
+        return ocamcalib::from_text(&text).map_err(fail);
+    }
     let c = parse(&text, camera_name).map_err(fail)?;
     Ok(AnyCalibration {
         format: c.format,
@@ -180,16 +194,21 @@ pub(crate) fn parse(text: &str, camera_name: Option<&str>) -> Result<Calibration
         opencv::from_yaml(text)?
     } else if text.contains("camera_model") && text.contains("intrinsics") {
         kalibr::from_yaml(text, camera_name)?
-    } else if text.contains("polynomial coefficients") || text.contains("#polynomial") {
+    } else if is_ocamcalib(text) {
         return Err(Problem::new(
             "model",
-            "OCamCalib's polynomial (Scaramuzza) model is not known to this build",
+            "OCamCalib's polynomial: read with load_any",
         ));
     } else {
         from_toml(text)?
     };
     check(&calibration.camera)?;
     Ok(calibration)
+}
+
+/// Whether a text is OCamCalib's `calib_results.txt` (its comment lines say so).
+fn is_ocamcalib(text: &str) -> bool {
+    text.contains("polynomial coefficients") || text.contains("#polynomial")
 }
 
 /// Whether a YAML text has `key:` at the start of a line.

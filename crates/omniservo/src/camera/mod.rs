@@ -9,12 +9,14 @@ mod double_sphere;
 mod eucm;
 mod kannala_brandt;
 mod preset;
+mod scaramuzza;
 mod unified;
 
 pub use double_sphere::DoubleSphereCamera;
 pub use eucm::EucmCamera;
 pub use kannala_brandt::KannalaBrandtCamera;
 pub use preset::CameraPreset;
+pub use scaramuzza::ScaramuzzaCamera;
 pub use unified::{Distortion, ImageAxes, Projector, UnifiedCamera};
 
 use nalgebra::{Matrix2x3, Matrix3, Matrix3x2, Point2, Unit, Vector3};
