@@ -168,6 +168,71 @@ fn every_shared_calibration_file_says_what_it_is() {
     );
 }
 
+/// Kalibr's other models, written as Kalibr writes them: pinhole + equidistant is
+/// Kannala–Brandt, ds and eucm take no distortion; each read as what it says.
+#[test]
+fn kalibr_camchains_of_the_other_models_are_read() {
+    let cam0 = |model: &str, intrinsics: &str, distortion: &str, coeffs: &str| {
+        format!(
+            "cam0:\n  camera_model: {model}\n  intrinsics: [{intrinsics}]\n  \
+             distortion_model: {distortion}\n  distortion_coeffs: [{coeffs}]\n  \
+             resolution: [752, 480]\n  rostopic: /cam0/image_raw\n"
+        )
+    };
+    for (file, text, lines) in [
+        (
+            "kb4.yaml",
+            cam0(
+                "pinhole",
+                "461.6, 460.3, 366.4, 249.1",
+                "equidistant",
+                "-0.01, 0.04, -0.04, 0.008",
+            ),
+            vec![
+                "model: Kannala–Brandt",
+                "k1 k2 k3 k4: -0.01 0.04 -0.04 0.008",
+                "fx, fy: 461.6, 460.3 px",
+            ],
+        ),
+        (
+            "ds.yaml",
+            cam0("ds", "-0.24, 0.57, 349.8, 348.7, 365.9, 249.3", "none", ""),
+            vec![
+                "model: double sphere",
+                "xi, alpha: -0.24, 0.57",
+                "cx, cy: 365.9, 249.3 px",
+            ],
+        ),
+        (
+            "eucm.yaml",
+            cam0("eucm", "0.59, 1.13, 460.8, 459.4, 365.9, 249.3", "none", ""),
+            vec![
+                "model: extended unified",
+                "alpha, beta: 0.59, 1.13",
+                "fx, fy: 460.8, 459.4 px",
+            ],
+        ),
+    ] {
+        let path = tmp(file);
+        std::fs::write(&path, text).unwrap();
+        let out = ok(&camera(&[path.as_os_str()]));
+        assert!(out.contains("format: Kalibr camchain YAML"), "{out}");
+        for line in lines {
+            assert!(out.contains(line), "{file}: '{line}' not in:\n{out}");
+        }
+    }
+    let path = tmp("ds-short.yaml");
+    std::fs::write(
+        &path,
+        cam0("ds", "0.57, 349.8, 348.7, 365.9, 249.3", "none", ""),
+    )
+    .unwrap();
+    refused(
+        &camera(&[path.as_os_str()]),
+        &["cam0.intrinsics", "5 values", "has 6"],
+    );
+}
+
 /// One camera calibrated twice by Basalt, as double sphere and as EUCM: the two models'
 /// rays agree to what the calibrations allow (TUM-VI inside its 250 px image circle: median
 /// 0.0026°, max 0.0063°; EuRoC over the whole image: median 0.0006°, max 0.0069°).
@@ -426,7 +491,16 @@ fn malformed_calibrations_are_refused_naming_the_key() {
         (
             "ds.yaml",
             kalibr.replacen("camera_model: omni", "camera_model: ds", 1),
-            vec!["cam0.camera_model", "'ds'"],
+            vec![
+                "cam0.distortion_model",
+                "ds + radtan",
+                "not known to this build",
+            ],
+        ),
+        (
+            "fisheye.yaml",
+            kalibr.replacen("camera_model: omni", "camera_model: fisheye62", 1),
+            vec!["cam0.camera_model", "'fisheye62'"],
         ),
         (
             "short.yaml",

@@ -1,14 +1,17 @@
 //! Kalibr camchain YAML: `camN` entries with `camera_model`, `intrinsics`, `distortion_model`,
 //! `distortion_coeffs` and `resolution` [width, height]. Read here: `omni` (intrinsics
 //! [ξ fu fv pu pv]) and `pinhole` ([fu fv pu pv], the unified model with ξ = 0), each with
-//! `radtan` ([k1 k2 r1 r2], OpenCV's k1 k2 p1 p2) or `none`. Kalibr's pixel origin is taken
-//! to be OpenCV's (the top-left pixel's centre), as in the aslam_cv cameras it calibrates.
+//! `radtan` ([k1 k2 r1 r2], OpenCV's k1 k2 p1 p2) or `none`; `pinhole` + `equidistant`
+//! (Kannala–Brandt, [k1 k2 k3 k4]); `ds` ([ξ α fu fv pu pv]) and `eucm` ([α β fu fv pu pv])
+//! with `none`. `omni` + `equidistant` is refused. Kalibr's pixel origin is taken to be
+//! OpenCV's (the top-left pixel's centre), as in the aslam_cv cameras it calibrates.
 
 use super::opencv::number;
-use super::{dimension, unified, Calibration, Format, Problem};
+use super::{checked, dimension, unified, AnyCalibration, Camera, Format, Problem};
+use omniservo::{DoubleSphereCamera, EucmCamera, KannalaBrandtCamera};
 use yaml_rust2::{Yaml, YamlLoader};
 
-pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, Problem> {
+pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<AnyCalibration, Problem> {
     let docs = YamlLoader::load_from_str(text).map_err(|e| Problem::new("yaml", e.to_string()))?;
     let doc = docs
         .into_iter()
@@ -40,41 +43,6 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, P
     };
     let (model, distortion) = (text_of("camera_model")?, text_of("distortion_model")?);
     let intrinsics = numbers("intrinsics")?;
-    let (xi, k) = match (model, &intrinsics[..]) {
-        ("omni", [xi, fu, fv, pu, pv]) => (*xi, [*fu, *fv, *pu, *pv]),
-        ("pinhole", [fu, fv, pu, pv]) => (0.0, [*fu, *fv, *pu, *pv]),
-        ("omni" | "pinhole", v) => {
-            let want = if model == "omni" { 5 } else { 4 };
-            return Err(Problem::new(
-                format!("{name}.intrinsics"),
-                format!("{} values; Kalibr's {model} model has {want}", v.len()),
-            ));
-        }
-        (other, _) => {
-            return Err(Problem::new(
-                format!("{name}.camera_model"),
-                format!("Kalibr's '{other}' model is not known to this build"),
-            ))
-        }
-    };
-    let d = match distortion {
-        "none" => [0.0; 4],
-        "radtan" => match numbers("distortion_coeffs")?[..] {
-            [k1, k2, r1, r2] => [k1, k2, r1, r2],
-            ref v => {
-                return Err(Problem::new(
-                    format!("{name}.distortion_coeffs"),
-                    format!("{} values; radtan has 4 (k1 k2 r1 r2)", v.len()),
-                ))
-            }
-        },
-        other => {
-            return Err(Problem::new(
-                format!("{name}.distortion_model"),
-                format!("Kalibr's {model} + {other} is not known to this build"),
-            ))
-        }
-    };
     let size = match numbers("resolution")?[..] {
         [w, h] => (dimension("resolution", w)?, dimension("resolution", h)?),
         ref v => {
@@ -84,9 +52,110 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, P
             ))
         }
     };
-    Ok(Calibration {
+    let (width, height) = size;
+    let count = |want: usize| {
+        Problem::new(
+            format!("{name}.intrinsics"),
+            format!(
+                "{} values; Kalibr's {model} model has {want}",
+                intrinsics.len()
+            ),
+        )
+    };
+    let coeffs = |n: usize, what: &str| -> Result<Vec<f64>, Problem> {
+        let v = numbers("distortion_coeffs")?;
+        if v.len() != n {
+            return Err(Problem::new(
+                format!("{name}.distortion_coeffs"),
+                format!("{} values; {distortion} has {n} ({what})", v.len()),
+            ));
+        }
+        Ok(v)
+    };
+    let invalid = |e: &str| Problem::new(format!("{name}.intrinsics"), e);
+    let camera = match (model, distortion) {
+        ("omni" | "pinhole", "none" | "radtan") => {
+            let (xi, k) = match (model, &intrinsics[..]) {
+                ("omni", [xi, fu, fv, pu, pv]) => (*xi, [*fu, *fv, *pu, *pv]),
+                ("pinhole", [fu, fv, pu, pv]) => (0.0, [*fu, *fv, *pu, *pv]),
+                _ => return Err(count(if model == "omni" { 5 } else { 4 })),
+            };
+            let d = if distortion == "radtan" {
+                let v = coeffs(4, "k1 k2 r1 r2")?;
+                [v[0], v[1], v[2], v[3]]
+            } else {
+                [0.0; 4]
+            };
+            Camera::Unified(checked(unified(xi, k, d, size))?)
+        }
+        ("pinhole", "equidistant") => {
+            let [fx, fy, cx, cy] = intrinsics[..] else {
+                return Err(count(4));
+            };
+            let v = coeffs(4, "k1 k2 k3 k4")?;
+            let k = [v[0], v[1], v[2], v[3]];
+            let c = KannalaBrandtCamera {
+                fx,
+                fy,
+                cx,
+                cy,
+                k,
+                width,
+                height,
+            };
+            c.validate().map_err(invalid)?;
+            Camera::KannalaBrandt(c)
+        }
+        ("ds", "none") => {
+            let [xi, alpha, fx, fy, cx, cy] = intrinsics[..] else {
+                return Err(count(6));
+            };
+            let c = DoubleSphereCamera {
+                fx,
+                fy,
+                cx,
+                cy,
+                xi,
+                alpha,
+                width,
+                height,
+            };
+            c.validate().map_err(invalid)?;
+            Camera::DoubleSphere(c)
+        }
+        ("eucm", "none") => {
+            let [alpha, beta, fx, fy, cx, cy] = intrinsics[..] else {
+                return Err(count(6));
+            };
+            let c = EucmCamera {
+                fx,
+                fy,
+                cx,
+                cy,
+                alpha,
+                beta,
+                width,
+                height,
+            };
+            c.validate().map_err(invalid)?;
+            Camera::Eucm(c)
+        }
+        ("omni" | "pinhole" | "ds" | "eucm", _) => {
+            return Err(Problem::new(
+                format!("{name}.distortion_model"),
+                format!("Kalibr's {model} + {distortion} is not known to this build"),
+            ))
+        }
+        (other, _) => {
+            return Err(Problem::new(
+                format!("{name}.camera_model"),
+                format!("Kalibr's '{other}' model is not known to this build"),
+            ))
+        }
+    };
+    Ok(AnyCalibration {
         format: Format::Kalibr,
-        camera: unified(xi, k, d, size),
+        camera,
         name: Some(name.to_string()),
     })
 }

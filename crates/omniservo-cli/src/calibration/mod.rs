@@ -175,7 +175,10 @@ pub fn load_any(
     if is_ocamcalib(&text) {
         return ocamcalib::from_text(&text).map_err(fail);
     }
-    let c = parse(&text, camera_name).map_err(fail)?;
+    if is_kalibr(&text) {
+        return kalibr::from_yaml(&text, camera_name).map_err(fail);
+    }
+    let c = parse(&text).map_err(fail)?;
     Ok(AnyCalibration {
         format: c.format,
         camera: Camera::Unified(c.camera),
@@ -183,27 +186,35 @@ pub fn load_any(
     })
 }
 
-/// [`load`] of a unified-model file's text.
-pub(crate) fn parse(text: &str, camera_name: Option<&str>) -> Result<Calibration, Problem> {
+/// Whether a text is a Kalibr camchain (and not an OpenCV file).
+fn is_kalibr(text: &str) -> bool {
+    let head = text.trim_start();
+    let opencv = head.starts_with("<?xml")
+        || head.starts_with("<opencv_storage")
+        || head.starts_with("%YAML")
+        || text.contains("camera_matrix")
+        || has_key(text, "K");
+    !opencv && text.contains("camera_model") && text.contains("intrinsics")
+}
+
+/// [`load_any`] of an OpenCV or TOML file's text (the unified model).
+fn parse(text: &str) -> Result<Calibration, Problem> {
     let head = text.trim_start();
     let calibration = if head.starts_with("<?xml") || head.starts_with("<opencv_storage") {
         opencv::from_xml(text)?
-    } else if head.starts_with('{') {
-        return Err(Problem::new("file", "JSON: read with load_any"));
     } else if head.starts_with("%YAML") || text.contains("camera_matrix") || has_key(text, "K") {
         opencv::from_yaml(text)?
-    } else if text.contains("camera_model") && text.contains("intrinsics") {
-        kalibr::from_yaml(text, camera_name)?
-    } else if is_ocamcalib(text) {
-        return Err(Problem::new(
-            "model",
-            "OCamCalib's polynomial: read with load_any",
-        ));
     } else {
         from_toml(text)?
     };
     check(&calibration.camera)?;
     Ok(calibration)
+}
+
+/// [`check`] of a unified camera read by another format's reader.
+pub(crate) fn checked(c: UnifiedCamera) -> Result<UnifiedCamera, Problem> {
+    check(&c)?;
+    Ok(c)
 }
 
 /// Whether a text is OCamCalib's `calib_results.txt` (its comment lines say so).
