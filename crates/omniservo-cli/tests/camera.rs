@@ -748,3 +748,61 @@ fn estimate_takes_pixels_through_a_calibration() {
         .unwrap();
     refused(&o, &["line 2", "(-5000, 384)", "sees nothing"]);
 }
+
+/// The real VMR and Mei sets' checkerboard corners, through the imported OpenCV files: each
+/// corner (its board point placed by the calibration's own pose of that view) projected by
+/// `omniservo camera FILE --rays` lands on the measured corner with OpenCV's RMS.
+#[test]
+fn real_corners_reproject_with_opencvs_rms_through_the_imported_files() {
+    let real = repo().join("../shared/data/real-omni");
+    for (set, file) in [
+        ("vmr-catadioptric", "opencv-omnidir/vmr_omnidir.yml"),
+        ("mei-paracatadioptric", "opencv-omnidir/mei_omnidir.yml"),
+    ] {
+        let cal: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(real.join(set).join("calibration.json")).unwrap(),
+        )
+        .unwrap();
+        let views = &cal["extrinsics_board_to_cam"];
+        let corners = std::fs::read_to_string(real.join(set).join("corners.csv")).unwrap();
+        let (mut measured, mut csv) = (Vec::new(), String::from("x,y,z\n"));
+        for line in corners.lines().skip(1) {
+            let f: Vec<&str> = line.split(',').collect();
+            let Some(view) = views.get(f[0]) else {
+                continue;
+            };
+            let num = |i: usize| f[i].parse::<f64>().unwrap();
+            let at = |key: &str, i: usize| view[key][i].as_f64().unwrap();
+            let axis = nalgebra::Vector3::new(at("rvec", 0), at("rvec", 1), at("rvec", 2));
+            let t = nalgebra::Vector3::new(at("tvec_mm", 0), at("tvec_mm", 1), at("tvec_mm", 2));
+            let p = nalgebra::Rotation3::from_scaled_axis(axis)
+                * nalgebra::Vector3::new(num(4), num(5), num(6))
+                + t;
+            csv += &format!("{},{},{}\n", p.x, p.y, p.z);
+            measured.push((num(2), num(3)));
+        }
+        let path = tmp(&format!("{set}-corners.csv"));
+        std::fs::write(&path, csv).unwrap();
+        let out = ok(&camera(&[
+            calibrations().join(file).as_os_str(),
+            "--rays".as_ref(),
+            path.as_os_str(),
+        ]));
+        let sq: f64 = out
+            .lines()
+            .skip(1)
+            .zip(&measured)
+            .map(|(l, (u, v))| {
+                let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+                (f[3] - u).powi(2) + (f[4] - v).powi(2)
+            })
+            .sum();
+        let rms = (sq / measured.len() as f64).sqrt();
+        let opencv = cal["rms_px"].as_f64().unwrap();
+        assert!(measured.len() > 300, "{set}: {}", measured.len());
+        assert!(
+            (rms - opencv).abs() < 0.02,
+            "{set}: RMS {rms} px vs OpenCV's {opencv}"
+        );
+    }
+}
