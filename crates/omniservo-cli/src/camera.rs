@@ -13,10 +13,10 @@ use std::path::Path;
 pub fn run(a: &CameraArgs) -> Result<(), CliError> {
     let cal = calibration::load_any(&a.file, a.camera_name.as_deref())
         .map_err(|e| CliError::bad(e.to_string()))?;
-    let model = cal.camera.as_model();
+    let optical = cal.camera.optical();
     let out = match (&a.pixels, &a.rays) {
-        (Some(csv), _) => pixels_to_rays(model, csv)?,
-        (None, Some(csv)) => rays_to_pixels(model, csv)?,
+        (Some(csv), _) => pixels_to_rays(optical.as_model(), cal.camera.as_model(), csv)?,
+        (None, Some(csv)) => rays_to_pixels(optical.as_model(), csv)?,
         (None, None) => describe(&a.file, &cal),
     };
     crate::outln!("{}", out.trim_end());
@@ -91,10 +91,7 @@ fn describe(file: &Path, cal: &AnyCalibration) -> String {
             let _ = writeln!(s, "{}", centre(c.cx, c.cy));
         }
     }
-    let _ = writeln!(
-        s,
-        "mount: image u along the robot's right, v along its forward axis, optical axis up"
-    );
+    let _ = writeln!(s, "mount: {}", mount(&cal.camera));
     if !matches!(cal.camera, Camera::Unified(_)) {
         let _ = writeln!(
             s,
@@ -111,6 +108,19 @@ fn describe(file: &Path, cal: &AnyCalibration) -> String {
         fov.elevation.1.to_degrees()
     );
     s
+}
+
+/// How the image sits on the robot, in words.
+fn mount(camera: &Camera) -> String {
+    let identity = "image u along the robot's right, v along its forward axis, optical axis up";
+    match camera {
+        Camera::Unified(c) if c.axes != omniservo::camera::ImageAxes::default() => format!(
+            "the image turned by {}° (counter-clockwise seen from above){}, optical axis up",
+            c.axes.rotation.to_degrees(),
+            if c.axes.mirrored { " and mirrored" } else { "" }
+        ),
+        _ => identity.to_string(),
+    }
 }
 
 /// What the pixels of an image see: the fraction with a ray, the largest angle from the
@@ -146,20 +156,26 @@ fn field_of_view(p: &dyn CameraModel, (width, height): (u32, u32)) -> FieldOfVie
     }
 }
 
-/// `u,v,x,y,z,theta` per pixel of `csv` (columns u, v): the unit ray in the optical frame
-/// (x along u, y along v, z along the optical axis; with the identity mount the robot's
-/// frame) and its bearing in the robot frame, radians; empty where the pixel sees nothing.
-fn pixels_to_rays(p: &dyn CameraModel, csv: &Path) -> Result<String, CliError> {
+/// `u,v,x,y,z,theta` per pixel of `csv` (columns u, v): the unit ray of `p` in the optical
+/// frame (x along u, y along v, z along the optical axis; with the identity mount the robot's
+/// frame) and its bearing in the robot frame through the mounted `robot`, radians; empty
+/// where the pixel sees nothing.
+fn pixels_to_rays(
+    p: &dyn CameraModel,
+    robot: &dyn CameraModel,
+    csv: &Path,
+) -> Result<String, CliError> {
     let rows = read_columns(csv, &["u", "v"])?;
     let mut s = String::from("u,v,x,y,z,theta\n");
     for r in rows {
         let (u, v) = (r[0], r[1]);
-        match p.unproject(&Point2::new(u, v)) {
-            Some(ray) => {
-                let theta = Bearing::from_ray(&ray).radians();
+        let px = Point2::new(u, v);
+        match (p.unproject(&px), robot.unproject(&px)) {
+            (Some(ray), Some(mounted)) => {
+                let theta = Bearing::from_ray(&mounted).radians();
                 let _ = writeln!(s, "{u},{v},{},{},{},{theta}", ray.x, ray.y, ray.z);
             }
-            None => {
+            _ => {
                 let _ = writeln!(s, "{u},{v},,,,");
             }
         }

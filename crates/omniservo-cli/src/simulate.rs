@@ -72,7 +72,11 @@ pub fn resolve_calibration(
         Some(base) if file.is_relative() => base.join(file),
         _ => file.clone(),
     };
-    let cal = crate::calibration::load(&path, None).map_err(|e| CliError::bad(e.to_string()))?;
+    let mut cal =
+        crate::calibration::load(&path, None).map_err(|e| CliError::bad(e.to_string()))?;
+    if let Some(mount) = config.sim.mount {
+        cal.camera.axes = mount;
+    }
     config.sim.camera_model = Some(cal.camera);
     config.sim.calibration = Some(path);
     Ok(())

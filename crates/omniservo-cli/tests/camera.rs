@@ -806,3 +806,57 @@ fn real_corners_reproject_with_opencvs_rms_through_the_imported_files() {
         );
     }
 }
+
+/// A configuration whose camera is another tool's file (`[sim] calibration`) is that file's
+/// camera, with the configuration's `[sim] mount` over it: the optical rays unchanged, the
+/// bearings turned by the mount. A mount without such a file is refused.
+#[test]
+fn a_configuration_names_its_calibration_and_mounts_it() {
+    let vmr = calibrations().join("opencv-omnidir/vmr_omnidir.yml");
+    let write = |name: &str, extra: &str| {
+        let path = tmp(name);
+        let text = format!("[sim]\ncalibration = {:?}\n{extra}", vmr.to_str().unwrap());
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let plain = write("named.toml", "");
+    let turned = write(
+        "mounted.toml",
+        "mount = { rotation = 1.5707963267948966 }\n",
+    );
+    let described = ok(&camera(&[plain.as_os_str()]));
+    assert!(described.contains("xi: 1.1626668803623734"), "{described}");
+    let csv = pixel_csv(&[(700.0, 384.0), (515.0, 600.0), (300.0, 200.0)]);
+    let run = |toml: &PathBuf| {
+        rays(&ok(&camera(&[
+            toml.as_os_str(),
+            "--pixels".as_ref(),
+            csv.as_os_str(),
+        ])))
+    };
+    let direct = rays(&ok(&camera(&[
+        vmr.as_os_str(),
+        "--pixels".as_ref(),
+        csv.as_os_str(),
+    ])));
+    let (a, b) = (run(&plain), run(&turned));
+    for ((d, a), b) in direct.iter().zip(&a).zip(&b) {
+        let (d, a, b) = (d.unwrap(), a.unwrap(), b.unwrap());
+        assert_eq!(d, a);
+        assert_eq!(&a[..3], &b[..3], "optical rays do not depend on the mount");
+        let turned_by = omniservo::geometry::wrap_angle(b[3] - a[3]);
+        assert!(
+            (turned_by.abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-9,
+            "{turned_by}"
+        );
+    }
+    assert!(ok(&camera(&[turned.as_os_str()])).contains("mount: the image turned by 90°"));
+    let lone = tmp("lone-mount.toml");
+    std::fs::write(&lone, "[sim]\nmount = { rotation = 1.0 }\n").unwrap();
+    let o = bin()
+        .args(["simulate", "--start", "1,-6,20", "--config"])
+        .arg(&lone)
+        .output()
+        .unwrap();
+    refused(&o, &["sim.mount", "sim.calibration"]);
+}

@@ -159,6 +159,11 @@ pub struct SimParams {
     /// relative to the TOML file's folder. The command line reads it into `camera_model`; a
     /// library caller must do so itself (a configuration with only this is refused).
     pub calibration: Option<std::path::PathBuf>,
+    /// How the camera read from `calibration` sits on the robot, which no calibration file
+    /// says: the image's rotation and mirroring (`ImageAxes`); absent, the identity (image u
+    /// along the robot's right, v along its forward axis, optical axis up). Only with
+    /// `calibration`: a `[sim.camera_model]` has its own `axes`.
+    pub mount: Option<omniservo::camera::ImageAxes>,
     /// Camera centre above the floor, metres.
     pub camera_height: f64,
     /// Pixel noise σ per coordinate.
@@ -197,6 +202,7 @@ impl Default for SimParams {
             camera: CameraPreset::Hyper,
             camera_model: None,
             calibration: None,
+            mount: None,
             camera_height: 1.0,
             noise_px: 0.0,
             points: 30,
@@ -375,6 +381,22 @@ impl Config {
         self.law.validate()?;
         self.robust.validate().map_err(ConfigError::Robust)?;
         let s = &self.sim;
+        if let Some(m) = &s.mount {
+            if s.calibration.is_none() {
+                return Err(sim_err(
+                    "mount",
+                    format!("{m:?}"),
+                    "sets the mount of a camera read from sim.calibration; a [sim.camera_model] has its own axes",
+                ));
+            }
+            if !m.rotation.is_finite() {
+                return Err(sim_err(
+                    "mount.rotation",
+                    m.rotation,
+                    "must be finite (radians)",
+                ));
+            }
+        }
         let pos = |x: f64| x.is_finite() && x > 0.0;
         if !pos(s.dt) {
             return Err(sim_err("dt", s.dt, "must be > 0 s"));

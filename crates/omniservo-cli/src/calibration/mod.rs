@@ -73,6 +73,18 @@ impl Camera {
         }
     }
 
+    /// The camera in its optical frame (x along u, y along v, z along the optical axis):
+    /// without the mount, which only the unified model carries.
+    pub fn optical(&self) -> Camera {
+        match self {
+            Self::Unified(c) => Self::Unified(UnifiedCamera {
+                axes: omniservo::camera::ImageAxes::default(),
+                ..*c
+            }),
+            other => other.clone(),
+        }
+    }
+
     /// Image width and height, pixels.
     pub fn size(&self) -> (u32, u32) {
         match self {
@@ -178,6 +190,9 @@ pub fn load_any(
     if is_kalibr(&text) {
         return kalibr::from_yaml(&text, camera_name).map_err(fail);
     }
+    if let Some(named) = named_calibration(&text, path).map_err(fail)? {
+        return named;
+    }
     let c = parse(&text).map_err(fail)?;
     Ok(AnyCalibration {
         format: c.format,
@@ -228,6 +243,48 @@ fn has_key(text: &str, key: &str) -> bool {
         l.strip_prefix(key)
             .is_some_and(|r| r.trim_start().starts_with(':'))
     })
+}
+
+/// A configuration whose camera is another file (`[sim] calibration`, relative to the
+/// configuration's folder), read with the configuration's `[sim] mount` over it; `None` for
+/// any other text. The named file may not name a third.
+#[allow(clippy::type_complexity)]
+fn named_calibration(
+    text: &str,
+    path: &Path,
+) -> Result<Option<Result<AnyCalibration, CalibrationError>>, Problem> {
+    let Ok(config) = omniservo_sim::Config::from_toml(text) else {
+        return Ok(None);
+    };
+    let (Some(file), None) = (&config.sim.calibration, &config.sim.camera_model) else {
+        return Ok(None);
+    };
+    let named = match path.parent() {
+        Some(base) if file.is_relative() => base.join(file),
+        _ => file.clone(),
+    };
+    let inner = std::fs::read_to_string(&named).unwrap_or_default();
+    if omniservo_sim::Config::from_toml(&inner).is_ok_and(|c| c.sim.calibration.is_some()) {
+        return Err(Problem::new(
+            "sim.calibration",
+            format!("'{}' names another calibration in turn", named.display()),
+        ));
+    }
+    let mut any = match load_any(&named, None) {
+        Ok(a) => a,
+        Err(e) => return Ok(Some(Err(e))),
+    };
+    match (&mut any.camera, config.sim.mount) {
+        (_, None) => {}
+        (Camera::Unified(c), Some(mount)) => c.axes = mount,
+        (other, Some(_)) => {
+            return Err(Problem::new(
+                "sim.mount",
+                format!("the '{}' model takes no mount in this build", other.model()),
+            ))
+        }
+    }
+    Ok(Some(Ok(any)))
 }
 
 /// Our own TOML: a configuration's `[sim.camera_model]`, else its `[sim] camera` preset.
