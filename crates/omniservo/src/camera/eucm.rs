@@ -27,20 +27,12 @@ impl EucmCamera {
     /// The name of the first parameter out of range, if any.
     pub fn validate(&self) -> Result<(), &'static str> {
         let all = [self.fx, self.fy, self.cx, self.cy, self.alpha, self.beta];
-        if !all.iter().all(|x| x.is_finite()) {
-            return Err("camera parameters must be finite");
-        }
-        if self.fx <= 0.0 || self.fy <= 0.0 {
-            return Err("fx and fy must be > 0");
-        }
+        super::check_pinhole(&all, (self.fx, self.fy), (self.width, self.height))?;
         if !(0.0..=1.0).contains(&self.alpha) {
             return Err("alpha must be in [0, 1]");
         }
         if self.beta <= 0.0 {
             return Err("beta must be > 0");
-        }
-        if self.width == 0 || self.height == 0 {
-            return Err("image width and height must be > 0");
         }
         Ok(())
     }
@@ -63,8 +55,7 @@ impl EucmCamera {
     }
 
     fn in_image(&self, px: &Point2<f64>) -> bool {
-        (0.0..=f64::from(self.width) - 1.0).contains(&px.x)
-            && (0.0..=f64::from(self.height) - 1.0).contains(&px.y)
+        super::in_image((self.width, self.height), px)
     }
 }
 

@@ -28,17 +28,9 @@ const NEWTON: usize = 20;
 impl KannalaBrandtCamera {
     /// The name of the first parameter out of range, if any.
     pub fn validate(&self) -> Result<(), &'static str> {
-        let all = [self.fx, self.fy, self.cx, self.cy];
-        if !all.iter().chain(&self.k).all(|x| x.is_finite()) {
-            return Err("camera parameters must be finite");
-        }
-        if self.fx <= 0.0 || self.fy <= 0.0 {
-            return Err("fx and fy must be > 0");
-        }
-        if self.width == 0 || self.height == 0 {
-            return Err("image width and height must be > 0");
-        }
-        Ok(())
+        let [k1, k2, k3, k4] = self.k;
+        let all = [self.fx, self.fy, self.cx, self.cy, k1, k2, k3, k4];
+        super::check_pinhole(&all, (self.fx, self.fy), (self.width, self.height))
     }
 
     /// θ_d(θ) and its derivative.
@@ -80,8 +72,7 @@ impl KannalaBrandtCamera {
     }
 
     fn in_image(&self, px: &Point2<f64>) -> bool {
-        (0.0..=f64::from(self.width) - 1.0).contains(&px.x)
-            && (0.0..=f64::from(self.height) - 1.0).contains(&px.y)
+        super::in_image((self.width, self.height), px)
     }
 }
 

@@ -21,6 +21,31 @@ pub use unified::{Distortion, ImageAxes, Projector, UnifiedCamera};
 
 use nalgebra::{Matrix2x3, Matrix3, Matrix3x2, Point2, Unit, Vector3};
 
+/// Whether a pixel lies on an image of `width` × `height` (pixel centres 0 … size − 1).
+pub(crate) fn in_image((width, height): (u32, u32), px: &Point2<f64>) -> bool {
+    (0.0..=f64::from(width) - 1.0).contains(&px.x)
+        && (0.0..=f64::from(height) - 1.0).contains(&px.y)
+}
+
+/// The checks every pinhole-like model shares: its parameters finite, positive focal
+/// lengths, a non-empty image. The name of the first failed one.
+pub(crate) fn check_pinhole(
+    params: &[f64],
+    (fx, fy): (f64, f64),
+    (width, height): (u32, u32),
+) -> Result<(), &'static str> {
+    if !params.iter().all(|x| x.is_finite()) {
+        return Err("camera parameters must be finite");
+    }
+    if fx <= 0.0 || fy <= 0.0 {
+        return Err("fx and fy must be > 0");
+    }
+    if width == 0 || height == 0 {
+        return Err("image width and height must be > 0");
+    }
+    Ok(())
+}
+
 /// A central camera: the two maps between pixels and rays.
 pub trait CameraModel {
     /// The pixel (top-left pixel centre at (0, 0)) where a point seen from the camera centre

@@ -88,8 +88,7 @@ impl ScaramuzzaCamera {
     }
 
     fn in_image(&self, px: &Point2<f64>) -> bool {
-        (0.0..=f64::from(self.width) - 1.0).contains(&px.x)
-            && (0.0..=f64::from(self.height) - 1.0).contains(&px.y)
+        super::in_image((self.width, self.height), px)
     }
 
     /// Our point in OCamCalib's frame.
