@@ -14,7 +14,7 @@ use nalgebra::{Matrix2x3, Matrix3, Point2, Unit, Vector3};
 /// An OCamCalib camera, in our optical frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScaramuzzaCamera {
-    /// f(r) = pol[0] + pol[1] r + pol[2] r² + … (OCamCalib's `ss`), pol[0] < 0.
+    /// `f(r) = pol[0] + pol[1] r + pol[2] r² + …` (OCamCalib's `ss`), `pol[0] < 0`.
     pub pol: Vec<f64>,
     /// OCamCalib's fitted inverse, ρ(θ) (`invpol`): only a starting point here.
     pub invpol: Vec<f64>,
