@@ -138,32 +138,69 @@ fn cases() -> Vec<Case> {
         }),
         size: (848, 800),
     });
-    // OCamCalib's sample camera (shared/data/calibrations/ocamcalib/calib_results.txt).
     v.push(Case {
         name: "ocamcalib",
-        model: Box::new(ScaramuzzaCamera {
-            pol: vec![
-                -2.063866e+02,
-                0.0,
-                2.165610e-03,
-                -4.495456e-06,
-                1.810639e-08,
-            ],
-            invpol: vec![
-                293.052431, 151.538629, -11.130942, 27.892086, 7.952091, -1.062672, 10.373416,
-                1.171771, -6.054173, 0.762221, 3.136665, 0.865190,
-            ],
-            centre_row: 241.019976,
-            centre_col: 385.783141,
-            c: 0.998881,
-            d: -0.042038,
-            e: 0.045079,
-            width: 748,
-            height: 480,
-        }),
+        model: Box::new(ocamcalib_sample()),
         size: (748, 480),
     });
     v
+}
+
+/// OCamCalib's sample camera (shared/data/calibrations/ocamcalib/calib_results.txt).
+fn ocamcalib_sample() -> ScaramuzzaCamera {
+    ScaramuzzaCamera {
+        pol: vec![
+            -2.063866e+02,
+            0.0,
+            2.165610e-03,
+            -4.495456e-06,
+            1.810639e-08,
+        ],
+        invpol: vec![
+            293.052431, 151.538629, -11.130942, 27.892086, 7.952091, -1.062672, 10.373416,
+            1.171771, -6.054173, 0.762221, 3.136665, 0.865190,
+        ],
+        centre_row: 241.019976,
+        centre_col: 385.783141,
+        c: 0.998881,
+        d: -0.042038,
+        e: 0.045079,
+        width: 748,
+        height: 480,
+    }
+}
+
+/// OCamCalib's own `world2cam`, written from its documentation: its fitted inverse
+/// polynomial in its frame (first coordinate the row, z away from the scene). Our
+/// projection, which solves the direct polynomial instead, must land where it does to that
+/// fit's accuracy (0.0014 px at worst 20 px in from the border): the frame mapping checked against the
+/// tool's own formula.
+#[test]
+fn ocamcalib_projection_agrees_with_the_tools_inverse_polynomial() {
+    let m = ocamcalib_sample();
+    let horner = |c: &[f64], x: f64| c.iter().rev().fold(0.0, |acc, &a| acc * x + a);
+    let world2cam = |p: &Vector3<f64>| {
+        let (x, y, z) = (p.y, p.x, -p.z);
+        let n = x.hypot(y);
+        let rho = horner(&m.invpol, (z / n).atan());
+        let (x, y) = (x / n * rho, y / n * rho);
+        Point2::new(x * m.e + y + m.centre_col, x * m.c + y * m.d + m.centre_row)
+    };
+    let mut worst = 0.0f64;
+    // 20 px in from the border: OCamCalib's fit of its inverse reaches 0.02 px at the edge.
+    for v in (20..460).step_by(20) {
+        for u in (20..728).step_by(20) {
+            let px = Point2::new(f64::from(u), f64::from(v));
+            let Some(ray) = m.unproject(&px) else {
+                continue;
+            };
+            worst = worst.max((world2cam(&ray) - px).norm());
+        }
+    }
+    assert!(
+        worst < 0.01,
+        "OCamCalib's inverse polynomial is off by {worst} px"
+    );
 }
 
 /// Pixels every `step` over the image (the last row and column included).

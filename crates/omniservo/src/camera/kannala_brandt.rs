@@ -180,7 +180,6 @@ mod tests {
         let at = |t: f64| Vector3::new(t.sin(), 0.0, t.cos());
         assert!(c.project(&at(max - 0.01)).is_some());
         assert!(c.project(&at(max + 0.01)).is_none());
-        assert_eq!(c.max_angle(), c.max_angle());
         let plain = KannalaBrandtCamera { k: [0.0; 4], ..c };
         assert_eq!(plain.max_angle(), std::f64::consts::PI);
     }
