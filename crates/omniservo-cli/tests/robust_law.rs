@@ -153,23 +153,41 @@ fn outliers_cost_nothing_seed_by_seed() {
 
 /// With the robust law, `--out` draws its localization error in place of the tensor and
 /// determinant figures (the tensor only starts it, the switching test never applies).
-/// A camera centre off by a few pixels bends every bearing by an amount that turns with the
-/// robot: near the target the belief is right only at the target heading. An overshoot is
-/// backed off along the heading (it used to be turned round: 11.5 cm from (−5, −12, −30°) at
-/// 5 px), and an alignment that never brings the target ahead ends after a full turn (it used
-/// to spin: 81° and 43° off the heading at 10 px).
+/// A camera centre 10 px off along ±u and ±v: the map fits the offset with the poses and
+/// depths, and every Table 1 start ends within 1 cm and 0.2° (without the fit: 3–88 cm,
+/// and along −v every run stopped at a view that was not the target image).
 #[test]
-fn a_camera_centre_a_few_pixels_off_costs_centimetres_not_a_spin() {
-    for (centre, bound_m) in [("5,0", 0.025), ("10,0", 0.10)] {
-        let doc = sweep(&["--centre-error", centre]);
+fn a_camera_centre_ten_pixels_off_is_fitted() {
+    for centre in ["10,0", "-10,0", "0,10", "0,-10"] {
+        let doc = sweep(&[&format!("--centre-error={centre}")]);
         for r in doc["runs"].as_array().unwrap() {
             let (e, h) = (
                 r["position_error_m"].as_f64().unwrap(),
                 r["heading_error_deg"].as_f64().unwrap(),
             );
-            assert!(e <= bound_m && h <= 0.5, "centre off by {centre} px: {r}");
+            assert!(e <= 0.01 && h <= 0.2, "centre off by {centre} px: {r}");
         }
     }
+}
+
+/// Without the fit (`robust.localizer.estimate_centre = false`) the same 10 px along −v
+/// stops the runs where the view is not the target image: the fit is what absorbs it, and
+/// the switch does switch it off.
+#[test]
+fn without_the_fit_a_centre_ten_pixels_off_is_not_absorbed() {
+    let dir = std::env::temp_dir().join(format!("omniservo-nofit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("nofit.toml");
+    std::fs::write(&config, "[robust.localizer]\nestimate_centre = false\n").unwrap();
+    let doc = sweep(&["--config", config.to_str().unwrap(), "--centre-error=0,-10"]);
+    let worst = doc["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["position_error_m"].as_f64().unwrap())
+        .fold(0.0, f64::max);
+    assert!(worst > 0.05, "worst {worst} m: {}", doc["summary"]);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -5,8 +5,9 @@
 //! [`Servo`], the same object the simulator runs; this node turns images into its triplets.
 
 use image::GrayImage;
+use omniservo::bearing::TripletSensitivity;
 use omniservo::control::{LawConfig, Measurement, SafetyState, Servo, ServoConfig};
-use omniservo::{Bearing, BearingTriplet, ControlOutput, Mode, UnifiedCamera, Velocity};
+use omniservo::{BearingTriplet, ControlOutput, Mode, UnifiedCamera, Velocity};
 use omniservo_vision::frontend::{Frontend, FrontendParams};
 use serde::Serialize;
 
@@ -58,7 +59,7 @@ impl Phase {
             Mode::Done => Self::Done,
             _ if out.belief.is_none() => Self::Localize,
             Mode::Align => Self::Align,
-            Mode::Drive | Mode::Reverse => Self::Drive,
+            Mode::Drive | Mode::Straight => Self::Drive,
             Mode::Rotate => Self::Rotate,
         }
     }
@@ -250,7 +251,7 @@ impl ServoNode {
         if let Some(ahead) = self.servo.premotion().command_at(stamp - self.start_stamp) {
             return Some(self.limited(ahead, stamp));
         }
-        if let Err(e) = self.servo.begin(Measurement::Triplets(&found)) {
+        if let Err(e) = self.servo.begin(found.measurement()) {
             return self.stop(&format!("initial tensor: {e}"));
         }
         self.phase = match self.params.servo.law {
@@ -269,10 +270,10 @@ impl ServoNode {
     }
 
     /// The servo's command for this frame (the fail-safe and the limits are in it).
-    fn update(&mut self, found: &[(usize, BearingTriplet)], stamp: f64) -> Option<Velocity> {
+    fn update(&mut self, found: &Found, stamp: f64) -> Option<Velocity> {
         let t = stamp - self.control_stamp;
         let dt = self.period(stamp);
-        let step = self.servo.step(t, dt, Measurement::Triplets(found));
+        let step = self.servo.step(t, dt, found.measurement());
         self.status.t = Some(t);
         self.status.triplets = step.triplets;
         self.status.tensor = step.tensor.map(|t| t.0);
@@ -322,21 +323,45 @@ impl ServoNode {
     }
 
     /// The tracked correspondences of this image as bearing triplets (with ids).
-    fn triplets(&mut self, img: &GrayImage) -> Result<Vec<(usize, BearingTriplet)>, String> {
+    /// The frame's correspondences with their ids, and their sensitivities to the centre
+    /// when the robust law fits it (empty otherwise).
+    fn triplets(&mut self, img: &GrayImage) -> Result<Found, String> {
         let frontend = self.frontend.as_mut().ok_or("no front end")?;
         let found = frontend.push(img).map_err(|e| e.to_string())?;
         let cam = &self.params.camera;
-        let b = |p| Bearing::from_pixel(cam, p);
+        let centre =
+            matches!(self.params.servo.law, LawConfig::Robust(p) if p.localizer.estimate_centre);
+        let mut sensitivities = Vec::new();
         let out: Vec<(usize, BearingTriplet)> = found
             .iter()
             .filter_map(|c| {
-                Some((
-                    c.id,
-                    BearingTriplet::new(b(&c.initial)?, b(&c.current)?, b(&c.target)?),
-                ))
+                let t = c.triplet(cam)?;
+                if centre {
+                    sensitivities.push(c.sensitivity(cam));
+                }
+                Some((c.id, t))
             })
             .collect();
         self.status.triplets = out.len();
-        Ok(out)
+        Ok(Found {
+            triplets: out,
+            sensitivities,
+        })
+    }
+}
+
+/// One frame's correspondences, with their sensitivities to the centre or none.
+struct Found {
+    triplets: Vec<(usize, BearingTriplet)>,
+    sensitivities: Vec<TripletSensitivity>,
+}
+
+impl Found {
+    fn measurement(&self) -> Measurement<'_> {
+        if self.sensitivities.is_empty() {
+            Measurement::Triplets(&self.triplets)
+        } else {
+            Measurement::TripletsWithCentre(&self.triplets, &self.sensitivities)
+        }
     }
 }

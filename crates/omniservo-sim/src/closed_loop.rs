@@ -5,11 +5,14 @@
 use crate::config::{Config, Measure, Phi1Mode, TensorSource};
 use crate::faults::{Mismatch, Spurious};
 use crate::images::ImageSource;
-use crate::measure::{identified_triplets_into, spurious_triplets, Eye, MeasurementModel, View};
+use crate::measure::{
+    identified_triplets_into, spurious_triplets, triplet_sensitivities, Eye, MeasurementModel, View,
+};
 use crate::record::{Phase, Sample};
 use crate::recorder::{Keep, Recorder};
 use crate::scene::Scene;
 use nalgebra::Point2;
+use omniservo::bearing::{CentreSensitivity, TripletSensitivity};
 use omniservo::control::{Measurement, SafetyState, Servo, ServoStep};
 use omniservo::geometry::wrap_angle;
 use omniservo::{BearingTriplet, Mode, Pose2, Tensor1D, Unicycle, Velocity};
@@ -93,6 +96,9 @@ struct World {
     rng: ChaCha8Rng,
     mismatches: Vec<Option<Mismatch>>,
     spurious: Vec<Spurious>,
+    /// The initial and target views' sensitivities to the centre, when the robot fits it
+    /// (the robust law with `robust.localizer.estimate_centre`).
+    centre: Option<[Vec<Option<CentreSensitivity>>; 2]>,
     /// Rendered pictures and their front end (`measure = "images"`).
     images: Option<ImageSource>,
     /// Buffers kept from period to period (a run allocated five a period).
@@ -105,6 +111,9 @@ struct Buffers {
     current: Option<View>,
     eye: Option<Eye>,
     found: Vec<(usize, BearingTriplet)>,
+    /// Parallel to `found` when the robot fits the centre (see [`World::centre_sensitive`]).
+    sensitivities: Vec<TripletSensitivity>,
+    current_sensitivities: Vec<Option<CentreSensitivity>>,
 }
 
 impl World {
@@ -128,6 +137,14 @@ impl World {
         let mut fault_rng = ChaCha8Rng::seed_from_u64(sim.seed ^ 0x6d69_736d_6174_6368);
         let mismatches = sim.faults.draw_mismatches(sim.points, &mut fault_rng);
         let spurious = sim.faults.draw_spurious(sim.points, &mut fault_rng);
+        let centre = centre_sensitive(config).then(|| {
+            let mut eye = model.eye();
+            [&initial, &target].map(|v| {
+                let mut out = Vec::new();
+                model.sensitivities(&mut eye, v, &mut out);
+                out
+            })
+        });
         Self {
             config: config.clone(),
             scene,
@@ -138,6 +155,7 @@ impl World {
             rng,
             mismatches,
             spurious,
+            centre,
             images: None,
             buffers: Buffers::default(),
         }
@@ -168,11 +186,12 @@ impl World {
         record: Option<(f64, &mut ImageRecord)>,
     ) -> Result<(), String> {
         if let Some(src) = &mut self.images {
-            let (found, pixels) = src.observe(pose)?;
+            let (found, sensitivities, pixels) = src.observe(pose)?;
             if let Some((t, rec)) = record {
                 rec.current.push((t, pixels));
             }
             self.buffers.found = found;
+            self.buffers.sensitivities = sensitivities;
             return Ok(());
         }
         let b = &mut self.buffers;
@@ -195,6 +214,12 @@ impl World {
             &mut b.found,
         );
         b.found.extend(spurious_triplets(current, &self.spurious));
+        if let Some([initial, target]) = &self.centre {
+            self.model
+                .sensitivities(eye, current, &mut b.current_sensitivities);
+            let views = [&initial[..], &b.current_sensitivities[..], &target[..]];
+            triplet_sensitivities(views, &b.found, &mut b.sensitivities);
+        }
         Ok(())
     }
 
@@ -220,10 +245,20 @@ impl World {
     fn measurement<'a>(&'a self, measured: &'a Measured) -> Measurement<'a> {
         match measured {
             Measured::Tensor(t) => Measurement::Tensor(*t),
+            Measured::Triplets if self.centre.is_some() => {
+                Measurement::TripletsWithCentre(&self.buffers.found, &self.buffers.sensitivities)
+            }
             Measured::Triplets => Measurement::Triplets(&self.buffers.found),
             Measured::Failed(e) => Measurement::Failed(e),
         }
     }
+}
+
+/// Whether the robot of `config` fits the projection centre, so the camera gives it each
+/// bearing's sensitivity to it.
+pub(crate) fn centre_sensitive(config: &Config) -> bool {
+    config.sim.controller == crate::config::LawKind::Robust
+        && config.robust.localizer.estimate_centre
 }
 
 /// What one frame measured; the triplets stay in the world's buffer.

@@ -5,7 +5,8 @@
 use crate::config::Config;
 use image::GrayImage;
 use nalgebra::Point2;
-use omniservo::{Bearing, BearingTriplet, Pose2, UnifiedCamera};
+use omniservo::bearing::TripletSensitivity;
+use omniservo::{BearingTriplet, Pose2, UnifiedCamera};
 use omniservo_vision::frontend::{Frontend, FrontendParams};
 use omniservo_vision::render::Slab;
 use omniservo_vision::{RenderedScene, Renderer, Room3};
@@ -14,7 +15,11 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 /// One period's correspondences (with feature ids) and the current pixels by id.
-pub type Observed = (Vec<(usize, BearingTriplet)>, Vec<Option<Point2<f64>>>);
+pub type Observed = (
+    Vec<(usize, BearingTriplet)>,
+    Vec<TripletSensitivity>,
+    Vec<Option<Point2<f64>>>,
+);
 
 /// What a real camera does to a rendered picture: a brightness gain (illumination) and
 /// Gaussian sensor noise in gray levels, drawn afresh for every image from the run's seed.
@@ -59,6 +64,9 @@ pub struct ImageSource {
     appearance: Appearance,
     extraction: UnifiedCamera,
     frontend: Frontend,
+    /// Whether the robot fits the centre: each correspondence then comes with its
+    /// bearings' sensitivities to it.
+    centre: bool,
     /// Pixels of the matched features in the initial and target images (ids in order).
     pub initial: Vec<Point2<f64>>,
     pub target: Vec<Point2<f64>>,
@@ -104,6 +112,7 @@ impl ImageSource {
             appearance,
             extraction,
             frontend,
+            centre: crate::closed_loop::centre_sensitive(config),
             initial,
             target,
         })
@@ -115,16 +124,19 @@ impl ImageSource {
         let image = self.appearance.apply(self.renderer.render(pose));
         let found = self.frontend.push(&image).map_err(|e| e.to_string())?;
         let mut pixels = vec![None; self.initial.len()];
-        let b = |p: &Point2<f64>| Bearing::from_pixel(&self.extraction, p);
+        let mut sensitivities = Vec::new();
         let triplets = found
             .iter()
             .filter_map(|c| {
                 pixels[c.id] = Some(c.current);
-                let t = BearingTriplet::new(b(&c.initial)?, b(&c.current)?, b(&c.target)?);
+                let t = c.triplet(&self.extraction)?;
+                if self.centre {
+                    sensitivities.push(c.sensitivity(&self.extraction));
+                }
                 Some((c.id, t))
             })
             .collect();
-        Ok((triplets, pixels))
+        Ok((triplets, sensitivities, pixels))
     }
 }
 

@@ -4,6 +4,7 @@
 use crate::faults::{Mismatch, Spurious};
 use crate::scene::Scene;
 use nalgebra::{Point2, Vector2, Vector3};
+use omniservo::bearing::{CentreSensitivity, TripletSensitivity};
 use omniservo::camera::Projector;
 use omniservo::{Bearing, BearingTriplet, Pose2, UnifiedCamera};
 use rand::Rng;
@@ -71,7 +72,19 @@ impl MeasurementModel {
             camera: self.camera.projector(),
             extraction: self.extraction.projector(),
             local: Vec::new(),
+            shifted: Vec::new(),
         }
+    }
+
+    /// Each pixel's sensitivity to the centre of the camera the robot believes in, for a
+    /// view through `eye` (this model's), into `out`.
+    pub fn sensitivities(
+        &self,
+        eye: &mut Eye,
+        view: &View,
+        out: &mut Vec<Option<CentreSensitivity>>,
+    ) {
+        CentreSensitivity::of_pixels(&eye.extraction, &view.pixels, out, &mut eye.shifted);
     }
 
     /// [`Self::observe`] into `view`, through `eye` (this model's, from [`Self::eye`]): the
@@ -92,6 +105,7 @@ impl MeasurementModel {
             camera,
             extraction,
             local,
+            ..
         } = eye;
         local.clear();
         local.extend(
@@ -130,6 +144,25 @@ pub struct Eye {
     camera: Projector,
     extraction: Projector,
     local: Vec<Vector3<f64>>,
+    shifted: Vec<Option<Point2<f64>>>,
+}
+
+/// The sensitivities to the centre of each correspondence of `found` (ids index the views'
+/// per-feature sensitivities; a spurious one, past them, has none), into `out`.
+pub fn triplet_sensitivities(
+    views: [&[Option<CentreSensitivity>]; 3],
+    found: &[(usize, BearingTriplet)],
+    out: &mut Vec<TripletSensitivity>,
+) {
+    let of = |v: &[Option<CentreSensitivity>], id: usize| {
+        v.get(id).copied().flatten().unwrap_or_default()
+    };
+    out.clear();
+    out.extend(found.iter().map(|&(id, _)| TripletSensitivity {
+        initial: of(views[0], id),
+        current: of(views[1], id),
+        target: of(views[2], id),
+    }));
 }
 
 /// The correspondences of the three views: the points seen in all of them, in scene order.

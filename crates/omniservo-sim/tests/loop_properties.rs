@@ -244,14 +244,19 @@ fn noise_study() -> Config {
     c
 }
 
-/// No silent failure: a belief gone wrong (seed 398: the tensor's wrong root, a belief that
-/// arrives 2.7 m from the target) is not an arrival. The view there is not the target image,
-/// and the run stops saying so; the runs around it arrive as before.
+/// No silent failure: a belief gone wrong (seed 398 with the map's centre fit off: the
+/// tensor's wrong root, a belief that arrives 2.7 m from the target) is not an arrival. The
+/// view there is not the target image, and the run stops saying so; the runs around it
+/// arrive as before. (With the fit on, as by default, seed 398's map escapes the wrong
+/// geometry and the run arrives, 1.4 cm off.)
 #[test]
 fn an_arrival_whose_view_is_not_the_target_image_is_a_stop_with_the_reason() {
     let start = Pose2::from_degrees(5.0, -10.0, 35.0);
     let mut c = noise_study();
     c.sim.seed = 398;
+    let fitted = run(&c, start);
+    assert_eq!(fitted.outcome, Outcome::Reached, "{:?}", fitted.failure);
+    c.robust.localizer.estimate_centre = false;
     let r = run(&c, start);
     assert!(r.position_error() > 1.0, "{}", r.position_error());
     let why = r.failure.clone().unwrap_or_default();

@@ -13,7 +13,8 @@ use crate::track::{
 };
 use image::GrayImage;
 use nalgebra::{Matrix2, Point2};
-use omniservo::{CameraModel, UnifiedCamera};
+use omniservo::bearing::{CentreSensitivity, TripletSensitivity};
+use omniservo::{Bearing, BearingTriplet, CameraModel, UnifiedCamera};
 use thiserror::Error;
 
 /// Everything the front end can be tuned by.
@@ -76,6 +77,29 @@ pub struct Correspondence {
     pub initial: Point2<f64>,
     pub current: Point2<f64>,
     pub target: Point2<f64>,
+}
+
+impl Correspondence {
+    /// Its bearings through `camera`; `None` where a pixel has none.
+    pub fn triplet<C: CameraModel + ?Sized>(&self, camera: &C) -> Option<BearingTriplet> {
+        let b = |p| Bearing::from_pixel(camera, p);
+        Some(BearingTriplet::new(
+            b(&self.initial)?,
+            b(&self.current)?,
+            b(&self.target)?,
+        ))
+    }
+
+    /// Its bearings' sensitivities to the projection centre through `camera` (zero where a
+    /// pixel has none): what lets the robust law fit the centre.
+    pub fn sensitivity<C: CameraModel + ?Sized>(&self, camera: &C) -> TripletSensitivity {
+        let s = |p| CentreSensitivity::at(camera, p).unwrap_or_default();
+        TripletSensitivity {
+            initial: s(&self.initial),
+            current: s(&self.current),
+            target: s(&self.target),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy)]

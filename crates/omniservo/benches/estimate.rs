@@ -146,6 +146,7 @@ fn bundle_adjust_16_keyframes(bencher: divan::Bencher, n: usize) {
         bundle.views.push(View {
             pose: Pose2::new(pose.x + 0.002, pose.y - 0.002, pose.phi),
             bearings: (0..n).map(|k| Some(noisy(&pose, k))).collect(),
+            sensitivities: Vec::new(),
         });
     }
     bencher.bench_local(|| {

@@ -232,6 +232,7 @@ fn arrive(localizes: bool, at: Pose2) -> SafetyState {
         tensor: Err("not estimated"),
         raw: None,
         triplets: &t,
+        sensitivities: &[],
     };
     f.begin(&frame).unwrap();
     f.update(1.0, Ok(&frame)).2

@@ -22,6 +22,7 @@ fn started(points: &[Point2<f64>], initial: &Pose2) -> (Localizer, Pose2) {
         tensor: Ok(tensor.normalized().unwrap()),
         raw: Some(tensor),
         triplets: &trip,
+        sensitivities: &[],
     };
     let odometry = Pose2::new(0.0, 1.0, 0.0);
     let l = Localizer::begin(LocalizerParams::default(), &frame, odometry).unwrap();
@@ -75,6 +76,7 @@ fn persistent_wrong_correspondences_do_not_move_the_belief() {
             tensor: Err("not estimated"),
             raw: None,
             triplets: &trip,
+            sensitivities: &[],
         };
         l.update(&frame, Velocity::ZERO, 0.05).unwrap();
     }
@@ -100,6 +102,7 @@ fn a_geometry_against_the_motion_driven_cannot_start_it() {
         tensor: Ok(tensor.normalized().unwrap()),
         raw: Some(tensor),
         triplets: &trip,
+        sensitivities: &[],
     };
     let begin = |odometry| Localizer::begin(LocalizerParams::default(), &frame, odometry);
     assert!(begin(Pose2::new(0.0, 1.0, 0.0)).is_ok());
@@ -113,6 +116,7 @@ fn a_frame_without_a_tensor_cannot_start_it() {
         tensor: Err("degenerate"),
         raw: None,
         triplets: &[],
+        sensitivities: &[],
     };
     let e = Localizer::begin(
         LocalizerParams::default(),
@@ -151,6 +155,7 @@ fn a_correspondence_wrong_for_a_while_comes_back() {
             tensor: Err("not estimated"),
             raw: None,
             triplets: trip,
+            sensitivities: &[],
         };
         l.update(&frame, Velocity::ZERO, 0.05).unwrap();
     };

@@ -7,9 +7,13 @@
 //! is zero exactly where a view matches the target image (see `control::localize`); the
 //! depths come from every view at once, not from the initial ray alone, and the views'
 //! poses are unknowns, so no belief feeds its own map.
+//!
+//! Optionally the projection centre's offset is two more unknowns: each bearing is read with
+//! the offset through its [`CentreSensitivity`], the target rays too, so a centre a few
+//! pixels off is fitted rather than absorbed into the poses (docs/robust-law.md).
 
 use super::frame::Frame;
-use super::{bearing_residual, ray_direction, Bearing};
+use super::{bearing_residual, ray_direction, Bearing, CentreSensitivity};
 use crate::geometry::{wrap_angle, Pose2};
 use nalgebra::{DMatrix, DVector, Point2, Vector2};
 
@@ -19,6 +23,8 @@ use nalgebra::{DMatrix, DVector, Point2, Vector2};
 pub struct View {
     pub pose: Pose2,
     pub bearings: Vec<Option<Bearing>>,
+    /// Each bearing's sensitivity to the centre (empty: the centre is not fitted to it).
+    pub sensitivities: Vec<CentreSensitivity>,
 }
 
 /// The problem and its solution: the initial pose (unit distance), the views, and each
@@ -29,12 +35,33 @@ pub struct Bundle {
     /// The initial view's bearing of each point.
     pub initial_bearings: Vec<Option<Bearing>>,
     pub views: Vec<View>,
+    /// The target rays' unit directions, read with [`Bundle::centre`]'s offset.
     pub rays: Vec<Vector2<f64>>,
     pub depths: Vec<f64>,
+    /// The centre's offset (pixels) and each initial and target bearing's sensitivity, when
+    /// it is an unknown (see [`Bundle::fit_centre`]).
+    pub centre: Option<CentreFit>,
+}
+
+/// The projection centre's offset as an unknown of a [`Bundle`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CentreFit {
+    pub offset: Vector2<f64>,
+    pub initial: Vec<CentreSensitivity>,
+    pub targets: Vec<CentreSensitivity>,
+    /// The target bearings as measured (the rays are read from them with the offset).
+    pub measured_targets: Vec<Bearing>,
 }
 
 const ITERATIONS: usize = 8;
+/// With the centre's offset an unknown: seen from a few headings only, the offset and the
+/// poses share a shallow valley that the damped steps descend linearly (~0.8 a step).
+const CENTRE_ITERATIONS: usize = 30;
 const DAMPING: f64 = 1e-3;
+
+/// A weak prior on the centre's offset (σ, pixels): it holds only where the views say
+/// nothing about it.
+const CENTRE_PRIOR_PX: f64 = 30.0;
 
 impl Bundle {
     /// A bundle of points on the target rays `targets` at the given starting depths.
@@ -54,15 +81,63 @@ impl Bundle {
             views: Vec::new(),
             rays,
             depths,
+            centre: None,
         }
+    }
+
+    /// Makes the centre's offset an unknown, from `offset` pixels, with the sensitivities of
+    /// the initial and target bearings (the views' are in [`View::sensitivities`]); the
+    /// target rays are read with it from now on.
+    pub fn fit_centre(
+        &mut self,
+        offset: Vector2<f64>,
+        initial: Vec<CentreSensitivity>,
+        targets: Vec<CentreSensitivity>,
+        measured_targets: Vec<Bearing>,
+    ) {
+        self.centre = Some(CentreFit {
+            offset,
+            initial,
+            targets,
+            measured_targets,
+        });
+        self.read_rays();
+    }
+
+    /// The target rays through the current offset.
+    fn read_rays(&mut self) {
+        if let Some(c) = &self.centre {
+            for ((ray, b), s) in self
+                .rays
+                .iter_mut()
+                .zip(&c.measured_targets)
+                .zip(&c.targets)
+            {
+                *ray = ray_direction(&Pose2::ORIGIN, s.shift(*b, &c.offset));
+            }
+        }
+    }
+
+    /// The centre's offset, pixels (zero when it is not an unknown).
+    pub fn centre_offset(&self) -> Vector2<f64> {
+        self.centre.as_ref().map_or(Vector2::zeros(), |c| c.offset)
     }
 
     fn point(&self, j: usize) -> Point2<f64> {
         Point2::from(self.rays[j] * self.depths[j])
     }
 
+    /// Index of the offset's first unknown, when it is one: after the cameras'.
+    fn centre_column(&self) -> Option<usize> {
+        self.centre.as_ref().map(|_| 2 + 3 * self.views.len())
+    }
+
+    fn cameras(&self) -> usize {
+        2 + 3 * self.views.len() + if self.centre.is_some() { 2 } else { 0 }
+    }
+
     fn unknowns(&self) -> usize {
-        2 + 3 * self.views.len() + self.depths.len()
+        self.cameras() + self.depths.len()
     }
 
     fn params(&self) -> DVector<f64> {
@@ -74,7 +149,11 @@ impl Bundle {
             p[3 + 3 * k] = v.pose.y;
             p[4 + 3 * k] = v.pose.phi;
         }
-        let d0 = 2 + 3 * self.views.len();
+        if let (Some(col), Some(c)) = (self.centre_column(), &self.centre) {
+            p[col] = c.offset.x;
+            p[col + 1] = c.offset.y;
+        }
+        let d0 = self.cameras();
         for (j, d) in self.depths.iter().enumerate() {
             p[d0 + j] = *d;
         }
@@ -87,17 +166,45 @@ impl Bundle {
         for (k, v) in self.views.iter_mut().enumerate() {
             v.pose = Pose2::new(p[2 + 3 * k], p[3 + 3 * k], wrap_angle(p[4 + 3 * k]));
         }
-        let d0 = 2 + 3 * self.views.len();
+        if let (Some(col), Some(c)) = (self.centre_column(), &mut self.centre) {
+            c.offset = Vector2::new(p[col], p[col + 1]);
+        }
+        self.read_rays();
+        let d0 = self.cameras();
         for (j, d) in self.depths.iter_mut().enumerate() {
             *d = p[d0 + j];
         }
     }
 
+    /// The bearing measured as read with the offset, and the derivative in the offset of the
+    /// prediction (the point's, through its target ray, less the reading's): for a point `j`
+    /// seen with `sensitivity` where the prediction's gradient in the camera's position is `g`.
+    fn read(
+        &self,
+        j: usize,
+        b: Bearing,
+        sensitivity: Option<&CentreSensitivity>,
+        g: Vector2<f64>,
+    ) -> (Bearing, Vector2<f64>) {
+        let (Some(c), Some(s)) = (&self.centre, sensitivity) else {
+            return (b, Vector2::zeros());
+        };
+        let ray = self.rays[j];
+        // ∂prediction/∂point = −g; ∂ray/∂θ = (ray_y, −ray_x).
+        let along = -(g.x * ray.y - g.y * ray.x) * self.depths[j];
+        (
+            s.shift(b, &c.offset),
+            c.targets[j].slope(&c.offset) * along - s.slope(&c.offset),
+        )
+    }
+
     /// Calls `f` with each point the initial view saw: its index, its residual (measured −
-    /// predicted bearing) and the derivatives of the prediction in (β, φ1, depth).
-    fn initial_rows(&self, mut f: impl FnMut(usize, f64, [f64; 3])) {
+    /// predicted bearing), the derivatives of the prediction in (β, φ1, depth) and in the
+    /// centre's offset (zero when it is not an unknown).
+    fn initial_rows(&self, mut f: impl FnMut(usize, f64, [f64; 3], Vector2<f64>)) {
         let (sb, cb) = self.initial.y.atan2(self.initial.x).sin_cos();
         let frame = Frame::new(&self.initial);
+        let sensitivities = self.centre.as_ref().map(|c| &c.initial[..]);
         for (j, b) in self.initial_bearings.iter().enumerate() {
             let Some(b) = b else { continue };
             let seen = frame.local(&self.point(j));
@@ -105,12 +212,14 @@ impl Bundle {
             // Rows hold the prediction's derivatives; Gauss–Newton steps by (JᵀWJ)⁻¹JᵀWr.
             let dbeta = g.x * -sb + g.y * cb;
             let dpoint = -(g.x * self.rays[j].x + g.y * self.rays[j].y);
-            f(j, bearing_residual(*b, seen), [dbeta, g.z, dpoint]);
+            let s = sensitivities.and_then(|s| s.get(j));
+            let (b, dc) = self.read(j, *b, s, g.xy());
+            f(j, bearing_residual(b, seen), [dbeta, g.z, dpoint], dc);
         }
     }
 
     /// As [`Self::initial_rows`] for view `k`, the derivatives in (x, y, φ, depth).
-    fn view_rows(&self, k: usize, mut f: impl FnMut(usize, f64, [f64; 4])) {
+    fn view_rows(&self, k: usize, mut f: impl FnMut(usize, f64, [f64; 4], Vector2<f64>)) {
         let v = &self.views[k];
         let frame = Frame::new(&v.pose);
         for (j, b) in v.bearings.iter().enumerate().take(self.depths.len()) {
@@ -118,7 +227,8 @@ impl Bundle {
             let seen = frame.local(&self.point(j));
             let g = frame.gradient(seen);
             let dpoint = -(g.x * self.rays[j].x + g.y * self.rays[j].y);
-            f(j, bearing_residual(*b, seen), [g.x, g.y, g.z, dpoint]);
+            let (b, dc) = self.read(j, *b, v.sensitivities.get(j), g.xy());
+            f(j, bearing_residual(b, seen), [g.x, g.y, g.z, dpoint], dc);
         }
     }
 
@@ -127,16 +237,23 @@ impl Bundle {
     fn residuals(&self) -> Vec<f64> {
         let mut out = Vec::new();
         let initial = Frame::new(&self.initial);
+        let read = |b: &Bearing, s: Option<&CentreSensitivity>| match (&self.centre, s) {
+            (Some(c), Some(s)) => s.shift(*b, &c.offset),
+            _ => *b,
+        };
+        let sensitivities = self.centre.as_ref().map(|c| &c.initial[..]);
         for (j, b) in self.initial_bearings.iter().enumerate() {
             if let Some(b) = b {
-                out.push(bearing_residual(*b, initial.local(&self.point(j))));
+                let b = read(b, sensitivities.and_then(|s| s.get(j)));
+                out.push(bearing_residual(b, initial.local(&self.point(j))));
             }
         }
         for v in &self.views {
             let frame = Frame::new(&v.pose);
             for (j, b) in v.bearings.iter().enumerate().take(self.depths.len()) {
                 if let Some(b) = b {
-                    out.push(bearing_residual(*b, frame.local(&self.point(j))));
+                    let b = read(b, v.sensitivities.get(j));
+                    out.push(bearing_residual(b, frame.local(&self.point(j))));
                 }
             }
         }
@@ -157,21 +274,17 @@ impl Bundle {
     /// singular or the answer not finite; the bundle is then left as it was.
     pub fn adjust(&mut self, cauchy_rad: f64) -> bool {
         // The unknowns alone, to be put back as they were (the bearings never change).
-        let before = (
-            self.initial,
-            self.views.iter().map(|v| v.pose).collect::<Vec<_>>(),
-            self.depths.clone(),
-        );
+        let before = self.params();
         let restore = |me: &mut Self| {
-            me.initial = before.0;
-            me.views
-                .iter_mut()
-                .zip(&before.1)
-                .for_each(|(v, p)| v.pose = *p);
-            me.depths.clone_from(&before.2);
+            me.set(&before);
             false
         };
-        for _ in 0..ITERATIONS {
+        let iterations = if self.centre.is_some() {
+            CENTRE_ITERATIONS
+        } else {
+            ITERATIONS
+        };
+        for _ in 0..iterations {
             let p = self.params();
             let Some(step) = self.normal_equations(cauchy_rad).solve() else {
                 return restore(self);
@@ -188,12 +301,32 @@ impl Bundle {
         true
     }
 
+    /// The covariance of the centre's offset (pixels²) at the current solution: its block of
+    /// the inverse Schur complement, scaled by the residuals' robust variance
+    /// ((1.4826 × median |r|)²). `None` when the offset is not an unknown or the system is
+    /// singular.
+    pub fn centre_covariance(&self, cauchy_rad: f64) -> Option<nalgebra::Matrix2<f64>> {
+        let cc = self.centre_column()?;
+        let spread = 1.4826 * self.median_residual();
+        let mut e = self.normal_equations(cauchy_rad);
+        let (c, m) = (e.cameras.nrows(), e.depths.len());
+        let floor = DAMPING * (e.cameras.trace() + e.depths.sum()) / (c + m) as f64 * 1e-6;
+        for a in 0..c {
+            e.cameras[(a, a)] += floor;
+        }
+        e.depths.iter_mut().for_each(|d| *d += floor);
+        let (reduced, _) = e.reduced()?;
+        let inverse = reduced.cholesky()?.inverse();
+        let block = inverse.fixed_view::<2, 2>(cc, cc).into_owned() * spread * spread;
+        block.iter().all(|x| x.is_finite()).then_some(block)
+    }
+
     /// JᵀWJ and JᵀWr at the current parameters, split into the cameras' and the depths'.
     /// A camera's rows touch its own block and the depths only, so each block is summed on
     /// its own (in the rows' order, as the whole matrix would be) and stored once.
     fn normal_equations(&self, cauchy_rad: f64) -> Normal {
         let m = self.depths.len();
-        let c = 2 + 3 * self.views.len();
+        let c = self.cameras();
         let mut e = Normal {
             cameras: DMatrix::zeros(c, c),
             coupling: DMatrix::zeros(c, m),
@@ -202,18 +335,37 @@ impl Bundle {
             g_depths: DVector::zeros(m),
         };
         let weight = |r: f64| 1.0 / (1.0 + (r / cauchy_rad).powi(2));
+        let centre = self.centre_column();
         let mut block = Block::<2>::default();
-        self.initial_rows(|j, r, [db, dphi, dd]| {
-            e.add_row(&mut block, 0, j, r, weight(r), [db, dphi], dd);
+        self.initial_rows(|j, r, [db, dphi, dd], dc| {
+            let w = weight(r);
+            e.add_row(&mut block, 0, j, r, w, [db, dphi], dd);
+            if let Some(cc) = centre {
+                e.add_centre(cc, (0, &[db, dphi]), j, r * w, w, dd, dc);
+            }
         });
         e.store(0, &block);
         for k in 0..self.views.len() {
             let col = 2 + 3 * k;
             let mut block = Block::<3>::default();
-            self.view_rows(k, |j, r, [dx, dy, dphi, dd]| {
-                e.add_row(&mut block, col, j, r, weight(r), [dx, dy, dphi], dd);
+            self.view_rows(k, |j, r, [dx, dy, dphi, dd], dc| {
+                let w = weight(r);
+                e.add_row(&mut block, col, j, r, w, [dx, dy, dphi], dd);
+                if let Some(cc) = centre {
+                    e.add_centre(cc, (col, &[dx, dy, dphi]), j, r * w, w, dd, dc);
+                }
             });
             e.store(col, &block);
+        }
+        if let Some(cc) = centre {
+            // The prior pulls the offset toward zero, in the residuals' units (the Cauchy
+            // scale stands for a residual's spread).
+            let info = (cauchy_rad / CENTRE_PRIOR_PX).powi(2);
+            let offset = self.centre_offset();
+            for q in 0..2 {
+                e.cameras[(cc + q, cc + q)] += info;
+                e.g_cameras[cc + q] -= info * offset[q];
+            }
         }
         e
     }
@@ -271,6 +423,35 @@ impl Normal {
         }
     }
 
+    /// Adds one row's terms in the centre's offset (unknowns `cc`, `cc + 1`): its own, its
+    /// coupling with the camera's unknowns `cam` from its column on, and with depth `j`;
+    /// `rw` is the weighted residual. The camera's own block is [`Normal::add_row`]'s.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn add_centre(
+        &mut self,
+        cc: usize,
+        (col, cam): (usize, &[f64]),
+        j: usize,
+        rw: f64,
+        w: f64,
+        depth: f64,
+        dc: Vector2<f64>,
+    ) {
+        for q in 0..2 {
+            self.g_cameras[cc + q] += dc[q] * rw;
+            self.coupling[(cc + q, j)] += dc[q] * depth * w;
+            for r in 0..2 {
+                self.cameras[(cc + q, cc + r)] += dc[q] * dc[r] * w;
+            }
+            for (a, ja) in cam.iter().enumerate() {
+                let h = ja * dc[q] * w;
+                self.cameras[(col + a, cc + q)] += h;
+                self.cameras[(cc + q, col + a)] += h;
+            }
+        }
+    }
+
     /// A camera's block, from unknown `col` on.
     fn store<const N: usize>(&mut self, col: usize, block: &Block<N>) {
         let (h, g) = (&block.h, &block.g);
@@ -280,6 +461,24 @@ impl Normal {
                 self.cameras[(col + a, col + b)] = *hab;
             }
         }
+    }
+
+    /// The cameras' system with the depths eliminated: S = A − B D⁻¹ Bᵀ and g_c − B D⁻¹ g_d,
+    /// one matrix product (matrixmultiply's kernel) in place of a rank-one update per point
+    /// (docs/benchmarks.md). `None` if a depth's block is not positive.
+    fn reduced(&self) -> Option<(DMatrix<f64>, DVector<f64>)> {
+        if !self.depths.iter().all(|d| *d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        let mut scaled = self.coupling.clone();
+        for (mut column, d) in scaled.column_iter_mut().zip(self.depths.iter()) {
+            column /= *d;
+        }
+        let mut reduced = self.cameras.clone();
+        reduced.gemm(-1.0, &scaled, &self.coupling.transpose(), 1.0);
+        let mut rhs = self.g_cameras.clone();
+        rhs.gemv(-1.0, &scaled, &self.g_depths, 1.0);
+        Some((reduced, rhs))
     }
 
     /// The damped Gauss–Newton step, cameras then depths; `None` if the system is singular.
@@ -296,19 +495,7 @@ impl Normal {
         for d in self.depths.iter_mut() {
             *d = *d * (1.0 + DAMPING) + floor;
         }
-        if !self.depths.iter().all(|d| *d > 0.0 && d.is_finite()) {
-            return None;
-        }
-        // S = A − B D⁻¹ Bᵀ, rhs = g_c − B D⁻¹ g_d: one matrix product (matrixmultiply's
-        // kernel) in place of a rank-one update per point (docs/benchmarks.md).
-        let mut scaled = self.coupling.clone();
-        for (mut column, d) in scaled.column_iter_mut().zip(self.depths.iter()) {
-            column /= *d;
-        }
-        let mut reduced = self.cameras;
-        reduced.gemm(-1.0, &scaled, &self.coupling.transpose(), 1.0);
-        let mut rhs = self.g_cameras;
-        rhs.gemv(-1.0, &scaled, &self.g_depths, 1.0);
+        let (reduced, rhs) = self.reduced()?;
         let cameras = reduced.cholesky()?.solve(&rhs);
         let g_depths = &self.g_depths - self.coupling.tr_mul(&cameras);
         let depths = g_depths.component_div(&self.depths);
@@ -360,6 +547,7 @@ mod tests {
             b.views.push(View {
                 pose: Pose2::new(v.x - 0.01, v.y + 0.02, v.phi - 0.01),
                 bearings: see(v),
+                sensitivities: Vec::new(),
             });
         }
         assert!(b.adjust(0.01));
@@ -372,5 +560,100 @@ mod tests {
         for (v, t) in b.views.iter().zip(&views) {
             assert!((v.pose.position() - t.position()).norm() < 1e-8);
         }
+    }
+
+    /// Every bearing read with a centre 12 px off (each through a sensitivity like a
+    /// catadioptric's: across the ray, over a radius of 100–350 px): the bundle finds the
+    /// offset with the poses and depths, where without it the poses are pulled away.
+    #[test]
+    fn a_centre_offset_is_fitted_with_the_poses() {
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        let points: Vec<Point2<f64>> = (0..30)
+            .map(|_| Point2::new(rng.random_range(-1.2..1.2), rng.random_range(-2.2..0.8)))
+            .collect();
+        let radii: Vec<f64> = points
+            .iter()
+            .map(|_| rng.random_range(100.0..350.0))
+            .collect();
+        let offset = Vector2::new(-3.0, 12.0);
+        let initial = Pose2::new(0.6, -0.8, 0.4);
+        let views: Vec<Pose2> = [
+            (0.4, -0.6, 0.3),
+            (0.2, -0.4, 0.1),
+            (0.1, -0.2, -0.2),
+            (0.3, -0.3, 1.0),
+        ]
+        .iter()
+        .map(|&(x, y, f)| Pose2::new(x, y, f))
+        .collect();
+        let sensitivity = |b: Bearing, r: f64| {
+            let m = b.retina();
+            CentreSensitivity {
+                gradient: Vector2::new(m.y, -m.x) / r,
+                curvature: nalgebra::Matrix2::zeros(),
+            }
+        };
+        // What each view reads: the truth turned by −s·offset, so that reading it with the
+        // offset gives the truth back.
+        let see = |pose: &Pose2| -> (Vec<Option<Bearing>>, Vec<CentreSensitivity>) {
+            points
+                .iter()
+                .zip(&radii)
+                .map(|(p, r)| {
+                    let b = Bearing::of_point(pose, p);
+                    let s = sensitivity(b, *r);
+                    (Some(s.shift(b, &-offset)), s)
+                })
+                .unzip()
+        };
+        let (targets, target_s): (Vec<Option<Bearing>>, _) = see(&Pose2::ORIGIN);
+        let targets: Vec<Bearing> = targets.into_iter().flatten().collect();
+        let truth: Vec<f64> = points.iter().map(|p| p.coords.norm()).collect();
+        let fit = |with_centre: bool| {
+            let (bearings, initial_s) = see(&initial);
+            let guess = Pose2::new(initial.x + 0.02, initial.y - 0.01, initial.phi + 0.02);
+            let depths = truth.iter().map(|d| d * 1.1).collect();
+            let mut b = Bundle::new(guess, bearings, &targets, depths);
+            for v in &views {
+                let (bearings, sensitivities) = see(v);
+                b.views.push(View {
+                    pose: Pose2::new(v.x - 0.01, v.y + 0.02, v.phi - 0.01),
+                    bearings,
+                    sensitivities,
+                });
+            }
+            if with_centre {
+                b.fit_centre(
+                    Vector2::zeros(),
+                    initial_s,
+                    target_s.clone(),
+                    targets.clone(),
+                );
+            }
+            assert!(b.adjust(0.01));
+            b
+        };
+        let b = fit(true);
+        assert!(
+            (b.centre_offset() - offset).norm() < 0.05,
+            "{}",
+            b.centre_offset()
+        );
+        assert!((b.initial.position() - initial.position()).norm() < 1e-3);
+        for (v, t) in b.views.iter().zip(&views) {
+            assert!(
+                (v.pose.position() - t.position()).norm() < 1e-3,
+                "{:?} vs {t:?}",
+                v.pose
+            );
+        }
+        let without = fit(false);
+        let off = without
+            .views
+            .iter()
+            .zip(&views)
+            .map(|(v, t)| (v.pose.position() - t.position()).norm())
+            .fold(0.0, f64::max);
+        assert!(off > 0.01, "the offset alone moves a view by {off}");
     }
 }

@@ -2,6 +2,7 @@
 
 mod batch;
 mod bundle;
+mod centre;
 mod frame;
 mod resect;
 mod three_view;
@@ -9,6 +10,7 @@ mod triangulate;
 mod triplet;
 
 pub use bundle::{Bundle, View};
+pub use centre::{CentreSensitivity, TripletSensitivity};
 pub use resect::{resect, Loss, Resection, Resector};
 pub use three_view::{refine_three_view, ThreeView};
 pub use triangulate::{ray_direction, triangulate, Triangulated};

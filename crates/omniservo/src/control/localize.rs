@@ -14,7 +14,7 @@
 use super::map::Map;
 use super::records::{per_frames, Records};
 use super::{Observation, ParamError};
-use crate::bearing::{bearing_residual, Bearing, BearingTriplet};
+use crate::bearing::{bearing_residual, Bearing, BearingTriplet, TripletSensitivity};
 use crate::bearing::{ray_direction, refine_three_view, triangulate, Loss, Resector};
 use crate::geometry::{wrap_angle, Pose2, Velocity};
 use crate::robot::Unicycle;
@@ -39,6 +39,13 @@ pub struct LocalizerParams {
     /// Frames whose current camera is closer than this (units of the initial distance) to
     /// the initial or target camera do not update the initial pose: the tensor degenerates.
     pub min_separation: f64,
+    /// Fit the projection centre's offset in the map's adjustments and read every bearing
+    /// with it, where the frames carry their sensitivities to it
+    /// ([`Observation::sensitivities`]).
+    pub estimate_centre: bool,
+    /// The largest offset believed, pixels: past it the fit is a wrong geometry's (a wrong
+    /// first tensor under noise can fit 25 px), and the map is adjusted without it.
+    pub max_centre_offset_px: f64,
 }
 
 impl Default for LocalizerParams {
@@ -48,6 +55,8 @@ impl Default for LocalizerParams {
             resect_period_s: 0.1,
             cauchy_rad: 0.01,
             min_separation: 0.15,
+            estimate_centre: true,
+            max_centre_offset_px: 15.0,
         }
     }
 }
@@ -76,7 +85,20 @@ impl LocalizerParams {
             self.min_separation,
             separation,
             reason,
+        )?;
+        let offset = |x: f64| x > 0.0 && x.is_finite();
+        let reason = "must be > 0 px";
+        ParamError::check(
+            "localizer.max_centre_offset_px",
+            self.max_centre_offset_px,
+            offset,
+            reason,
         )
+    }
+
+    /// The map's limit on the centre's offset, when it fits one.
+    fn centre_limit(&self) -> Option<f64> {
+        self.estimate_centre.then_some(self.max_centre_offset_px)
     }
 }
 
@@ -187,11 +209,17 @@ pub struct Localizer {
 #[derive(Debug, Clone, Default)]
 struct Split {
     all: Vec<usize>,
+    /// As measured, and read with the centre's offset (the same when there is none).
     kept: Vec<BearingTriplet>,
+    read: Vec<BearingTriplet>,
+    /// The kept ones' sensitivities to the centre (empty when the frame has none).
+    sensitivities: Vec<TripletSensitivity>,
     ids: Vec<usize>,
     excluded: Vec<(usize, BearingTriplet)>,
-    /// The kept ones with a record (see [`Localizer::update`]).
+    /// The kept ones with a record (see [`Localizer::update`]), as measured and read.
     vetted: Vec<BearingTriplet>,
+    vetted_read: Vec<BearingTriplet>,
+    vetted_sensitivities: Vec<TripletSensitivity>,
 }
 
 /// What a resection was given: the ids of the correspondences with a point, the points and
@@ -307,7 +335,7 @@ impl Localizer {
             records: Records::new(frame.triplets),
             split: Split::default(),
             resected: Resected::default(),
-            map: Map::new(frame.triplets),
+            map: Map::new(frame.triplets, frame.sensitivities, params.centre_limit()),
         };
         let mut ids = Vec::new();
         me.records.ids_of(frame.triplets, &mut ids);
@@ -358,71 +386,31 @@ impl Localizer {
         }
         let frames = std::mem::take(&mut self.since_resected).1;
         let limit = self.records.exclusion_limit();
-        let Split {
-            mut all,
-            mut kept,
-            mut ids,
-            mut excluded,
-            mut vetted,
-        } = std::mem::take(&mut self.split);
-        kept.clear();
-        excluded.clear();
-        self.records.ids_of(frame.triplets, &mut all);
-        ids.clear();
-        for (t, &id) in frame.triplets.iter().zip(&all) {
-            if self.records.trusted_under(id, limit) {
-                kept.push(*t);
-                ids.push(id);
-            } else {
-                excluded.push((id, *t));
-            }
-        }
-        let frame = &Observation {
-            triplets: &kept,
+        let mut split = std::mem::take(&mut self.split);
+        self.split_frame(frame, limit, &mut split);
+        let kept = Observation {
+            triplets: &split.read,
+            sensitivities: &split.sensitivities,
             ..*frame
         };
         let mut predicted = self.predict(sent, dt);
-        let measured = if frame.triplets.is_empty() {
-            self.closest_geometry(frame, &predicted).map(|g| g.current)
+        let measured = if kept.triplets.is_empty() {
+            self.closest_geometry(&kept, &predicted).map(|g| g.current)
         } else {
             self.since_refined += dt;
             if self.since_refined >= REFINE_PERIOD_S {
                 self.since_refined = 0.0;
-                // Only correspondences with a record: a new one has yet to prove itself.
-                vetted.clear();
-                vetted.extend(
-                    kept.iter()
-                        .zip(&ids)
-                        .filter(|(_, &id)| self.records.has_record(id))
-                        .map(|(t, _)| *t),
-                );
-                let vetted = Observation {
-                    triplets: &vetted,
-                    ..*frame
-                };
-                if self.map.initial().is_none() {
-                    self.learn_initial(&vetted, &predicted);
-                }
-                if self.map.offer(&predicted, vetted.triplets) {
-                    self.map.adjust(self.initial.mean(), self.params.cauchy_rad);
-                    if let Some(p) = self.map.jumped() {
-                        predicted = p;
-                        self.pose = p;
-                    }
-                }
+                self.refine_map(frame, &mut split, &mut predicted);
             }
-            self.resect(&kept, &ids, predicted, frames)
-        }
-        .filter(|m| pose_gap(m, &predicted) < GATE)
-        .ok_or("no pose fits this frame")?;
-        self.review(&excluded, &measured, Records::smoothing(frames));
-        self.split = Split {
-            all,
-            kept,
-            ids,
-            excluded,
-            vetted,
+            self.resect(&split.read, &split.ids, predicted, frames)
         };
+        let measured = measured.filter(|m| pose_gap(m, &predicted) < GATE);
+        let Some(measured) = measured else {
+            self.split = split;
+            return Err("no pose fits this frame".into());
+        };
+        self.review(&split.excluded, &measured, Records::smoothing(frames));
+        self.split = split;
         let a = per_frames(self.params.gain, frames);
         self.pose = Pose2::new(
             predicted.x + a * (measured.x - predicted.x),
@@ -441,6 +429,74 @@ impl Localizer {
         let soon = seconds + 1e-9 < self.params.resect_period_s;
         let refining = self.since_refined + dt >= REFINE_PERIOD_S;
         !frame.triplets.is_empty() && frames == 1 && soon && !refining
+    }
+
+    /// Splits a frame's correspondences into those used (as measured, read with the
+    /// centre's offset, and their sensitivities) and those left out for their records
+    /// (read with the offset).
+    fn split_frame(&mut self, frame: &Observation<'_>, limit: f64, split: &mut Split) {
+        let centre = self.map.centre();
+        let sensitive = frame.sensitivities.len() == frame.triplets.len();
+        split.kept.clear();
+        split.read.clear();
+        split.sensitivities.clear();
+        split.ids.clear();
+        split.excluded.clear();
+        self.records.ids_of(frame.triplets, &mut split.all);
+        for (i, (t, &id)) in frame.triplets.iter().zip(&split.all).enumerate() {
+            let s = sensitive.then(|| frame.sensitivities[i]);
+            let read = s.map_or(*t, |s| s.shift(t, &centre));
+            if self.records.trusted_under(id, limit) {
+                split.kept.push(*t);
+                split.read.push(read);
+                split.sensitivities.extend(s);
+                split.ids.push(id);
+            } else {
+                split.excluded.push((id, read));
+            }
+        }
+    }
+
+    /// Refines the initial pose and offers the frame to the map (only correspondences with
+    /// a record: a new one has yet to prove itself), which may re-adjust and move the
+    /// belief (`predicted`) with it.
+    fn refine_map(&mut self, frame: &Observation<'_>, split: &mut Split, predicted: &mut Pose2) {
+        let sensitive = !split.sensitivities.is_empty();
+        split.vetted.clear();
+        split.vetted_read.clear();
+        split.vetted_sensitivities.clear();
+        for (i, &id) in split.ids.iter().enumerate() {
+            if self.records.has_record(id) {
+                split.vetted.push(split.kept[i]);
+                split.vetted_read.push(split.read[i]);
+                if sensitive {
+                    split.vetted_sensitivities.push(split.sensitivities[i]);
+                }
+            }
+        }
+        if self.map.initial().is_none() {
+            let vetted = Observation {
+                triplets: &split.vetted_read,
+                sensitivities: &[],
+                ..*frame
+            };
+            self.learn_initial(&vetted, predicted);
+        }
+        if self
+            .map
+            .offer(predicted, &split.vetted, &split.vetted_sensitivities)
+        {
+            self.map.adjust(self.initial.mean(), self.params.cauchy_rad);
+            if let Some(p) = self.map.jumped() {
+                *predicted = p;
+                self.pose = p;
+            }
+        }
+    }
+
+    /// The centre's offset the bearings are read with, pixels (zero unless it is fitted).
+    pub fn centre_offset_px(&self) -> nalgebra::Vector2<f64> {
+        self.map.centre()
     }
 
     /// Moves the belief and the dead reckoning by the command sent over `dt`; the new belief.

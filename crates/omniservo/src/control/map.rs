@@ -3,9 +3,11 @@
 //! [`crate::bearing::Bundle`]), refreshed as the robot moves.
 
 use crate::bearing::{
-    bearing_residual, ray_direction, triangulate, Bearing, BearingTriplet, Bundle, View,
+    bearing_residual, ray_direction, triangulate, Bearing, BearingTriplet, Bundle,
+    CentreSensitivity, TripletSensitivity, View,
 };
 use crate::geometry::Pose2;
+use nalgebra::Vector2;
 use rustc_hash::FxHashMap;
 
 /// A correspondence's identity: its initial and target bearings, frozen for its whole life.
@@ -17,6 +19,9 @@ pub(super) fn key(t: &BearingTriplet) -> Key {
 
 /// Keyframes at least this far apart (units of the initial distance) …
 const KEYFRAME_SPACING: f64 = 0.05;
+/// … or, when the centre is fitted, turned this far (radians) from it: views that differ
+/// only in heading are what tell a centre offset (it turns with the camera) from the poses.
+const KEYFRAME_TURN: f64 = 0.03;
 /// … and at most this many (older ones are thinned to every other).
 const MAX_KEYFRAMES: usize = 16;
 
@@ -29,6 +34,18 @@ const MIN_SPAN: f64 = 0.15;
 /// residuals, and past this many radians (about ten pixels).
 const CONTRADICTION: (f64, f64) = (8.0, 0.03);
 
+/// The centre's offset is fitted once this many keyframes have turned this far (radians)
+/// between them (see [`Map::centre_seen`]) …
+const CENTRE_KEYFRAMES: usize = 6;
+const CENTRE_TURN: f64 = 0.04;
+/// … and believed when its χ² (two degrees of freedom) passes this: 1 in 1000 by chance.
+const CENTRE_CHI2: f64 = 13.8;
+/// (The covariance is inflated by this many keyframes' counts: outliers bend the offset
+/// beyond what noise alone does.)
+const CENTRE_INFLATION: f64 = 4.0;
+/// … and when it brings the median residual below this fraction of the fit without it.
+const CENTRE_EVIDENCE: f64 = 0.9;
+
 /// Largest change of any pose (units + radians) an adjustment may make …
 const MAX_JUMP: f64 = 0.3;
 /// … unless it brings the median residual below this fraction of the believed poses' one.
@@ -37,9 +54,18 @@ const JUMP_EVIDENCE: f64 = 0.7;
 #[derive(Debug, Clone)]
 pub(super) struct Map {
     slots: FxHashMap<Key, usize>,
+    /// The initial and target bearings as measured, per slot.
     initial_bearings: Vec<Bearing>,
     targets: Vec<Bearing>,
-    /// The target rays' unit directions, per slot.
+    /// Their sensitivities to the centre (zero where unknown), per slot.
+    initial_sensitivities: Vec<CentreSensitivity>,
+    target_sensitivities: Vec<CentreSensitivity>,
+    /// Whether the adjustment fits the centre's offset, the largest it believes (pixels),
+    /// and the offset it found.
+    fit_centre: bool,
+    centre_limit_px: f64,
+    centre: Vector2<f64>,
+    /// The target rays' unit directions (read with `centre`), per slot.
     rays: Vec<nalgebra::Vector2<f64>>,
     keyframes: Vec<View>,
     /// The last adjustment's initial pose and depths.
@@ -52,30 +78,49 @@ pub(super) struct Map {
 }
 
 impl Map {
-    /// A map of the correspondences of the first frame.
-    pub(super) fn new(triplets: &[BearingTriplet]) -> Self {
-        let mut slots = FxHashMap::default();
-        let (mut initial_bearings, mut targets) = (Vec::new(), Vec::new());
-        for t in triplets {
-            if slots.insert(key(t), targets.len()).is_none() {
-                initial_bearings.push(t.initial);
-                targets.push(t.target);
-            }
-        }
-        let rays = targets
-            .iter()
-            .map(|b| ray_direction(&Pose2::ORIGIN, *b))
-            .collect();
-        Self {
-            slots,
-            initial_bearings,
-            targets,
-            rays,
+    /// A map of the correspondences of the first frame, with their sensitivities to the
+    /// centre (parallel, or empty); with `fit_centre`, the adjustments fit the centre's
+    /// offset up to that many pixels.
+    pub(super) fn new(
+        triplets: &[BearingTriplet],
+        sensitivities: &[TripletSensitivity],
+        fit_centre: Option<f64>,
+    ) -> Self {
+        let mut me = Self {
+            slots: FxHashMap::default(),
+            initial_bearings: Vec::new(),
+            targets: Vec::new(),
+            initial_sensitivities: Vec::new(),
+            target_sensitivities: Vec::new(),
+            fit_centre: fit_centre.is_some() && sensitivities.len() == triplets.len(),
+            centre_limit_px: fit_centre.unwrap_or(0.0),
+            centre: Vector2::zeros(),
+            rays: Vec::new(),
             keyframes: Vec::new(),
             solved: None,
             contradicted: Vec::new(),
             jumped: false,
+        };
+        for (i, t) in triplets.iter().enumerate() {
+            if !me.slots.contains_key(&key(t)) {
+                me.join(t, sensitivities.get(i));
+            }
         }
+        me
+    }
+
+    /// The centre's offset the last adjustment found, pixels (zero before, or when it is
+    /// not fitted): the robot reads its bearings with it.
+    pub(super) fn centre(&self) -> Vector2<f64> {
+        self.centre
+    }
+
+    /// Slot `j`'s initial and target bearings, read with the centre's offset.
+    fn read(&self, j: usize) -> (Bearing, Bearing) {
+        (
+            self.initial_sensitivities[j].shift(self.initial_bearings[j], &self.centre),
+            self.target_sensitivities[j].shift(self.targets[j], &self.centre),
+        )
     }
 
     /// The latest keyframe's adjusted pose if the last adjustment moved the poses past
@@ -112,32 +157,44 @@ impl Map {
         (d > 0.0).then(|| nalgebra::Point2::from(self.rays[slot] * d))
     }
 
-    /// Adds the current view as a keyframe if the robot has moved far enough since the last
+    /// Adds the current view as a keyframe (its bearings as measured, with their
+    /// sensitivities: parallel, or empty) if the robot has moved far enough since the last
     /// one; `true` if it did.
-    pub(super) fn offer(&mut self, pose: &Pose2, triplets: &[BearingTriplet]) -> bool {
-        let far = self
-            .keyframes
-            .last()
-            .is_none_or(|k| (k.pose.position() - pose.position()).norm() >= KEYFRAME_SPACING);
+    pub(super) fn offer(
+        &mut self,
+        pose: &Pose2,
+        triplets: &[BearingTriplet],
+        sensitivities: &[TripletSensitivity],
+    ) -> bool {
+        let far = self.keyframes.last().is_none_or(|k| {
+            (k.pose.position() - pose.position()).norm() >= KEYFRAME_SPACING
+                || (self.fit_centre
+                    && crate::geometry::wrap_angle(k.pose.phi - pose.phi).abs() >= KEYFRAME_TURN)
+        });
         if !far {
             return false;
         }
         // Correspondences first seen (or first trusted) now join the map: the first frame's
         // robust estimate may have rejected good ones on a short baseline.
-        for t in triplets {
+        for (i, t) in triplets.iter().enumerate() {
             if !self.slots.contains_key(&key(t)) {
-                self.join(t);
+                self.join(t, sensitivities.get(i));
             }
         }
         let mut bearings = vec![None; self.targets.len()];
-        for t in triplets {
+        let mut read = vec![CentreSensitivity::default(); self.targets.len()];
+        for (i, t) in triplets.iter().enumerate() {
             if let Some(&s) = self.slots.get(&key(t)) {
                 bearings[s] = Some(t.current);
+                read[s] = sensitivities
+                    .get(i)
+                    .map_or_else(Default::default, |s| s.current);
             }
         }
         self.keyframes.push(View {
             pose: *pose,
             bearings,
+            sensitivities: if self.fit_centre { read } else { Vec::new() },
         });
         if self.keyframes.len() > MAX_KEYFRAMES {
             let last = self.keyframes.pop();
@@ -147,16 +204,24 @@ impl Map {
         true
     }
 
-    fn join(&mut self, t: &BearingTriplet) {
-        self.slots.insert(key(t), self.targets.len());
+    fn join(&mut self, t: &BearingTriplet, sensitivity: Option<&TripletSensitivity>) {
+        let j = self.targets.len();
+        self.slots.insert(key(t), j);
         self.initial_bearings.push(t.initial);
         self.targets.push(t.target);
-        self.rays.push(ray_direction(&Pose2::ORIGIN, t.target));
+        let s = sensitivity.copied().unwrap_or_default();
+        self.initial_sensitivities.push(s.initial);
+        self.target_sensitivities.push(s.target);
+        let (initial_b, target_b) = self.read(j);
+        self.rays.push(ray_direction(&Pose2::ORIGIN, target_b));
         for k in &mut self.keyframes {
             k.bearings.push(None);
+            if self.fit_centre {
+                k.sensitivities.push(CentreSensitivity::default());
+            }
         }
         if let Some((initial, depths)) = &mut self.solved {
-            let d = triangulate((&Pose2::ORIGIN, t.target), (initial, t.initial))
+            let d = triangulate((&Pose2::ORIGIN, target_b), (initial, initial_b))
                 .filter(|p| p.depths[0] > 0.0 && p.depths[1] > 0.0)
                 .map_or(f64::NAN, |p| p.depths[0]);
             depths.push(d);
@@ -179,7 +244,7 @@ impl Map {
             Some((_, d)) => with_median(d),
             None => self.triangulated(&start),
         };
-        let bundle = |depths: Vec<f64>| {
+        let bundle = |depths: Vec<f64>, fit_centre: bool| {
             let mut b = Bundle::new(
                 start,
                 self.initial_bearings.iter().map(|b| Some(*b)).collect(),
@@ -187,10 +252,25 @@ impl Map {
                 depths,
             );
             b.views = self.keyframes.clone();
+            if fit_centre {
+                b.fit_centre(
+                    self.centre,
+                    self.initial_sensitivities.clone(),
+                    self.target_sensitivities.clone(),
+                    self.targets.clone(),
+                );
+            }
             b
         };
-        let mut b = bundle(depths.clone());
-        if !b.adjust(cauchy_rad) || b.depths.iter().filter(|d| **d > 0.0).count() < 6 {
+        let mut b = bundle(depths.clone(), false);
+        let mut converged = b.adjust(cauchy_rad);
+        if self.fit_centre && self.centre_seen() {
+            let mut c = bundle(depths.clone(), true);
+            if c.adjust(cauchy_rad) && self.believed(&c, converged.then_some(&b), cauchy_rad) {
+                (b, converged) = (c, true);
+            }
+        }
+        if !converged || b.depths.iter().filter(|d| **d > 0.0).count() < 6 {
             return false;
         }
         // A solution far from where the views were believed to be is believed only if it
@@ -206,15 +286,63 @@ impl Map {
                 .iter()
                 .zip(&self.keyframes)
                 .any(|(v, k)| moved(&v.pose, &k.pose) > MAX_JUMP);
-        let fits_better = || b.median_residual() < JUMP_EVIDENCE * bundle(depths).median_residual();
+        let fits_better = || {
+            b.median_residual()
+                < JUMP_EVIDENCE * bundle(depths, b.centre.is_some()).median_residual()
+        };
         if far && !fits_better() {
             return false;
         }
         self.jumped = far;
+        self.centre = b.centre_offset();
+        self.rays = b.rays;
         self.keyframes = b.views;
         self.contradicted = self.contradictions(&b.initial, &b.depths);
         self.solved = Some((b.initial, b.depths));
         true
+    }
+
+    /// Whether the keyframes can tell a centre offset from the poses: enough of them, and
+    /// turned far enough between them (an offset turns with the camera; seen from one
+    /// heading it passes for a shift of every pose).
+    fn centre_seen(&self) -> bool {
+        let Some(first) = self.keyframes.first() else {
+            return false;
+        };
+        let turned = self
+            .keyframes
+            .iter()
+            .map(|k| crate::geometry::wrap_angle(k.pose.phi - first.pose.phi).abs())
+            .fold(0.0, f64::max);
+        self.keyframes.len() >= CENTRE_KEYFRAMES && turned >= CENTRE_TURN
+    }
+
+    /// Whether a fitted offset is believed: within the limit (a wrong first geometry under
+    /// noise can fit tens of pixels); fitting the views clearly better than the adjustment
+    /// `without` it (outliers and a wrong geometry bend the offset without that); and
+    /// differing from none beyond what the noise explains — its χ² against its covariance,
+    /// the covariance inflated by the keyframes' count (the initial and target images' noise
+    /// is shared by every keyframe, which the adjustment, counting their residuals as
+    /// independent, does not know).
+    fn believed(&self, b: &Bundle, without: Option<&Bundle>, cauchy_rad: f64) -> bool {
+        let offset = b.centre_offset();
+        let size = offset.norm();
+        if size.is_nan() || size > self.centre_limit_px {
+            return false;
+        }
+        let fit = b.median_residual();
+        let no_better = |w: &Bundle| fit.is_nan() || fit >= CENTRE_EVIDENCE * w.median_residual();
+        if without.is_some_and(no_better) {
+            return false;
+        }
+        let Some(inverse) = b
+            .centre_covariance(cauchy_rad)
+            .and_then(|c| c.try_inverse())
+        else {
+            return false;
+        };
+        offset.dot(&(inverse * offset)) / (CENTRE_INFLATION * self.keyframes.len() as f64)
+            > CENTRE_CHI2
     }
 
     /// [`Map::contradicts`] for every slot: an initial-view residual past [`CONTRADICTION`]'s
@@ -225,7 +353,7 @@ impl Map {
             .enumerate()
             .map(|(j, &d)| {
                 let point = nalgebra::Point2::from(self.rays[j] * d);
-                let r = bearing_residual(self.initial_bearings[j], initial.to_local(&point));
+                let r = bearing_residual(self.read(j).0, initial.to_local(&point));
                 if d > 0.0 {
                     r.abs()
                 } else {
@@ -249,12 +377,10 @@ impl Map {
 
     /// Depths from the initial and target rays alone (the median where they do not meet).
     fn triangulated(&self, initial: &Pose2) -> Vec<f64> {
-        let d: Vec<Option<f64>> = self
-            .targets
-            .iter()
-            .zip(&self.initial_bearings)
-            .map(|(t, i)| {
-                let p = triangulate((&Pose2::ORIGIN, *t), (initial, *i))?;
+        let d: Vec<Option<f64>> = (0..self.targets.len())
+            .map(|j| {
+                let (i, t) = self.read(j);
+                let p = triangulate((&Pose2::ORIGIN, t), (initial, i))?;
                 (p.depths[0] > 0.0 && p.depths[1] > 0.0).then_some(p.depths[0])
             })
             .collect();
@@ -323,11 +449,11 @@ mod tests {
             let n = p.position().coords.norm();
             Pose2::new(p.x / n, p.y / n, p.phi)
         };
-        let mut map = Map::new(&seen(&initial, &initial, &points));
+        let mut map = Map::new(&seen(&initial, &initial, &points), &[], None);
         let mut last = initial;
         for s in 1..=6 {
             last = on_the_way(s);
-            map.offer(&off(&last), &seen(&initial, &last, &points));
+            map.offer(&off(&last), &seen(&initial, &last, &points), &[]);
         }
         assert!(
             map.adjust(believed_initial, 0.01),
@@ -359,10 +485,10 @@ mod tests {
             }
             t
         };
-        let mut map = Map::new(&fix(seen(&initial, &initial, &points)));
+        let mut map = Map::new(&fix(seen(&initial, &initial, &points)), &[], None);
         for s in 1..=6 {
             let pose = on_the_way(s);
-            map.offer(&pose, &fix(seen(&initial, &pose, &points)));
+            map.offer(&pose, &fix(seen(&initial, &pose, &points)), &[]);
         }
         assert!(map.adjust(initial, 0.01), "the adjustment did not converge");
         for k in 0..points.len() {

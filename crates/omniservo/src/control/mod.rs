@@ -46,8 +46,9 @@ pub enum Mode {
     Drive,
     /// Robust law: on the target position, turning in place to the target heading.
     Rotate,
-    /// Robust law: backing onto the target position after overshooting it, heading kept.
-    Reverse,
+    /// Robust law: after the final rotation, straight along the target heading onto the
+    /// target position (back after an overshoot, on if short), the heading kept.
+    Straight,
     /// The stop rule fired: zero command from now on.
     Done,
 }
@@ -61,7 +62,7 @@ impl Mode {
         Self::Align,
         Self::Drive,
         Self::Rotate,
-        Self::Reverse,
+        Self::Straight,
         Self::Done,
     ];
 
@@ -78,7 +79,7 @@ impl Mode {
             Self::Align => "align",
             Self::Drive => "drive",
             Self::Rotate => "rotate",
-            Self::Reverse => "reverse",
+            Self::Straight => "straight",
             Self::Done => "done",
         }
     }

@@ -1,4 +1,4 @@
-use crate::bearing::BearingTriplet;
+use crate::bearing::{BearingTriplet, TripletSensitivity};
 use crate::tensor::Tensor1D;
 
 /// What one frame gives a controller: the normalized tensor (or why there is none) and the
@@ -11,6 +11,9 @@ pub struct Observation<'a> {
     /// (ours) can still use a tensor with the target abeam.
     pub raw: Option<Tensor1D>,
     pub triplets: &'a [BearingTriplet],
+    /// Each triplet's sensitivity to the projection centre, parallel to `triplets`, or
+    /// empty: what lets the robust law fit the centre (see [`TripletSensitivity`]).
+    pub sensitivities: &'a [TripletSensitivity],
 }
 
 impl<'a> Observation<'a> {
@@ -25,6 +28,7 @@ impl<'a> Observation<'a> {
             tensor: Ok(tensor),
             raw: Some(tensor),
             triplets: &[],
+            sensitivities: &[],
         }
     }
 }

@@ -59,7 +59,7 @@ impl Default for RobustLawParams {
             drive_deg: 5.0,
             position_tolerance_m: 0.003,
             heading_tolerance_deg: 0.05,
-            reapproach_m: 0.03,
+            reapproach_m: 0.008,
             max_seconds: 600.0,
             premotion_m: 0.1,
             localizer: LocalizerParams::default(),
@@ -127,6 +127,12 @@ const SETTLE: (f64, f64) = (10.0, 15.0);
 /// do), and spinning on would never end; the law turns to the heading instead.
 const MAX_ALIGN_TURN: f64 = std::f64::consts::TAU;
 
+/// Frames the heading must stay reached before the final rotation decides between done and
+/// another approach: the belief follows the resections at the localizer's gain per frame,
+/// and only once turned to the target heading do they stop misleading (a centre or mirror
+/// error turns with the camera), so the belief is let catch up (1 − 0.95⁴⁰ = 87 %).
+const ROTATE_DWELL_FRAMES: u32 = 40;
+
 /// Fresh starts from a later frame (see [`RobustLaw::relocalize`]) before the law gives up.
 const MAX_RELOCALIZATIONS: usize = 1;
 
@@ -142,6 +148,9 @@ pub struct RobustLaw {
     turned: f64,
     /// Since when the approach has been within [`SETTLE`] of the target.
     near_since: Option<f64>,
+    /// Frames since the heading was reached in the final rotation (see
+    /// [`ROTATE_DWELL_FRAMES`]).
+    heading_frames: u32,
     /// Where the robot went (initial camera's frame, metres) while the localizer could not
     /// start: the straight pre-motion, then the arc.
     odometry: Pose2,
@@ -163,6 +172,7 @@ impl RobustLaw {
             approaches: 0,
             turned: 0.0,
             near_since: None,
+            heading_frames: 0,
             odometry: Pose2::ORIGIN,
             period_s: 0.0,
             applied: None,
@@ -184,18 +194,29 @@ impl RobustLaw {
         match self.mode {
             Mode::Align | Mode::Drive if rho < p.position_tolerance_m => Mode::Rotate,
             Mode::Align if self.turned > MAX_ALIGN_TURN => Mode::Rotate,
-            Mode::Reverse if pose.target_in_frame().y > -p.position_tolerance_m => Mode::Rotate,
+            Mode::Straight if pose.target_in_frame().y.abs() < p.position_tolerance_m => {
+                Mode::Rotate
+            }
             Mode::Align if alpha.abs() < p.drive_deg.to_radians() => Mode::Drive,
             Mode::Drive if alpha.abs() > p.align_deg.to_radians() => Mode::Align,
+            Mode::Rotate if heading_ok && self.heading_frames < ROTATE_DWELL_FRAMES => {
+                self.heading_frames += 1;
+                Mode::Rotate
+            }
             Mode::Rotate if heading_ok => {
+                self.heading_frames = 0;
                 self.approaches += 1;
                 if rho <= p.reapproach_m || self.approaches >= MAX_APPROACHES {
                     Mode::Done
-                } else if behind < p.align_deg.to_radians() {
-                    // Overshot: back onto the target rather than turn round. Turning in place
-                    // is where a miscalibrated camera misleads most (the bearings' errors
-                    // turn with the robot, and only at the target heading do they cancel).
-                    Mode::Reverse
+                } else if behind < p.align_deg.to_radians()
+                    || (alpha.abs() < p.align_deg.to_radians()
+                        && pose.target_in_frame().x.abs() < p.reapproach_m)
+                {
+                    // Overshot or short, the target about on the heading's line: straight
+                    // along it rather than turn. Away from the target heading is where a
+                    // miscalibrated camera misleads most (the bearings' errors turn with the
+                    // robot, and only at the target heading do they cancel).
+                    Mode::Straight
                 } else {
                     Mode::Align
                 }
@@ -206,7 +227,7 @@ impl RobustLaw {
 
     /// Ends an approach that lingers near the target (see [`SETTLE`]).
     fn settle(&mut self, t: f64, pose: &Pose2) {
-        let approaching = matches!(self.mode, Mode::Align | Mode::Drive | Mode::Reverse);
+        let approaching = matches!(self.mode, Mode::Align | Mode::Drive | Mode::Straight);
         let near = pose.distance_to_origin() < SETTLE.0 * self.params.position_tolerance_m;
         if !(approaching && near) {
             self.near_since = None;
@@ -229,10 +250,10 @@ impl RobustLaw {
                 let v = p.v_max * (rho / p.slow_radius_m).min(1.0) * alpha.cos().max(0.0);
                 Velocity::new(v, turn(-p.k_alpha * alpha))
             }
-            Mode::Reverse => {
-                // Straight back, the heading kept: only the distance along it is corrected.
+            Mode::Straight => {
+                // The heading kept: only the distance along it is corrected.
                 let ahead = pose.target_in_frame().y;
-                Velocity::new(p.v_max * (ahead / p.slow_radius_m).clamp(-1.0, 0.0), 0.0)
+                Velocity::new(p.v_max * (ahead / p.slow_radius_m).clamp(-1.0, 1.0), 0.0)
             }
             Mode::Rotate => Velocity::new(0.0, turn(-p.k_phi * wrap_angle(pose.phi))),
             _ => Velocity::ZERO,
@@ -253,6 +274,7 @@ impl Controller for RobustLaw {
         self.approaches = 0;
         self.turned = 0.0;
         self.near_since = None;
+        self.heading_frames = 0;
         self.period_s = 0.0;
         self.applied = None;
         self.motion = MotionCheck::default();
@@ -418,6 +440,7 @@ mod tests {
             tensor: Err("not estimated"),
             raw: None,
             triplets: &[],
+            sensitivities: &[],
         };
         law.begin(&blind).unwrap();
         let dt = 0.05;

@@ -8,7 +8,7 @@ use super::{
     CommandLimiter, ControlError, ControlOutput, Controller, FailSafe, FailSafeParams, LawParams,
     Miss, Observation, RobustLaw, RobustLawParams, SafetyState, Saturation, TwoStepLaw,
 };
-use crate::bearing::BearingTriplet;
+use crate::bearing::{BearingTriplet, TripletSensitivity};
 use crate::geometry::{Pose2, Velocity};
 use crate::tensor::{msac_from, Estimator, InlierMemory, RobustParams, Tensor1D, WarmStart};
 use std::borrow::Cow;
@@ -81,6 +81,10 @@ pub struct ServoConfig {
 pub enum Measurement<'a> {
     /// Bearing triplets, each with the id of its feature (stable over the run).
     Triplets(&'a [(usize, BearingTriplet)]),
+    /// The same, with each triplet's sensitivity to the projection centre (parallel): the
+    /// robust law then fits the centre's offset
+    /// ([`super::LocalizerParams::estimate_centre`]).
+    TripletsWithCentre(&'a [(usize, BearingTriplet)], &'a [TripletSensitivity]),
     /// The tensor itself, unnormalized (the simulator's oracle from the true poses, eq. (3)).
     Tensor(Tensor1D),
     /// The frame came, but measuring it failed, for this reason.
@@ -153,6 +157,8 @@ struct Frame {
     tensor: Result<Tensor1D, Cow<'static, str>>,
     raw: Option<Tensor1D>,
     triplets: Vec<BearingTriplet>,
+    /// Parallel to `triplets`, or empty.
+    sensitivities: Vec<TripletSensitivity>,
 }
 
 impl Frame {
@@ -161,6 +167,19 @@ impl Frame {
             tensor: self.tensor.as_ref().copied().map_err(|e| e.as_ref()),
             raw: self.raw,
             triplets: &self.triplets,
+            sensitivities: &self.sensitivities,
+        }
+    }
+
+    fn without_triplets(
+        tensor: Result<Tensor1D, Cow<'static, str>>,
+        raw: Option<Tensor1D>,
+    ) -> Self {
+        Self {
+            tensor,
+            raw,
+            triplets: Vec::new(),
+            sensitivities: Vec::new(),
         }
     }
 }
@@ -181,8 +200,8 @@ pub struct Servo {
     memory: InlierMemory,
     /// Frames measured so far: MSAC's seed moves with it.
     frames: u64,
-    /// The triplets' buffer, kept from frame to frame.
-    spare: Vec<BearingTriplet>,
+    /// The triplets' and sensitivities' buffers, kept from frame to frame.
+    spare: (Vec<BearingTriplet>, Vec<TripletSensitivity>),
 }
 
 impl Servo {
@@ -206,7 +225,7 @@ impl Servo {
             warm: WarmStart::default(),
             memory: InlierMemory::new(),
             frames: 0,
-            spare: Vec::new(),
+            spare: (Vec::new(), Vec::new()),
         }
     }
 
@@ -281,45 +300,55 @@ impl Servo {
 
     fn recycle(&mut self, frame: Option<Frame>) {
         if let Some(f) = frame {
-            self.spare = f.triplets;
+            self.spare = (f.triplets, f.sensitivities);
         }
     }
 
     /// The frame a measurement makes: its triplets and, when `wanted`, the estimated tensor.
     fn measure(&mut self, measurement: Measurement<'_>, wanted: bool) -> Option<Frame> {
-        let found = match measurement {
+        let (found, sensitivities) = match measurement {
             Measurement::Missing => return None,
             Measurement::Tensor(t) => {
                 self.frames += 1;
-                return Some(Frame {
-                    tensor: t.normalized().map_err(|e| e.to_string().into()),
-                    raw: Some(t),
-                    triplets: Vec::new(),
-                });
+                let tensor = t.normalized().map_err(|e| e.to_string().into());
+                return Some(Frame::without_triplets(tensor, Some(t)));
             }
             Measurement::Failed(why) => {
                 self.frames += 1;
-                return Some(Frame {
-                    tensor: Err(why.to_string().into()),
-                    raw: None,
-                    triplets: Vec::new(),
-                });
+                return Some(Frame::without_triplets(Err(why.to_string().into()), None));
             }
-            Measurement::Triplets(found) => found,
+            Measurement::Triplets(found) => (found, &[][..]),
+            Measurement::TripletsWithCentre(found, s) => (found, s),
         };
         self.frames += 1;
-        let mut triplets = std::mem::take(&mut self.spare);
+        let (mut triplets, mut kept_sensitivities) = std::mem::take(&mut self.spare);
         triplets.clear();
+        kept_sensitivities.clear();
+        let sensitive = sensitivities.len() == found.len();
+        let frame = |tensor, raw, triplets, kept: &[usize]| Frame {
+            tensor,
+            raw,
+            triplets,
+            sensitivities: {
+                if sensitive {
+                    kept_sensitivities.extend(kept.iter().map(|&i| sensitivities[i]));
+                }
+                kept_sensitivities
+            },
+        };
+        let all: Vec<usize> = if sensitive {
+            (0..found.len()).collect()
+        } else {
+            Vec::new()
+        };
         if !wanted {
             triplets.extend(found.iter().map(|(_, t)| *t));
-            return Some(Frame {
-                tensor: Err(Cow::Borrowed("not estimated: the law did not ask for it")),
-                raw: None,
-                triplets,
-            });
+            let tensor = Err(Cow::Borrowed("not estimated: the law did not ask for it"));
+            return Some(frame(tensor, None, triplets, &all));
         }
+        let mut kept = all;
         let estimate = match self.config.estimator {
-            Estimator::Msac => self.msac(found, &mut triplets),
+            Estimator::Msac => self.msac(found, &mut triplets, &mut kept),
             e => {
                 triplets.extend(found.iter().map(|(_, t)| *t));
                 e.estimate_warm(&triplets, &mut self.warm)
@@ -330,25 +359,29 @@ impl Servo {
             self.previous = Some(est.tensor);
             est.tensor.normalized()
         });
-        Some(Frame {
-            tensor: tensor.map_err(|e| e.to_string().into()),
+        let tensor = tensor.map_err(|e| e.to_string().into());
+        Some(frame(
+            tensor,
             raw,
             triplets,
-        })
+            if sensitive { &kept } else { &[] },
+        ))
     }
 
     /// MSAC warm-started from the last estimate, over the features not known to be wrong;
-    /// the inliers go to `kept` (all of the candidates when it fails).
+    /// the inliers go to `kept` (all of the candidates when it fails), their places in
+    /// `found` to `places`.
     fn msac(
         &mut self,
         found: &[(usize, BearingTriplet)],
         kept: &mut Vec<BearingTriplet>,
+        places: &mut Vec<usize>,
     ) -> Result<crate::tensor::Estimate, crate::tensor::TensorError> {
-        let (ids, candidates): (Vec<usize>, Vec<BearingTriplet>) = found
-            .iter()
-            .filter(|(id, _)| !self.memory.excluded(*id))
-            .copied()
-            .unzip();
+        let chosen: Vec<usize> = (0..found.len())
+            .filter(|&i| !self.memory.excluded(found[i].0))
+            .collect();
+        let (ids, candidates): (Vec<usize>, Vec<BearingTriplet>) =
+            chosen.iter().map(|&i| found[i]).unzip();
         let params = RobustParams {
             seed: self.config.msac.seed ^ self.frames.wrapping_mul(0x9E37_79B9),
             ..self.config.msac
@@ -359,10 +392,12 @@ impl Servo {
                 r.inliers.iter().for_each(|&i| inlier[i] = true);
                 self.memory.record(&ids, &inlier);
                 kept.extend(r.inliers.iter().map(|&i| candidates[i]));
+                *places = r.inliers.iter().map(|&i| chosen[i]).collect();
                 Ok(r.estimate)
             }
             Err(e) => {
                 kept.extend(candidates);
+                *places = chosen;
                 Err(e)
             }
         }
