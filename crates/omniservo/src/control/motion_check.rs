@@ -3,7 +3,10 @@
 //! and the robot leaves the room with the law still "approaching" a target it never nears
 //! (seeds 554 of the 30 %-outlier and 6050 of the clean 1 px noise studies). Dead reckoning
 //! from the commands sent says how far the robot went; the resected belief must have moved a
-//! fair part of that.
+//! fair part of that, and not far more; and since the law drives toward the target it
+//! believes in, that belief must near the target (a belief that drifts away with the robot,
+//! 5 → 51 m from the target while it drove 13 m: the images loop's (1, −14, −6°) with 7
+//! correspondences and the centre 10 px off).
 
 use std::collections::VecDeque;
 
@@ -23,6 +26,10 @@ const MIN_DRIVEN_M: f64 = 1.5;
 /// reports back ([`MotionCheck::applied`]).
 const MIN_FRACTION: f64 = 0.25;
 
+/// … and at most this multiple of it: the scale is learned from the distance driven, so a
+/// right geometry cannot move the belief much faster than the robot.
+const MAX_FRACTION: f64 = 2.0;
+
 /// A belief that moves by more than this between two frames (metres, beyond what the
 /// commands drove) has jumped: the localizer re-adjusted its map (`Map::jumped`), and the
 /// window starts again from there. A correction backwards along the path would otherwise
@@ -41,7 +48,7 @@ pub(crate) struct MotionCheck {
 
 /// What the check found wrong: metres driven and metres the belief moved over the window.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Stalled {
+pub(crate) struct OffMotion {
     pub driven_m: f64,
     pub believed_m: f64,
 }
@@ -58,9 +65,11 @@ impl MotionCheck {
         self.odometry = Unicycle::step(&self.odometry, command, dt);
     }
 
-    /// The belief at time `t` (metres); `Err` when, over the last window, the robot drove
-    /// at least [`MIN_DRIVEN_M`] and the belief moved less than [`MIN_FRACTION`] of that.
-    pub(crate) fn observe(&mut self, t: f64, belief: &Pose2) -> Result<(), Stalled> {
+    /// The belief at time `t` (metres, in the target's frame); `Err` when, over the last
+    /// window, the robot drove at least [`MIN_DRIVEN_M`] and the belief moved less than
+    /// [`MIN_FRACTION`] of that or more than [`MAX_FRACTION`] of it, or ended further from
+    /// the target than it began.
+    pub(crate) fn observe(&mut self, t: f64, belief: &Pose2) -> Result<(), OffMotion> {
         if let Some((odometry, then)) = self.last {
             let driven = (self.odometry.position() - odometry.position()).norm();
             if (belief.position() - then.position()).norm() > JUMP_M + driven {
@@ -80,8 +89,12 @@ impl MotionCheck {
         }
         let driven_m = (self.odometry.position() - odometry.position()).norm();
         let believed_m = (belief.position() - then.position()).norm();
-        if driven_m >= MIN_DRIVEN_M && believed_m < MIN_FRACTION * driven_m {
-            return Err(Stalled {
+        let fraction = believed_m / driven_m;
+        let receding = belief.distance_to_origin() > then.distance_to_origin();
+        if driven_m >= MIN_DRIVEN_M
+            && (receding || !(MIN_FRACTION..=MAX_FRACTION).contains(&fraction))
+        {
+            return Err(OffMotion {
                 driven_m,
                 believed_m,
             });
@@ -94,14 +107,14 @@ impl MotionCheck {
 mod tests {
     use super::*;
 
-    /// Drives straight at 0.3 m/s for 30 s at 10 Hz, the belief moving `follow` of the way:
-    /// the time the check first fails, if it does.
+    /// Drives straight at 0.3 m/s for 30 s at 10 Hz toward a target 20 m ahead, the belief
+    /// moving `follow` of the way: the time the check first fails, if it does.
     fn drive(follow: f64) -> Option<f64> {
         let mut check = MotionCheck::default();
         let (dt, v) = (0.1, 0.3);
         for k in 0..300 {
             let t = k as f64 * dt;
-            let belief = Pose2::new(0.0, follow * v * t, 0.0);
+            let belief = Pose2::new(0.0, follow * v * t - 20.0, 0.0);
             if check.observe(t, &belief).is_err() {
                 return Some(t);
             }
@@ -123,6 +136,18 @@ mod tests {
         assert!(drive(0.0).is_some());
     }
 
+    /// A belief racing ahead (thrice the way, under the jump per frame), or moving away
+    /// from the target while the robot drives to it, fails as a stall does; one 1.5× the
+    /// way (a scale still being learned) passes.
+    #[test]
+    fn a_belief_racing_off_or_receding_fails_after_one_window() {
+        for follow in [3.0, -1.0] {
+            let t = drive(follow).expect("a belief racing off or receding must fail");
+            assert!((WINDOW_S..WINDOW_S + 1.5).contains(&t), "{follow}: {t}");
+        }
+        assert_eq!(drive(1.5), None);
+    }
+
     /// A belief that jumps back along the path (a map re-adjusted) and then follows the
     /// motion passes: the window starts again at the jump.
     #[test]
@@ -131,7 +156,7 @@ mod tests {
         for k in 0..300 {
             let t = k as f64 * 0.1;
             let back = if t >= 3.0 { 2.0 } else { 0.0 };
-            let belief = Pose2::new(0.0, 0.3 * t - back, 0.0);
+            let belief = Pose2::new(0.0, 0.3 * t - back - 20.0, 0.0);
             assert!(check.observe(t, &belief).is_ok(), "{t}");
             check.applied(Velocity::new(0.3, 0.0), 0.1);
         }

@@ -2,7 +2,7 @@
 //! position, drive to it steering at it, then turn in place to the target heading. It starts
 //! from any heading, needs no φ1, and its end point is the image-matching pose.
 
-use super::motion_check::{MotionCheck, Stalled};
+use super::motion_check::{MotionCheck, OffMotion};
 use super::{
     ControlError, ControlOutput, Controller, Localizer, LocalizerParams, Mode, Observation,
     ParamError,
@@ -344,15 +344,15 @@ impl Controller for RobustLaw {
 }
 
 impl RobustLaw {
-    /// The belief stalled while the robot drove ([`MotionCheck`]): the first geometry was
-    /// wrong. The robot stops, and the next frame (its tensor asked for) starts the localizer
+    /// The belief stalled while the robot drove, or raced off ([`MotionCheck`]): the first
+    /// geometry was wrong. The robot stops, and the next frame (its tensor asked for) starts the localizer
     /// afresh from the whole way driven, a far wider baseline than the first; a second stall,
     /// or a frame that fits no geometry, stops the run with the reason.
     fn relocalize(
         &mut self,
         t: f64,
         frame: &Observation<'_>,
-        stalled: Stalled,
+        stalled: OffMotion,
     ) -> Result<ControlOutput, ControlError> {
         let why = format!(
             "the images stopped following the motion (the belief moved {:.2} m while the robot \
