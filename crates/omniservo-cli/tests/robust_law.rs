@@ -155,11 +155,16 @@ fn outliers_cost_nothing_seed_by_seed() {
 /// determinant figures (the tensor only starts it, the switching test never applies).
 /// A camera centre 10 px off along ±u and ±v: the map fits the offset with the poses and
 /// depths, and every Table 1 start ends within 1 cm and 0.2° (without the fit: 3–88 cm,
-/// and along −v every run stopped at a view that was not the target image).
+/// and along −v every run stopped at a view that was not the target image); so does every
+/// grid start along ±v (before: 14 and 0 of 105 reached).
 #[test]
 fn a_camera_centre_ten_pixels_off_is_fitted() {
-    for centre in ["10,0", "-10,0", "0,10", "0,-10"] {
-        let doc = sweep(&[&format!("--centre-error={centre}")]);
+    let table1 = ["10,0", "-10,0", "0,10", "0,-10"].map(|c| (c, "table1"));
+    for (centre, starts) in table1
+        .into_iter()
+        .chain([("0,10", "grid"), ("0,-10", "grid")])
+    {
+        let doc = sweep(&[&format!("--centre-error={centre}"), "--starts", starts]);
         for r in doc["runs"].as_array().unwrap() {
             let (e, h) = (
                 r["position_error_m"].as_f64().unwrap(),

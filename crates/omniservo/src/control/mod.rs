@@ -9,6 +9,7 @@ mod map;
 mod motion_check;
 mod observation;
 mod params;
+mod reapproach;
 mod records;
 mod reference;
 mod robust_law;

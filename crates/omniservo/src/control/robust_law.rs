@@ -3,6 +3,7 @@
 //! from any heading, needs no φ1, and its end point is the image-matching pose.
 
 use super::motion_check::{MotionCheck, OffMotion};
+use super::reapproach::Reapproach;
 use super::{
     ControlError, ControlOutput, Controller, Localizer, LocalizerParams, Mode, Observation,
     ParamError,
@@ -133,6 +134,12 @@ const MAX_ALIGN_TURN: f64 = std::f64::consts::TAU;
 /// error turns with the camera), so the belief is let catch up (1 − 0.95⁴⁰ = 87 %).
 const ROTATE_DWELL_FRAMES: u32 = 40;
 
+/// A second or later re-approach to a target believed nearer than this (metres, at the
+/// target heading) is driven by dead reckoning ([`Reapproach`]): the first, by the belief,
+/// did not bring the robot there. (Planning the first too costs the 1 px noise study eight
+/// runs in 1000 that end just beyond 5 cm instead of just within.)
+const PLANNED_REAPPROACH_M: f64 = 0.1;
+
 /// Fresh starts from a later frame (see [`RobustLaw::relocalize`]) before the law gives up.
 const MAX_RELOCALIZATIONS: usize = 1;
 
@@ -151,6 +158,8 @@ pub struct RobustLaw {
     /// Frames since the heading was reached in the final rotation (see
     /// [`ROTATE_DWELL_FRAMES`]).
     heading_frames: u32,
+    /// The re-approach under way, when it is driven by dead reckoning.
+    plan: Option<Reapproach>,
     /// Where the robot went (initial camera's frame, metres) while the localizer could not
     /// start: the straight pre-motion, then the arc.
     odometry: Pose2,
@@ -173,6 +182,7 @@ impl RobustLaw {
             turned: 0.0,
             near_since: None,
             heading_frames: 0,
+            plan: None,
             odometry: Pose2::ORIGIN,
             period_s: 0.0,
             applied: None,
@@ -188,6 +198,12 @@ impl RobustLaw {
     /// The next mode from the believed pose (metres).
     fn next_mode(&mut self, pose: &Pose2, alpha: f64) -> Mode {
         let p = &self.params;
+        if let Some(plan) = &mut self.plan {
+            return plan.mode(p.position_tolerance_m).unwrap_or_else(|| {
+                self.plan = None;
+                Mode::Rotate
+            });
+        }
         let rho = pose.distance_to_origin();
         let heading_ok = wrap_angle(pose.phi).abs() < p.heading_tolerance_deg.to_radians();
         let behind = wrap_angle(alpha - std::f64::consts::PI).abs();
@@ -217,6 +233,9 @@ impl RobustLaw {
                     // miscalibrated camera misleads most (the bearings' errors turn with the
                     // robot, and only at the target heading do they cancel).
                     Mode::Straight
+                } else if rho < PLANNED_REAPPROACH_M && self.approaches > 1 {
+                    self.plan = Some(Reapproach::new(pose.target_in_frame()));
+                    Mode::Align
                 } else {
                     Mode::Align
                 }
@@ -237,11 +256,15 @@ impl RobustLaw {
         if t - since > SETTLE.1 {
             self.mode = Mode::Rotate;
             self.near_since = None;
+            self.plan = None;
         }
     }
 
     fn command(&self, pose: &Pose2, alpha: f64) -> Velocity {
         let p = &self.params;
+        if let Some(plan) = &self.plan {
+            return plan.command(p);
+        }
         let rho = pose.distance_to_origin();
         let turn = |w: f64| w.clamp(-p.omega_max, p.omega_max);
         match self.mode {
@@ -275,6 +298,7 @@ impl Controller for RobustLaw {
         self.turned = 0.0;
         self.near_since = None;
         self.heading_frames = 0;
+        self.plan = None;
         self.period_s = 0.0;
         self.applied = None;
         self.motion = MotionCheck::default();
@@ -299,6 +323,9 @@ impl Controller for RobustLaw {
             .map_err(ControlError::Localize)?;
         let pose = localizer.pose_m();
         self.motion.applied(self.applied.unwrap_or(sent), t - t0);
+        if let Some(plan) = &mut self.plan {
+            plan.applied(self.applied.unwrap_or(sent), t - t0);
+        }
         if let Err(stalled) = self.motion.observe(t, &pose) {
             return self.relocalize(t, frame, stalled);
         }
@@ -366,6 +393,7 @@ impl RobustLaw {
         self.relocalizations += 1;
         self.odometry = localizer.odometry_m();
         self.motion.reset();
+        self.plan = None;
         self.mode = Mode::Align;
         self.last = Some((t, Velocity::ZERO));
         Ok(ControlOutput {
