@@ -244,24 +244,25 @@ fn noise_study() -> Config {
     c
 }
 
-/// No silent failure: a belief gone wrong (seed 398 with the map's centre fit off: the
-/// tensor's wrong root, a belief that arrives 2.7 m from the target) is not an arrival. The
-/// view there is not the target image, and the run stops saying so; the runs around it
-/// arrive as before. (With the fit on, as by default, seed 398's map escapes the wrong
-/// geometry and the run arrives, 1.4 cm off.)
+/// No silent failure: a belief that arrives where the view is not the target image is not
+/// an arrival, and the run stops saying so (seed 821 of the 30 %-outlier study: 24 cm off).
+/// Seed 398, which arrived 2.7 m off by belief until the centre fit and the planned
+/// re-approach, arrives; so do the runs around it.
 #[test]
 fn an_arrival_whose_view_is_not_the_target_image_is_a_stop_with_the_reason() {
     let start = Pose2::from_degrees(5.0, -10.0, 35.0);
     let mut c = noise_study();
-    c.sim.seed = 398;
-    let fitted = run(&c, start);
-    assert_eq!(fitted.outcome, Outcome::Reached, "{:?}", fitted.failure);
-    c.robust.localizer.estimate_centre = false;
+    c.sim.seed = 821;
+    c.sim.faults.outliers = 0.3;
     let r = run(&c, start);
-    assert!(r.position_error() > 1.0, "{}", r.position_error());
+    assert!(r.position_error() > 0.1, "{}", r.position_error());
     let why = r.failure.clone().unwrap_or_default();
     assert!(why.contains("the view is not the target image"), "{why:?}");
     assert_eq!(r.outcome, Outcome::Failed);
+    c.sim.faults.outliers = 0.0;
+    c.sim.seed = 398;
+    let r = run(&c, start);
+    assert_eq!(r.outcome, Outcome::Reached, "{:?}", r.failure);
     for seed in 390..398 {
         c.sim.seed = seed;
         let r = run(&c, start);
