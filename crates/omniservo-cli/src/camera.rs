@@ -3,20 +3,21 @@
 //! an import with it.
 
 use crate::args::CameraArgs;
-use crate::calibration::{self, AnyCalibration, Camera};
+use crate::calibration::{self, Calibration, Camera};
 use crate::error::CliError;
 use nalgebra::{Point2, Vector3};
+use omniservo::camera::{ImageAxes, Mounted};
 use omniservo::{Bearing, CameraModel, UnifiedCamera};
 use std::fmt::Write as _;
 use std::path::Path;
 
 pub fn run(a: &CameraArgs) -> Result<(), CliError> {
-    let cal = calibration::load_any(&a.file, a.camera_name.as_deref())
+    let cal = calibration::load(&a.file, a.camera_name.as_deref())
         .map_err(|e| CliError::bad(e.to_string()))?;
-    let optical = cal.camera.optical();
+    let optical = cal.camera.with_axes(ImageAxes::default());
     let out = match (&a.pixels, &a.rays) {
-        (Some(csv), _) => pixels_to_rays(optical.as_model(), cal.camera.as_model(), csv)?,
-        (None, Some(csv)) => rays_to_pixels(optical.as_model(), csv)?,
+        (Some(csv), _) => pixels_to_rays(&optical, &cal.camera, csv)?,
+        (None, Some(csv)) => rays_to_pixels(&optical, csv)?,
         (None, None) => describe(&a.file, &cal),
     };
     crate::outln!("{}", out.trim_end());
@@ -24,7 +25,7 @@ pub fn run(a: &CameraArgs) -> Result<(), CliError> {
 }
 
 /// The model, its parameters, the image and the field of view, one line each.
-fn describe(file: &Path, cal: &AnyCalibration) -> String {
+fn describe(file: &Path, cal: &Calibration) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "file: {}", file.display());
     let _ = writeln!(s, "format: {}", cal.format.describe());
@@ -53,14 +54,15 @@ fn describe(file: &Path, cal: &AnyCalibration) -> String {
                 d.k1, d.k2, d.p1, d.p2
             );
         }
-        Camera::DoubleSphere(c) => {
+        Camera::DoubleSphere(Mounted { camera: c, .. }) => {
             let _ = writeln!(s, "model: double sphere (Usenko et al. 2018)");
             let _ = writeln!(s, "image: {w} × {h} pixels");
             let _ = writeln!(s, "xi, alpha: {}, {}", c.xi, c.alpha);
             let _ = writeln!(s, "fx, fy: {}, {} px", c.fx, c.fy);
             let _ = writeln!(s, "{}", centre(c.cx, c.cy));
         }
-        Camera::Scaramuzza(c) => {
+        Camera::Scaramuzza(m) => {
+            let c = &m.camera;
             let _ = writeln!(s, "model: Scaramuzza's polynomial (OCamCalib)");
             let _ = writeln!(s, "image: {w} × {h} pixels");
             let join = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(" ");
@@ -75,7 +77,7 @@ fn describe(file: &Path, cal: &AnyCalibration) -> String {
                 c.centre_col
             );
         }
-        Camera::KannalaBrandt(c) => {
+        Camera::KannalaBrandt(Mounted { camera: c, .. }) => {
             let _ = writeln!(s, "model: Kannala–Brandt (KB4, equidistant)");
             let _ = writeln!(s, "image: {w} × {h} pixels");
             let [k1, k2, k3, k4] = c.k;
@@ -83,7 +85,7 @@ fn describe(file: &Path, cal: &AnyCalibration) -> String {
             let _ = writeln!(s, "fx, fy: {}, {} px", c.fx, c.fy);
             let _ = writeln!(s, "{}", centre(c.cx, c.cy));
         }
-        Camera::Eucm(c) => {
+        Camera::Eucm(Mounted { camera: c, .. }) => {
             let _ = writeln!(s, "model: extended unified (EUCM, Khomutenko et al. 2016)");
             let _ = writeln!(s, "image: {w} × {h} pixels");
             let _ = writeln!(s, "alpha, beta: {}, {}", c.alpha, c.beta);
@@ -92,13 +94,7 @@ fn describe(file: &Path, cal: &AnyCalibration) -> String {
         }
     }
     let _ = writeln!(s, "mount: {}", mount(&cal.camera));
-    if !matches!(cal.camera, Camera::Unified(_)) {
-        let _ = writeln!(
-            s,
-            "use: this model is read and mapped here; simulating or servoing with it needs the unified model"
-        );
-    }
-    let fov = field_of_view(cal.camera.as_model(), (w, h));
+    let fov = field_of_view(&cal.camera, (w, h));
     let _ = writeln!(
         s,
         "field of view: {:.1} % of the pixels seen, up to {:.1}° from the optical axis, elevations {:.1}° to {:.1}°",
@@ -113,14 +109,15 @@ fn describe(file: &Path, cal: &AnyCalibration) -> String {
 /// How the image sits on the robot, in words.
 fn mount(camera: &Camera) -> String {
     let identity = "image u along the robot's right, v along its forward axis, optical axis up";
-    match camera {
-        Camera::Unified(c) if c.axes != omniservo::camera::ImageAxes::default() => format!(
-            "the image turned by {}° (counter-clockwise seen from above){}, optical axis up",
-            c.axes.rotation.to_degrees(),
-            if c.axes.mirrored { " and mirrored" } else { "" }
-        ),
-        _ => identity.to_string(),
+    let axes = camera.axes();
+    if axes == ImageAxes::default() {
+        return identity.to_string();
     }
+    format!(
+        "the image turned by {}° (counter-clockwise seen from above){}, optical axis up",
+        axes.rotation.to_degrees(),
+        if axes.mirrored { " and mirrored" } else { "" }
+    )
 }
 
 /// What the pixels of an image see: the fraction with a ray, the largest angle from the

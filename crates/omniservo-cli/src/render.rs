@@ -67,7 +67,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
                 .map_err(|e| CliError::bad(e.to_string()))?
                 .camera
         }
-        None => args.camera.preset().camera(),
+        None => args.camera.preset().camera().into(),
     };
     let mut renderer = Renderer::new(RenderedScene {
         room,

@@ -35,7 +35,7 @@ struct ReplayReport {
 pub fn run(a: &ReplayArgs) -> Result<(), CliError> {
     let mut c = config(a.config.as_deref(), a.camera, a.calibration.as_deref())?;
     let params = servo_params(&mut c, &a.servo)?;
-    let size = (params.camera.width, params.camera.height);
+    let size = params.camera.size();
     let target = match (&a.target, a.target_stamp) {
         (Some(path), _) => TargetSource::Image(target_image(path, size)?),
         (None, Some(t)) if t.is_finite() => TargetSource::Stamp(t),

@@ -37,6 +37,7 @@ pub fn config(
         c.sim.camera = cam.preset();
         c.sim.camera_model = None;
         c.sim.calibration = None;
+        c.sim.calibrated = None;
     }
     crate::simulate::apply_calibration(&mut c, calibration)?;
     let s = &mut c.law.saturation;
@@ -138,7 +139,7 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
         a.net.calibration.as_deref(),
     )?;
     let params = servo_params(&mut c, &a.servo)?;
-    let size = (params.camera.width, params.camera.height);
+    let size = params.camera.size();
     let target = match &a.target {
         Some(path) => Some(target_image(path, size)?),
         None => None,

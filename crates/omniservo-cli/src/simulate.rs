@@ -60,24 +60,28 @@ pub fn load_config(path: &std::path::Path) -> Result<Config, CliError> {
 }
 
 /// Reads `sim.calibration` (relative to `base`, the TOML file's folder) into
-/// `sim.camera_model`, unless a model is already there.
+/// `sim.calibrated`, of any model, unless a camera is already there.
 pub fn resolve_calibration(
     config: &mut Config,
     base: Option<&std::path::Path>,
 ) -> Result<(), CliError> {
-    let (Some(file), None) = (&config.sim.calibration, &config.sim.camera_model) else {
+    let (Some(file), None, None) = (
+        &config.sim.calibration,
+        &config.sim.camera_model,
+        &config.sim.calibrated,
+    ) else {
         return Ok(());
     };
     let path = match base {
         Some(base) if file.is_relative() => base.join(file),
         _ => file.clone(),
     };
-    let mut cal =
-        crate::calibration::load(&path, None).map_err(|e| CliError::bad(e.to_string()))?;
-    if let Some(mount) = config.sim.mount {
-        cal.camera.axes = mount;
-    }
-    config.sim.camera_model = Some(cal.camera);
+    let cal = crate::calibration::load(&path, None).map_err(|e| CliError::bad(e.to_string()))?;
+    let camera = match config.sim.mount {
+        Some(mount) => cal.camera.with_axes(mount),
+        None => cal.camera,
+    };
+    config.sim.calibrated = Some(camera);
     config.sim.calibration = Some(path);
     Ok(())
 }
@@ -90,6 +94,7 @@ pub fn apply_calibration(
     if let Some(file) = file {
         config.sim.calibration = Some(file.to_path_buf());
         config.sim.camera_model = None;
+        config.sim.calibrated = None;
         resolve_calibration(config, None)?;
     }
     Ok(())
@@ -112,6 +117,7 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
         c.sim.camera = cam.preset();
         c.sim.camera_model = None;
         c.sim.calibration = None;
+        c.sim.calibrated = None;
     }
     if let Some(n) = args.noise_px {
         c.sim.noise_px = n;

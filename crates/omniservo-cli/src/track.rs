@@ -9,7 +9,7 @@ use nalgebra::Point2;
 use omniservo::tensor::msac;
 use omniservo::{
     control::Observation, Bearing, BearingTriplet, Controller, Estimator, LawParams, RobustParams,
-    Tensor1D, TwoStepLaw, UnifiedCamera,
+    Tensor1D, TwoStepLaw,
 };
 use omniservo_vision::features::{describe, match_features, DescriptorParams, MatchParams};
 use omniservo_vision::track::{
@@ -167,7 +167,7 @@ struct Summary<'a> {
 /// How pixels become bearings: from a projection centre alone, or through a camera model.
 enum Bearings {
     Centre([f64; 2]),
-    Camera(Box<UnifiedCamera>),
+    Camera(Box<omniservo::Camera>),
 }
 
 impl Bearings {
@@ -198,17 +198,18 @@ fn bearings(args: &TrackArgs, size: (u32, u32)) -> Result<(Bearings, [f64; 2]), 
             return Ok((Bearings::Centre(c), c));
         }
     };
-    if (cam.width, cam.height) != size {
+    if cam.size() != size {
         return Err(CliError::bad(format!(
             "'{}': the camera's images are {}×{}, the folder's {}×{}",
             path.display(),
-            cam.width,
-            cam.height,
+            cam.size().0,
+            cam.size().1,
             size.0,
             size.1
         )));
     }
-    let c = args.centre.unwrap_or([cam.u0, cam.v0]);
+    let pp = cam.principal_point();
+    let c = args.centre.unwrap_or([pp.x, pp.y]);
     Ok((Bearings::Camera(Box::new(cam)), c))
 }
 

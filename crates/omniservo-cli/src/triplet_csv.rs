@@ -35,12 +35,12 @@ pub enum CsvError {
 }
 
 /// How to turn a row into bearings.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
     pub degrees: bool,
     pub centre: Option<[f64; 2]>,
     /// Pixels through this model rather than about `centre`.
-    pub camera: Option<omniservo::UnifiedCamera>,
+    pub camera: Option<omniservo::Camera>,
 }
 
 const BEARINGS: [&str; 3] = ["initial", "current", "target"];
@@ -92,7 +92,7 @@ pub fn parse(text: &str, layout: Layout) -> Result<Vec<BearingTriplet>, CsvError
                 })?;
             values.push(v);
         }
-        out.push(to_triplet(&values, pixels, layout, line)?);
+        out.push(to_triplet(&values, pixels, &layout, line)?);
     }
     Ok(out)
 }
@@ -100,27 +100,25 @@ pub fn parse(text: &str, layout: Layout) -> Result<Vec<BearingTriplet>, CsvError
 fn to_triplet(
     v: &[f64],
     pixels: bool,
-    layout: Layout,
+    layout: &Layout,
     line: u64,
 ) -> Result<BearingTriplet, CsvError> {
-    let b =
-        if let (true, Some(camera)) = (pixels, &layout.camera) {
-            let p = camera.projector();
-            let mut b = [Bearing::default(); 3];
-            for (k, b) in b.iter_mut().enumerate() {
-                let (u, v) = (v[2 * k], v[2 * k + 1]);
-                *b = Bearing::from_pixel(&p, &nalgebra::Point2::new(u, v))
-                    .ok_or(CsvError::Unseen { line, u, v })?;
-            }
-            b
-        } else if pixels {
-            let [u0, v0] = layout.centre.unwrap_or([0.0, 0.0]);
-            [0, 1, 2].map(|k| Bearing::new((v[2 * k] - u0).atan2(v[2 * k + 1] - v0)))
-        } else if layout.degrees {
-            [0, 1, 2].map(|k| Bearing::new(v[k].to_radians()))
-        } else {
-            [0, 1, 2].map(|k| Bearing::new(v[k]))
-        };
+    let b = if let (true, Some(camera)) = (pixels, &layout.camera) {
+        let mut b = [Bearing::default(); 3];
+        for (k, b) in b.iter_mut().enumerate() {
+            let (u, v) = (v[2 * k], v[2 * k + 1]);
+            *b = Bearing::from_pixel(camera, &nalgebra::Point2::new(u, v))
+                .ok_or(CsvError::Unseen { line, u, v })?;
+        }
+        b
+    } else if pixels {
+        let [u0, v0] = layout.centre.unwrap_or([0.0, 0.0]);
+        [0, 1, 2].map(|k| Bearing::new((v[2 * k] - u0).atan2(v[2 * k + 1] - v0)))
+    } else if layout.degrees {
+        [0, 1, 2].map(|k| Bearing::new(v[k].to_radians()))
+    } else {
+        [0, 1, 2].map(|k| Bearing::new(v[k]))
+    };
     Ok(BearingTriplet::new(b[0], b[1], b[2]))
 }
 

@@ -151,21 +151,94 @@ fn every_shared_calibration_file_says_what_it_is() {
     ] {
         assert!(ocam.contains(line), "'{line}' not in:\n{ocam}");
     }
-    // Read and checked, but the pipeline runs the unified model: a one-line refusal.
-    let o = bin()
-        .args(["simulate", "--start", "1,-6,20", "--calibration"])
-        .arg(c.join("basalt/tumvi_512_ds_calib.json"))
+}
+
+/// A simulated run's JSON for `args`.
+fn simulated(args: &[&std::ffi::OsStr]) -> serde_json::Value {
+    let out = ok(&bin()
+        .args(["simulate", "--json"])
+        .args(args)
         .output()
-        .unwrap();
-    refused(
-        &o,
-        &[
-            "tumvi_512_ds_calib.json",
-            "camera_type",
-            "'ds' model",
-            "unified",
-        ],
+        .unwrap());
+    serde_json::from_str(&out).unwrap()
+}
+
+/// The loop runs through the models the calibration tools write, not the unified one only:
+/// Basalt's Kannala–Brandt T265 fisheye and OCamCalib's polynomial camera drive the robot to
+/// the target with the paper's law and ours, the renderer and the tracker take them, and a
+/// camera that sees none of the room's features from where the robot stands (EuRoC's, 90°
+/// wide, looking up) stops the run with that reason.
+#[test]
+fn the_loop_runs_through_every_model_the_tools_write() {
+    let c = calibrations();
+    let t265 = c.join("basalt/t265_kb4_calib.json");
+    let ocam = c.join("ocamcalib/calib_results.txt");
+    let cal = |f: &Path| {
+        ["--calibration".as_ref(), f.as_os_str()].map(|s: &std::ffi::OsStr| s.to_owned())
+    };
+    let table1 = simulated(&cal(&t265).each_ref().map(|s| s.as_os_str()));
+    let runs = table1["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 8);
+    for r in runs {
+        assert_eq!(r["outcome"], "reached", "{r}");
+        assert!(r["position_error_m"].as_f64().unwrap() < 0.01, "{r}");
+    }
+    assert_eq!(
+        table1["config"]["sim"]["calibrated"]["kannala_brandt"]["camera"]["width"],
+        848
     );
+    for (file, law) in [(&t265, "robust"), (&ocam, "robust"), (&ocam, "paper")] {
+        let mut args = cal(file).to_vec();
+        args.extend(["--start", "5,-5,45", "--law", law].map(Into::into));
+        let v = simulated(&args.iter().map(|s| s.as_os_str()).collect::<Vec<_>>());
+        let r = &v["runs"][0];
+        assert_eq!(r["outcome"], "reached", "{}, {law}: {r}", file.display());
+        assert!(r["position_error_m"].as_f64().unwrap() < 0.01, "{r}");
+        assert!(r["heading_error_deg"].as_f64().unwrap() < 0.2, "{r}");
+    }
+    let euroc = c.join("basalt/euroc_ds_calib.json");
+    let mut args = cal(&euroc).to_vec();
+    args.extend(["--start", "0,-8,0"].map(Into::into));
+    let v = simulated(&args.iter().map(|s| s.as_os_str()).collect::<Vec<_>>());
+    let r = &v["runs"][0];
+    assert_eq!(r["outcome"], "failed", "{r}");
+    assert!(
+        r["failure"]
+            .as_str()
+            .unwrap()
+            .contains("too few bearing triplets"),
+        "{r}"
+    );
+    // Rendered through the fisheye at its size, and tracked through it.
+    let frames = tmp("t265-frames");
+    ok(&bin()
+        .args([
+            "render",
+            "--pose",
+            "0,-6,0",
+            "--pose",
+            "0.05,-5.95,1",
+            "--samples",
+            "1",
+        ])
+        .arg("--calibration")
+        .arg(&t265)
+        .arg("--out")
+        .arg(&frames)
+        .output()
+        .unwrap());
+    let img = image::open(frames.join("frame_0001.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (848, 800));
+    let tracked = ok(&bin()
+        .arg("track")
+        .arg(&frames)
+        .arg("--calibration")
+        .arg(&t265)
+        .arg("--json")
+        .output()
+        .unwrap());
+    let v: serde_json::Value = serde_json::from_str(&tracked).unwrap();
+    assert!(v["tracked_to_target"].as_u64().unwrap_or(0) > 20, "{v}");
 }
 
 /// Kalibr's other models, written as Kalibr writes them: pinhole + equidistant is
@@ -571,7 +644,7 @@ fn the_commands_take_a_calibration_file() {
     let preset = sim(&[]);
     assert_ne!(flag["runs"][0]["final"], preset["runs"][0]["final"]);
     assert!(
-        flag["config"]["sim"]["camera_model"]["xi"] == 1.1626668803623734,
+        flag["config"]["sim"]["calibrated"]["unified"]["xi"] == 1.1626668803623734,
         "{flag}"
     );
     // Both a calibration and a full model in one TOML: refused.

@@ -7,7 +7,7 @@
 use image::GrayImage;
 use omniservo::bearing::TripletSensitivity;
 use omniservo::control::{LawConfig, Measurement, SafetyState, Servo, ServoConfig};
-use omniservo::{BearingTriplet, ControlOutput, Mode, UnifiedCamera, Velocity};
+use omniservo::{BearingTriplet, Camera, ControlOutput, Mode, Velocity};
 use omniservo_vision::frontend::{Frontend, FrontendParams};
 use serde::Serialize;
 
@@ -15,7 +15,7 @@ use serde::Serialize;
 #[derive(Debug, Clone)]
 pub struct ServoParams {
     /// The camera model bearings are read through.
-    pub camera: UnifiedCamera,
+    pub camera: Camera,
     /// The robot side of the loop: law (for the paper's, φ1 is what the robot believes of its
     /// initial heading; 0 works, §5.1), estimator, fail-safe, limits and pre-motion.
     pub servo: ServoConfig,
@@ -143,7 +143,7 @@ impl ServoNode {
 
     /// The image size the camera model expects.
     pub fn image_size(&self) -> (u32, u32) {
-        (self.params.camera.width, self.params.camera.height)
+        self.params.camera.size()
     }
 
     pub fn phase(&self) -> Phase {

@@ -103,7 +103,7 @@ fn colour_and_padded_rows_convert_and_bad_images_are_refused() {
 
 fn node() -> ServoNode {
     ServoNode::new(ServoParams {
-        camera: CameraPreset::Hyper.camera(),
+        camera: CameraPreset::Hyper.camera().into(),
         servo: ServoConfig {
             law: LawConfig::Paper(LawParams::default()),
             estimator: Estimator::Msac,

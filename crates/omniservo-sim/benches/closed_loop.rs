@@ -68,10 +68,10 @@ fn frame_pipeline_1024x768(bencher: divan::Bencher) {
     use omniservo::{Bearing, BearingTriplet, CameraPreset, Controller, LawParams, RobustParams};
     use omniservo_vision::frontend::{Frontend, FrontendParams};
     use omniservo_vision::{RenderedScene, Renderer, Room3};
-    let camera = CameraPreset::Hyper.camera();
+    let camera: omniservo::Camera = CameraPreset::Hyper.camera().into();
     let mut renderer = Renderer::new(RenderedScene {
         room: Room3::default(),
-        camera,
+        camera: camera.clone(),
         camera_height: 1.0,
     });
     renderer.samples = 2;

@@ -123,8 +123,8 @@ impl World {
         let scene = Scene::on_walls(&sim.room, sim.points, &mut rng);
         let camera = sim.camera();
         let mut model = MeasurementModel {
-            camera,
             extraction: sim.faults.believed_camera(&camera),
+            camera,
             dropout: 0.0,
             camera_height: sim.camera_height,
             noise_px: sim.noise_px,
@@ -170,8 +170,8 @@ impl World {
             None => (self.initial.pixels.clone(), self.target.pixels.clone()),
         };
         ImageRecord {
-            width: self.model.camera.width,
-            height: self.model.camera.height,
+            width: self.model.camera.size().0,
+            height: self.model.camera.size().1,
             initial,
             target,
             current: Vec::new(),

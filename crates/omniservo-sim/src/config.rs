@@ -6,7 +6,7 @@ use crate::faults::Faults;
 use crate::scene::Room;
 use omniservo::control::{compact, ParamError};
 use omniservo::control::{FailSafeParams, LawConfig, RobustLawParams, ServoConfig};
-use omniservo::{CameraPreset, Estimator, LawParams, Pose2, RobustParams, UnifiedCamera};
+use omniservo::{Camera, CameraPreset, Estimator, LawParams, Pose2, RobustParams, UnifiedCamera};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -155,10 +155,16 @@ pub struct SimParams {
     pub camera: CameraPreset,
     /// A full camera model, overriding the preset.
     pub camera_model: Option<UnifiedCamera>,
-    /// A calibration file in another tool's format (OpenCV cv::omnidir YAML or XML, Kalibr),
-    /// relative to the TOML file's folder. The command line reads it into `camera_model`; a
-    /// library caller must do so itself (a configuration with only this is refused).
+    /// A calibration file in another tool's format (OpenCV cv::omnidir YAML or XML, Kalibr,
+    /// Basalt, OCamCalib), relative to the TOML file's folder. The command line reads it into
+    /// `calibrated`; a library caller must do so itself (a configuration with only this is
+    /// refused).
     pub calibration: Option<std::path::PathBuf>,
+    /// The camera read from `calibration`, of any model, mounted: written out (a run's JSON
+    /// says what camera it ran) but never read from a TOML (the file is), set by whoever
+    /// reads the file.
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none")]
+    pub calibrated: Option<Camera>,
     /// How the camera read from `calibration` sits on the robot, which no calibration file
     /// says: the image's rotation and mirroring (`ImageAxes`); absent, the identity (image u
     /// along the robot's right, v along its forward axis, optical axis up). Only with
@@ -202,6 +208,7 @@ impl Default for SimParams {
             camera: CameraPreset::Hyper,
             camera_model: None,
             calibration: None,
+            calibrated: None,
             mount: None,
             camera_height: 1.0,
             noise_px: 0.0,
@@ -225,8 +232,13 @@ impl Default for SimParams {
 }
 
 impl SimParams {
-    pub fn camera(&self) -> UnifiedCamera {
-        self.camera_model.unwrap_or_else(|| self.camera.camera())
+    /// The camera: the one read from `calibration`, else `camera_model`, else the preset.
+    pub fn camera(&self) -> Camera {
+        match (&self.calibrated, self.camera_model) {
+            (Some(c), _) => c.clone(),
+            (None, Some(m)) => m.into(),
+            (None, None) => self.camera.camera().into(),
+        }
     }
 }
 
@@ -365,11 +377,11 @@ impl Config {
     /// Checks every value a user may set; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let s = &self.sim;
-        if let (Some(file), None) = (&s.calibration, &s.camera_model) {
+        if let (Some(file), None, None) = (&s.calibration, &s.camera_model, &s.calibrated) {
             return Err(sim_err(
                 "calibration",
                 file.display(),
-                "is read by the command line into sim.camera_model; load it before running",
+                "is read by the command line into sim.calibrated; load it before running",
             ));
         }
         self.validate_values()
@@ -444,8 +456,16 @@ impl Config {
         if let Err(reason) = s.room.validate() {
             return Err(sim_err("room", "", reason));
         }
-        if let Err(reason) = s.camera().validate() {
+        let camera = s.camera();
+        if let Err(reason) = camera.validate() {
             return Err(sim_err("camera_model", "", reason));
+        }
+        if s.faults.xi_error != 0.0 && camera.xi().is_none() {
+            return Err(sim_err(
+                "faults.xi_error",
+                s.faults.xi_error,
+                "the camera's model has no ξ (only unified and double sphere have)",
+            ));
         }
         if let Err((name, value)) = s.faults.validate() {
             return Err(ConfigError::Sim {

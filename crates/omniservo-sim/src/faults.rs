@@ -1,7 +1,7 @@
 //! Measurement faults of the simulated robot — wrong correspondences, missing features and
 //! frames, latency, a miscalibrated camera, a wrong φ1 — each off by default.
 
-use omniservo::{Bearing, UnifiedCamera};
+use omniservo::{Bearing, Camera};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -94,14 +94,17 @@ impl Faults {
         }
     }
 
-    /// The camera model the robot believes in: the true one with the centre and ξ errors.
-    pub fn believed_camera(&self, truth: &UnifiedCamera) -> UnifiedCamera {
-        UnifiedCamera {
-            u0: truth.u0 + self.centre_error_px[0],
-            v0: truth.v0 + self.centre_error_px[1],
-            xi: truth.xi * (1.0 + self.xi_error),
-            ..*truth
+    /// The camera model the robot believes in: the true one with the centre and ξ errors
+    /// (a ξ error on a model without ξ is refused by [`crate::Config::validate`], and left
+    /// out here).
+    pub fn believed_camera(&self, truth: &Camera) -> Camera {
+        let [du, dv] = self.centre_error_px;
+        let moved = truth.with_centre_offset(nalgebra::Vector2::new(du, dv));
+        match moved.xi() {
+            Some(xi) if self.xi_error != 0.0 => moved.with_xi(xi * (1.0 + self.xi_error)),
+            _ => None,
         }
+        .unwrap_or(moved)
     }
 
     /// Draws the run's spurious correspondences: as many as make `outliers` of all of them.

@@ -6,7 +6,7 @@ use crate::config::Config;
 use image::GrayImage;
 use nalgebra::Point2;
 use omniservo::bearing::TripletSensitivity;
-use omniservo::{BearingTriplet, Pose2, UnifiedCamera};
+use omniservo::{BearingTriplet, Camera, Pose2};
 use omniservo_vision::frontend::{Frontend, FrontendParams};
 use omniservo_vision::render::Slab;
 use omniservo_vision::{RenderedScene, Renderer, Room3};
@@ -62,7 +62,7 @@ pub struct ImageSource {
     renderer: Renderer,
     /// The camera's effect on the initial and current views.
     appearance: Appearance,
-    extraction: UnifiedCamera,
+    extraction: Camera,
     frontend: Frontend,
     /// Whether the robot fits the centre: each correspondence then comes with its
     /// bearings' sensitivities to it.

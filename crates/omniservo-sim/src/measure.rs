@@ -6,7 +6,7 @@ use crate::scene::Scene;
 use nalgebra::{Point2, Vector2, Vector3};
 use omniservo::bearing::{CentreSensitivity, TripletSensitivity};
 use omniservo::camera::Projector;
-use omniservo::{Bearing, BearingTriplet, Pose2, UnifiedCamera};
+use omniservo::{Bearing, BearingTriplet, Camera, Pose2};
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 
@@ -27,10 +27,10 @@ impl View {
 /// Projection of the scene through the camera at a robot pose, with Gaussian pixel noise drawn
 /// afresh per image and per coordinate; bearings come back from the noisy pixels through the
 /// camera model the robot believes in (`extraction`, which may be miscalibrated).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct MeasurementModel {
-    pub camera: UnifiedCamera,
-    pub extraction: UnifiedCamera,
+    pub camera: Camera,
+    pub extraction: Camera,
     /// Probability that a feature is missing from a view (0 for the frozen views).
     pub dropout: f64,
     /// Camera centre above the floor, metres.
@@ -253,9 +253,9 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     fn model(dropout: f64) -> MeasurementModel {
-        let camera = CameraPreset::Hyper.camera();
+        let camera: omniservo::Camera = CameraPreset::Hyper.camera().into();
         MeasurementModel {
-            camera,
+            camera: camera.clone(),
             extraction: camera,
             dropout,
             camera_height: 1.0,

@@ -11,7 +11,7 @@ fn main() {
 fn room_renderer() -> Renderer {
     Renderer::new(RenderedScene {
         room: Room3::default(),
-        camera: CameraPreset::Hyper.camera(),
+        camera: CameraPreset::Hyper.camera().into(),
         camera_height: 1.0,
     })
 }

@@ -14,7 +14,7 @@ use crate::track::{
 use image::GrayImage;
 use nalgebra::{Matrix2, Point2};
 use omniservo::bearing::{CentreSensitivity, TripletSensitivity};
-use omniservo::{Bearing, BearingTriplet, CameraModel, UnifiedCamera};
+use omniservo::{Bearing, BearingTriplet, Camera, CameraModel};
 use thiserror::Error;
 
 /// Everything the front end can be tuned by.
@@ -113,7 +113,7 @@ struct Feature {
 #[derive(Debug, Clone)]
 pub struct Frontend {
     params: FrontendParams,
-    camera: UnifiedCamera,
+    camera: Camera,
     target: Pyramid,
     features: Vec<Feature>,
     tracker: SequenceTracker,
@@ -126,10 +126,10 @@ impl Frontend {
     pub fn new(
         target: &GrayImage,
         initial: &GrayImage,
-        camera: &UnifiedCamera,
+        camera: &Camera,
         params: FrontendParams,
     ) -> Result<Self, FrontendError> {
-        let want = (camera.width, camera.height);
+        let want = camera.size();
         for (which, img) in [("target", target), ("initial", initial)] {
             if img.dimensions() != want {
                 return Err(FrontendError::Size {
@@ -141,7 +141,7 @@ impl Frontend {
         }
         let levels = params.lk.levels.max(4);
         let (pt, pi) = (Pyramid::new(target, levels), Pyramid::new(initial, levels));
-        let centre = Point2::new(camera.u0, camera.v0);
+        let centre = camera.principal_point();
         let valid = window_inside(camera, params.lk.half_window as f64 + 4.0);
         let describe_all = |p: &Pyramid| {
             let corners = shi_tomasi(&p.levels[0], &params.corners, &valid);
@@ -183,7 +183,7 @@ impl Frontend {
         pyramid_target.levels.truncate(params.lk.levels.max(1));
         Ok(Self {
             tracker: SequenceTracker::new(initial, &start, params.lk),
-            camera: *camera,
+            camera: camera.clone(),
             target: pyramid_target,
             features,
             params,
@@ -209,7 +209,7 @@ impl Frontend {
 
     /// Tracks into the next current image; returns the features seen in all three images.
     pub fn push(&mut self, current: &GrayImage) -> Result<Vec<Correspondence>, FrontendError> {
-        let want = (self.camera.width, self.camera.height);
+        let want = self.camera.size();
         if current.dimensions() != want {
             return Err(FrontendError::Size {
                 which: "current",
@@ -248,7 +248,7 @@ impl Frontend {
     /// turned current view lies within `refine_gate` of the target view. A result within
     /// `refine_radius` of the matched position replaces it for good.
     fn refine_targets(&mut self, current: &GrayImage) {
-        let c = Point2::new(self.camera.u0, self.camera.v0);
+        let c = self.camera.principal_point();
         let angle = |p: &Point2<f64>| (p.y - c.y).atan2(p.x - c.x);
         let live: Vec<(usize, Point2<f64>)> = self
             .tracker
@@ -348,7 +348,10 @@ fn match_brightness(image: &GrayImage, reference: &Image32) -> Option<GrayImage>
 }
 
 /// Pixels whose tracking window lies inside the mirror (corners and centre unproject).
-pub fn window_inside(camera: &UnifiedCamera, half: f64) -> impl Fn(f64, f64) -> bool + '_ {
+pub fn window_inside<C: CameraModel + ?Sized>(
+    camera: &C,
+    half: f64,
+) -> impl Fn(f64, f64) -> bool + '_ {
     move |x, y| {
         [
             (-half, -half),

@@ -13,7 +13,7 @@
 //!
 //! let renderer = Renderer::new(RenderedScene {
 //!     room: Room3::default(),
-//!     camera: CameraPreset::Hyper.camera(),
+//!     camera: CameraPreset::Hyper.camera().into(),
 //!     camera_height: 1.0,
 //! });
 //! let here = Pose2::from_degrees(0.0, -8.0, 0.0);

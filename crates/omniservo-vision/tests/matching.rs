@@ -11,7 +11,7 @@ use omniservo_vision::{RenderedScene, Renderer, Room3};
 fn renderer() -> Renderer {
     let mut r = Renderer::new(RenderedScene {
         room: Room3::default(),
-        camera: CameraPreset::Hyper.camera(),
+        camera: CameraPreset::Hyper.camera().into(),
         camera_height: 1.0,
     });
     r.samples = 2;
@@ -26,7 +26,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 #[test]
 fn table1_initial_and_target_images_match() {
     let r = renderer();
-    let cam = r.scene.camera;
+    let cam = r.scene.camera.clone();
     let target = r.render(&Pose2::ORIGIN);
     // (start, matches at least, correct within 2 px at least)
     for ((x, y, phi), least, correct) in [
@@ -63,7 +63,7 @@ fn table1_initial_and_target_images_match() {
 fn the_two_view_check_recovers_the_turn_between_the_images() {
     // Rays of the exact motion of a grid, with a tenth of them replaced by wrong partners.
     let r = renderer();
-    let cam = r.scene.camera;
+    let cam = r.scene.camera.clone();
     let start = Pose2::from_degrees(5.0, -5.0, 45.0);
     let (mut a, mut b) = (Vec::new(), Vec::new());
     for u in (100..900).step_by(37) {

@@ -2,25 +2,56 @@
 //! consistent with the camera model, with rotation, and with the pictures themselves.
 
 use nalgebra::Point2;
-use omniservo::{CameraModel, CameraPreset, Pose2};
+use omniservo::{Camera, CameraModel, CameraPreset, KannalaBrandtCamera, Pose2};
 use omniservo_vision::{RenderedScene, Renderer, Room3};
 
-fn renderer(preset: CameraPreset) -> Renderer {
+fn renderer(camera: impl Into<Camera>) -> Renderer {
     let mut r = Renderer::new(RenderedScene {
         room: Room3::default(),
-        camera: preset.camera(),
+        camera: camera.into(),
         camera_height: 1.0,
     });
     r.samples = 2;
     r
 }
 
+/// Basalt's calibration of a RealSense T265 fisheye (`../shared/data/calibrations/basalt/
+/// t265_kb4_calib.json`, camera 0): a model the calibration tools write, not one of ours.
+fn t265() -> Camera {
+    KannalaBrandtCamera {
+        fx: 286.60144163375526,
+        fy: 286.4617087423328,
+        cx: 422.2765876951761,
+        cy: 395.2246466040553,
+        k: [
+            -0.006762412326815424,
+            0.045170283325720005,
+            -0.043515167278210636,
+            0.008374959821591333,
+        ],
+        width: 848,
+        height: 800,
+    }
+    .into()
+}
+
+/// The presets and the fisheye.
+fn cameras() -> Vec<Camera> {
+    let mut all: Vec<Camera> = CameraPreset::ALL
+        .iter()
+        .map(|p| p.camera().into())
+        .collect();
+    all.push(t265());
+    all
+}
+
 /// Pixels on a grid inside the valid region.
 fn grid(r: &Renderer) -> Vec<Point2<f64>> {
     let c = &r.scene.camera;
+    let (width, height) = c.size();
     let mut v = Vec::new();
-    for u in (8..c.width - 8).step_by(23) {
-        for w in (8..c.height - 8).step_by(23) {
+    for u in (8..width - 8).step_by(23) {
+        for w in (8..height - 8).step_by(23) {
             let p = Point2::new(f64::from(u) + 0.3, f64::from(w) + 0.7);
             if c.unproject(&p).is_some() {
                 v.push(p);
@@ -32,8 +63,9 @@ fn grid(r: &Renderer) -> Vec<Point2<f64>> {
 
 #[test]
 fn rendering_is_deterministic_and_lit_only_inside_the_mirror() {
-    for preset in CameraPreset::ALL {
-        let r = renderer(preset);
+    for camera in cameras() {
+        let preset = camera.model();
+        let r = renderer(camera);
         let pose = Pose2::from_degrees(1.0, -6.0, 20.0);
         let (a, b) = (r.render(&pose), r.render(&pose));
         assert_eq!(a, b, "{preset:?}");
@@ -63,7 +95,7 @@ fn rendering_is_deterministic_and_lit_only_inside_the_mirror() {
 
 #[test]
 fn motion_round_trips_and_is_the_identity_without_motion() {
-    let r = renderer(CameraPreset::Hyper);
+    let r = renderer(CameraPreset::Hyper.camera());
     let (a, b) = (
         Pose2::from_degrees(1.0, -6.0, 20.0),
         Pose2::from_degrees(1.3, -5.6, 24.0),
@@ -87,7 +119,7 @@ fn motion_round_trips_and_is_the_identity_without_motion() {
 fn turning_in_place_rotates_the_image_about_its_centre() {
     // Identity image axes: a turn by +δ (counter-clockwise) moves every bearing by +δ, i.e.
     // rotates the image about the principal point by −δ in (u, v) (u right, v forward/down).
-    let r = renderer(CameraPreset::Hyper);
+    let r = renderer(CameraPreset::Hyper.camera());
     let a = Pose2::from_degrees(1.0, -6.0, 20.0);
     let delta = 3f64.to_radians();
     let b = Pose2::new(a.x, a.y, a.phi + delta);
@@ -110,20 +142,26 @@ fn turning_in_place_rotates_the_image_about_its_centre() {
 fn pictures_agree_with_the_ground_truth_motion() {
     // The texture seen at p from A is the texture seen at motion(p) from B (sampled without
     // antialiasing, so that a pixel is exactly one ray).
-    let mut r = renderer(CameraPreset::Hyper);
-    r.samples = 1;
-    let (a, b) = (
-        Pose2::from_degrees(1.0, -6.0, 20.0),
-        Pose2::from_degrees(1.2, -5.7, 22.0),
-    );
-    let (mut same, mut n) = (0, 0);
-    for p in grid(&r) {
-        let (Some(q), Some(ha)) = (r.motion(&a, &b, &p), r.hit(&a, &p)) else {
-            continue;
-        };
-        let hb = r.hit(&b, &q).unwrap();
-        n += 1;
-        same += usize::from(ha.surface == hb.surface && (ha.point - hb.point).norm() < 1e-6);
+    for camera in [CameraPreset::Hyper.camera().into(), t265()] {
+        let mut r = renderer(camera);
+        r.samples = 1;
+        let (a, b) = (
+            Pose2::from_degrees(1.0, -6.0, 20.0),
+            Pose2::from_degrees(1.2, -5.7, 22.0),
+        );
+        let (mut same, mut n) = (0, 0);
+        for p in grid(&r) {
+            let (Some(q), Some(ha)) = (r.motion(&a, &b, &p), r.hit(&a, &p)) else {
+                continue;
+            };
+            let hb = r.hit(&b, &q).unwrap();
+            n += 1;
+            same += usize::from(ha.surface == hb.surface && (ha.point - hb.point).norm() < 1e-6);
+        }
+        assert!(
+            n > 500 && same == n,
+            "{}: {same}/{n}",
+            r.scene.camera.model()
+        );
     }
-    assert!(n > 500 && same == n, "{same}/{n}");
 }

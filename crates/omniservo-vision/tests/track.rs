@@ -11,7 +11,7 @@ use omniservo_vision::{RenderedScene, Renderer, Room3};
 fn renderer() -> Renderer {
     let mut r = Renderer::new(RenderedScene {
         room: Room3::default(),
-        camera: CameraPreset::Hyper.camera(),
+        camera: CameraPreset::Hyper.camera().into(),
         camera_height: 1.0,
     });
     r.samples = 2;
@@ -22,7 +22,7 @@ fn renderer() -> Renderer {
 /// the points still tracked against the exact motion from the first frame.
 fn run(poses: &[Pose2], params: &LkParams) -> Vec<Vec<f64>> {
     let r = renderer();
-    let cam = r.scene.camera;
+    let cam = r.scene.camera.clone();
     let frames: Vec<Pyramid> = poses
         .iter()
         .map(|p| Pyramid::new(&r.render(p), params.levels))
@@ -149,7 +149,7 @@ fn long_slow_sequences_do_not_drift() {
         .map(|k| Pose2::from_degrees(0.5, -7.0 + 0.02 * k as f64, 10.0 + 0.2 * k as f64))
         .collect();
     let r = renderer();
-    let cam = r.scene.camera;
+    let cam = r.scene.camera.clone();
     let frames: Vec<_> = poses.iter().map(|p| r.render(p)).collect();
     let valid = omniservo_vision::frontend::window_inside(&cam, 16.0);
     let mut tracker = SequenceTracker::from_corners(

@@ -54,7 +54,7 @@ pub mod tensor;
 
 pub use bearing::{Bearing, BearingTriplet};
 pub use camera::{
-    CameraModel, CameraPreset, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera,
+    Camera, CameraModel, CameraPreset, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera,
     ScaramuzzaCamera, UnifiedCamera,
 };
 pub use control::{

@@ -5,12 +5,12 @@
 //! refused naming the model. Pixel (0, 0) is taken to be the top-left pixel's centre, as in
 //! OpenCV and Kalibr.
 
-use super::{dimension, AnyCalibration, Camera, Format, Problem};
+use super::{dimension, Calibration, Camera, Format, Problem};
 use omniservo::{DoubleSphereCamera, EucmCamera, KannalaBrandtCamera};
 use serde_json::Value;
 
 /// The camera `camera_name` (`camN` or `N`; camera 0 unless given) of a Basalt file.
-pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<AnyCalibration, Problem> {
+pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<Calibration, Problem> {
     let v: Value =
         serde_json::from_str(text).map_err(|e| Problem::new("file", format!("not JSON: {e}")))?;
     let root = v
@@ -56,7 +56,7 @@ pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<AnyCali
     let (width, height) = resolution(root, index)?;
     let (fx, fy, cx, cy) = (num("fx")?, num("fy")?, num("cx")?, num("cy")?);
     let camera = match kind {
-        "ds" => Camera::DoubleSphere(DoubleSphereCamera {
+        "ds" => Camera::from(DoubleSphereCamera {
             fx,
             fy,
             cx,
@@ -66,7 +66,7 @@ pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<AnyCali
             width,
             height,
         }),
-        "eucm" => Camera::Eucm(EucmCamera {
+        "eucm" => Camera::from(EucmCamera {
             fx,
             fy,
             cx,
@@ -76,7 +76,7 @@ pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<AnyCali
             width,
             height,
         }),
-        "ucm" => Camera::Eucm(EucmCamera {
+        "ucm" => Camera::from(EucmCamera {
             fx,
             fy,
             cx,
@@ -86,7 +86,7 @@ pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<AnyCali
             width,
             height,
         }),
-        "kb4" => Camera::KannalaBrandt(KannalaBrandtCamera {
+        "kb4" => Camera::from(KannalaBrandtCamera {
             fx,
             fy,
             cx,
@@ -104,15 +104,10 @@ pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<AnyCali
             ))
         }
     };
-    let valid = match &camera {
-        Camera::DoubleSphere(c) => c.validate(),
-        Camera::Eucm(c) => c.validate(),
-        Camera::KannalaBrandt(c) => c.validate(),
-        Camera::Unified(c) => c.validate(),
-        Camera::Scaramuzza(c) => c.validate(),
-    };
-    valid.map_err(|e| Problem::new(format!("{key}.intrinsics"), e))?;
-    Ok(AnyCalibration {
+    camera
+        .validate()
+        .map_err(|e| Problem::new(format!("{key}.intrinsics"), e))?;
+    Ok(Calibration {
         format: Format::Basalt,
         camera,
         name: Some(format!("cam{index}")),

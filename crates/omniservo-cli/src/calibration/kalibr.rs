@@ -7,11 +7,11 @@
 //! OpenCV's (the top-left pixel's centre), as in the aslam_cv cameras it calibrates.
 
 use super::opencv::number;
-use super::{checked, dimension, unified, AnyCalibration, Camera, Format, Problem};
+use super::{checked, dimension, unified, Calibration, Camera, Format, Problem};
 use omniservo::{DoubleSphereCamera, EucmCamera, KannalaBrandtCamera};
 use yaml_rust2::{Yaml, YamlLoader};
 
-pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<AnyCalibration, Problem> {
+pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, Problem> {
     let docs = YamlLoader::load_from_str(text).map_err(|e| Problem::new("yaml", e.to_string()))?;
     let doc = docs
         .into_iter()
@@ -104,7 +104,7 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<AnyCalibration
                 height,
             };
             c.validate().map_err(invalid)?;
-            Camera::KannalaBrandt(c)
+            Camera::from(c)
         }
         ("ds", "none") => {
             let [xi, alpha, fx, fy, cx, cy] = intrinsics[..] else {
@@ -121,7 +121,7 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<AnyCalibration
                 height,
             };
             c.validate().map_err(invalid)?;
-            Camera::DoubleSphere(c)
+            Camera::from(c)
         }
         ("eucm", "none") => {
             let [alpha, beta, fx, fy, cx, cy] = intrinsics[..] else {
@@ -138,7 +138,7 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<AnyCalibration
                 height,
             };
             c.validate().map_err(invalid)?;
-            Camera::Eucm(c)
+            Camera::from(c)
         }
         ("omni" | "pinhole" | "ds" | "eucm", _) => {
             return Err(Problem::new(
@@ -153,7 +153,7 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<AnyCalibration
             ))
         }
     };
-    Ok(AnyCalibration {
+    Ok(Calibration {
         format: Format::Kalibr,
         camera,
         name: Some(name.to_string()),

@@ -1,11 +1,11 @@
 //! Calibration files as other tools write them, read into the camera model they describe:
 //! OpenCV `cv::omnidir` (YAML or XML, `cv::FileStorage`), Kalibr camchains, Basalt's JSON,
 //! OCamCalib's `calib_results.txt`, and our own TOML.
-//! The format is found from the content, not the name. The unified model (Mei, with
-//! radial-tangential distortion, ξ = 0 being a pinhole) is what the pipeline runs; Basalt's
-//! double sphere, EUCM, UCM and KB4 files and OCamCalib's polynomial model are read too, for
-//! `omniservo camera` ([`load_any`]), and refused by every command that simulates or servoes
-//! ([`load`]). A file that describes another model is refused naming it.
+//! The format is found from the content, not the name; the camera is whatever model the file
+//! describes (the unified model with radial-tangential distortion, ξ = 0 being a pinhole;
+//! Basalt's double sphere, EUCM, UCM and KB4; OCamCalib's polynomial model), and every
+//! command runs it. A file that describes a model this build does not know is refused
+//! naming it.
 //!
 //! What a file does not say stays ours, with a documented default: the mounting (identity
 //! image axes: u along the robot's right, v along its forward axis, optical axis up) and the
@@ -16,85 +16,26 @@ mod kalibr;
 mod ocamcalib;
 mod opencv;
 
-use omniservo::{
-    CameraModel, DoubleSphereCamera, EucmCamera, KannalaBrandtCamera, ScaramuzzaCamera,
-    UnifiedCamera,
-};
+pub use omniservo::Camera;
+use omniservo::UnifiedCamera;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
-/// A calibration file's camera, and what the file was.
+/// A calibration file's camera (of any model this build reads), and what the file was.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Calibration {
     pub format: Format,
-    pub camera: UnifiedCamera,
+    pub camera: Camera,
     /// The camera's name in a file of several (Kalibr's `cam0`, …).
     pub name: Option<String>,
 }
 
-/// A calibration file's camera of any model this build reads.
+/// What the unified-model readers (OpenCV, our TOML) give.
 #[derive(Debug, Clone, PartialEq)]
-pub struct AnyCalibration {
+pub(crate) struct UnifiedCalibration {
     pub format: Format,
-    pub camera: Camera,
+    pub camera: UnifiedCamera,
     pub name: Option<String>,
-}
-
-/// The models read.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Camera {
-    Unified(UnifiedCamera),
-    DoubleSphere(DoubleSphereCamera),
-    Eucm(EucmCamera),
-    KannalaBrandt(KannalaBrandtCamera),
-    Scaramuzza(Box<ScaramuzzaCamera>),
-}
-
-impl Camera {
-    /// The model's name as the files say it.
-    pub fn model(&self) -> &'static str {
-        match self {
-            Self::Unified(_) => "unified",
-            Self::DoubleSphere(_) => "ds",
-            Self::Eucm(_) => "eucm",
-            Self::KannalaBrandt(_) => "kb4",
-            Self::Scaramuzza(_) => "ocamcalib",
-        }
-    }
-
-    /// The model behind the common maps.
-    pub fn as_model(&self) -> &dyn CameraModel {
-        match self {
-            Self::Unified(c) => c,
-            Self::DoubleSphere(c) => c,
-            Self::Eucm(c) => c,
-            Self::KannalaBrandt(c) => c,
-            Self::Scaramuzza(c) => c.as_ref(),
-        }
-    }
-
-    /// The camera in its optical frame (x along u, y along v, z along the optical axis):
-    /// without the mount, which only the unified model carries.
-    pub fn optical(&self) -> Camera {
-        match self {
-            Self::Unified(c) => Self::Unified(UnifiedCamera {
-                axes: omniservo::camera::ImageAxes::default(),
-                ..*c
-            }),
-            other => other.clone(),
-        }
-    }
-
-    /// Image width and height, pixels.
-    pub fn size(&self) -> (u32, u32) {
-        match self {
-            Self::Unified(c) => (c.width, c.height),
-            Self::DoubleSphere(c) => (c.width, c.height),
-            Self::Eucm(c) => (c.width, c.height),
-            Self::KannalaBrandt(c) => (c.width, c.height),
-            Self::Scaramuzza(c) => (c.width, c.height),
-        }
-    }
 }
 
 /// The formats read.
@@ -146,33 +87,9 @@ impl Problem {
     }
 }
 
-/// Reads the unified-model calibration in `path`, for the commands that simulate or servo;
-/// `camera_name` picks one camera of a multi-camera file (Kalibr: `cam0` unless given).
+/// Reads the calibration in `path`, whatever its model; `camera_name` picks one camera of a
+/// multi-camera file (Kalibr: `cam0` unless given; Basalt: camera 0).
 pub fn load(path: &Path, camera_name: Option<&str>) -> Result<Calibration, CalibrationError> {
-    let any = load_any(path, camera_name)?;
-    match any.camera {
-        Camera::Unified(camera) => Ok(Calibration {
-            format: any.format,
-            camera,
-            name: any.name,
-        }),
-        other => Err(CalibrationError {
-            file: path.to_path_buf(),
-            key: "camera_type".into(),
-            what: format!(
-                "the '{}' model can be read and checked (`omniservo camera`) but not yet \
-                 simulated or servoed: this build's pipeline runs the unified model",
-                other.model()
-            ),
-        }),
-    }
-}
-
-/// Reads the calibration in `path` whatever its model (`omniservo camera`).
-pub fn load_any(
-    path: &Path,
-    camera_name: Option<&str>,
-) -> Result<AnyCalibration, CalibrationError> {
     let fail = |p: Problem| CalibrationError {
         file: path.to_path_buf(),
         key: p.key,
@@ -194,7 +111,7 @@ pub fn load_any(
         return named;
     }
     let c = parse(&text).map_err(fail)?;
-    Ok(AnyCalibration {
+    Ok(Calibration {
         format: c.format,
         camera: Camera::Unified(c.camera),
         name: c.name,
@@ -212,8 +129,8 @@ fn is_kalibr(text: &str) -> bool {
     !opencv && text.contains("camera_model") && text.contains("intrinsics")
 }
 
-/// [`load_any`] of an OpenCV or TOML file's text (the unified model).
-fn parse(text: &str) -> Result<Calibration, Problem> {
+/// [`load`] of an OpenCV or TOML file's text (the unified model).
+fn parse(text: &str) -> Result<UnifiedCalibration, Problem> {
     let head = text.trim_start();
     let calibration = if head.starts_with("<?xml") || head.starts_with("<opencv_storage") {
         opencv::from_xml(text)?
@@ -252,7 +169,7 @@ fn has_key(text: &str, key: &str) -> bool {
 fn named_calibration(
     text: &str,
     path: &Path,
-) -> Result<Option<Result<AnyCalibration, CalibrationError>>, Problem> {
+) -> Result<Option<Result<Calibration, CalibrationError>>, Problem> {
     let Ok(config) = omniservo_sim::Config::from_toml(text) else {
         return Ok(None);
     };
@@ -270,30 +187,26 @@ fn named_calibration(
             format!("'{}' names another calibration in turn", named.display()),
         ));
     }
-    let mut any = match load_any(&named, None) {
+    let mut any = match load(&named, None) {
         Ok(a) => a,
         Err(e) => return Ok(Some(Err(e))),
     };
-    match (&mut any.camera, config.sim.mount) {
-        (_, None) => {}
-        (Camera::Unified(c), Some(mount)) => c.axes = mount,
-        (other, Some(_)) => {
-            return Err(Problem::new(
-                "sim.mount",
-                format!("the '{}' model takes no mount in this build", other.model()),
-            ))
-        }
+    if let Some(mount) = config.sim.mount {
+        any.camera = any.camera.with_axes(mount);
     }
     Ok(Some(Ok(any)))
 }
 
 /// Our own TOML: a configuration's `[sim.camera_model]`, else its `[sim] camera` preset.
-fn from_toml(text: &str) -> Result<Calibration, Problem> {
+fn from_toml(text: &str) -> Result<UnifiedCalibration, Problem> {
     let config =
         omniservo_sim::Config::from_toml(text).map_err(|e| Problem::new("toml", e.to_string()))?;
-    Ok(Calibration {
+    Ok(UnifiedCalibration {
         format: Format::Toml,
-        camera: config.sim.camera(),
+        camera: config
+            .sim
+            .camera_model
+            .unwrap_or(config.sim.camera.camera()),
         name: None,
     })
 }

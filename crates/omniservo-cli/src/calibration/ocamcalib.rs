@@ -3,10 +3,10 @@
 //! length first), the centre as row and column (0-based, the C convention the file states),
 //! the affine parameters c d e, and the image size as height then width.
 
-use super::{AnyCalibration, Camera, Format, Problem};
+use super::{Calibration, Camera, Format, Problem};
 use omniservo::ScaramuzzaCamera;
 
-pub(super) fn from_text(text: &str) -> Result<AnyCalibration, Problem> {
+pub(super) fn from_text(text: &str) -> Result<Calibration, Problem> {
     let lines: Vec<Vec<&str>> = text
         .lines()
         .map(str::trim)
@@ -82,9 +82,9 @@ pub(super) fn from_text(text: &str) -> Result<AnyCalibration, Problem> {
         height,
     };
     camera.validate().map_err(|e| Problem::new("model", e))?;
-    Ok(AnyCalibration {
+    Ok(Calibration {
         format: Format::OcamCalib,
-        camera: Camera::Scaramuzza(Box::new(camera)),
+        camera: Camera::from(camera),
         name: None,
     })
 }

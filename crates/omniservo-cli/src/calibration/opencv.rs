@@ -3,7 +3,7 @@
 //! (`type_id="opencv-matrix"`). Keys `camera_matrix` or `K`, `distortion_coefficients` or
 //! `D` (k1 k2 p1 p2), `xi` (a scalar or a 1×1 matrix), `image_width`, `image_height`.
 
-use super::{dimension, unified, Calibration, Format, Problem};
+use super::{dimension, unified, Format, Problem, UnifiedCalibration as Calibration};
 use yaml_rust2::{Yaml, YamlLoader};
 
 /// The matrices and scalars of a file, whatever its syntax.

@@ -13,7 +13,7 @@ pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
     let paper_law = s.controller == LawKind::Paper;
     crate::outln!(
         "omniservo simulate — camera {}, {} points, noise {} px, dt {} s, tau {} s, estimator {}, tensor {}",
-        s.camera_model.map_or(s.camera.name(), |_| "custom"),
+        camera_name(s),
         s.points,
         s.noise_px,
         s.dt,
@@ -95,4 +95,17 @@ fn serde_name<T: serde::Serialize>(v: &T) -> String {
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))
         .unwrap_or_default()
+}
+
+/// The camera in a header: the calibration file's name and model, "custom", or the preset.
+fn camera_name(s: &omniservo_sim::SimParams) -> String {
+    match (&s.calibration, &s.calibrated, s.camera_model) {
+        (Some(file), Some(c), _) => format!(
+            "{} ({})",
+            file.file_name().unwrap_or_default().to_string_lossy(),
+            c.model()
+        ),
+        (_, _, Some(_)) => "custom".into(),
+        _ => s.camera.name().into(),
+    }
 }

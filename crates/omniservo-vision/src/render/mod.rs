@@ -14,14 +14,14 @@ use texture::Grays;
 
 use image::GrayImage;
 use nalgebra::{Point2, Point3, Vector3};
-use omniservo::{CameraModel, Pose2, UnifiedCamera};
+use omniservo::{Camera, CameraModel, Pose2};
 use rayon::prelude::*;
 
 /// A room to render and the camera that looks at it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RenderedScene {
     pub room: Room3,
-    pub camera: UnifiedCamera,
+    pub camera: Camera,
     /// Camera centre above the floor, metres.
     pub camera_height: f64,
 }
@@ -158,7 +158,7 @@ impl Renderer {
     pub fn render(&self, pose: &Pose2) -> GrayImage {
         let table = self.table();
         let caster = Caster::new(&self.scene.room, pose, self.centre(pose));
-        let (w, h) = (self.scene.camera.width, self.scene.camera.height);
+        let (w, h) = self.scene.camera.size();
         let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
         let coarse: Vec<Option<(f64, u64)>> = (0..=bh)
             .into_par_iter()
@@ -372,7 +372,8 @@ mod tests {
             Some(texture::shade(&hit))
         };
         let n = r.samples;
-        GrayImage::from_fn(r.scene.camera.width, r.scene.camera.height, |u, v| {
+        let (w, h) = r.scene.camera.size();
+        GrayImage::from_fn(w, h, |u, v| {
             let rays =
                 [(u, v), (u + 1, v), (u, v + 1), (u + 1, v + 1)].map(|(u, v)| table.ray(u, v));
             let quad = rays.map(|r| r.and_then(|r| look(&r)));
@@ -420,7 +421,7 @@ mod tests {
         }
         let mut r = Renderer::new(RenderedScene {
             room,
-            camera: CameraPreset::Hyper.camera(),
+            camera: CameraPreset::Hyper.camera().into(),
             camera_height: 1.0,
         });
         r.samples = 2;
@@ -435,7 +436,7 @@ mod tests {
         for preset in [CameraPreset::Hyper, CameraPreset::Para] {
             let mut r = Renderer::new(RenderedScene {
                 room: Room3::default(),
-                camera: preset.camera(),
+                camera: preset.camera().into(),
                 camera_height: 1.0,
             });
             for samples in [2, 3] {

@@ -1,12 +1,12 @@
 use nalgebra::{Point2, Vector3};
-use omniservo::{CameraModel, UnifiedCamera};
+use omniservo::{Camera, CameraModel};
 use rayon::prelude::*;
 
 /// The robot-frame unit rays through every pixel corner (u − ½, v − ½) of a camera, `None`
 /// outside the mirror: the inverse camera model evaluated once instead of per frame.
 #[derive(Debug, Clone)]
 pub struct RayTable {
-    pub camera: UnifiedCamera,
+    pub camera: Camera,
     /// x is NaN where unlit: 24 bytes a corner instead of an `Option`'s 32 (a frame reads
     /// the table, 19 MB at 1024×768, from memory).
     rays: Vec<[f64; 3]>,
@@ -23,9 +23,9 @@ pub struct RayTable {
 }
 
 impl RayTable {
-    pub fn new(model: &UnifiedCamera, samples: u32) -> Self {
-        let (w, h) = (model.width, model.height);
-        let projector = model.projector();
+    pub fn new(model: &Camera, samples: u32) -> Self {
+        let (w, h) = model.size();
+        let projector = &model.projector();
         let rays: Vec<[f64; 3]> = (0..=h)
             .into_par_iter()
             .flat_map_iter(|v| {
@@ -70,7 +70,7 @@ impl RayTable {
             })
             .collect();
         Self {
-            camera: *model,
+            camera: model.clone(),
             rays,
             dark,
             samples,
@@ -88,7 +88,7 @@ impl RayTable {
 
     /// The ray through corner (u − ½, v − ½).
     pub fn ray(&self, u: u32, v: u32) -> Option<Vector3<f64>> {
-        let r = self.rays[v as usize * (self.camera.width + 1) as usize + u as usize];
+        let r = self.rays[v as usize * (self.camera.size().0 + 1) as usize + u as usize];
         (!r[0].is_nan()).then(|| Vector3::from(r))
     }
 
@@ -105,6 +105,6 @@ impl RayTable {
 
     /// Whether pixel (u, v) is certainly unlit.
     pub fn dark(&self, u: u32, v: u32) -> bool {
-        self.dark[v as usize * self.camera.width as usize + u as usize]
+        self.dark[v as usize * self.camera.size().0 as usize + u as usize]
     }
 }

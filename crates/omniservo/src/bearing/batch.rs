@@ -71,30 +71,51 @@ impl CentreSensitivity {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::CameraPreset;
+    use crate::camera::{Camera, CameraPreset, DoubleSphereCamera, ImageAxes, Mounted};
+
+    /// A fisheye on a turned mount: the scalar path of a model without lanes.
+    fn fisheye() -> Camera {
+        Camera::DoubleSphere(Mounted {
+            camera: DoubleSphereCamera {
+                fx: 160.0,
+                fy: 158.0,
+                cx: 510.0,
+                cy: 384.0,
+                xi: -0.2,
+                alpha: 0.6,
+                width: 1024,
+                height: 768,
+            },
+            axes: ImageAxes {
+                rotation: 0.3,
+                mirrored: false,
+            },
+        })
+    }
 
     /// Pixels across the whole image, on the mirror and off it.
     #[test]
     fn bearings_of_pixels_are_the_scalar_bearings() {
-        let camera = CameraPreset::Hyper.camera();
-        let pixels: Vec<Option<Point2<f64>>> = (0..400)
-            .map(|k| {
-                let (i, j) = (f64::from(k % 20), f64::from(k / 20));
-                (k % 13 != 0).then(|| Point2::new(i * 53.1 + 2.0, j * 40.3 + 1.5))
-            })
-            .collect();
-        let mut out = Vec::new();
-        Bearing::from_pixels(&camera.projector(), &pixels, &mut out);
-        let mut seen = 0;
-        for (px, got) in pixels.iter().zip(&out) {
-            let want = px.and_then(|px| Bearing::from_pixel(&camera, &px));
-            assert_eq!(got.is_some(), want.is_some(), "{px:?}");
-            if let (Some(a), Some(b)) = (got, want) {
-                assert!((a.retina() - b.retina()).norm() < 1e-12, "{px:?}");
-                seen += 1;
+        for camera in [CameraPreset::Hyper.camera().into(), fisheye()] {
+            let pixels: Vec<Option<Point2<f64>>> = (0..400)
+                .map(|k| {
+                    let (i, j) = (f64::from(k % 20), f64::from(k / 20));
+                    (k % 13 != 0).then(|| Point2::new(i * 53.1 + 2.0, j * 40.3 + 1.5))
+                })
+                .collect();
+            let mut out = Vec::new();
+            Bearing::from_pixels(&camera.projector(), &pixels, &mut out);
+            let mut seen = 0;
+            for (px, got) in pixels.iter().zip(&out) {
+                let want = px.and_then(|px| Bearing::from_pixel(&camera, &px));
+                assert_eq!(got.is_some(), want.is_some(), "{px:?}");
+                if let (Some(a), Some(b)) = (got, want) {
+                    assert!((a.retina() - b.retina()).norm() < 1e-12, "{px:?}");
+                    seen += 1;
+                }
             }
+            assert!(seen > 100, "{}: {seen} pixels seen", camera.model());
         }
-        assert!(seen > 100, "{seen} pixels on the mirror");
     }
 
     /// The batch's differences against the closed form, for the batch path (no distortion)
@@ -106,7 +127,13 @@ mod tests {
         let mut turned = CameraPreset::Para.camera();
         turned.axes.rotation = 0.4;
         turned.axes.mirrored = true;
-        for camera in [CameraPreset::Hyper.camera(), distorted, turned] {
+        let cameras: [Camera; 4] = [
+            CameraPreset::Hyper.camera().into(),
+            distorted.into(),
+            turned.into(),
+            fisheye(),
+        ];
+        for camera in cameras {
             let pixels: Vec<Option<Point2<f64>>> = (0..400)
                 .map(|k| {
                     let (i, j) = (f64::from(k % 20), f64::from(k / 20));

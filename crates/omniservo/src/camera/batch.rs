@@ -9,7 +9,7 @@
 //! it (the radius falls monotonically with the elevation over the model's domain). A camera
 //! with distortion or a rotated mount takes the scalar maps.
 
-use super::unified::Projector;
+use super::unified::UnifiedProjector;
 use super::CameraModel;
 use nalgebra::{Point2, Vector2, Vector3};
 use wide::f64x4;
@@ -23,7 +23,7 @@ fn is_set(bits: u32, lane: usize) -> bool {
     bits & (1 << lane) != 0
 }
 
-impl Projector {
+impl UnifiedProjector {
     /// Whether the batch maps apply: no distortion, no rotation, a band above the domain.
     fn batchable(&self) -> bool {
         !self.distorted && self.camera.axes.rotation == 0.0 && self.sin_band.1 > self.domain

@@ -9,6 +9,7 @@ use nalgebra::{Matrix2x3, Point2, Unit, Vector3};
 /// axis), which is the robot frame of a camera mounted as our default (optical axis up,
 /// image u along the robot's right).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct DoubleSphereCamera {
     /// Focal lengths, pixels.
     pub fx: f64,

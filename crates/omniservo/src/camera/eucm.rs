@@ -8,6 +8,7 @@ use nalgebra::{Matrix2x3, Point2, Unit, Vector3};
 /// An EUCM camera, in its optical frame (x along u, y along v, z along the optical axis),
 /// the robot frame of a camera mounted as our default.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct EucmCamera {
     /// Focal lengths, pixels.
     pub fx: f64,

@@ -4,20 +4,24 @@
 //! the robot frame (x right, y forward, z up); a model owns any mirroring or rotation between
 //! its image axes and the robot axes, so nothing downstream knows about it.
 
+mod any;
 mod batch;
 mod double_sphere;
 mod eucm;
 mod kannala_brandt;
+mod mount;
 mod preset;
 mod scaramuzza;
 mod unified;
 
+pub use any::{Camera, Projector};
 pub use double_sphere::DoubleSphereCamera;
 pub use eucm::EucmCamera;
 pub use kannala_brandt::KannalaBrandtCamera;
+pub use mount::Mounted;
 pub use preset::CameraPreset;
 pub use scaramuzza::ScaramuzzaCamera;
-pub use unified::{Distortion, ImageAxes, Projector, UnifiedCamera};
+pub use unified::{Distortion, ImageAxes, UnifiedCamera, UnifiedProjector};
 
 use nalgebra::{Matrix2x3, Matrix3, Matrix3x2, Point2, Unit, Vector3};
 

@@ -13,6 +13,7 @@ use nalgebra::{Matrix2x3, Matrix3, Point2, Unit, Vector3};
 
 /// An OCamCalib camera, in our optical frame.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ScaramuzzaCamera {
     /// `f(r) = pol[0] + pol[1] r + pol[2] r² + …` (OCamCalib's `ss`), `pol[0] < 0`.
     pub pol: Vec<f64>,

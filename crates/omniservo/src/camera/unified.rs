@@ -23,7 +23,7 @@ impl ImageAxes {
         }
     }
 
-    fn to_sensor(self, robot_xy: Vector2<f64>) -> Vector2<f64> {
+    pub(crate) fn to_sensor(self, robot_xy: Vector2<f64>) -> Vector2<f64> {
         let s = Self::rotate(-self.rotation, robot_xy);
         if self.mirrored {
             Vector2::new(-s.x, s.y)
@@ -33,7 +33,7 @@ impl ImageAxes {
     }
 
     /// [`ImageAxes::to_sensor`] as a matrix (it is linear).
-    fn sensor_matrix(self) -> Matrix2<f64> {
+    pub(crate) fn sensor_matrix(self) -> Matrix2<f64> {
         let r = Rotation2::new(-self.rotation).into_inner();
         if self.mirrored {
             Matrix2::new(-1.0, 0.0, 0.0, 1.0) * r
@@ -42,7 +42,7 @@ impl ImageAxes {
         }
     }
 
-    fn to_robot(self, sensor_xy: Vector2<f64>) -> Vector2<f64> {
+    pub(crate) fn to_robot(self, sensor_xy: Vector2<f64>) -> Vector2<f64> {
         let s = if self.mirrored {
             Vector2::new(-sensor_xy.x, sensor_xy.y)
         } else {
@@ -159,8 +159,8 @@ impl UnifiedCamera {
         p.z.atan2(p.x.hypot(p.y))
     }
 
-    /// The camera ready to map many points (see [`Projector`]).
-    pub fn projector(&self) -> Projector {
+    /// The camera ready to map many points (see [`UnifiedProjector`]).
+    pub fn projector(&self) -> UnifiedProjector {
         let sine = |e: f64| e.clamp(-FRAC_PI_2, FRAC_PI_2).sin();
         let lower = if self.min_elevation <= -FRAC_PI_2 {
             f64::NEG_INFINITY
@@ -177,7 +177,7 @@ impl UnifiedCamera {
         } else {
             1.0 / self.xi
         };
-        Projector {
+        UnifiedProjector {
             camera: *self,
             sin_band: (lower, upper),
             domain: -w,
@@ -254,7 +254,7 @@ impl CameraModel for UnifiedCamera {
 /// (monotonic over [−π/2, π/2]), so that mapping a point needs no trigonometry: build it
 /// once to map many points.
 #[derive(Debug, Clone, Copy)]
-pub struct Projector {
+pub struct UnifiedProjector {
     pub(super) camera: UnifiedCamera,
     /// sin of the lowest and highest elevation (±∞ past the poles).
     pub(super) sin_band: (f64, f64),
@@ -264,14 +264,14 @@ pub struct Projector {
     pub(super) distorted: bool,
 }
 
-impl Projector {
+impl UnifiedProjector {
     /// Whether a unit ray is in the model's domain and the mirror's band.
     fn sees(&self, unit_z: f64) -> bool {
         unit_z > self.domain && unit_z >= self.sin_band.0 && unit_z <= self.sin_band.1
     }
 }
 
-impl CameraModel for Projector {
+impl CameraModel for UnifiedProjector {
     fn project(&self, p: &Vector3<f64>) -> Option<Point2<f64>> {
         let c = &self.camera;
         let n = p.norm();
