@@ -109,7 +109,9 @@ const MAX_APPROACHES: usize = 3;
 /// When the first frame fits no geometry (too short a baseline, or the pre-motion ran along
 /// the line to the target, where the three centres are collinear and the decomposition
 /// has a double root), the law drives on along an arc — v m/s, ω rad/s — for at most
-/// this far (m), retrying every frame.
+/// this far (m) from the start and this far along the arc (a circle of v/ω = 0.67 m never
+/// gets 1.5 m farther: bounded by the displacement alone, a robot that sees nothing circled
+/// until the time ran out), retrying every frame.
 const EXTRA_PREMOTION: (f64, f64, f64) = (0.1, 0.15, 1.5);
 
 /// The law starts only once the robot has driven straight this far (m), at this speed
@@ -163,6 +165,8 @@ pub struct RobustLaw {
     /// Where the robot went (initial camera's frame, metres) while the localizer could not
     /// start: the straight pre-motion, then the arc.
     odometry: Pose2,
+    /// Metres driven along the arc of [`EXTRA_PREMOTION`] so far.
+    arc_m: f64,
     /// The last control period seen before the localizer started, seconds.
     period_s: f64,
     /// The command the robot was last sent (through its limits), if the caller says.
@@ -184,6 +188,7 @@ impl RobustLaw {
             heading_frames: 0,
             plan: None,
             odometry: Pose2::ORIGIN,
+            arc_m: 0.0,
             period_s: 0.0,
             applied: None,
             motion: MotionCheck::default(),
@@ -304,6 +309,7 @@ impl Controller for RobustLaw {
         self.motion = MotionCheck::default();
         self.relocalizations = 0;
         self.odometry = Pose2::new(0.0, self.params.premotion_m, 0.0);
+        self.arc_m = 0.0;
         self.localizer = if self.params.premotion_m >= MIN_BASELINE.1 {
             Localizer::begin(self.params.localizer, initial, self.odometry).ok()
         } else {
@@ -392,6 +398,7 @@ impl RobustLaw {
         let localizer = self.localizer.take().ok_or(ControlError::NotStarted)?;
         self.relocalizations += 1;
         self.odometry = localizer.odometry_m();
+        self.arc_m = 0.0;
         self.motion.reset();
         self.plan = None;
         self.mode = Mode::Align;
@@ -419,7 +426,10 @@ impl RobustLaw {
             self.period_s = dt;
         }
         let driven = self.odometry.distance_to_origin();
-        let extra = driven - self.params.premotion_m.max(MIN_BASELINE.1);
+        if driven >= MIN_BASELINE.1 {
+            self.arc_m += sent.v.abs() * dt;
+        }
+        let extra = (driven - self.params.premotion_m.max(MIN_BASELINE.1)).max(self.arc_m);
         let started = if driven < MIN_BASELINE.1 {
             Err(String::new())
         } else {
@@ -488,6 +498,37 @@ mod tests {
         assert!(
             at < MIN_BASELINE.1 && at >= MIN_BASELINE.1 - 2.0 * step - 1e-9,
             "{at}"
+        );
+    }
+
+    /// A robot that sees nothing drives its straight start and then the arc, and stops
+    /// with a reason once the arc is as long as allowed: the arc's circle never takes it
+    /// 1.5 m farther from the start, so its displacement alone never stopped it.
+    #[test]
+    fn a_blind_robot_stops_after_the_longest_arc() {
+        let mut law = RobustLaw::new(RobustLawParams {
+            premotion_m: 0.1,
+            ..RobustLawParams::default()
+        });
+        let blind = Observation {
+            tensor: Err("not estimated"),
+            raw: None,
+            triplets: &[],
+            sensitivities: &[],
+        };
+        law.begin(&blind).unwrap();
+        let dt = 0.05;
+        let stopped =
+            (0..4000).find_map(|k| law.update(k as f64 * dt, &blind).err().map(|e| (k, e)));
+        let (k, e) = stopped.expect("a blind robot never stopped");
+        assert!(matches!(e, ControlError::Localize(_)), "{e}");
+        // 0.9 m straight at 0.2 m/s, then 1.5 m of arc at 0.1 m/s.
+        let t = k as f64 * dt;
+        let expected =
+            (MIN_BASELINE.1 - 0.1) / MIN_BASELINE.0 + EXTRA_PREMOTION.2 / EXTRA_PREMOTION.0;
+        assert!(
+            (t - expected).abs() < 0.5,
+            "stopped at {t} s, expected {expected} s"
         );
     }
 }
