@@ -196,6 +196,25 @@ fn the_loop_runs_through_every_model_the_tools_write() {
         assert!(r["position_error_m"].as_f64().unwrap() < 0.01, "{r}");
         assert!(r["heading_error_deg"].as_f64().unwrap() < 0.2, "{r}");
     }
+    // Its output folder reads back into the report (the camera read is in the summary).
+    let out = tmp("t265-run");
+    ok(&bin()
+        .args([
+            "simulate",
+            "--start",
+            "5,-5,45",
+            "--law",
+            "robust",
+            "--calibration",
+        ])
+        .arg(&t265)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap());
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("kannala_brandt"), "{summary}");
+    assert!(out.join("report.html").is_file());
     let euroc = c.join("basalt/euroc_ds_calib.json");
     let mut args = cal(&euroc).to_vec();
     args.extend(["--start", "0,-8,0"].map(Into::into));

@@ -27,10 +27,20 @@ pub fn write_report(dir: &Path) -> Result<PathBuf, ReportError> {
         path: summary_path.clone(),
         reason: e.to_string(),
     })?;
-    let summary: Summary = serde_json::from_str(&text).map_err(|e| ReportError::BadSummary {
+    let bad = |e: serde_json::Error| ReportError::BadSummary {
         path: summary_path.clone(),
         reason: e.to_string(),
-    })?;
+    };
+    let mut value: serde_json::Value = serde_json::from_str(&text).map_err(bad)?;
+    // The camera read from a calibration file is written for the reader, never read back
+    // (the file's name is): a configuration does not take it.
+    if let Some(sim) = value
+        .pointer_mut("/config/sim")
+        .and_then(|s| s.as_object_mut())
+    {
+        sim.remove("calibrated");
+    }
+    let summary: Summary = serde_json::from_value(value).map_err(bad)?;
     let figures = read_figures(&dir.join(FIGURES))?;
     let html = render(&summary, &figures);
     let out = dir.join("report.html");
