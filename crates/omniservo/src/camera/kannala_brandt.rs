@@ -69,7 +69,26 @@ impl KannalaBrandtCamera {
     }
 
     fn valid_angle(&self, theta: f64) -> bool {
-        theta >= 0.0 && theta < self.max_angle()
+        theta >= 0.0 && theta < self.cached_max_angle()
+    }
+
+    /// [`Self::max_angle`], remembered per thread for the last coefficients asked: it takes
+    /// ~130 polynomial evaluations, and every projection and unprojection asks it (the
+    /// struct's fields are public, so it cannot keep it itself).
+    fn cached_max_angle(&self) -> f64 {
+        thread_local! {
+            static LAST: std::cell::Cell<([u64; 4], f64)> =
+                const { std::cell::Cell::new(([u64::MAX; 4], f64::NAN)) };
+        }
+        let key = self.k.map(f64::to_bits);
+        LAST.with(|last| match last.get() {
+            (k, angle) if k == key => angle,
+            _ => {
+                let angle = self.max_angle();
+                last.set((key, angle));
+                angle
+            }
+        })
     }
 
     fn in_image(&self, px: &Point2<f64>) -> bool {

@@ -88,6 +88,31 @@ impl ScaramuzzaCamera {
         lo
     }
 
+    /// [`Self::max_radius`], remembered per thread for the last polynomial and image asked:
+    /// it takes ~320 polynomial evaluations, and every projection and unprojection asks it
+    /// (the struct's fields are public, so it cannot keep it itself).
+    fn cached_max_radius(&self) -> f64 {
+        type Last = (Vec<u64>, (u32, u32), f64);
+        thread_local! {
+            static LAST: std::cell::RefCell<Last> =
+                const { std::cell::RefCell::new((Vec::new(), (0, 0), f64::NAN)) };
+        }
+        LAST.with(|last| {
+            let mut last = last.borrow_mut();
+            let same = last.1 == (self.width, self.height)
+                && last.0.len() == self.pol.len()
+                && last.0.iter().zip(&self.pol).all(|(a, b)| *a == b.to_bits());
+            if !same {
+                *last = (
+                    self.pol.iter().map(|x| x.to_bits()).collect(),
+                    (self.width, self.height),
+                    self.max_radius(),
+                );
+            }
+            last.2
+        })
+    }
+
     fn in_image(&self, px: &Point2<f64>) -> bool {
         super::in_image((self.width, self.height), px)
     }
@@ -100,7 +125,7 @@ impl ScaramuzzaCamera {
     /// The sensor radius of the ray (X, Y, Z) (OCamCalib's frame, n = |(X, Y)| > 0): the root
     /// of g(r) = Z r − n f(r) in (0, max_radius), by Newton's method kept inside a bracket.
     fn radius_of(&self, n: f64, z: f64) -> Option<f64> {
-        let r_max = self.max_radius();
+        let r_max = self.cached_max_radius();
         let g = |r: f64| z * r - n * horner(&self.pol, r);
         let (mut lo, mut hi) = (0.0, r_max);
         // g(0) = −n f(0) > 0; beyond the one-to-one range the ray is not seen.
@@ -164,7 +189,7 @@ impl CameraModel for ScaramuzzaCamera {
         let xp = inv * (row - self.d * col);
         let yp = inv * (-self.e * row + self.c * col);
         let r = xp.hypot(yp);
-        if !(r.is_finite() && r < self.max_radius()) {
+        if !(r.is_finite() && r < self.cached_max_radius()) {
             return None;
         }
         let ray = Vector3::new(yp, xp, -horner(&self.pol, r));
