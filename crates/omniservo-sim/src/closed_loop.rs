@@ -337,6 +337,9 @@ pub fn run_keeping(config: &Config, start: Pose2, keep: Keep) -> RunResult {
     let mut pose = premotion(&servo, config.sim.dt, start, &mut samples);
     let mut image = world.image_record();
     let failure = control(&mut world, &mut servo, &mut pose, &mut samples, &mut image).err();
+    // The features found during the run have initial and target pixels too.
+    let found = world.image_record();
+    (image.initial, image.target) = (found.initial, found.target);
     let mut result = score(config, start, pose, samples, failure);
     result.phi1_estimated = servo.estimated_phi1();
     if keep == Keep::Everything {

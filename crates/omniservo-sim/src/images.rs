@@ -67,7 +67,8 @@ pub struct ImageSource {
     /// Whether the robot fits the centre: each correspondence then comes with its
     /// bearings' sensitivities to it.
     centre: bool,
-    /// Pixels of the matched features in the initial and target images (ids in order).
+    /// Pixels of the matched features in the initial and target images (ids in order; the
+    /// features found again during the run after the first match's).
     pub initial: Vec<Point2<f64>>,
     pub target: Vec<Point2<f64>>,
 }
@@ -123,6 +124,9 @@ impl ImageSource {
     pub fn observe(&mut self, pose: &Pose2) -> Result<Observed, String> {
         let image = self.appearance.apply(self.renderer.render(pose));
         let found = self.frontend.push(&image).map_err(|e| e.to_string())?;
+        if self.frontend.matched() != self.initial.len() {
+            (self.initial, self.target) = self.frontend.matched_pixels();
+        }
         let mut pixels = vec![None; self.initial.len()];
         let mut sensitivities = Vec::new();
         let triplets = found

@@ -101,3 +101,71 @@ fn the_two_view_check_recovers_the_turn_between_the_images() {
         "{wrong_kept} of {n_wrong} wrong ones kept"
     );
 }
+
+/// Driven from the farthest Table 1 start to the target by way of a detour (4 m to the right,
+/// turned 60°), the first match's features leave the view or hide on the way; the front end
+/// finds new ones in the current images, matched to the target and initial images, so that
+/// at least 20 remain at the end — and the new ones are right: their initial, current and
+/// target pixels are one scene point, by the renderer's exact motion.
+#[test]
+fn features_lost_on_the_way_are_found_again() {
+    let r = renderer();
+    let cam = r.scene.camera.clone();
+    let start = Pose2::from_degrees(1.0, -14.0, -6.0);
+    let target = r.render(&Pose2::ORIGIN);
+    let initial = r.render(&start);
+    let frames = 200;
+    let detour = Pose2::from_degrees(5.0, -7.0, 60.0);
+    let between = |a: &Pose2, b: &Pose2, s: f64| {
+        Pose2::new(
+            a.x + s * (b.x - a.x),
+            a.y + s * (b.y - a.y),
+            a.phi + s * (b.phi - a.phi),
+        )
+    };
+    let pose = |k: usize| {
+        let s = 2.0 * k as f64 / frames as f64;
+        if s <= 1.0 {
+            between(&start, &detour, s)
+        } else {
+            between(&detour, &Pose2::ORIGIN, s - 1.0)
+        }
+    };
+    let run = |params: FrontendParams| {
+        let mut f = Frontend::new(&target, &initial, &cam, params).unwrap();
+        let first = f.matched();
+        let mut last = Vec::new();
+        for k in 1..=frames {
+            last = f.push(&r.render(&pose(k))).unwrap();
+        }
+        (first, last)
+    };
+    let without = FrontendParams {
+        redetect_every: 0,
+        ..FrontendParams::default()
+    };
+    let (first, kept) = run(without);
+    let (_, found) = run(FrontendParams::default());
+    eprintln!(
+        "{first} matched at the start; at the end {} without the search, {} with it",
+        kept.len(),
+        found.len()
+    );
+    assert!(found.len() >= 20, "{} at the end", found.len());
+    let new: Vec<_> = found.iter().filter(|c| c.id >= first).collect();
+    let end = pose(frames);
+    let right = new
+        .iter()
+        .filter(|c| {
+            let to_target = |from: &Pose2, p| r.motion(from, &Pose2::ORIGIN, p);
+            let near = |p: Option<Point2<f64>>| p.is_some_and(|p| (p - c.target).norm() < 2.0);
+            near(to_target(&start, &c.initial)) && near(to_target(&end, &c.current))
+        })
+        .count();
+    assert!(new.len() >= 15, "{} new features at the end", new.len());
+    assert!(
+        right * 10 >= new.len() * 9,
+        "{right} of {} new features are one scene point in the three images",
+        new.len()
+    );
+}

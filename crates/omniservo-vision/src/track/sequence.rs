@@ -89,6 +89,22 @@ impl SequenceTracker {
         Self::start(key, &points, params)
     }
 
+    /// Adds features found in the frame last pushed (`frame`, its pyramid with at least the
+    /// tracker's levels): that frame becomes the keyframe, the features tracked so far keep
+    /// their places. The new ones take the next indices.
+    pub fn add(&mut self, frame: &Pyramid, points: &[Point2<f64>]) {
+        let mut key = frame.clone();
+        key.levels.truncate(self.params.levels.max(1));
+        self.key = key;
+        self.current.extend(points.iter().map(|p| Some(*p)));
+        let n = self.current.len();
+        self.warps = vec![Matrix2::identity(); n];
+        self.motion
+            .resize(n, (Vector2::zeros(), Matrix2::identity()));
+        self.since_key = 0;
+        self.prepare_key();
+    }
+
     /// Tracks every live feature into the next frame; returns the new positions.
     pub fn push(&mut self, frame: &GrayImage) -> &[Option<Point2<f64>>] {
         let next = Pyramid::new(frame, self.params.levels);

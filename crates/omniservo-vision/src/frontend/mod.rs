@@ -1,11 +1,15 @@
 //! The image front end of the loop: the target and initial images matched once (descriptors,
 //! ratio test, planar two-view geometry), the matched features tracked into every current
 //! image, and each target position refined by tracking once the current view is close
-//! enough to the target for it. Its output is what the estimator needs: per feature, the
-//! pixel in the initial, current and target images.
+//! enough to the target for it. As features are lost, new corners of the current image are
+//! matched against the target and initial images (`redetect.rs`). Its output is what the
+//! estimator needs: per feature, the pixel in the initial, current and target images.
+
+mod redetect;
 
 use crate::features::{
-    describe, match_features, planar_motion, refine_matches, DescriptorParams, MatchParams,
+    describe, match_features, planar_motion, refine_matches, Descriptor, DescriptorParams,
+    MatchParams,
 };
 use crate::track::{
     shi_tomasi, track_guided, CornerParams, Guess, Image32, LkParams, Pyramid, SequenceTracker,
@@ -36,6 +40,10 @@ pub struct FrontendParams {
     pub refine_gate: f64,
     /// Try refining target positions every this many frames.
     pub refine_every: usize,
+    /// Look for new features every this many frames while fewer than `redetect_below` are
+    /// tracked (0: never).
+    pub redetect_every: usize,
+    pub redetect_below: usize,
 }
 
 impl Default for FrontendParams {
@@ -54,6 +62,8 @@ impl Default for FrontendParams {
             refine_radius: 4.0,
             refine_gate: 3.0,
             refine_every: 5,
+            redetect_every: 10,
+            redetect_below: 40,
         }
     }
 }
@@ -115,9 +125,17 @@ pub struct Frontend {
     params: FrontendParams,
     camera: Camera,
     target: Pyramid,
+    /// The initial image's pyramid, for sharpening new features' initial pixels.
+    initial: Pyramid,
     features: Vec<Feature>,
     tracker: SequenceTracker,
     frames: usize,
+    /// The target and initial images' corners, described once: what new features of the
+    /// current image are matched against.
+    target_descriptors: Vec<Descriptor>,
+    initial_descriptors: Vec<Descriptor>,
+    /// Where a tracking window lies inside the image's valid region.
+    valid: Mask,
 }
 
 impl Frontend {
@@ -142,9 +160,9 @@ impl Frontend {
         let levels = params.lk.levels.max(4);
         let (pt, pi) = (Pyramid::new(target, levels), Pyramid::new(initial, levels));
         let centre = camera.principal_point();
-        let valid = window_inside(camera, params.lk.half_window as f64 + 4.0);
+        let valid = Mask::inside(camera, params.lk.half_window as f64 + 4.0);
         let describe_all = |p: &Pyramid| {
-            let corners = shi_tomasi(&p.levels[0], &params.corners, &valid);
+            let corners = shi_tomasi(&p.levels[0], &params.corners, |x, y| valid.get(x, y));
             describe(p, centre, &corners, &params.descriptor)
         };
         let (dt, di) = (describe_all(&pt), describe_all(&pi));
@@ -179,19 +197,24 @@ impl Frontend {
             return Err(FrontendError::TooFewMatches(features.len()));
         }
         let start: Vec<Point2<f64>> = features.iter().map(|f| f.initial).collect();
-        let mut pyramid_target = pt;
+        let (mut pyramid_target, mut pyramid_initial) = (pt, pi);
         pyramid_target.levels.truncate(params.lk.levels.max(1));
+        pyramid_initial.levels.truncate(params.lk.levels.max(1));
         Ok(Self {
             tracker: SequenceTracker::new(initial, &start, params.lk),
             camera: camera.clone(),
             target: pyramid_target,
+            initial: pyramid_initial,
             features,
             params,
             frames: 0,
+            target_descriptors: dt,
+            initial_descriptors: di,
+            valid,
         })
     }
 
-    /// Features matched at the start.
+    /// Features matched so far: at the start, and found again since.
     pub fn matched(&self) -> usize {
         self.features.len()
     }
@@ -200,6 +223,11 @@ impl Frontend {
     /// positions as matched, before any refinement).
     pub fn matched_pixels(&self) -> (Vec<Point2<f64>>, Vec<Point2<f64>>) {
         self.features.iter().map(|f| (f.initial, f.target)).unzip()
+    }
+
+    /// Features tracked into the latest image.
+    pub fn live(&self) -> usize {
+        self.tracker.current.iter().flatten().count()
     }
 
     /// Target positions refined by tracking so far.
@@ -221,6 +249,13 @@ impl Frontend {
         self.frames += 1;
         if self.frames.is_multiple_of(self.params.refine_every.max(1)) {
             self.refine_targets(current);
+        }
+        let every = self.params.redetect_every;
+        if every > 0
+            && self.frames.is_multiple_of(every)
+            && self.live() < self.params.redetect_below
+        {
+            self.redetect(current);
         }
         Ok(self.correspondences())
     }
@@ -345,6 +380,52 @@ fn match_brightness(image: &GrayImage, reference: &Image32) -> Option<GrayImage>
         p.0[0] = (gain * f64::from(p.0[0])).round().clamp(0.0, 255.0) as u8;
     }
     Some(out)
+}
+
+/// [`window_inside`] of every pixel, computed once: a corner search asks it of every pixel,
+/// and a model that unprojects by iteration (Kannala–Brandt, OCamCalib) made that a frame's
+/// worth of work.
+#[derive(Debug, Clone)]
+struct Mask {
+    width: usize,
+    bits: Vec<bool>,
+}
+
+impl Mask {
+    fn inside(camera: &Camera, half: f64) -> Self {
+        let (w, h) = camera.size();
+        let inside = window_inside(camera, half);
+        let bits = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| inside(f64::from(x), f64::from(y)))
+            .collect();
+        Self {
+            width: w as usize,
+            bits,
+        }
+    }
+
+    /// Whether pixel (x, y) (whole pixels) is set; false off the image.
+    fn get(&self, x: f64, y: f64) -> bool {
+        let (x, y) = (x as usize, y as usize);
+        x < self.width && self.bits.get(y * self.width + x).copied().unwrap_or(false)
+    }
+
+    /// Clears the disc of radius `r` about `at`.
+    fn clear_disc(&mut self, at: Point2<f64>, r: f64) {
+        let (x0, y0) = ((at.x - r).floor().max(0.0), (at.y - r).floor().max(0.0));
+        let height = self.bits.len() / self.width.max(1);
+        for y in (y0 as usize)..=((at.y + r).ceil().max(0.0) as usize).min(height.saturating_sub(1))
+        {
+            for x in (x0 as usize)
+                ..=((at.x + r).ceil().max(0.0) as usize).min(self.width.saturating_sub(1))
+            {
+                if (x as f64 - at.x).hypot(y as f64 - at.y) <= r {
+                    self.bits[y * self.width + x] = false;
+                }
+            }
+        }
+    }
 }
 
 /// Pixels whose tracking window lies inside the mirror (corners and centre unproject).
