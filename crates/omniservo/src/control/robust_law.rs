@@ -466,21 +466,29 @@ impl RobustLaw {
 mod tests {
     use super::*;
 
-    /// Through the straight start the law asks for no tensor until the last two periods
-    /// before the baseline is driven, and from then on until the localizer starts.
-    #[test]
-    fn the_tensor_is_wanted_only_once_the_baseline_is_near() {
+    /// A frame without a tensor or bearings.
+    const BLIND: Observation<'static> = Observation {
+        tensor: Err("not estimated"),
+        raw: None,
+        triplets: &[],
+        sensitivities: &[],
+    };
+
+    /// The law begun blind after a 10 cm pre-motion.
+    fn blind_start() -> RobustLaw {
         let mut law = RobustLaw::new(RobustLawParams {
             premotion_m: 0.1,
             ..RobustLawParams::default()
         });
-        let blind = Observation {
-            tensor: Err("not estimated"),
-            raw: None,
-            triplets: &[],
-            sensitivities: &[],
-        };
-        law.begin(&blind).unwrap();
+        law.begin(&BLIND).unwrap();
+        law
+    }
+
+    /// Through the straight start the law asks for no tensor until the last two periods
+    /// before the baseline is driven, and from then on until the localizer starts.
+    #[test]
+    fn the_tensor_is_wanted_only_once_the_baseline_is_near() {
+        let mut law = blind_start();
         let dt = 0.05;
         let mut wanted_at = None;
         for k in 0..200 {
@@ -491,7 +499,7 @@ mod tests {
                 assert!(law.wants_tensor(), "not wanted after the baseline");
                 break;
             }
-            law.update(k as f64 * dt, &blind).unwrap();
+            law.update(k as f64 * dt, &BLIND).unwrap();
         }
         let at = wanted_at.expect("never wanted");
         let step = MIN_BASELINE.0 * dt;
@@ -506,20 +514,10 @@ mod tests {
     /// 1.5 m farther from the start, so its displacement alone never stopped it.
     #[test]
     fn a_blind_robot_stops_after_the_longest_arc() {
-        let mut law = RobustLaw::new(RobustLawParams {
-            premotion_m: 0.1,
-            ..RobustLawParams::default()
-        });
-        let blind = Observation {
-            tensor: Err("not estimated"),
-            raw: None,
-            triplets: &[],
-            sensitivities: &[],
-        };
-        law.begin(&blind).unwrap();
+        let mut law = blind_start();
         let dt = 0.05;
         let stopped =
-            (0..4000).find_map(|k| law.update(k as f64 * dt, &blind).err().map(|e| (k, e)));
+            (0..4000).find_map(|k| law.update(k as f64 * dt, &BLIND).err().map(|e| (k, e)));
         let (k, e) = stopped.expect("a blind robot never stopped");
         assert!(matches!(e, ControlError::Localize(_)), "{e}");
         // 0.9 m straight at 0.2 m/s, then 1.5 m of arc at 0.1 m/s.
