@@ -185,6 +185,7 @@ fn run_result(r: &Replay) -> RunResult {
         },
         failure: last.and_then(|s| s.reason.clone()).filter(|_| !done),
         phi1_estimated: None,
+        centre_offset_px: None,
         samples,
         image: ImageRecord::default(),
     }

@@ -173,6 +173,24 @@ fn a_camera_centre_ten_pixels_off_is_fitted() {
             assert!(e <= 0.01 && h <= 0.2, "centre off by {centre} px: {r}");
         }
     }
+    // The fitted offset is a run's own figure: it undoes the error to within a pixel.
+    for (error, du, dv) in [("10,0", 10.0, 0.0), ("0,-10", 0.0, -10.0)] {
+        let o = Command::new(env!("CARGO_BIN_EXE_omniservo"))
+            .args(["simulate", "--law", "robust", "--json"])
+            .arg(format!("--centre-error={error}"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+        for r in doc["runs"].as_array().unwrap() {
+            let fit = &r["centre_offset_px"];
+            let (u, v) = (fit[0].as_f64().unwrap(), fit[1].as_f64().unwrap());
+            assert!(
+                (u + du).abs() < 1.0 && (v + dv).abs() < 1.0,
+                "centre off by {error} px, fitted ({u}, {v}): {r}"
+            );
+        }
+    }
 }
 
 /// Without the fit (`robust.localizer.estimate_centre = false`) the same 10 px along −v

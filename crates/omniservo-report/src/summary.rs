@@ -45,6 +45,9 @@ pub struct RunSummary {
     /// φ1 as the robot estimated it (`phi1 = "estimated"`), degrees.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub phi1_estimated_deg: Option<f64>,
+    /// The projection centre's offset (u, v, pixels) the robust law had fitted at the end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centre_offset_px: Option<[f64; 2]>,
     #[serde(deserialize_with = "nan_if_null")]
     pub position_error_m: f64,
     #[serde(deserialize_with = "nan_if_null")]
@@ -67,6 +70,7 @@ impl RunSummary {
             outcome: r.outcome.name().into(),
             phi1: r.phi1.name().into(),
             phi1_estimated_deg: r.phi1_estimated.map(f64::to_degrees),
+            centre_offset_px: r.centre_offset_px,
             position_error_m: r.position_error(),
             heading_error_deg: r.heading_error_deg(),
             failure: r.failure.clone(),

@@ -80,6 +80,9 @@ pub struct Status {
     pub mode: Option<&'static str>,
     /// Where the robust law believes the robot is (target frame), once it has localized.
     pub belief: Option<Belief>,
+    /// The projection centre's offset (u, v) the robust law fitted, pixels (zero until it
+    /// believes one; absent for the paper's law or with `estimate_centre` off).
+    pub centre_offset_px: Option<[f64; 2]>,
     /// The frame's normalized tensor (T111 … T222), when one was estimated.
     pub tensor: Option<[f64; 8]>,
     pub v: f64,
@@ -133,6 +136,7 @@ impl ServoNode {
                 references: None,
                 mode: None,
                 belief: None,
+                centre_offset_px: None,
                 tensor: None,
                 v: 0.0,
                 omega: 0.0,
@@ -297,6 +301,7 @@ impl ServoNode {
         self.status.outputs = out.map(|o| o.outputs);
         self.status.references = out.map(|o| o.references);
         self.status.mode = out.map(|o| o.mode.name());
+        self.status.centre_offset_px = out.and_then(|o| o.centre_offset_px);
         self.status.belief = out.and_then(|o| o.belief).map(|b| Belief {
             x: b.x,
             y: b.y,

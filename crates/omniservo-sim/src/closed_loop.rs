@@ -54,6 +54,8 @@ pub struct RunResult {
     pub failure: Option<String>,
     /// φ1 as the robot estimated it from its first tensor (`sim.phi1 = "estimated"`), radians.
     pub phi1_estimated: Option<f64>,
+    /// The projection centre's offset (u, v, pixels) the robust law had fitted at the end.
+    pub centre_offset_px: Option<[f64; 2]>,
     pub samples: Vec<Sample>,
     /// Feature pixels of the three images over the run (empty tracks with the oracle).
     pub image: ImageRecord,
@@ -342,6 +344,7 @@ pub fn run_keeping(config: &Config, start: Pose2, keep: Keep) -> RunResult {
     (image.initial, image.target) = (found.initial, found.target);
     let mut result = score(config, start, pose, samples, failure);
     result.phi1_estimated = servo.estimated_phi1();
+    result.centre_offset_px = servo.centre_offset_px();
     if keep == Keep::Everything {
         result.image = image;
     }
@@ -452,6 +455,7 @@ fn score(
         outcome: Outcome::Failed,
         failure,
         phi1_estimated: None,
+        centre_offset_px: None,
         samples: record.samples,
         image: ImageRecord::default(),
     };

@@ -142,6 +142,7 @@ impl omniservo::control::Controller for GoesBad {
             references: [f64::NAN; 2],
             det: f64::NAN,
             belief: None,
+            centre_offset_px: None,
         })
     }
 
@@ -199,6 +200,7 @@ impl omniservo::control::Controller for Arrives {
             references: [f64::NAN; 2],
             det: f64::NAN,
             belief: self.localizes.then_some(Pose2::ORIGIN),
+            centre_offset_px: None,
         })
     }
 

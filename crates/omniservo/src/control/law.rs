@@ -175,6 +175,7 @@ impl Controller for TwoStepLaw {
             references,
             det,
             belief: None,
+            centre_offset_px: None,
         })
     }
 

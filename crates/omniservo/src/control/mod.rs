@@ -99,6 +99,10 @@ pub struct ControlOutput {
     pub det: f64,
     /// Where the controller believes the robot is, metres, target frame (laws that localize).
     pub belief: Option<crate::geometry::Pose2>,
+    /// The projection centre's offset (u, v) the bearings are read with, pixels: the robust
+    /// law's fit (robust-law.md, item 4), zero until it believes one; `None` for laws that
+    /// do not fit it.
+    pub centre_offset_px: Option<[f64; 2]>,
 }
 
 /// Why a controller could not produce a command.

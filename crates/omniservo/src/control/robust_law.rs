@@ -357,6 +357,7 @@ impl Controller for RobustLaw {
             references: [f64::NAN; 2],
             det: f64::NAN,
             belief: Some(pose),
+            centre_offset_px: self.centre_offset_px(),
         })
     }
 
@@ -377,6 +378,14 @@ impl Controller for RobustLaw {
 }
 
 impl RobustLaw {
+    /// The projection centre's offset (u, v, pixels) the localizer reads bearings with,
+    /// when it fits one (zero until it believes an offset).
+    pub fn centre_offset_px(&self) -> Option<[f64; 2]> {
+        let localizer = self.localizer.as_ref()?;
+        let c = localizer.centre_offset_px();
+        self.params.localizer.estimate_centre.then_some([c.x, c.y])
+    }
+
     /// The belief stalled while the robot drove, or raced off ([`MotionCheck`]): the first
     /// geometry was wrong. The robot stops, and the next frame (its tensor asked for) starts the localizer
     /// afresh from the whole way driven, a far wider baseline than the first; a second stall,
@@ -410,6 +419,7 @@ impl RobustLaw {
             references: [f64::NAN; 2],
             det: f64::NAN,
             belief: None,
+            centre_offset_px: self.centre_offset_px(),
         })
     }
 
@@ -456,6 +466,7 @@ impl RobustLaw {
                     references: [f64::NAN; 2],
                     det: f64::NAN,
                     belief: None,
+                    centre_offset_px: None,
                 })
             }
         }

@@ -250,6 +250,15 @@ impl Servo {
         result
     }
 
+    /// The projection centre's offset (u, v, pixels) the robust law reads bearings with, when
+    /// it fits one (`None` for the paper's law).
+    pub fn centre_offset_px(&self) -> Option<[f64; 2]> {
+        match self.law.inner() {
+            Law::Robust(law) => law.centre_offset_px(),
+            Law::Paper(_) => None,
+        }
+    }
+
     /// φ1 as the servo estimated it from the images, once started with
     /// [`LawConfig::PaperEstimatedPhi1`], radians.
     pub fn estimated_phi1(&self) -> Option<f64> {
