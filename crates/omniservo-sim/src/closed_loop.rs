@@ -171,9 +171,10 @@ impl World {
             ),
             None => (self.initial.pixels.clone(), self.target.pixels.clone()),
         };
+        let (width, height) = self.model.camera.size();
         ImageRecord {
-            width: self.model.camera.size().0,
-            height: self.model.camera.size().1,
+            width,
+            height,
             initial,
             target,
             current: Vec::new(),
@@ -337,16 +338,17 @@ pub fn run_keeping(config: &Config, start: Pose2, keep: Keep) -> RunResult {
     }
     let mut servo = Servo::new(&config.servo(config.phi1(start)));
     let mut pose = premotion(&servo, config.sim.dt, start, &mut samples);
-    let mut image = world.image_record();
+    let mut image = ImageRecord::default();
     let failure = control(&mut world, &mut servo, &mut pose, &mut samples, &mut image).err();
-    // The features found during the run have initial and target pixels too.
-    let found = world.image_record();
-    (image.initial, image.target) = (found.initial, found.target);
     let mut result = score(config, start, pose, samples, failure);
     result.phi1_estimated = servo.estimated_phi1();
     result.centre_offset_px = servo.centre_offset_px();
     if keep == Keep::Everything {
-        result.image = image;
+        // The initial and target pixels at the end: the front end finds features on the way.
+        result.image = ImageRecord {
+            current: image.current,
+            ..world.image_record()
+        };
     }
     result
 }

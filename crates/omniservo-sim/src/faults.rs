@@ -100,11 +100,9 @@ impl Faults {
     pub fn believed_camera(&self, truth: &Camera) -> Camera {
         let [du, dv] = self.centre_error_px;
         let moved = truth.with_centre_offset(nalgebra::Vector2::new(du, dv));
-        match moved.xi() {
-            Some(xi) if self.xi_error != 0.0 => moved.with_xi(xi * (1.0 + self.xi_error)),
-            _ => None,
-        }
-        .unwrap_or(moved)
+        let xi = moved.xi().filter(|_| self.xi_error != 0.0);
+        xi.and_then(|xi| moved.with_xi(xi * (1.0 + self.xi_error)))
+            .unwrap_or(moved)
     }
 
     /// Draws the run's spurious correspondences: as many as make `outliers` of all of them.
