@@ -232,8 +232,8 @@ pub fn start_pose(flag: &str, s: StartArg, config: &Config) -> Result<Pose2, Cli
     Ok(Pose2::from_degrees(s.x, s.y, s.phi_deg))
 }
 
-/// One start from --start, or Table 1 (restricted to one φ1 block by --phi1); with
-/// `--phi1 estimated`, Table 1's starts with φ1 estimated from the images.
+/// One start from --start, or Table 1 (restricted to one φ1 block by --phi1): the paper's
+/// two blocks and, for the paper's law, a third with φ1 estimated from the images.
 fn jobs(args: &SimulateArgs, config: &Config) -> Result<Vec<Job>, CliError> {
     Ok(match args.start {
         Some(s) => vec![Job {
@@ -252,10 +252,10 @@ fn jobs(args: &SimulateArgs, config: &Config) -> Result<Vec<Job>, CliError> {
                     paper: Some(*cell),
                 })
                 .collect();
-            if block == Some(Phi1Mode::Estimated) {
-                // The paper has no such block: no values to set beside ours. Not in the
-                // default study: from (0, −8, 0°) the drive runs along the line to the target,
-                // where the decomposition has a double root and fits no geometry.
+            // The paper has no such block: no values to set beside ours. The robust law needs
+            // no φ1, so its table has the paper's two blocks only.
+            let paper_law = config.sim.controller == omniservo_sim::LawKind::Paper;
+            if block == Some(Phi1Mode::Estimated) || (block.is_none() && paper_law) {
                 jobs.extend(omniservo_sim::TABLE1[..4].iter().map(|cell| Job {
                     start: cell.start_pose(),
                     phi1: Phi1Mode::Estimated,

@@ -178,7 +178,7 @@ fn the_loop_runs_through_every_model_the_tools_write() {
     };
     let table1 = simulated(&cal(&t265).each_ref().map(|s| s.as_os_str()));
     let runs = table1["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 8);
+    assert_eq!(runs.len(), 12);
     for r in runs {
         assert_eq!(r["outcome"], "reached", "{r}");
         assert!(r["position_error_m"].as_f64().unwrap() < 0.01, "{r}");

@@ -22,7 +22,8 @@ fn simulate_without_arguments_prints_table1_beside_the_paper() {
     assert!(text.contains("Table 1"));
     // Paper values of two cells appear beside ours.
     assert!(text.contains("-0.28") && text.contains("0.98"), "{text}");
-    assert_eq!(text.matches("reached").count(), 8, "{text}");
+    // The paper's two blocks and φ1 estimated from the images.
+    assert_eq!(text.matches("reached").count(), 12, "{text}");
 }
 
 #[test]
@@ -31,7 +32,7 @@ fn json_follows_the_contract() {
     assert!(o.status.success(), "{}", stderr(&o));
     let doc: Value = serde_json::from_slice(&o.stdout).expect("exactly one JSON document");
     let runs = doc["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 8);
+    assert_eq!(runs.len(), 12);
     for r in runs {
         for k in ["x", "y", "phi_deg"] {
             assert!(r["start"][k].is_f64(), "{r}");

@@ -271,6 +271,21 @@ fn an_arrival_whose_view_is_not_the_target_image_is_a_stop_with_the_reason() {
     }
 }
 
+/// A belief built on a wrong first geometry that moves with the robot as it should (seed
+/// 8059 of the 1 px noise study: a rigid copy of the true path, 1.2 m and 6° off) arrives
+/// 2.1 m to the side of the target, turned 4.8°, where the turn hides the shift from the
+/// median bearing difference (0.63°) — it ended there reporting a normal end. The spread of
+/// the differences (4.3°) doubts the arrival; the law starts afresh from the whole way
+/// driven and arrives.
+#[test]
+fn a_doubted_arrival_starts_afresh_from_the_whole_way_driven() {
+    let mut c = noise_study();
+    c.sim.seed = 8059;
+    let r = run(&c, Pose2::from_degrees(5.0, -10.0, 35.0));
+    assert_eq!(r.outcome, Outcome::Reached, "{:?}", r.failure);
+    assert!(r.position_error() < 0.05, "{}", r.position_error());
+}
+
 /// No leaving the room: a belief built on a wrong first geometry stalls while the robot
 /// drives on (seed 6050 of the 1 px noise study, seed 554 of it with 30 % outliers: both
 /// drove out of the room, 13 m and 24 m off). The law sees the images stop following the

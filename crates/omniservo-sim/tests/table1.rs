@@ -116,13 +116,19 @@ fn a_boundary_layer_ends_the_chattering_and_keeps_table1_within_2_cm() {
 }
 
 /// φ1 from the first tensor's decomposition (the paper's way on its robot) equals the true
-/// initial heading, and the runs end as with φ1 known; where the drive runs along the line to
-/// the target (collinear centres: a double root) there is no geometry, and the run says so.
+/// initial heading, and the runs end as with φ1 known, within 1 cm and 0.15°. Where the drive
+/// runs along the line to the target (collinear centres: a double root, no geometry from the
+/// tensor), from the scene triangulated from the drive.
 #[test]
 fn phi1_estimated_from_the_images_is_the_true_heading() {
     let mut c = Config::default();
     c.sim.phi1 = Phi1Mode::Estimated;
-    for start in [(5.0, -5.0, 45.0), (-5.0, -12.0, -30.0), (1.0, -14.0, -6.0)] {
+    for start in [
+        (5.0, -5.0, 45.0),
+        (-5.0, -12.0, -30.0),
+        (0.0, -8.0, 0.0),
+        (1.0, -14.0, -6.0),
+    ] {
         let pose = omniservo::Pose2::from_degrees(start.0, start.1, start.2);
         let r = omniservo_sim::run(&c, pose);
         let phi1 = r.phi1_estimated.expect("an estimate").to_degrees();
@@ -132,12 +138,10 @@ fn phi1_estimated_from_the_images_is_the_true_heading() {
         );
         assert_eq!(r.outcome, Outcome::Reached, "{start:?}: {:?}", r.failure);
         assert!(r.position_error() < 0.01, "{start:?}: {:?}", r.final_pose);
+        assert!(
+            r.heading_error_deg() < 0.15,
+            "{start:?}: {:?}",
+            r.final_pose
+        );
     }
-    let r = omniservo_sim::run(&c, omniservo::Pose2::from_degrees(0.0, -8.0, 0.0));
-    assert_eq!(r.outcome, Outcome::Failed);
-    assert!(
-        r.failure.as_deref().unwrap().contains("no geometry"),
-        "{:?}",
-        r.failure
-    );
 }

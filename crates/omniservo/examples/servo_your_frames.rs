@@ -90,6 +90,7 @@ fn main() {
             tensor: tensor.as_ref().copied().map_err(String::as_str),
             raw: None,
             triplets: &frame,
+            features: &[],
             sensitivities: &[],
         };
         if !started {

@@ -234,6 +234,7 @@ fn arrive(localizes: bool, at: Pose2) -> SafetyState {
         tensor: Err("not estimated"),
         raw: None,
         triplets: &t,
+        features: &[],
         sensitivities: &[],
     };
     f.begin(&frame).unwrap();

@@ -22,6 +22,7 @@ fn started(points: &[Point2<f64>], initial: &Pose2) -> (Localizer, Pose2) {
         tensor: Ok(tensor.normalized().unwrap()),
         raw: Some(tensor),
         triplets: &trip,
+        features: &[],
         sensitivities: &[],
     };
     let odometry = Pose2::new(0.0, 1.0, 0.0);
@@ -76,6 +77,7 @@ fn persistent_wrong_correspondences_do_not_move_the_belief() {
             tensor: Err("not estimated"),
             raw: None,
             triplets: &trip,
+            features: &[],
             sensitivities: &[],
         };
         l.update(&frame, Velocity::ZERO, 0.05).unwrap();
@@ -102,6 +104,7 @@ fn a_geometry_against_the_motion_driven_cannot_start_it() {
         tensor: Ok(tensor.normalized().unwrap()),
         raw: Some(tensor),
         triplets: &trip,
+        features: &[],
         sensitivities: &[],
     };
     let begin = |odometry| Localizer::begin(LocalizerParams::default(), &frame, odometry);
@@ -116,6 +119,7 @@ fn a_frame_without_a_tensor_cannot_start_it() {
         tensor: Err("degenerate"),
         raw: None,
         triplets: &[],
+        features: &[],
         sensitivities: &[],
     };
     let e = Localizer::begin(
@@ -155,6 +159,7 @@ fn a_correspondence_wrong_for_a_while_comes_back() {
             tensor: Err("not estimated"),
             raw: None,
             triplets: trip,
+            features: &[],
             sensitivities: &[],
         };
         l.update(&frame, Velocity::ZERO, 0.05).unwrap();
@@ -163,11 +168,14 @@ fn a_correspondence_wrong_for_a_while_comes_back() {
         step(&mut l, &frame(true));
     }
     let glitched = frame(true)[0];
-    assert!(!l.is_trusted(&glitched), "left in while mistracked");
-    assert!(!l.is_trusted(&bad), "a wrong correspondence is used");
+    assert!(!l.is_trusted(None, &glitched), "left in while mistracked");
+    assert!(!l.is_trusted(None, &bad), "a wrong correspondence is used");
     for _ in 0..100 {
         step(&mut l, &frame(false));
     }
-    assert!(l.is_trusted(&clean[0]), "never came back");
-    assert!(!l.is_trusted(&bad), "a wrong correspondence came back");
+    assert!(l.is_trusted(None, &clean[0]), "never came back");
+    assert!(
+        !l.is_trusted(None, &bad),
+        "a wrong correspondence came back"
+    );
 }

@@ -1,4 +1,4 @@
-use super::arrival::view_mismatch;
+use super::arrival::{false_arrival, view_mismatch};
 use super::{ControlError, ControlOutput, Controller, Mode, Observation};
 use crate::geometry::Velocity;
 
@@ -53,8 +53,9 @@ pub struct FailSafeParams {
     /// Longest run of misses bridged by holding the last good command, seconds.
     pub hold_s: f64,
     /// A localizing law's arrival is believed only if the current view is the target image:
-    /// the median bearing difference between them at most this, degrees (`inf`: believe
-    /// every arrival).
+    /// the median bearing difference between them ([`super::view_mismatch`]) at most this,
+    /// degrees (`inf`: believe every arrival). The robust law asks it also of the spread of
+    /// its trusted correspondences' differences ([`super::view_spread`]).
     pub arrival_view_deg: f64,
 }
 
@@ -139,7 +140,9 @@ impl<C: Controller> FailSafe<C> {
             // Only a law that believes where it is can be wrong about it; the paper's ends
             // by its stop rule (§3), as the paper's tables do.
             Ok(out) if out.mode == Mode::Done && out.belief.is_some() => {
-                match self.false_arrival(triplets) {
+                let limit = self.params.arrival_view_deg;
+                let n = triplets.map_or(0, <[_]>::len);
+                match false_arrival(triplets.and_then(view_mismatch), n, limit) {
                     Some(reason) => {
                         self.stopped = Some(reason.clone());
                         (Velocity::ZERO, None, SafetyState::Stopped { reason })
@@ -154,20 +157,6 @@ impl<C: Controller> FailSafe<C> {
             }
             Err(miss) => self.miss(t, miss),
         }
-    }
-
-    /// Why an arrival is not believed, if it is not: the view there is not the target image.
-    fn false_arrival(&self, triplets: Option<&[crate::bearing::BearingTriplet]>) -> Option<String> {
-        let limit = self.params.arrival_view_deg;
-        let triplets = triplets.filter(|t| !t.is_empty())?;
-        let mismatch = view_mismatch(triplets)?.to_degrees();
-        (mismatch > limit).then(|| {
-            format!(
-                "arrived by belief, but the view is not the target image: median bearing \
-                 difference {mismatch:.2}° over {} correspondences (limit {limit}°)",
-                triplets.len()
-            )
-        })
     }
 
     fn miss(&mut self, t: f64, miss: Miss) -> (Velocity, Option<ControlOutput>, SafetyState) {

@@ -215,11 +215,14 @@ struct Split {
     /// The kept ones' sensitivities to the centre (empty when the frame has none).
     sensitivities: Vec<TripletSensitivity>,
     ids: Vec<usize>,
+    /// The kept ones' feature ids (empty when the frame has none).
+    features: Vec<usize>,
     excluded: Vec<(usize, BearingTriplet)>,
     /// The kept ones with a record (see [`Localizer::update`]), as measured and read.
     vetted: Vec<BearingTriplet>,
     vetted_read: Vec<BearingTriplet>,
     vetted_sensitivities: Vec<TripletSensitivity>,
+    vetted_features: Vec<usize>,
 }
 
 /// What a resection was given: the ids of the correspondences with a point, the points and
@@ -332,13 +335,18 @@ impl Localizer {
             since_refined: 0.0,
             // The first update comes 0 s after the first frame and is resected all the same.
             since_resected: (f64::INFINITY, 0),
-            records: Records::new(frame.triplets),
+            records: Records::new(frame.triplets, frame.features),
             split: Split::default(),
             resected: Resected::default(),
-            map: Map::new(frame.triplets, frame.sensitivities, params.centre_limit()),
+            map: Map::new(
+                frame.triplets,
+                frame.features,
+                frame.sensitivities,
+                params.centre_limit(),
+            ),
         };
         let mut ids = Vec::new();
-        me.records.ids_of(frame.triplets, &mut ids);
+        me.records.ids_of(frame.triplets, frame.features, &mut ids);
         if let Some(p) = me.resect(frame.triplets, &ids, g.current, 1) {
             me.pose = p;
         }
@@ -390,6 +398,7 @@ impl Localizer {
         self.split_frame(frame, limit, &mut split);
         let kept = Observation {
             triplets: &split.read,
+            features: &split.features,
             sensitivities: &split.sensitivities,
             ..*frame
         };
@@ -441,8 +450,10 @@ impl Localizer {
         split.read.clear();
         split.sensitivities.clear();
         split.ids.clear();
+        split.features.clear();
         split.excluded.clear();
-        self.records.ids_of(frame.triplets, &mut split.all);
+        self.records
+            .ids_of(frame.triplets, frame.features, &mut split.all);
         for (i, (t, &id)) in frame.triplets.iter().zip(&split.all).enumerate() {
             let s = sensitive.then(|| frame.sensitivities[i]);
             let read = s.map_or(*t, |s| s.shift(t, &centre));
@@ -451,6 +462,7 @@ impl Localizer {
                 split.read.push(read);
                 split.sensitivities.extend(s);
                 split.ids.push(id);
+                split.features.extend(frame.feature(i));
             } else {
                 split.excluded.push((id, read));
             }
@@ -465,10 +477,12 @@ impl Localizer {
         split.vetted.clear();
         split.vetted_read.clear();
         split.vetted_sensitivities.clear();
+        split.vetted_features.clear();
         for (i, &id) in split.ids.iter().enumerate() {
             if self.records.has_record(id) {
                 split.vetted.push(split.kept[i]);
                 split.vetted_read.push(split.read[i]);
+                split.vetted_features.extend(split.features.get(i));
                 if sensitive {
                     split.vetted_sensitivities.push(split.sensitivities[i]);
                 }
@@ -477,15 +491,18 @@ impl Localizer {
         if self.map.initial().is_none() {
             let vetted = Observation {
                 triplets: &split.vetted_read,
+                features: &split.vetted_features,
                 sensitivities: &[],
                 ..*frame
             };
             self.learn_initial(&vetted, predicted);
         }
-        if self
-            .map
-            .offer(predicted, &split.vetted, &split.vetted_sensitivities)
-        {
+        if self.map.offer(
+            predicted,
+            &split.vetted,
+            &split.vetted_features,
+            &split.vetted_sensitivities,
+        ) {
             self.map.adjust(self.initial.mean(), self.params.cauchy_rad);
             if let Some(p) = self.map.jumped() {
                 *predicted = p;
@@ -555,7 +572,7 @@ impl Localizer {
                 return Some(p);
             }
         }
-        self.records.fallback(id, initial, || {
+        self.records.fallback(id, t, initial, || {
             let (depth, _) = ray_depth(t.target, (initial, t.initial))?;
             Some(Point2::from(
                 ray_direction(&Pose2::ORIGIN, t.target) * depth,
@@ -563,11 +580,12 @@ impl Localizer {
         })
     }
 
-    /// Whether the correspondence is used: not left out for its record of residuals.
-    pub fn is_trusted(&self, t: &BearingTriplet) -> bool {
+    /// Whether the correspondence (of feature `feature`, for frames with ids) is used: not
+    /// left out for its record of residuals.
+    pub fn is_trusted(&self, feature: Option<usize>, t: &BearingTriplet) -> bool {
         let limit = self.records.current_limit();
         self.records
-            .find(t)
+            .find(super::map::key(feature, t))
             .is_none_or(|id| self.records.trusted_under(id, limit))
     }
 

@@ -10,11 +10,25 @@ use crate::geometry::Pose2;
 use nalgebra::Vector2;
 use rustc_hash::FxHashMap;
 
-/// A correspondence's identity: its initial and target bearings, frozen for its whole life.
-pub(super) type Key = ([u64; 2], [u64; 2]);
+/// A correspondence's identity: its feature id when the frames carry ids (a front end may
+/// refine a feature's target pixel on the way), else its initial and target bearings, which
+/// must then stay as they are for its whole life.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub(super) enum Key {
+    Feature(usize),
+    Bearings([u64; 2], [u64; 2]),
+}
 
-pub(super) fn key(t: &BearingTriplet) -> Key {
-    (t.initial.to_bits(), t.target.to_bits())
+pub(super) fn key(feature: Option<usize>, t: &BearingTriplet) -> Key {
+    match feature {
+        Some(id) => Key::Feature(id),
+        None => Key::Bearings(t.initial.to_bits(), t.target.to_bits()),
+    }
+}
+
+/// Triplet `i`'s feature id, when `features` is parallel to `n` triplets.
+pub(super) fn feature_of(features: &[usize], n: usize, i: usize) -> Option<usize> {
+    (features.len() == n).then(|| features[i])
 }
 
 /// Keyframes at least this far apart (units of the initial distance) …
@@ -83,6 +97,7 @@ impl Map {
     /// offset up to that many pixels.
     pub(super) fn new(
         triplets: &[BearingTriplet],
+        features: &[usize],
         sensitivities: &[TripletSensitivity],
         fit_centre: Option<f64>,
     ) -> Self {
@@ -102,8 +117,9 @@ impl Map {
             jumped: false,
         };
         for (i, t) in triplets.iter().enumerate() {
-            if !me.slots.contains_key(&key(t)) {
-                me.join(t, sensitivities.get(i));
+            let k = key(feature_of(features, triplets.len(), i), t);
+            if !me.slots.contains_key(&k) {
+                me.join(t, k, sensitivities.get(i));
             }
         }
         me
@@ -157,13 +173,14 @@ impl Map {
         (d > 0.0).then(|| nalgebra::Point2::from(self.rays[slot] * d))
     }
 
-    /// Adds the current view as a keyframe (its bearings as measured, with their
-    /// sensitivities: parallel, or empty) if the robot has moved far enough since the last
-    /// one; `true` if it did.
+    /// Adds the current view as a keyframe (its bearings as measured, with their feature ids
+    /// and sensitivities: parallel, or empty) if the robot has moved far enough since the
+    /// last one; `true` if it did.
     pub(super) fn offer(
         &mut self,
         pose: &Pose2,
         triplets: &[BearingTriplet],
+        features: &[usize],
         sensitivities: &[TripletSensitivity],
     ) -> bool {
         let far = self.keyframes.last().is_none_or(|k| {
@@ -175,21 +192,27 @@ impl Map {
             return false;
         }
         // Correspondences first seen (or first trusted) now join the map: the first frame's
-        // robust estimate may have rejected good ones on a short baseline.
+        // robust estimate may have rejected good ones on a short baseline. Those known by id
+        // take their initial and target bearings as measured now.
+        let mut slots = Vec::with_capacity(triplets.len());
         for (i, t) in triplets.iter().enumerate() {
-            if !self.slots.contains_key(&key(t)) {
-                self.join(t, sensitivities.get(i));
-            }
+            let k = key(feature_of(features, triplets.len(), i), t);
+            let s = match self.slots.get(&k) {
+                Some(&j) => {
+                    self.remeasure(j, t, sensitivities.get(i));
+                    j
+                }
+                None => self.join(t, k, sensitivities.get(i)),
+            };
+            slots.push(s);
         }
         let mut bearings = vec![None; self.targets.len()];
         let mut read = vec![CentreSensitivity::default(); self.targets.len()];
-        for (i, t) in triplets.iter().enumerate() {
-            if let Some(&s) = self.slots.get(&key(t)) {
-                bearings[s] = Some(t.current);
-                read[s] = sensitivities
-                    .get(i)
-                    .map_or_else(Default::default, |s| s.current);
-            }
+        for (i, (t, &s)) in triplets.iter().zip(&slots).enumerate() {
+            bearings[s] = Some(t.current);
+            read[s] = sensitivities
+                .get(i)
+                .map_or_else(Default::default, |s| s.current);
         }
         self.keyframes.push(View {
             pose: *pose,
@@ -204,9 +227,36 @@ impl Map {
         true
     }
 
-    fn join(&mut self, t: &BearingTriplet, sensitivity: Option<&TripletSensitivity>) {
+    /// A slot's initial and target bearings as measured again (a front end's refined
+    /// pixel): the depth along the target ray is kept, the next adjustment moves it.
+    fn remeasure(
+        &mut self,
+        j: usize,
+        t: &BearingTriplet,
+        sensitivity: Option<&TripletSensitivity>,
+    ) {
+        let same = |a: Bearing, b: Bearing| a.to_bits() == b.to_bits();
+        if same(self.initial_bearings[j], t.initial) && same(self.targets[j], t.target) {
+            return;
+        }
+        self.initial_bearings[j] = t.initial;
+        self.targets[j] = t.target;
+        if let Some(s) = sensitivity {
+            self.initial_sensitivities[j] = s.initial;
+            self.target_sensitivities[j] = s.target;
+        }
+        self.rays[j] = ray_direction(&Pose2::ORIGIN, self.read(j).1);
+    }
+
+    /// A new slot for a correspondence, its index.
+    fn join(
+        &mut self,
+        t: &BearingTriplet,
+        k: Key,
+        sensitivity: Option<&TripletSensitivity>,
+    ) -> usize {
         let j = self.targets.len();
-        self.slots.insert(key(t), j);
+        self.slots.insert(k, j);
         self.initial_bearings.push(t.initial);
         self.targets.push(t.target);
         let s = sensitivity.copied().unwrap_or_default();
@@ -226,6 +276,7 @@ impl Map {
                 .map_or(f64::NAN, |p| p.depths[0]);
             depths.push(d);
         }
+        j
     }
 
     /// Bundle-adjusts the initial pose, the keyframes and the depths from `initial` (or the
@@ -449,11 +500,11 @@ mod tests {
             let n = p.position().coords.norm();
             Pose2::new(p.x / n, p.y / n, p.phi)
         };
-        let mut map = Map::new(&seen(&initial, &initial, &points), &[], None);
+        let mut map = Map::new(&seen(&initial, &initial, &points), &[], &[], None);
         let mut last = initial;
         for s in 1..=6 {
             last = on_the_way(s);
-            map.offer(&off(&last), &seen(&initial, &last, &points), &[]);
+            map.offer(&off(&last), &seen(&initial, &last, &points), &[], &[]);
         }
         assert!(
             map.adjust(believed_initial, 0.01),
@@ -472,6 +523,34 @@ mod tests {
         );
     }
 
+    /// A front end refines a feature's target pixel on the way: known by its id, the feature
+    /// keeps its slot and the map reads the refined bearing (known by its bearings, it became
+    /// a second correspondence, and the slot kept the coarse one).
+    #[test]
+    fn a_feature_whose_target_is_refined_keeps_its_slot_and_reads_the_refined_bearing() {
+        let (initial, points) = room();
+        let ids: Vec<usize> = (0..points.len()).map(|k| 100 + 3 * k).collect();
+        let coarse = |mut t: Vec<BearingTriplet>| {
+            t[5].target = t[5].target.turned(0.01);
+            t
+        };
+        let mut map = Map::new(&coarse(seen(&initial, &initial, &points)), &ids, &[], None);
+        let mut by_bearings = Map::new(&coarse(seen(&initial, &initial, &points)), &[], &[], None);
+        for s in 1..=6 {
+            let pose = on_the_way(s);
+            map.offer(&pose, &seen(&initial, &pose, &points), &ids, &[]);
+            by_bearings.offer(&pose, &seen(&initial, &pose, &points), &[], &[]);
+        }
+        assert_eq!(map.targets.len(), points.len());
+        assert_eq!(by_bearings.targets.len(), points.len() + 1);
+        let slot = map.slot(&Key::Feature(ids[5])).unwrap();
+        let exact = Bearing::of_point(&Pose2::ORIGIN, &points[5]);
+        assert_eq!(map.targets[slot].to_bits(), exact.to_bits());
+        assert!(map.adjust(initial, 0.01), "the adjustment did not converge");
+        let p = map.point_at(slot).expect("no point");
+        assert!((p - points[5]).norm() < 0.01, "{p} vs {}", points[5]);
+    }
+
     /// A correspondence matched to the wrong feature in the initial image fits the keyframes
     /// and the target as well as any; only the adjusted point, seen from the initial camera,
     /// gives it away.
@@ -485,10 +564,10 @@ mod tests {
             }
             t
         };
-        let mut map = Map::new(&fix(seen(&initial, &initial, &points)), &[], None);
+        let mut map = Map::new(&fix(seen(&initial, &initial, &points)), &[], &[], None);
         for s in 1..=6 {
             let pose = on_the_way(s);
-            map.offer(&pose, &fix(seen(&initial, &pose, &points)), &[]);
+            map.offer(&pose, &fix(seen(&initial, &pose, &points)), &[], &[]);
         }
         assert!(map.adjust(initial, 0.01), "the adjustment did not converge");
         for k in 0..points.len() {

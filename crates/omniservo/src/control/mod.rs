@@ -15,7 +15,7 @@ mod reference;
 mod robust_law;
 mod servo;
 
-pub use arrival::view_mismatch;
+pub use arrival::{false_arrival, view_mismatch, view_spread};
 pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState, ARRIVAL_VIEW_DEG};
 pub use law::TwoStepLaw;
 pub use limiter::CommandLimiter;

@@ -11,6 +11,10 @@ pub struct Observation<'a> {
     /// (ours) can still use a tensor with the target abeam.
     pub raw: Option<Tensor1D>,
     pub triplets: &'a [BearingTriplet],
+    /// Each triplet's feature id (stable over the run: a tracker's), parallel to `triplets`,
+    /// or empty. Without ids a correspondence is known by its initial and target bearings,
+    /// which then must not change over the run.
+    pub features: &'a [usize],
     /// Each triplet's sensitivity to the projection centre, parallel to `triplets`, or
     /// empty: what lets the robust law fit the centre (see [`TripletSensitivity`]).
     pub sensitivities: &'a [TripletSensitivity],
@@ -28,7 +32,15 @@ impl<'a> Observation<'a> {
             tensor: Ok(tensor),
             raw: Some(tensor),
             triplets: &[],
+            features: &[],
             sensitivities: &[],
         }
+    }
+
+    /// The feature id of triplet `i`, when the frame has ids.
+    pub fn feature(&self, i: usize) -> Option<usize> {
+        (self.features.len() == self.triplets.len())
+            .then(|| self.features.get(i).copied())
+            .flatten()
     }
 }

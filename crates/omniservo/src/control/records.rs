@@ -1,7 +1,7 @@
 //! The localizer's table of correspondences: one hash lookup per correspondence and frame
 //! finds its residual record and its slot in the map.
 
-use super::map::{key, Key, Map};
+use super::map::{feature_of, key, Key, Map};
 use crate::bearing::BearingTriplet;
 use crate::geometry::Pose2;
 use nalgebra::Point2;
@@ -18,9 +18,9 @@ struct Entry {
     memory: Option<f64>,
     /// Where the map keeps its depth, once it does.
     slot: Option<usize>,
-    /// The point from the initial and target rays alone, and the bits of the initial pose it
-    /// was triangulated from (see [`Records::fallback`]).
-    fallback: Option<([u64; 3], Option<Point2<f64>>)>,
+    /// The point from the initial and target rays alone, and the bits of the initial pose and
+    /// bearings it was triangulated from (see [`Records::fallback`]).
+    fallback: Option<([u64; 7], Option<Point2<f64>>)>,
 }
 
 /// Every correspondence seen, by identity (see [`key`]).
@@ -40,11 +40,12 @@ pub(super) struct Records {
 }
 
 impl Records {
-    /// The first frame's correspondences, each with a clean record.
-    pub(super) fn new(triplets: &[BearingTriplet]) -> Self {
+    /// The first frame's correspondences (with their feature ids: parallel, or empty), each
+    /// with a clean record.
+    pub(super) fn new(triplets: &[BearingTriplet], features: &[usize]) -> Self {
         let mut me = Self::default();
-        for t in triplets {
-            let id = me.id(t);
+        for (i, t) in triplets.iter().enumerate() {
+            let id = me.id(key(feature_of(features, triplets.len(), i), t));
             me.set_memory(id, 0.0);
         }
         me
@@ -55,13 +56,19 @@ impl Records {
         per_frames(MEMORY.0, frames)
     }
 
-    /// The ids of a frame's correspondences, in its order (see [`Self::id`]).
-    pub(super) fn ids_of(&mut self, triplets: &[BearingTriplet], ids: &mut Vec<usize>) {
+    /// The ids of a frame's correspondences (with their feature ids: parallel, or empty), in
+    /// its order (see [`Self::id`]).
+    pub(super) fn ids_of(
+        &mut self,
+        triplets: &[BearingTriplet],
+        features: &[usize],
+        ids: &mut Vec<usize>,
+    ) {
         let mut order = std::mem::take(&mut self.order);
         ids.clear();
         order.truncate(triplets.len());
         for (i, t) in triplets.iter().enumerate() {
-            let k = key(t);
+            let k = key(feature_of(features, triplets.len(), i), t);
             let id = match order.get_mut(i) {
                 Some(&mut (last, id)) if last == k => id,
                 Some(slot) => {
@@ -79,8 +86,8 @@ impl Records {
     }
 
     /// The correspondence's id, a new one (no record, no slot) if it was never seen.
-    pub(super) fn id(&mut self, t: &BearingTriplet) -> usize {
-        self.id_of_key(key(t))
+    pub(super) fn id(&mut self, k: Key) -> usize {
+        self.id_of_key(k)
     }
 
     fn id_of_key(&mut self, k: Key) -> usize {
@@ -97,8 +104,8 @@ impl Records {
     }
 
     /// The id of a correspondence already seen.
-    pub(super) fn find(&self, t: &BearingTriplet) -> Option<usize> {
-        self.ids.get(&key(t)).copied()
+    pub(super) fn find(&self, k: Key) -> Option<usize> {
+        self.ids.get(&k).copied()
     }
 
     pub(super) fn has_record(&self, id: usize) -> bool {
@@ -168,19 +175,25 @@ impl Records {
         (known > 0 && small > known / 2).then_some(MEMORY.2)
     }
 
-    /// The correspondence's point from the initial pose `initial` and the rays alone, by
-    /// `triangulate` — computed again only when the initial pose has changed (it changes a
-    /// few times a second at most; the frames come twenty times).
+    /// The correspondence's point from the initial pose `initial` and the rays of `t` alone,
+    /// by `triangulate` — computed again only when the initial pose or those bearings have
+    /// changed (the pose a few times a second at most; the frames come twenty times).
     pub(super) fn fallback(
         &mut self,
         id: usize,
+        t: &BearingTriplet,
         initial: &Pose2,
         triangulate: impl FnOnce() -> Option<Point2<f64>>,
     ) -> Option<Point2<f64>> {
+        let ([i0, i1], [t0, t1]) = (t.initial.to_bits(), t.target.to_bits());
         let bits = [
             initial.x.to_bits(),
             initial.y.to_bits(),
             initial.phi.to_bits(),
+            i0,
+            i1,
+            t0,
+            t1,
         ];
         let e = &mut self.entries[id];
         match e.fallback {
@@ -237,21 +250,71 @@ mod tests {
         let mut records = Records::default();
         let mut ids = Vec::new();
         let first: Vec<_> = (0..6).map(triplet).collect();
-        records.ids_of(&first, &mut ids);
+        records.ids_of(&first, &[], &mut ids);
         assert_eq!(ids, [0, 1, 2, 3, 4, 5]);
         // Reordered, one lost, one new, one moved to where another was last time.
         let next: Vec<_> = [5, 1, 7, 2, 3, 0].into_iter().map(triplet).collect();
-        records.ids_of(&next, &mut ids);
+        records.ids_of(&next, &[], &mut ids);
         assert_eq!(ids, [5, 1, 6, 2, 3, 0]);
         for (t, id) in next.iter().zip(&ids) {
-            assert_eq!(records.find(t), Some(*id));
+            assert_eq!(records.find(key(None, t)), Some(*id));
         }
+    }
+
+    /// Known by its feature id, a correspondence keeps its id (its record, its slot) when a
+    /// front end refines its target bearing; known by its bearings, it becomes another.
+    #[test]
+    fn a_feature_keeps_its_id_when_its_target_bearing_is_refined() {
+        let first: Vec<_> = (0..3).map(triplet).collect();
+        let features = [10, 11, 12];
+        let mut records = Records::new(&first, &features);
+        let mut refined = first.clone();
+        refined[1].target = refined[1].target.turned(0.002);
+        let mut ids = Vec::new();
+        records.ids_of(&refined, &features, &mut ids);
+        assert_eq!(ids, [0, 1, 2]);
+        assert!(records.has_record(1));
+        let mut by_bearings = Records::new(&first, &[]);
+        by_bearings.ids_of(&refined, &[], &mut ids);
+        assert_eq!(ids, [0, 3, 2]);
+        assert!(!by_bearings.has_record(3));
+    }
+
+    /// … and its fallback point is triangulated again from the refined bearing.
+    #[test]
+    fn the_fallback_point_follows_the_bearings() {
+        let mut records = Records::default();
+        let id = records.id(Key::Feature(4));
+        let pose = Pose2::new(0.6, -0.8, 0.1);
+        let mut t = triplet(1);
+        assert_eq!(
+            records
+                .fallback(id, &t, &pose, || Some(Point2::new(1.0, 1.0)))
+                .unwrap()
+                .x,
+            1.0
+        );
+        assert_eq!(
+            records
+                .fallback(id, &t, &pose, || Some(Point2::new(2.0, 1.0)))
+                .unwrap()
+                .x,
+            1.0
+        );
+        t.target = t.target.turned(0.002);
+        assert_eq!(
+            records
+                .fallback(id, &t, &pose, || Some(Point2::new(3.0, 1.0)))
+                .unwrap()
+                .x,
+            3.0
+        );
     }
 
     #[test]
     fn the_fallback_point_is_triangulated_again_only_for_a_new_initial_pose() {
         let mut records = Records::default();
-        let id = records.id(&triplet(1));
+        let id = records.id(key(None, &triplet(1)));
         let calls = std::cell::Cell::new(0);
         let at = |x: f64| {
             calls.set(calls.get() + 1);
@@ -259,16 +322,16 @@ mod tests {
         };
         let (a, b) = (Pose2::new(0.6, -0.8, 0.1), Pose2::new(0.6, -0.8, 0.2));
         assert_eq!(
-            records.fallback(id, &a, || at(1.0)),
+            records.fallback(id, &triplet(1), &a, || at(1.0)),
             Some(Point2::new(1.0, 1.0))
         );
         assert_eq!(
-            records.fallback(id, &a, || at(2.0)),
+            records.fallback(id, &triplet(1), &a, || at(2.0)),
             Some(Point2::new(1.0, 1.0))
         );
         assert_eq!(calls.get(), 1);
         assert_eq!(
-            records.fallback(id, &b, || at(3.0)),
+            records.fallback(id, &triplet(1), &b, || at(3.0)),
             Some(Point2::new(3.0, 1.0))
         );
         assert_eq!(calls.get(), 2);
@@ -282,7 +345,7 @@ mod tests {
         ) {
             let mut records = Records::default();
             for &(i, e, review) in &ops {
-                let id = records.id(&triplet(i));
+                let id = records.id(key(None, &triplet(i)));
                 if review {
                     records.review(id, 10f64.powf(e), Records::smoothing(1));
                 } else {
@@ -320,7 +383,7 @@ mod tests {
             let triplets: Vec<BearingTriplet> = (0..memories.len()).map(triplet).collect();
             let mut records = Records::default();
             for (t, m) in triplets.iter().zip(&memories) {
-                let id = records.id(t);
+                let id = records.id(key(None, t));
                 records.set_memory(id, *m);
             }
             let mut sorted = memories.clone();

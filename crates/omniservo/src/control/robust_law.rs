@@ -5,8 +5,8 @@
 use super::motion_check::{MotionCheck, OffMotion};
 use super::reapproach::Reapproach;
 use super::{
-    ControlError, ControlOutput, Controller, Localizer, LocalizerParams, Mode, Observation,
-    ParamError,
+    false_arrival, view_spread, ControlError, ControlOutput, Controller, Localizer,
+    LocalizerParams, Mode, Observation, ParamError,
 };
 use crate::geometry::{wrap_angle, Pose2, Velocity};
 
@@ -45,6 +45,11 @@ pub struct RobustLawParams {
     /// pre-motion; on a robot, whatever it drove): the metric scale.
     #[cfg_attr(feature = "serde", serde(skip))]
     pub premotion_m: f64,
+    /// An arrival where the view is farther than this from the target image (degrees,
+    /// [`super::view_mismatch`]) is not believed: the law relocalizes from there (the servo
+    /// sets it from its fail-safe's `arrival_view_deg`).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub arrival_view_deg: f64,
     pub localizer: LocalizerParams,
 }
 
@@ -63,6 +68,7 @@ impl Default for RobustLawParams {
             reapproach_m: 0.008,
             max_seconds: 600.0,
             premotion_m: 0.1,
+            arrival_view_deg: super::failsafe::ARRIVAL_VIEW_DEG,
             localizer: LocalizerParams::default(),
         }
     }
@@ -173,6 +179,9 @@ pub struct RobustLaw {
     applied: Option<Velocity>,
     motion: MotionCheck,
     relocalizations: usize,
+    /// The localizer of an arrival in doubt ([`RobustLaw::doubted_arrival`]), while the
+    /// law tries to start afresh: if the frame fits no geometry, the arrival stands.
+    doubted: Option<Box<Localizer>>,
 }
 
 impl RobustLaw {
@@ -193,6 +202,7 @@ impl RobustLaw {
             applied: None,
             motion: MotionCheck::default(),
             relocalizations: 0,
+            doubted: None,
         }
     }
 
@@ -289,6 +299,15 @@ impl RobustLaw {
     }
 }
 
+/// Why the motion check relocalizes.
+fn stalled_reason(stalled: OffMotion) -> String {
+    format!(
+        "the images stopped following the motion (the belief moved {:.2} m while the robot \
+         drove {:.2} m)",
+        stalled.believed_m, stalled.driven_m
+    )
+}
+
 /// The bearing of the target position from `pose`: 0 dead ahead, positive to the right.
 fn target_bearing(pose: &Pose2) -> f64 {
     let t = pose.target_in_frame();
@@ -308,6 +327,7 @@ impl Controller for RobustLaw {
         self.applied = None;
         self.motion = MotionCheck::default();
         self.relocalizations = 0;
+        self.doubted = None;
         self.odometry = Pose2::new(0.0, self.params.premotion_m, 0.0);
         self.arc_m = 0.0;
         self.localizer = if self.params.premotion_m >= MIN_BASELINE.1 {
@@ -333,7 +353,7 @@ impl Controller for RobustLaw {
             plan.applied(self.applied.unwrap_or(sent), t - t0);
         }
         if let Err(stalled) = self.motion.observe(t, &pose) {
-            return self.relocalize(t, frame, stalled);
+            return self.relocalize(t, frame, stalled_reason(stalled));
         }
         let alpha = target_bearing(&pose);
         if t > self.params.max_seconds {
@@ -344,7 +364,14 @@ impl Controller for RobustLaw {
             Mode::Align => self.turned + sent.omega.abs() * (t - t0),
             _ => 0.0,
         };
+        let was = self.mode;
         self.mode = self.next_mode(&pose, alpha);
+        if self.mode == Mode::Done && was != Mode::Done {
+            if let Some(why) = self.doubted_arrival(frame) {
+                self.doubted = self.localizer.clone().map(Box::new);
+                return self.relocalize(t, frame, why);
+            }
+        }
         let command = self.command(&pose, alpha);
         self.last = Some((t, command));
         let outputs = frame
@@ -386,21 +413,31 @@ impl RobustLaw {
         self.params.localizer.estimate_centre.then_some([c.x, c.y])
     }
 
-    /// The belief stalled while the robot drove, or raced off ([`MotionCheck`]): the first
-    /// geometry was wrong. The robot stops, and the next frame (its tensor asked for) starts the localizer
-    /// afresh from the whole way driven, a far wider baseline than the first; a second stall,
-    /// or a frame that fits no geometry, stops the run with the reason.
+    /// Why an arrival is doubted, if it is: the spread of the bearing differences between the
+    /// current view and the target image ([`view_spread`]) past the limit. Less robust to
+    /// wrong matches than the median, it only tries a fresh start, once. Where the robot really is at the target, the
+    /// current and target views coincide, no geometry fits, and the arrival stands (for the
+    /// fail-safe's median check, robust to wrong matches below half, to judge); metres away,
+    /// the whole way driven is a wide baseline and the law starts again from there.
+    fn doubted_arrival(&self, frame: &Observation<'_>) -> Option<String> {
+        if self.relocalizations >= MAX_RELOCALIZATIONS {
+            return None;
+        }
+        let limit = self.params.arrival_view_deg;
+        false_arrival(view_spread(frame.triplets), frame.triplets.len(), limit)
+    }
+
+    /// The belief stalled while the robot drove, or raced off ([`MotionCheck`]), or it
+    /// arrived where the view is not the target image ([`false_arrival`]): the first geometry
+    /// was wrong. The robot stops, and the next frame (its tensor asked for) starts the
+    /// localizer afresh from the whole way driven, a far wider baseline than the first; a
+    /// second time, or a frame that fits no geometry, stops the run with the reason `why`.
     fn relocalize(
         &mut self,
         t: f64,
         frame: &Observation<'_>,
-        stalled: OffMotion,
+        why: String,
     ) -> Result<ControlOutput, ControlError> {
-        let why = format!(
-            "the images stopped following the motion (the belief moved {:.2} m while the robot \
-             drove {:.2} m)",
-            stalled.believed_m, stalled.driven_m
-        );
         if self.relocalizations >= MAX_RELOCALIZATIONS {
             return Err(ControlError::Localize(why));
         }
@@ -421,6 +458,33 @@ impl RobustLaw {
             belief: None,
             centre_offset_px: self.centre_offset_px(),
         })
+    }
+
+    /// A doubted arrival that no fresh start could replace: the law goes back to where it
+    /// was, its final rotation's dwell over, so the next frame decides done or another
+    /// approach as before the doubt (this frame's bearings are MSAC's inliers of the fresh
+    /// start's tensor; the fail-safe judges an arrival on the next one's, all of them).
+    fn arrival_stands(
+        &mut self,
+        t: f64,
+        localizer: Localizer,
+        frame: &Observation<'_>,
+    ) -> ControlOutput {
+        let pose = localizer.pose_m();
+        self.localizer = Some(localizer);
+        self.mode = Mode::Rotate;
+        self.heading_frames = ROTATE_DWELL_FRAMES;
+        self.approaches = self.approaches.saturating_sub(1);
+        self.last = Some((t, Velocity::ZERO));
+        ControlOutput {
+            command: Velocity::ZERO,
+            mode: Mode::Rotate,
+            outputs: frame.tensor.map_or([f64::NAN; 2], |t| t.outputs()),
+            references: [f64::NAN; 2],
+            det: f64::NAN,
+            belief: Some(pose),
+            centre_offset_px: self.centre_offset_px(),
+        }
     }
 
     /// Extends the pre-motion until a frame fits a geometry (see [`EXTRA_PREMOTION`]).
@@ -445,6 +509,10 @@ impl RobustLaw {
         } else {
             Localizer::begin(self.params.localizer, frame, self.odometry)
         };
+        if let (Err(_), Some(l)) = (&started, self.doubted.take()) {
+            return Ok(self.arrival_stands(t, *l, frame));
+        }
+        self.doubted = None;
         match started {
             Ok(l) => {
                 self.localizer = Some(l);
@@ -482,6 +550,7 @@ mod tests {
         tensor: Err("not estimated"),
         raw: None,
         triplets: &[],
+        features: &[],
         sensitivities: &[],
     };
 

@@ -8,7 +8,7 @@ use super::{
     CommandLimiter, ControlError, ControlOutput, Controller, FailSafe, FailSafeParams, LawParams,
     Miss, Observation, RobustLaw, RobustLawParams, SafetyState, Saturation, TwoStepLaw,
 };
-use crate::bearing::{BearingTriplet, TripletSensitivity};
+use crate::bearing::{geometry_from_drive, BearingTriplet, TripletSensitivity};
 use crate::geometry::{Pose2, Velocity};
 use crate::tensor::{msac_from, Estimator, InlierMemory, RobustParams, Tensor1D, WarmStart};
 use std::borrow::Cow;
@@ -157,6 +157,8 @@ struct Frame {
     tensor: Result<Tensor1D, Cow<'static, str>>,
     raw: Option<Tensor1D>,
     triplets: Vec<BearingTriplet>,
+    /// Their feature ids, parallel to `triplets`.
+    features: Vec<usize>,
     /// Parallel to `triplets`, or empty.
     sensitivities: Vec<TripletSensitivity>,
 }
@@ -167,6 +169,7 @@ impl Frame {
             tensor: self.tensor.as_ref().copied().map_err(|e| e.as_ref()),
             raw: self.raw,
             triplets: &self.triplets,
+            features: &self.features,
             sensitivities: &self.sensitivities,
         }
     }
@@ -179,6 +182,7 @@ impl Frame {
             tensor,
             raw,
             triplets: Vec::new(),
+            features: Vec::new(),
             sensitivities: Vec::new(),
         }
     }
@@ -200,8 +204,8 @@ pub struct Servo {
     memory: InlierMemory,
     /// Frames measured so far: MSAC's seed moves with it.
     frames: u64,
-    /// The triplets' and sensitivities' buffers, kept from frame to frame.
-    spare: (Vec<BearingTriplet>, Vec<TripletSensitivity>),
+    /// The triplets', ids' and sensitivities' buffers, kept from frame to frame.
+    spare: (Vec<BearingTriplet>, Vec<usize>, Vec<TripletSensitivity>),
 }
 
 impl Servo {
@@ -213,6 +217,7 @@ impl Servo {
             LawConfig::Robust(p) => {
                 let mut p = p;
                 p.premotion_m = config.premotion.distance;
+                p.arrival_view_deg = config.failsafe.arrival_view_deg;
                 Law::Robust(Box::new(RobustLaw::new(p)))
             }
         };
@@ -225,7 +230,7 @@ impl Servo {
             warm: WarmStart::default(),
             memory: InlierMemory::new(),
             frames: 0,
-            spare: (Vec::new(), Vec::new()),
+            spare: (Vec::new(), Vec::new(), Vec::new()),
         }
     }
 
@@ -268,12 +273,16 @@ impl Servo {
     fn start(&mut self, first: &Observation<'_>) -> Result<(), ControlError> {
         if let LawConfig::PaperEstimatedPhi1(p) = self.config.law {
             let drive = Pose2::new(0.0, self.config.premotion.distance, 0.0);
-            let g = motion_geometry(first, drive).map_err(ControlError::Localize)?;
-            self.phi1 = Some(g.initial.phi);
-            let law = TwoStepLaw::new(LawParams {
-                phi1: g.initial.phi,
-                ..p
-            });
+            // Where the decomposition has no geometry (a drive along the line to the target:
+            // collinear centres), the scene triangulated from the drive has.
+            let phi1 = match motion_geometry(first, drive) {
+                Ok(g) => g.initial.phi,
+                Err(e) => geometry_from_drive(first.triplets, drive)
+                    .map(|(initial, _)| initial.phi)
+                    .ok_or(ControlError::Localize(e))?,
+            };
+            self.phi1 = Some(phi1);
+            let law = TwoStepLaw::new(LawParams { phi1, ..p });
             self.law = FailSafe::new(Law::Paper(Box::new(law)), self.config.failsafe);
         }
         self.law.begin(first)
@@ -309,7 +318,7 @@ impl Servo {
 
     fn recycle(&mut self, frame: Option<Frame>) {
         if let Some(f) = frame {
-            self.spare = (f.triplets, f.sensitivities);
+            self.spare = (f.triplets, f.features, f.sensitivities);
         }
     }
 
@@ -330,60 +339,63 @@ impl Servo {
             Measurement::TripletsWithCentre(found, s) => (found, s),
         };
         self.frames += 1;
-        let (mut triplets, mut kept_sensitivities) = std::mem::take(&mut self.spare);
+        let (mut triplets, mut features, mut kept_sensitivities) = std::mem::take(&mut self.spare);
         triplets.clear();
+        features.clear();
         kept_sensitivities.clear();
         let sensitive = sensitivities.len() == found.len();
-        let frame = |tensor, raw, triplets, kept: &[usize]| Frame {
-            tensor,
-            raw,
-            triplets,
-            sensitivities: {
+        let frame = |tensor, raw, places: Option<&[usize]>| {
+            let mut keep = |i: usize| {
+                let (id, t) = found[i];
+                triplets.push(t);
+                features.push(id);
                 if sensitive {
-                    kept_sensitivities.extend(kept.iter().map(|&i| sensitivities[i]));
+                    kept_sensitivities.push(sensitivities[i]);
                 }
-                kept_sensitivities
-            },
-        };
-        let all: Vec<usize> = if sensitive {
-            (0..found.len()).collect()
-        } else {
-            Vec::new()
-        };
-        if !wanted {
-            triplets.extend(found.iter().map(|(_, t)| *t));
-            let tensor = Err(Cow::Borrowed("not estimated: the law did not ask for it"));
-            return Some(frame(tensor, None, triplets, &all));
-        }
-        let mut kept = all;
-        let estimate = match self.config.estimator {
-            Estimator::Msac => self.msac(found, &mut triplets, &mut kept),
-            e => {
-                triplets.extend(found.iter().map(|(_, t)| *t));
-                e.estimate_warm(&triplets, &mut self.warm)
+            };
+            match places {
+                Some(places) => places.iter().for_each(|&i| keep(i)),
+                None => (0..found.len()).for_each(keep),
+            }
+            Frame {
+                tensor,
+                raw,
+                triplets,
+                features,
+                sensitivities: kept_sensitivities,
             }
         };
-        let raw = estimate.as_ref().ok().map(|est| est.tensor);
+        if !wanted {
+            let tensor = Err(Cow::Borrowed("not estimated: the law did not ask for it"));
+            return Some(frame(tensor, None, None));
+        }
+        let pending = || Err(Cow::Borrowed("not estimated yet"));
+        let (mut f, estimate) = match self.config.estimator {
+            Estimator::Msac => {
+                let mut places = Vec::new();
+                let estimate = self.msac(found, &mut places);
+                (frame(pending(), None, Some(&places)), estimate)
+            }
+            e => {
+                let f = frame(pending(), None, None);
+                let estimate = e.estimate_warm(&f.triplets, &mut self.warm);
+                (f, estimate)
+            }
+        };
+        f.raw = estimate.as_ref().ok().map(|est| est.tensor);
         let tensor = estimate.and_then(|est| {
             self.previous = Some(est.tensor);
             est.tensor.normalized()
         });
-        let tensor = tensor.map_err(|e| e.to_string().into());
-        Some(frame(
-            tensor,
-            raw,
-            triplets,
-            if sensitive { &kept } else { &[] },
-        ))
+        f.tensor = tensor.map_err(|e| e.to_string().into());
+        Some(f)
     }
 
     /// MSAC warm-started from the last estimate, over the features not known to be wrong;
-    /// the inliers go to `kept` (all of the candidates when it fails), their places in
-    /// `found` to `places`.
+    /// the inliers' places in `found` go to `places` (all of the candidates' when it fails).
     fn msac(
         &mut self,
         found: &[(usize, BearingTriplet)],
-        kept: &mut Vec<BearingTriplet>,
         places: &mut Vec<usize>,
     ) -> Result<crate::tensor::Estimate, crate::tensor::TensorError> {
         let chosen: Vec<usize> = (0..found.len())
@@ -400,12 +412,10 @@ impl Servo {
                 let mut inlier = vec![false; candidates.len()];
                 r.inliers.iter().for_each(|&i| inlier[i] = true);
                 self.memory.record(&ids, &inlier);
-                kept.extend(r.inliers.iter().map(|&i| candidates[i]));
-                *places = r.inliers.iter().map(|&i| chosen[i]).collect();
+                places.extend(r.inliers.iter().map(|&i| chosen[i]));
                 Ok(r.estimate)
             }
             Err(e) => {
-                kept.extend(candidates);
                 *places = chosen;
                 Err(e)
             }
