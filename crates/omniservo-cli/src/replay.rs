@@ -183,7 +183,13 @@ fn run_result(r: &Replay) -> RunResult {
         } else {
             Outcome::Failed
         },
-        failure: last.and_then(|s| s.reason.clone()).filter(|_| !done),
+        failure: last
+            .and_then(|s| {
+                let kind = s.reason_kind.unwrap_or("node");
+                let reason = s.reason.clone()?;
+                Some(omniservo_sim::RunFailure::Node { kind, reason })
+            })
+            .filter(|_| !done),
         phi1_estimated: None,
         centre_offset_px: None,
         samples,

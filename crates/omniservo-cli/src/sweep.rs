@@ -34,7 +34,15 @@ pub struct SweepRow {
     pub floor_m: Option<f64>,
     /// Control time from the end of the pre-motion until the loop stopped, seconds.
     pub duration_s: f64,
+    /// The failure's cause as a stable name ([`omniservo_sim::RunFailure::kind`], or
+    /// `outside_tolerance`); empty for a run that reached the target. Last, so that
+    /// outputs without it (older shards) still read.
+    #[serde(default)]
+    pub failure_kind: String,
 }
+
+/// The kind of a run that ended of itself, outside the success tolerance.
+pub const OUTSIDE_TOLERANCE: &str = "outside_tolerance";
 
 /// The study's figures.
 #[derive(Debug, Clone, Serialize)]
@@ -48,8 +56,10 @@ pub struct SweepSummary {
     pub heading_error_p90_deg: f64,
     pub floor_median_m: Option<f64>,
     pub floor_p90_m: Option<f64>,
-    /// Failure reasons and how many runs each ended.
+    /// Failure reasons (numbers as `#`) and how many runs each ended.
     pub failures: BTreeMap<String, usize>,
+    /// The same by cause ([`SweepRow::failure_kind`]): what to group by.
+    pub failure_kinds: BTreeMap<String, usize>,
 }
 
 #[derive(Serialize)]
@@ -122,13 +132,18 @@ fn row(config: &Config, start: Pose2, seed: u64) -> SweepRow {
         heading_error_deg: r.heading_error_deg(),
         outcome: r.outcome.name().to_string(),
         failure: match (&r.failure, r.outcome) {
-            (Some(f), _) => f.clone(),
+            (Some(f), _) => f.to_string(),
             (None, Outcome::Failed) => "outside the success tolerance".into(),
             (None, Outcome::Reached) => String::new(),
         },
         switch_time_s: r.switch_time,
         floor_m: accuracy_floor(config).map(|p| p.distance_to_origin()),
         duration_s: r.samples.last().map_or(0.0, |s| s.t.max(0.0)),
+        failure_kind: match (&r.failure, r.outcome) {
+            (Some(f), _) => f.kind().into(),
+            (None, Outcome::Failed) => OUTSIDE_TOLERANCE.into(),
+            (None, Outcome::Reached) => String::new(),
+        },
     }
 }
 
@@ -179,8 +194,10 @@ pub fn summarize(rows: &[SweepRow]) -> SweepSummary {
     let mut floor: Vec<f64> = rows.iter().filter_map(|r| r.floor_m).collect();
     let reached = rows.iter().filter(|r| r.outcome == "reached").count();
     let mut failures = BTreeMap::new();
+    let mut failure_kinds = BTreeMap::new();
     for r in rows.iter().filter(|r| !r.failure.is_empty()) {
         *failures.entry(reason_key(&r.failure)).or_insert(0) += 1;
+        *failure_kinds.entry(r.failure_kind.clone()).or_insert(0) += 1;
     }
     let floor_median = (!floor.is_empty()).then(|| percentile(&mut floor, 0.5));
     let floor_p90 = (!floor.is_empty()).then(|| percentile(&mut floor, 0.9));
@@ -195,6 +212,7 @@ pub fn summarize(rows: &[SweepRow]) -> SweepSummary {
         floor_median_m: floor_median,
         floor_p90_m: floor_p90,
         failures,
+        failure_kinds,
     }
 }
 

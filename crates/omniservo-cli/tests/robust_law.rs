@@ -20,11 +20,11 @@ fn summary(doc: &Value, key: &str) -> f64 {
 
 /// Runs that ended on a loop failure (anything but landing outside the success tolerance).
 fn loop_failures(doc: &Value) -> u64 {
-    doc["summary"]["failures"]
+    doc["summary"]["failure_kinds"]
         .as_object()
         .unwrap()
         .iter()
-        .filter(|(reason, _)| !reason.contains("outside the success tolerance"))
+        .filter(|(kind, _)| *kind != "outside_tolerance")
         .map(|(_, n)| n.as_u64().unwrap())
         .sum()
 }

@@ -53,6 +53,9 @@ pub struct RunSummary {
     #[serde(deserialize_with = "nan_if_null")]
     pub heading_error_deg: f64,
     pub failure: Option<String>,
+    /// The failure's cause as a stable name ([`omniservo_sim::RunFailure::kind`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure_kind: Option<String>,
     /// Table 1's final location for this cell (metres, degrees), when it is one.
     pub paper_final: Option<PoseSummary>,
     pub samples: usize,
@@ -73,7 +76,8 @@ impl RunSummary {
             centre_offset_px: r.centre_offset_px,
             position_error_m: r.position_error(),
             heading_error_deg: r.heading_error_deg(),
-            failure: r.failure.clone(),
+            failure: r.failure.as_ref().map(ToString::to_string),
+            failure_kind: r.failure.as_ref().map(|f| f.kind().to_string()),
             paper_final: paper.map(|c| PoseSummary {
                 x: c.paper_final.0 / 100.0,
                 y: c.paper_final.1 / 100.0,

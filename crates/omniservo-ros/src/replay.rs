@@ -167,7 +167,7 @@ impl Run<'_> {
                     "no image for {:.2} s (bag time {last} to {stamp} s)",
                     stamp - last
                 );
-                let command = self.node.stop(&reason);
+                let command = self.node.stop_for("watchdog", &reason);
                 self.push(stamp, command);
                 return Ok(());
             }

@@ -57,7 +57,7 @@ impl Phase {
             Mode::Decoupling | Mode::Bounded => Self::Step1,
             Mode::Orientation => Self::Step2,
             Mode::Done => Self::Done,
-            _ if out.belief.is_none() => Self::Localize,
+            _ if out.belief().is_none() => Self::Localize,
             Mode::Align => Self::Align,
             Mode::Drive | Mode::Straight => Self::Drive,
             Mode::Rotate => Self::Rotate,
@@ -71,6 +71,9 @@ pub struct Status {
     pub phase: Phase,
     /// Why the node stopped, or why the last image gave nothing.
     pub reason: Option<String>,
+    /// The reason's cause as a stable name, for grouping: the servo's ([`omniservo::control::StopReason::kind`],
+    /// [`omniservo::control::Miss::kind`]), or `images`, `begin`, `watchdog`, `requested`.
+    pub reason_kind: Option<&'static str>,
     /// Control time, seconds since step 1 began (image stamps).
     pub t: Option<f64>,
     pub matched: usize,
@@ -129,6 +132,7 @@ impl ServoNode {
             status: Status {
                 phase: Phase::WaitingForTarget,
                 reason: None,
+                reason_kind: None,
                 t: None,
                 matched: 0,
                 triplets: 0,
@@ -171,14 +175,20 @@ impl ServoNode {
         self.teach = true;
     }
 
-    /// Stops for good: one zero command, then silence.
+    /// Stops for good on a user's request: one zero command, then silence.
     pub fn stop(&mut self, reason: &str) -> Option<Velocity> {
+        self.stop_for("requested", reason)
+    }
+
+    /// Stops for good for a cause of kind `kind` (see [`Status::reason_kind`]).
+    pub fn stop_for(&mut self, kind: &'static str, reason: &str) -> Option<Velocity> {
         if matches!(self.phase, Phase::Stopped | Phase::Done) {
             return None;
         }
         self.phase = Phase::Stopped;
         self.status.phase = Phase::Stopped;
         self.status.reason = Some(reason.to_string());
+        self.status.reason_kind = Some(kind);
         self.status.v = 0.0;
         self.status.omega = 0.0;
         Some(Velocity::ZERO)
@@ -198,6 +208,7 @@ impl ServoNode {
 
     fn process(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
         self.status.reason = None;
+        self.status.reason_kind = None;
         if self.teach {
             self.teach = false;
             self.set_target(img.clone());
@@ -242,7 +253,10 @@ impl ServoNode {
                 let ahead = self.servo.premotion().command_at(0.0)?;
                 Some(self.limited(ahead, stamp))
             }
-            Err(e) => self.stop(&format!("matching the initial and target images: {e}")),
+            Err(e) => self.stop_for(
+                "images",
+                &format!("matching the initial and target images: {e}"),
+            ),
         }
     }
 
@@ -250,13 +264,13 @@ impl ServoNode {
         // The features are tracked through the drive, or they are lost by its end.
         let found = match self.triplets(img) {
             Ok(found) => found,
-            Err(reason) => return self.stop(&reason),
+            Err(reason) => return self.stop_for("images", &reason),
         };
         if let Some(ahead) = self.servo.premotion().command_at(stamp - self.start_stamp) {
             return Some(self.limited(ahead, stamp));
         }
         if let Err(e) = self.servo.begin(found.measurement()) {
-            return self.stop(&format!("initial tensor: {e}"));
+            return self.stop_for("begin", &format!("initial tensor: {e}"));
         }
         self.phase = match self.params.servo.law {
             LawConfig::Robust(_) => Phase::Localize,
@@ -269,7 +283,7 @@ impl ServoNode {
     fn control(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
         match self.triplets(img) {
             Ok(found) => self.update(&found, stamp),
-            Err(reason) => self.stop(&reason),
+            Err(reason) => self.stop_for("images", &reason),
         }
     }
 
@@ -283,10 +297,11 @@ impl ServoNode {
         self.status.tensor = step.tensor.map(|t| t.0);
         self.record(step.output);
         if let SafetyState::Stopped { reason } = step.state {
-            return self.stop(&reason);
+            return self.stop_for(reason.kind(), &reason.to_string());
         }
         if let SafetyState::Holding { reason, .. } = step.state {
-            self.status.reason = Some(reason);
+            self.status.reason = Some(reason.to_string());
+            self.status.reason_kind = Some(reason.kind());
         }
         if let Some(out) = step.output {
             self.phase = Phase::of(&out);
@@ -298,11 +313,11 @@ impl ServoNode {
     }
 
     fn record(&mut self, out: Option<ControlOutput>) {
-        self.status.outputs = out.map(|o| o.outputs);
-        self.status.references = out.map(|o| o.references);
+        self.status.outputs = out.and_then(|o| o.outputs());
+        self.status.references = out.and_then(|o| o.references());
         self.status.mode = out.map(|o| o.mode.name());
-        self.status.centre_offset_px = out.and_then(|o| o.centre_offset_px);
-        self.status.belief = out.and_then(|o| o.belief).map(|b| Belief {
+        self.status.centre_offset_px = out.and_then(|o| o.centre_offset_px());
+        self.status.belief = out.and_then(|o| o.belief()).map(|b| Belief {
             x: b.x,
             y: b.y,
             phi_deg: b.phi.to_degrees(),

@@ -181,7 +181,7 @@ pub fn run_servo(
             None if moving && last_image.elapsed() > opt.image_timeout => {
                 let reason = format!("no image for {:.2} s", opt.image_timeout.as_secs_f64());
                 log(&reason);
-                if let Some(v) = servo.stop(&reason) {
+                if let Some(v) = servo.stop_for("watchdog", &reason) {
                     send(Twist::planar(v.v, v.omega), &mut recorder);
                     report.commands += 1;
                 }

@@ -3,6 +3,7 @@
 //! Only here is the true pose known; the controller is fed what a camera would give it.
 
 use crate::config::{Config, Measure, Phi1Mode, TensorSource};
+use crate::failure::RunFailure;
 use crate::faults::{Mismatch, Spurious};
 use crate::images::ImageSource;
 use crate::measure::{
@@ -51,7 +52,7 @@ pub struct RunResult {
     pub tracking_mse: f64,
     pub outcome: Outcome,
     /// Why the loop stopped early, if it did.
-    pub failure: Option<String>,
+    pub failure: Option<RunFailure>,
     /// φ1 as the robot estimated it from its first tensor (`sim.phi1 = "estimated"`), radians.
     pub phi1_estimated: Option<f64>,
     /// The projection centre's offset (u, v, pixels) the robust law had fitted at the end.
@@ -333,7 +334,7 @@ pub fn run_keeping(config: &Config, start: Pose2, keep: Keep) -> RunResult {
     if config.sim.measure == Measure::Images {
         match ImageSource::new(config, start) {
             Ok(src) => world.images = Some(src),
-            Err(e) => return score(config, start, start, samples, Some(e)),
+            Err(e) => return score(config, start, start, samples, Some(RunFailure::Images(e))),
         }
     }
     let mut servo = Servo::new(&config.servo(config.phi1(start)));
@@ -360,14 +361,14 @@ fn control(
     pose: &mut Pose2,
     samples: &mut Recorder,
     image: &mut ImageRecord,
-) -> Result<(), String> {
+) -> Result<(), RunFailure> {
     let dt = world.config.sim.dt;
     let every = ((ImageRecord::PERIOD_S / dt).round() as usize).max(1);
     let lag = (world.config.sim.faults.latency_s / dt).round() as usize;
     let first = world.measure(pose, None);
     servo
         .begin(world.measurement(&first))
-        .map_err(|e| format!("initial tensor: {e}"))?;
+        .map_err(RunFailure::Begin)?;
     let mut history: VecDeque<Pose2> = VecDeque::with_capacity(lag + 1);
     let horizon = servo.horizon_s() + 1.0;
     let steps = (horizon / dt).ceil() as usize;
@@ -392,20 +393,20 @@ fn control(
         let step = servo.step(t, dt, measurement);
         samples.push(sample(t, *pose, &step));
         if let SafetyState::Stopped { reason } = step.state {
-            return Err(reason);
+            return Err(RunFailure::Stopped(reason));
         }
         if step.output.is_some_and(|o| o.mode == Mode::Done) {
             return Ok(());
         }
         *pose = Unicycle::step(pose, step.command, dt);
         if !pose.is_finite() {
-            return Err("the robot state became non-finite".into());
+            return Err(RunFailure::NonFiniteState);
         }
         if !world.config.sim.room.contains(pose.x, pose.y) {
-            return Err(format!("the robot left the room at t = {t:.2} s"));
+            return Err(RunFailure::LeftRoom { t_s: t });
         }
     }
-    Err("the stop rule never fired".into())
+    Err(RunFailure::NeverDone)
 }
 
 /// The record of one control period: what the servo commanded, from which tensor, in which
@@ -420,23 +421,22 @@ fn sample(t: f64, pose: Pose2, step: &ServoStep) -> Sample {
     };
     let miss = match &step.state {
         SafetyState::Nominal => None,
-        SafetyState::Holding { reason, .. } | SafetyState::Stopped { reason } => {
-            Some(reason.clone())
-        }
+        SafetyState::Holding { reason, .. } => Some(reason.to_string()),
+        SafetyState::Stopped { reason } => Some(reason.to_string()),
     };
     Sample {
         t,
         pose,
         command: step.command,
-        outputs: out.map_or(nan2, |o| o.outputs),
-        references: out.map_or(nan2, |o| o.references),
-        det: out.map_or(f64::NAN, |o| o.det),
+        outputs: out.and_then(|o| o.outputs()).unwrap_or(nan2),
+        references: out.and_then(|o| o.references()).unwrap_or(nan2),
+        det: out.and_then(|o| o.det()).unwrap_or(f64::NAN),
         phase,
         tensor: step.tensor.unwrap_or(Tensor1D([f64::NAN; 8])),
         triplets: step.triplets,
         safety: step.state.label(),
         miss,
-        belief: out.and_then(|o| o.belief),
+        belief: out.and_then(|o| o.belief()),
     }
 }
 
@@ -445,7 +445,7 @@ fn score(
     start: Pose2,
     final_pose: Pose2,
     samples: Recorder,
-    failure: Option<String>,
+    failure: Option<RunFailure>,
 ) -> RunResult {
     let record = samples.finish();
     let mut result = RunResult {

@@ -17,6 +17,7 @@
 
 pub mod closed_loop;
 pub mod config;
+pub mod failure;
 pub mod faults;
 pub mod floor;
 pub mod images;
@@ -28,6 +29,7 @@ pub mod study;
 
 pub use closed_loop::{accuracy_floor, run, run_keeping, ImageRecord, Outcome, RunResult};
 pub use config::{Config, ConfigError, LawKind, Measure, Phi1Mode, SimParams, TensorSource};
+pub use failure::RunFailure;
 pub use faults::Faults;
 pub use measure::{Eye, MeasurementModel, View};
 pub use record::{Phase, Sample};

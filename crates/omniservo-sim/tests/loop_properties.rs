@@ -110,7 +110,8 @@ fn losing_the_image_stream_stops_the_robot_with_the_reason() {
     let r = run(&c, Pose2::from_degrees(5.0, -5.0, 45.0));
     assert_eq!(r.outcome, Outcome::Failed);
     let reason = r.failure.clone().unwrap();
-    assert!(reason.contains("no frame"), "{reason}");
+    assert_eq!(reason.kind(), "no_frame", "{reason}");
+    assert!(reason.to_string().contains("no frame"), "{reason}");
     let last = r.samples.last().unwrap();
     assert_eq!(last.safety, "stopped");
     assert_eq!(last.command, omniservo::Velocity::ZERO);
@@ -256,8 +257,12 @@ fn an_arrival_whose_view_is_not_the_target_image_is_a_stop_with_the_reason() {
     c.sim.faults.outliers = 0.3;
     let r = run(&c, start);
     assert!(r.position_error() > 0.1, "{}", r.position_error());
-    let why = r.failure.clone().unwrap_or_default();
-    assert!(why.contains("the view is not the target image"), "{why:?}");
+    let why = r.failure.clone().expect("no reason");
+    assert_eq!(why.kind(), "false_arrival", "{why}");
+    assert!(
+        why.to_string().contains("the view is not the target image"),
+        "{why}"
+    );
     assert_eq!(r.outcome, Outcome::Failed);
     c.sim.faults.outliers = 0.0;
     c.sim.seed = 398;

@@ -2,7 +2,7 @@
 //! limiter bounds speed and acceleration.
 
 use omniservo::control::{
-    CommandLimiter, FailSafe, FailSafeParams, Miss, Observation, SafetyState,
+    CommandLimiter, FailSafe, FailSafeParams, Miss, Observation, SafetyState, StopReason,
 };
 use omniservo::{LawParams, Pose2, Saturation, Tensor1D, TwoStepLaw, Velocity};
 
@@ -49,10 +49,15 @@ fn holds_then_stops_and_stays_stopped() {
     let SafetyState::Stopped { reason } = state else {
         panic!("{state:?}")
     };
-    assert!(
-        reason.contains("too few") && reason.contains("51 consecutive"),
-        "{reason}"
+    assert_eq!(
+        reason,
+        StopReason::Misses {
+            miss: Miss::Estimate("too few".into()),
+            misses: 51
+        }
     );
+    assert_eq!(reason.kind(), "estimate");
+    assert!(reason.to_string().contains("51 consecutive"), "{reason}");
     // A good tensor later does not restart the robot.
     let (cmd, out, state) = f.update(0.6, Ok(&Observation::tensor_only(tensor_at(4.7))));
     assert_eq!((cmd, out.is_none()), (Velocity::ZERO, true));
@@ -138,11 +143,11 @@ impl omniservo::control::Controller for GoesBad {
         Ok(omniservo::control::ControlOutput {
             command: Velocity::new(v, 0.0),
             mode: omniservo::control::Mode::Drive,
-            outputs: [f64::NAN; 2],
-            references: [f64::NAN; 2],
-            det: f64::NAN,
-            belief: None,
-            centre_offset_px: None,
+            diagnostics: omniservo::control::Diagnostics::Robust {
+                belief: None,
+                outputs: None,
+                centre_offset_px: None,
+            },
         })
     }
 
@@ -175,7 +180,8 @@ fn a_non_finite_command_never_reaches_the_motors() {
     let SafetyState::Stopped { reason } = state else {
         panic!("{state:?}")
     };
-    assert!(reason.contains("not finite"), "{reason}");
+    assert_eq!(reason.kind(), "non_finite_command", "{reason}");
+    assert!(reason.to_string().contains("not finite"), "{reason}");
 }
 
 /// A law that believes it has arrived (at the origin, or has no belief at all).
@@ -196,11 +202,11 @@ impl omniservo::control::Controller for Arrives {
         Ok(omniservo::control::ControlOutput {
             command: Velocity::ZERO,
             mode: omniservo::control::Mode::Done,
-            outputs: [f64::NAN; 2],
-            references: [f64::NAN; 2],
-            det: f64::NAN,
-            belief: self.localizes.then_some(Pose2::ORIGIN),
-            centre_offset_px: None,
+            diagnostics: omniservo::control::Diagnostics::Robust {
+                belief: self.localizes.then_some(Pose2::ORIGIN),
+                outputs: None,
+                centre_offset_px: None,
+            },
         })
     }
 
@@ -251,11 +257,17 @@ fn an_arrival_is_believed_only_where_the_view_is_the_target_image() {
     let SafetyState::Stopped { reason } = arrive(true, Pose2::from_degrees(-2.0, 1.8, 30.0)) else {
         panic!("believed")
     };
+    let StopReason::FalseArrival(wrong) = &reason else {
+        panic!("{reason:?}")
+    };
+    assert_eq!(wrong.correspondences, 30);
+    assert!(wrong.mismatch_deg > wrong.limit_deg, "{wrong:?}");
     assert!(
-        reason.contains("the view is not the target image"),
+        reason
+            .to_string()
+            .contains("the view is not the target image"),
         "{reason}"
     );
-    assert!(reason.contains("over 30 correspondences"), "{reason}");
     // The paper's law has no belief: its stop rule is the paper's.
     assert_eq!(
         arrive(false, Pose2::from_degrees(-2.0, 1.8, 30.0)),

@@ -50,15 +50,33 @@ fn differences(triplets: &[BearingTriplet], f: impl Fn(f64) -> f64) -> Vec<f64> 
         .collect()
 }
 
+/// An arrival the view does not support: how far the view is from the target image.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FalseArrival {
+    pub mismatch_deg: f64,
+    pub correspondences: usize,
+    pub limit_deg: f64,
+}
+
+impl std::fmt::Display for FalseArrival {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "arrived by belief, but the view is not the target image: bearing difference \
+             {:.2}° over {} correspondences (limit {}°)",
+            self.mismatch_deg, self.correspondences, self.limit_deg
+        )
+    }
+}
+
 /// Why an arrival is not believed, if it is not: `mismatch` (radians, over `n`
 /// correspondences) past `limit_deg`.
-pub fn false_arrival(mismatch: Option<f64>, n: usize, limit_deg: f64) -> Option<String> {
-    let mismatch = mismatch?.to_degrees();
-    (mismatch > limit_deg).then(|| {
-        format!(
-            "arrived by belief, but the view is not the target image: bearing difference \
-             {mismatch:.2}° over {n} correspondences (limit {limit_deg}°)"
-        )
+pub fn false_arrival(mismatch: Option<f64>, n: usize, limit_deg: f64) -> Option<FalseArrival> {
+    let mismatch_deg = mismatch?.to_degrees();
+    (mismatch_deg > limit_deg).then_some(FalseArrival {
+        mismatch_deg,
+        correspondences: n,
+        limit_deg,
     })
 }
 

@@ -1,4 +1,4 @@
-use super::arrival::{false_arrival, view_mismatch};
+use super::arrival::{false_arrival, view_mismatch, FalseArrival};
 use super::{ControlError, ControlOutput, Controller, Mode, Observation};
 use crate::geometry::Velocity;
 
@@ -23,15 +23,58 @@ impl std::fmt::Display for Miss {
     }
 }
 
+impl Miss {
+    /// A stable name of the cause, for grouping (sweeps, logs): `no_frame`, `estimate`, or
+    /// the law's [`ControlError::kind`].
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::NoFrame => "no_frame",
+            Self::Estimate(_) => "estimate",
+            Self::Control(e) => e.kind(),
+        }
+    }
+}
+
+/// Why the fail-safe stopped the robot for good.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StopReason {
+    /// Misses for longer than the hold; the last one.
+    Misses { miss: Miss, misses: usize },
+    /// A localizing law arrived where the view is not the target image.
+    FalseArrival(FalseArrival),
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Misses { miss, misses } => {
+                write!(f, "{miss} (after {misses} consecutive misses)")
+            }
+            Self::FalseArrival(a) => a.fmt(f),
+        }
+    }
+}
+
+impl StopReason {
+    /// A stable name of the cause ([`Miss::kind`], or `false_arrival`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Misses { miss, .. } => miss.kind(),
+            Self::FalseArrival(_) => "false_arrival",
+        }
+    }
+}
+
 /// What the fail-safe did this period.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SafetyState {
     /// The law's command went out.
     Nominal,
-    /// The last good command is held after `misses` consecutive misses.
-    Holding { misses: usize, reason: String },
-    /// Stopped (v = ω = 0) for good; the reason is the miss that ended the hold.
-    Stopped { reason: String },
+    /// The last good command is held after `misses` consecutive misses, the last one's
+    /// reason.
+    Holding { misses: usize, reason: Miss },
+    /// Stopped (v = ω = 0) for good.
+    Stopped { reason: StopReason },
 }
 
 impl SafetyState {
@@ -79,7 +122,7 @@ pub struct FailSafe<C> {
     params: FailSafeParams,
     last: Option<(f64, ControlOutput)>,
     misses: usize,
-    stopped: Option<String>,
+    stopped: Option<StopReason>,
 }
 
 impl<C: Controller> FailSafe<C> {
@@ -139,11 +182,12 @@ impl<C: Controller> FailSafe<C> {
             }
             // Only a law that believes where it is can be wrong about it; the paper's ends
             // by its stop rule (§3), as the paper's tables do.
-            Ok(out) if out.mode == Mode::Done && out.belief.is_some() => {
+            Ok(out) if out.mode == Mode::Done && out.belief().is_some() => {
                 let limit = self.params.arrival_view_deg;
                 let n = triplets.map_or(0, <[_]>::len);
                 match false_arrival(triplets.and_then(view_mismatch), n, limit) {
-                    Some(reason) => {
+                    Some(wrong) => {
+                        let reason = StopReason::FalseArrival(wrong);
                         self.stopped = Some(reason.clone());
                         (Velocity::ZERO, None, SafetyState::Stopped { reason })
                     }
@@ -161,17 +205,19 @@ impl<C: Controller> FailSafe<C> {
 
     fn miss(&mut self, t: f64, miss: Miss) -> (Velocity, Option<ControlOutput>, SafetyState) {
         self.misses += 1;
-        let reason = miss.to_string();
         match self.last {
             Some((t_good, out)) if t - t_good <= self.params.hold_s => {
                 let state = SafetyState::Holding {
                     misses: self.misses,
-                    reason,
+                    reason: miss,
                 };
                 (out.command, None, state)
             }
             _ => {
-                let reason = format!("{reason} (after {} consecutive misses)", self.misses);
+                let reason = StopReason::Misses {
+                    miss,
+                    misses: self.misses,
+                };
                 self.stopped = Some(reason.clone());
                 (Velocity::ZERO, None, SafetyState::Stopped { reason })
             }

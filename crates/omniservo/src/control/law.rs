@@ -1,6 +1,6 @@
 use super::{
-    tensor_of, ControlError, ControlOutput, Controller, CosineReference, LawParams, Mode,
-    Observation, StopRule,
+    tensor_of, ControlError, ControlOutput, Controller, CosineReference, Diagnostics, LawParams,
+    Mode, Observation, StopRule,
 };
 use crate::geometry::Velocity;
 use crate::tensor::Tensor1D;
@@ -171,11 +171,11 @@ impl Controller for TwoStepLaw {
         Ok(ControlOutput {
             command,
             mode,
-            outputs,
-            references,
-            det,
-            belief: None,
-            centre_offset_px: None,
+            diagnostics: Diagnostics::Paper {
+                outputs,
+                references,
+                det,
+            },
         })
     }
 

@@ -8,6 +8,7 @@ mod localize;
 mod map;
 mod motion_check;
 mod observation;
+mod output;
 mod params;
 mod reapproach;
 mod records;
@@ -15,12 +16,13 @@ mod reference;
 mod robust_law;
 mod servo;
 
-pub use arrival::{false_arrival, view_mismatch, view_spread};
-pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState, ARRIVAL_VIEW_DEG};
+pub use arrival::{false_arrival, view_mismatch, view_spread, FalseArrival};
+pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState, StopReason, ARRIVAL_VIEW_DEG};
 pub use law::TwoStepLaw;
 pub use limiter::CommandLimiter;
 pub use localize::{Localizer, LocalizerParams};
 pub use observation::Observation;
+pub use output::{ControlOutput, Diagnostics};
 pub use params::{compact, LawParams, ParamError, Saturation, StopRule};
 pub use reference::CosineReference;
 pub use robust_law::{RobustLaw, RobustLawParams};
@@ -86,25 +88,6 @@ impl Mode {
     }
 }
 
-/// One control update: the command and what it was computed from.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ControlOutput {
-    pub command: Velocity,
-    pub mode: Mode,
-    /// (ξ1, ξ2), eq. (8).
-    pub outputs: [f64; 2],
-    /// (ξ1ᵈ, ξ2ᵈ), eq. (17).
-    pub references: [f64; 2],
-    /// The scale-free determinant sin φ1·ξ2 − cos φ1·ξ1 tested against T_h in (20).
-    pub det: f64,
-    /// Where the controller believes the robot is, metres, target frame (laws that localize).
-    pub belief: Option<crate::geometry::Pose2>,
-    /// The projection centre's offset (u, v) the bearings are read with, pixels: the robust
-    /// law's fit (robust-law.md, item 4), zero until it believes one; `None` for laws that
-    /// do not fit it.
-    pub centre_offset_px: Option<[f64; 2]>,
-}
-
 /// Why a controller could not produce a command.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ControlError {
@@ -122,6 +105,20 @@ pub enum ControlError {
     /// Refused by the fail-safe: no motor should ever be sent a NaN or an infinity.
     #[error("the law's command (v = {v}, omega = {omega}) is not finite")]
     NonFiniteCommand { v: f64, omega: f64 },
+}
+
+impl ControlError {
+    /// A stable name of the cause, for grouping (sweeps, logs).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::NotStarted => "not_started",
+            Self::NonFiniteTensor => "non_finite_tensor",
+            Self::NearZeroT112 { .. } => "near_zero_t112",
+            Self::Estimate(_) => "estimate",
+            Self::Localize(_) => "localize",
+            Self::NonFiniteCommand { .. } => "non_finite_command",
+        }
+    }
 }
 
 /// A visual controller fed by the normalized 1D trifocal tensor and the bearings behind it.

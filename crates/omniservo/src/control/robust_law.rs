@@ -5,7 +5,7 @@
 use super::motion_check::{MotionCheck, OffMotion};
 use super::reapproach::Reapproach;
 use super::{
-    false_arrival, view_spread, ControlError, ControlOutput, Controller, Localizer,
+    false_arrival, view_spread, ControlError, ControlOutput, Controller, Diagnostics, Localizer,
     LocalizerParams, Mode, Observation, ParamError,
 };
 use crate::geometry::{wrap_angle, Pose2, Velocity};
@@ -374,17 +374,14 @@ impl Controller for RobustLaw {
         }
         let command = self.command(&pose, alpha);
         self.last = Some((t, command));
-        let outputs = frame
-            .tensor
-            .map_or([f64::NAN; 2], |tensor| tensor.outputs());
         Ok(ControlOutput {
             command,
             mode: self.mode,
-            outputs,
-            references: [f64::NAN; 2],
-            det: f64::NAN,
-            belief: Some(pose),
-            centre_offset_px: self.centre_offset_px(),
+            diagnostics: Diagnostics::Robust {
+                belief: Some(pose),
+                outputs: frame.tensor.map(|t| t.outputs()).ok(),
+                centre_offset_px: self.centre_offset_px(),
+            },
         })
     }
 
@@ -425,6 +422,7 @@ impl RobustLaw {
         }
         let limit = self.params.arrival_view_deg;
         false_arrival(view_spread(frame.triplets), frame.triplets.len(), limit)
+            .map(|a| a.to_string())
     }
 
     /// The belief stalled while the robot drove, or raced off ([`MotionCheck`]), or it
@@ -452,11 +450,11 @@ impl RobustLaw {
         Ok(ControlOutput {
             command: Velocity::ZERO,
             mode: self.mode,
-            outputs: frame.tensor.map_or([f64::NAN; 2], |t| t.outputs()),
-            references: [f64::NAN; 2],
-            det: f64::NAN,
-            belief: None,
-            centre_offset_px: self.centre_offset_px(),
+            diagnostics: Diagnostics::Robust {
+                belief: None,
+                outputs: frame.tensor.map(|t| t.outputs()).ok(),
+                centre_offset_px: self.centre_offset_px(),
+            },
         })
     }
 
@@ -479,11 +477,11 @@ impl RobustLaw {
         ControlOutput {
             command: Velocity::ZERO,
             mode: Mode::Rotate,
-            outputs: frame.tensor.map_or([f64::NAN; 2], |t| t.outputs()),
-            references: [f64::NAN; 2],
-            det: f64::NAN,
-            belief: Some(pose),
-            centre_offset_px: self.centre_offset_px(),
+            diagnostics: Diagnostics::Robust {
+                belief: Some(pose),
+                outputs: frame.tensor.map(|t| t.outputs()).ok(),
+                centre_offset_px: self.centre_offset_px(),
+            },
         }
     }
 
@@ -530,11 +528,11 @@ impl RobustLaw {
                 Ok(ControlOutput {
                     command,
                     mode: Mode::Drive,
-                    outputs: frame.tensor.map_or([f64::NAN; 2], |t| t.outputs()),
-                    references: [f64::NAN; 2],
-                    det: f64::NAN,
-                    belief: None,
-                    centre_offset_px: None,
+                    diagnostics: Diagnostics::Robust {
+                        belief: None,
+                        outputs: frame.tensor.map(|t| t.outputs()).ok(),
+                        centre_offset_px: None,
+                    },
                 })
             }
         }
