@@ -129,27 +129,22 @@ mod tests {
                 ]
             })
             .collect();
-        let at = Pose2::from_degrees(-2.11, -0.195, 4.83);
-        let triplets: Vec<BearingTriplet> = walls
-            .iter()
-            .map(|p| {
-                let b = |c: &Pose2| Bearing::of_point(c, p);
-                BearingTriplet::new(b(&Pose2::ORIGIN), b(&at), b(&Pose2::ORIGIN))
-            })
-            .collect();
+        let seen_from = |at: Pose2| -> Vec<BearingTriplet> {
+            walls
+                .iter()
+                .map(|p| {
+                    let b = |c: &Pose2| Bearing::of_point(c, p);
+                    BearingTriplet::new(b(&Pose2::ORIGIN), b(&at), b(&Pose2::ORIGIN))
+                })
+                .collect()
+        };
+        let triplets = seen_from(Pose2::from_degrees(-2.11, -0.195, 4.83));
         assert!(view_mismatch(&triplets).unwrap().to_degrees() < 1.0);
         let spread = view_spread(&triplets).unwrap().to_degrees();
         assert!(spread > 3.0, "{spread}");
         // 10 cm off and 0.2° turned, the tail of the noise studies' arrivals: believed.
-        let near = Pose2::from_degrees(0.07, -0.07, 0.2);
-        let triplets: Vec<BearingTriplet> = walls
-            .iter()
-            .map(|p| {
-                let b = |c: &Pose2| Bearing::of_point(c, p);
-                BearingTriplet::new(b(&Pose2::ORIGIN), b(&near), b(&Pose2::ORIGIN))
-            })
-            .collect();
-        assert!(view_spread(&triplets).unwrap().to_degrees() < 0.5);
+        let near = seen_from(Pose2::from_degrees(0.07, -0.07, 0.2));
+        assert!(view_spread(&near).unwrap().to_degrees() < 0.5);
     }
 
     /// Wrong matches anywhere on the circle, all on one side, are left out of the spread.
