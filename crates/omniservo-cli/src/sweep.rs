@@ -338,13 +338,32 @@ fn write_figures(dir: &Path, rows: &[SweepRow]) -> Result<(), CliError> {
     crate::output::figures::write_figures(dir, &[basin(&points), error_distribution(&points)])
 }
 
-/// `dir/sweep.csv`, created with its folder.
+/// `dir/sweep.csv`, created with its folder and locked for as long as the writer lives: two
+/// studies streaming into one folder interleaved their rows mid-line, so the second is
+/// refused (before it empties the first's file).
 pub fn open_csv(dir: &Path) -> Result<csv::Writer<std::fs::File>, CliError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::io(&format!("cannot create '{}'", dir.display()), e))?;
     let path = dir.join("sweep.csv");
-    csv::Writer::from_path(&path)
-        .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))
+    let cannot = |e: std::io::Error| CliError::io(&format!("cannot write '{}'", path.display()), e);
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(cannot)?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            return Err(CliError::bad(format!(
+                "--out {}: another sweep is writing this folder",
+                dir.display()
+            )))
+        }
+        Err(std::fs::TryLockError::Error(e)) => return Err(cannot(e)),
+    }
+    file.set_len(0).map_err(cannot)?;
+    Ok(csv::Writer::from_writer(file))
 }
 
 fn print_summary(s: &SweepSummary) {

@@ -8,6 +8,39 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_omniservo"))
 }
 
+/// Two studies into one folder interleaved their rows mid-line: while one writes, another is
+/// refused with the folder named (exit 2), and the first's file is left as it was.
+#[test]
+fn a_second_sweep_into_a_folder_being_written_is_refused() {
+    let dir = std::env::temp_dir().join(format!("omniservo-sweep-lock-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("sweep.csv");
+    std::fs::write(&csv, "rows of a study in progress\n").unwrap();
+    let held = std::fs::OpenOptions::new().write(true).open(&csv).unwrap();
+    held.lock().unwrap();
+    let sweep = || {
+        bin()
+            .args(["sweep", "--start", "5,-5,45", "--dt", "0.1", "--out"])
+            .arg(&dir)
+            .output()
+            .unwrap()
+    };
+    let o = sweep();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("another sweep is writing"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&csv).unwrap(),
+        "rows of a study in progress\n"
+    );
+    drop(held);
+    let o = sweep();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn table1_sweep_summary_and_csv() {
     let dir = std::env::temp_dir().join(format!("omniservo-sweep-{}", std::process::id()));
