@@ -207,8 +207,11 @@ impl ServoNode {
     }
 
     fn process(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
-        self.status.reason = None;
-        self.status.reason_kind = None;
+        // A stop's reason stays on every status after it (it was cleared by the next image).
+        if self.phase != Phase::Stopped {
+            self.status.reason = None;
+            self.status.reason_kind = None;
+        }
         if self.teach {
             self.teach = false;
             self.set_target(img.clone());

@@ -129,8 +129,25 @@ fn the_node_waits_for_a_target_and_stops_once() {
     assert_eq!(n.on_image(&img, 0.2), Some(Velocity::ZERO));
     assert_eq!(n.phase(), Phase::Stopped);
     assert!(n.status().reason.as_deref().unwrap().contains("matched"));
+    assert_eq!(n.status().reason_kind, Some("images"));
     assert_eq!(n.on_image(&img, 0.3), None);
     assert_eq!(n.stop("again"), None);
+    // The first cause stands on every status after it.
+    assert!(n.status().reason.as_deref().unwrap().contains("matched"));
+    assert_eq!(n.status().reason_kind, Some("images"));
+}
+
+/// A user's stop says so on the status topic, by kind as well as in words.
+#[test]
+fn a_requested_stop_is_reported_by_kind() {
+    let mut n = node();
+    let img = GrayImage::new(1024, 768);
+    n.teach();
+    assert_eq!(n.on_image(&img, 0.0), None);
+    assert_eq!(n.stop("stop requested"), Some(Velocity::ZERO));
+    assert_eq!(n.phase(), Phase::Stopped);
+    assert_eq!(n.status().reason.as_deref(), Some("stop requested"));
+    assert_eq!(n.status().reason_kind, Some("requested"));
 }
 
 #[test]
