@@ -24,7 +24,7 @@ pub fn view_mismatch(triplets: &[BearingTriplet]) -> Option<f64> {
 const SPREAD_TRIM: f64 = 0.52;
 
 /// [`view_mismatch`] or, if larger, half the interquartile range of the signed differences
-/// within [`SPREAD_TRIM`], radians: a heading error shifts every bearing by itself, a
+/// within 30° (`SPREAD_TRIM`), radians: a heading error shifts every bearing by itself, a
 /// position error near and far features differently. The median alone passes a robot 2.1 m
 /// to the side and turned 4.8°, where the turn cancels the shift for half the features of
 /// the room (seed 8059 of the 1 px noise study: median 0.63°, half-range 4.3°). Without the
