@@ -45,9 +45,9 @@ pub struct RobustLawParams {
     /// pre-motion; on a robot, whatever it drove): the metric scale.
     #[cfg_attr(feature = "serde", serde(skip))]
     pub premotion_m: f64,
-    /// An arrival where the view is farther than this from the target image (degrees,
-    /// [`super::view_mismatch`]) is not believed: the law relocalizes from there (the servo
-    /// sets it from its fail-safe's `arrival_view_deg`).
+    /// An arrival where the view spreads farther than this from the target image (degrees,
+    /// [`super::view_spread`]) is doubted: the law starts afresh from there (the servo sets
+    /// it from its fail-safe's `arrival_view_deg`).
     #[cfg_attr(feature = "serde", serde(skip))]
     pub arrival_view_deg: f64,
     pub localizer: LocalizerParams,
@@ -412,10 +412,11 @@ impl RobustLaw {
 
     /// Why an arrival is doubted, if it is: the spread of the bearing differences between the
     /// current view and the target image ([`view_spread`]) past the limit. Less robust to
-    /// wrong matches than the median, it only tries a fresh start, once. Where the robot really is at the target, the
-    /// current and target views coincide, no geometry fits, and the arrival stands (for the
-    /// fail-safe's median check, robust to wrong matches below half, to judge); metres away,
-    /// the whole way driven is a wide baseline and the law starts again from there.
+    /// wrong matches than the median, it only tries a fresh start, once. Where the robot
+    /// really is at the target, the current and target views coincide, no geometry fits, and
+    /// the arrival stands (for the fail-safe's median check, robust to wrong matches below
+    /// half, to judge); metres away, the whole way driven is a wide baseline and the law
+    /// starts again from there.
     fn doubted_arrival(&self, frame: &Observation<'_>) -> Option<String> {
         if self.relocalizations >= MAX_RELOCALIZATIONS {
             return None;
@@ -425,11 +426,11 @@ impl RobustLaw {
             .map(|a| a.to_string())
     }
 
-    /// The belief stalled while the robot drove, or raced off ([`MotionCheck`]), or it
-    /// arrived where the view is not the target image ([`false_arrival`]): the first geometry
-    /// was wrong. The robot stops, and the next frame (its tensor asked for) starts the
-    /// localizer afresh from the whole way driven, a far wider baseline than the first; a
-    /// second time, or a frame that fits no geometry, stops the run with the reason `why`.
+    /// The belief stalled while the robot drove, or raced off ([`MotionCheck`]), or its
+    /// arrival is doubted ([`RobustLaw::doubted_arrival`]): the first geometry was wrong.
+    /// The robot stops, and the next frame (its tensor asked for) starts the localizer
+    /// afresh from the whole way driven, a far wider baseline than the first; a second time,
+    /// or a frame that fits no geometry, stops the run with the reason `why`.
     fn relocalize(
         &mut self,
         t: f64,
