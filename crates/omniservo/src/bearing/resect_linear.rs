@@ -16,17 +16,18 @@ type Rows = nalgebra::OMatrix<f64, nalgebra::Dyn, nalgebra::U4>;
 /// b = c_x sin φ − c_y cos φ, the null vector of the stacked rows. Of φ and φ + π (the same
 /// lines), the one that sees the points ahead along their rays.
 pub fn resect_linear(points: &[Point2<f64>], bearings: &[Bearing]) -> Option<Pose2> {
-    let pairs: Vec<(Point2<f64>, nalgebra::Vector2<f64>)> = points
+    let pairs: Vec<(Point2<f64>, Bearing)> = points
         .iter()
         .zip(bearings)
         .filter(|(p, b)| p.x.is_finite() && p.y.is_finite() && b.is_finite())
-        .map(|(p, b)| (*p, b.retina()))
+        .map(|(p, b)| (*p, *b))
         .collect();
     if pairs.len() < 4 {
         return None;
     }
     let rows = Rows::from_fn(pairs.len(), |i, j| {
-        let (p, m) = pairs[i];
+        let (p, b) = pairs[i];
+        let m = b.retina();
         [m.x * p.y - m.y * p.x, -(m.x * p.x + m.y * p.y), m.y, m.x][j]
     });
     let normal: SMatrix<f64, 4, 4> = rows.transpose() * &rows;
@@ -47,7 +48,7 @@ pub fn resect_linear(points: &[Point2<f64>], bearings: &[Bearing]) -> Option<Pos
     let pose = Pose2::new(centre.x, centre.y, s.atan2(c));
     let ahead = pairs
         .iter()
-        .filter(|(p, m)| super::ray_direction(&pose, unit(*m)).dot(&(p - centre)) > 0.0)
+        .filter(|(p, b)| super::ray_direction(&pose, *b).dot(&(p - centre)) > 0.0)
         .count();
     let pose = if 2 * ahead >= pairs.len() {
         pose
@@ -59,11 +60,6 @@ pub fn resect_linear(points: &[Point2<f64>], bearings: &[Bearing]) -> Option<Pos
         )
     };
     pose.is_finite().then_some(pose)
-}
-
-/// The bearing of a retina point.
-fn unit(m: nalgebra::Vector2<f64>) -> Bearing {
-    Bearing::new(m.x.atan2(m.y))
 }
 
 /// Indices of the smallest and second smallest of four values.
@@ -90,22 +86,9 @@ pub fn geometry_from_drive(triplets: &[BearingTriplet], drive: Pose2) -> Option<
     let start = resect_linear(&points, &bearings)?;
     let target = super::resect(&points, &bearings, start, super::Loss::Squared)?.pose;
     // The target's pose in the initial frame, inverted: the initial camera in the target's.
-    let initial_in_target = inverse(&target);
-    let current_in_target = compose(&initial_in_target, &drive);
+    let initial_in_target = target.inverse();
+    let current_in_target = initial_in_target.compose(&drive);
     Some((initial_in_target, current_in_target))
-}
-
-/// The pose of frame A in frame B, given B's pose in A.
-fn inverse(b_in_a: &Pose2) -> Pose2 {
-    let o = b_in_a.to_local(&Point2::origin());
-    Pose2::new(o.x, o.y, -b_in_a.phi)
-}
-
-/// `b` (a pose in `a`'s frame) in the frame `a` is given in.
-fn compose(a: &Pose2, b: &Pose2) -> Pose2 {
-    let (right, forward) = a.axes();
-    let p = a.position() + right * b.x + forward * b.y;
-    Pose2::new(p.x, p.y, crate::geometry::wrap_angle(a.phi + b.phi))
 }
 
 #[cfg(test)]
@@ -161,7 +144,7 @@ mod tests {
         let points = ring();
         let initial = Pose2::from_degrees(0.0, -8.0, 0.0);
         let drive = Pose2::new(0.0, 0.1, 0.0);
-        let current = compose(&initial, &drive);
+        let current = initial.compose(&drive);
         let triplets: Vec<BearingTriplet> = points
             .iter()
             .map(|p| {

@@ -2,6 +2,7 @@
 //! adjustment over the initial view and keyframes of the current view (see
 //! [`crate::bearing::Bundle`]), refreshed as the robot moves.
 
+use super::observation::feature_of;
 use crate::bearing::{
     bearing_residual, ray_direction, triangulate, Bearing, BearingTriplet, Bundle,
     CentreSensitivity, TripletSensitivity, View,
@@ -24,11 +25,6 @@ pub(super) fn key(feature: Option<usize>, t: &BearingTriplet) -> Key {
         Some(id) => Key::Feature(id),
         None => Key::Bearings(t.initial.to_bits(), t.target.to_bits()),
     }
-}
-
-/// Triplet `i`'s feature id, when `features` is parallel to `n` triplets.
-pub(super) fn feature_of(features: &[usize], n: usize, i: usize) -> Option<usize> {
-    (features.len() == n).then(|| features[i])
 }
 
 /// Keyframes at least this far apart (units of the initial distance) …

@@ -39,8 +39,13 @@ impl<'a> Observation<'a> {
 
     /// The feature id of triplet `i`, when the frame has ids.
     pub fn feature(&self, i: usize) -> Option<usize> {
-        (self.features.len() == self.triplets.len())
-            .then(|| self.features.get(i).copied())
-            .flatten()
+        feature_of(self.features, self.triplets.len(), i)
     }
+}
+
+/// Triplet `i`'s feature id, when `features` is parallel to `n` triplets (else empty).
+pub(super) fn feature_of(features: &[usize], n: usize, i: usize) -> Option<usize> {
+    (features.len() == n)
+        .then(|| features.get(i).copied())
+        .flatten()
 }

@@ -1,7 +1,8 @@
 //! The localizer's table of correspondences: one hash lookup per correspondence and frame
 //! finds its residual record and its slot in the map.
 
-use super::map::{feature_of, key, Key, Map};
+use super::map::{key, Key, Map};
+use super::observation::feature_of;
 use crate::bearing::BearingTriplet;
 use crate::geometry::Pose2;
 use nalgebra::Point2;

@@ -74,4 +74,42 @@ impl Pose2 {
     pub fn is_finite(&self) -> bool {
         self.x.is_finite() && self.y.is_finite() && self.phi.is_finite()
     }
+
+    /// `local`, a pose given in this pose's frame (x right, y forward), in the frame this
+    /// pose is given in.
+    pub fn compose(&self, local: &Pose2) -> Pose2 {
+        let (right, forward) = self.axes();
+        let p = self.position() + right * local.x + forward * local.y;
+        Pose2::new(p.x, p.y, crate::geometry::wrap_angle(self.phi + local.phi))
+    }
+
+    /// The pose of the frame this pose is given in, seen from this pose's frame.
+    pub fn inverse(&self) -> Pose2 {
+        let o = self.to_local(&Point2::origin());
+        Pose2::new(o.x, o.y, -self.phi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pose composed with its inverse is the identity, and composing maps local points
+    /// as `to_local` maps them back.
+    #[test]
+    fn compose_and_inverse_round_trip() {
+        let a = Pose2::from_degrees(1.5, -2.0, 30.0);
+        let b = Pose2::from_degrees(-0.4, 3.0, -120.0);
+        let id = a.compose(&a.inverse());
+        assert!(
+            id.position().coords.norm() < 1e-12 && id.phi.abs() < 1e-12,
+            "{id:?}"
+        );
+        let ab = a.compose(&b);
+        let back = a.to_local(&ab.position());
+        assert!((back - b.position().coords).norm() < 1e-12, "{back}");
+        let i = a.inverse().compose(&ab);
+        assert!((i.position() - b.position()).norm() < 1e-12);
+        assert!(crate::geometry::wrap_angle(i.phi - b.phi).abs() < 1e-12);
+    }
 }
