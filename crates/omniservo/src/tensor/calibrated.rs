@@ -46,7 +46,7 @@ fn solve_svd(triplets: &[BearingTriplet]) -> (Estimate, Square<6>) {
     let x = basis * s;
     let mut t = [0.0; 8];
     t.copy_from_slice(x.as_slice());
-    let eigenbasis = std::array::from_fn(|i| std::array::from_fn(|j| v_t[(j, i)]));
+    let eigenbasis = std::array::from_fn(|i| std::array::from_fn(|j| v_t[(i, j)]));
     let estimate = Estimate {
         tensor: Tensor1D(t),
         conditioning,

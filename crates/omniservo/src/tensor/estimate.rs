@@ -145,7 +145,8 @@ fn accept(estimate: Estimate) -> Result<Estimate, TensorError> {
 }
 
 fn check_input(estimator: Estimator, triplets: &[BearingTriplet]) -> Result<(), TensorError> {
-    if let Some(index) = triplets.iter().position(|t| !t.is_finite()) {
+    if !all_finite(triplets) {
+        let index = triplets.iter().position(|t| !t.is_finite()).unwrap_or(0);
         return Err(TensorError::NonFiniteBearing { index });
     }
     if triplets.len() < estimator.min_triplets() {
@@ -156,4 +157,15 @@ fn check_input(estimator: Estimator, triplets: &[BearingTriplet]) -> Result<(), 
         });
     }
     Ok(())
+}
+
+/// Whether every bearing of `triplets` is finite, in one pass without branches (x·0 is ±0
+/// for a finite x, NaN for an infinite or NaN one): the check precedes every estimate.
+fn all_finite(triplets: &[BearingTriplet]) -> bool {
+    let mut zeros = 0.0;
+    for t in triplets {
+        let (u, v, w) = (t.initial.retina(), t.current.retina(), t.target.retina());
+        zeros += (u.x * 0.0 + u.y * 0.0) + (v.x * 0.0 + v.y * 0.0) + (w.x * 0.0 + w.y * 0.0);
+    }
+    zeros == 0.0
 }

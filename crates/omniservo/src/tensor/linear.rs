@@ -26,7 +26,7 @@ fn solve_svd(triplets: &[BearingTriplet]) -> (Estimate, Square<8>) {
     let (x, conditioning, v_t) = with_basis(design_matrix(triplets));
     let mut t = [0.0; 8];
     t.copy_from_slice(x.as_slice());
-    let basis = std::array::from_fn(|i| std::array::from_fn(|j| v_t[(j, i)]));
+    let basis = std::array::from_fn(|i| std::array::from_fn(|j| v_t[(i, j)]));
     let estimate = Estimate {
         tensor: Tensor1D(t),
         conditioning,

@@ -32,19 +32,16 @@ pub(super) fn identity<const N: usize>() -> Square<N> {
 }
 
 /// The smallest right singular vector of the matrix whose rows `rows` yields, its
-/// conditioning, and the eigenbasis (columns of the returned matrix) of AᵀA, from the
-/// previous eigenbasis `basis`. `None` where the normal equations cannot be trusted.
+/// conditioning, and the eigenbasis (eigenvectors as rows) of AᵀA, from the previous
+/// eigenbasis `basis` (rows too). `None` where the normal equations cannot be trusted.
 pub(super) fn smallest_right_singular<const N: usize>(
     rows: &[[f64; N]],
     basis: &Square<N>,
 ) -> Option<([f64; N], Conditioning, Square<N>)> {
-    let gram = gram(rows);
-    // M' = Vᵀ M V: nearly diagonal when V is the last system's eigenbasis.
-    let rotated = product(&transpose(basis), &product(&gram, basis));
-    let (values, basis, x) = jacobi_eigen_from(rotated, transpose(basis))?;
-    let mut order: [usize; N] = std::array::from_fn(|k| k);
-    order.sort_unstable_by(|&i, &j| values[i].total_cmp(&values[j]));
-    let (largest, second) = (values[order[N - 1]], values[order[1]]);
+    // E M Eᵀ: nearly diagonal when E is the last system's eigenbasis.
+    let rotated = congruence(&gram(rows), basis);
+    let (values, basis, x) = jacobi_eigen_from(rotated, *basis)?;
+    let (second, largest) = second_and_largest(&values);
     if !(largest > 0.0 && second >= TRUSTED_GAP * TRUSTED_GAP * largest) {
         return None;
     }
@@ -56,6 +53,20 @@ pub(super) fn smallest_right_singular<const N: usize>(
         smallest,
     };
     (x.iter().all(|v| v.is_finite()) && smallest.is_finite()).then_some((x, conditioning, basis))
+}
+
+/// The second-smallest and the largest of `values` (N ≥ 2), by one pass instead of a sort.
+fn second_and_largest<const N: usize>(values: &[f64; N]) -> (f64, f64) {
+    let (mut lo, mut second, mut hi) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for &v in values {
+        if v < lo {
+            (lo, second) = (v, lo);
+        } else if v < second {
+            second = v;
+        }
+        hi = hi.max(v);
+    }
+    (second, hi)
 }
 
 /// An estimate from `rows` warm-started from `warm` (updated): the tensor of the normal
@@ -97,6 +108,9 @@ pub(super) fn with_rows<T, const N: usize, R>(
 }
 
 /// AᵀA of the rows: the upper triangle accumulated (it stays in registers), then mirrored.
+/// Compiled for AVX2 too, chosen at run time: the pairs of a row are summed four lanes at a
+/// time, each sum in the same order, so every CPU gets the same bits.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
 fn gram<const N: usize>(rows: &[[f64; N]]) -> Square<N> {
     let mut m = [[0.0; N]; N];
     for r in rows {
@@ -106,6 +120,11 @@ fn gram<const N: usize>(rows: &[[f64; N]]) -> Square<N> {
             }
         }
     }
+    mirror_upper(&m)
+}
+
+/// The symmetric matrix of `m`'s upper triangle.
+fn mirror_upper<const N: usize>(m: &Square<N>) -> Square<N> {
     std::array::from_fn(|i| std::array::from_fn(|j| m[i.min(j)][i.max(j)]))
 }
 
@@ -113,15 +132,47 @@ fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+/// E M Eᵀ for symmetric M and E's rows `e`: M Eᵀ first, each element summed in the order of
+/// the plain product, a row of the result at a time (four lanes under AVX2, chosen at run
+/// time; the same bits on every CPU).
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+fn congruence<const N: usize>(m: &Square<N>, e: &Square<N>) -> Square<N> {
+    let mut et = [[0.0; N]; N];
+    for (j, row) in e.iter().enumerate() {
+        for (l, x) in row.iter().enumerate() {
+            et[l][j] = *x;
+        }
+    }
+    let mut me = [[0.0; N]; N];
+    for (out, mk) in me.iter_mut().zip(m) {
+        for (x, etl) in mk.iter().zip(&et) {
+            for (o, y) in out.iter_mut().zip(etl) {
+                *o += x * y;
+            }
+        }
+    }
+    let mut r = [[0.0; N]; N];
+    for (out, ei) in r.iter_mut().zip(e) {
+        for (x, mek) in ei.iter().zip(&me) {
+            for (o, y) in out.iter_mut().zip(mek) {
+                *o += x * y;
+            }
+        }
+    }
+    r
+}
+
+#[cfg(test)]
 fn transpose<const N: usize>(a: &Square<N>) -> Square<N> {
     std::array::from_fn(|i| std::array::from_fn(|j| a[j][i]))
 }
 
+#[cfg(test)]
 fn product<const N: usize>(a: &Square<N>, b: &Square<N>) -> Square<N> {
     std::array::from_fn(|i| std::array::from_fn(|j| (0..N).map(|k| a[i][k] * b[k][j]).sum()))
 }
 
-/// Eigenvalues, eigenvectors (columns) and the smallest eigenvalue's vector of a symmetric
+/// Eigenvalues, eigenvectors (rows) and the smallest eigenvalue's vector of a symmetric
 /// matrix by Jacobi rotations, in rounds of disjoint pairs (round-robin order: the rotations
 /// of a round do not wait on each other): eigenvalues to [`RELATIVE`] (or ε‖M‖), the
 /// smallest one's vector to 1e-12; quadratically convergent from a nearly diagonal start,
@@ -154,7 +205,8 @@ fn smallest_vector<const N: usize>(
     };
     // The first-order vector's error: r² from its own row, r κ from the other rows'
     // elements left (κ: their sum over the gap to the smallest eigenvalue).
-    let r = (0..N).map(|q| ratio(a, q).abs()).fold(0.0, f64::max);
+    let ratios: [f64; N] = std::array::from_fn(|q| ratio(a, q));
+    let r = ratios.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
     let kappa = (0..N)
         .filter(|&q| q != p0)
         .map(|q| {
@@ -167,8 +219,7 @@ fn smallest_vector<const N: usize>(
         .fold(0.0, f64::max);
     if r * (r + kappa) <= FIRST_ORDER {
         let mut x = v[p0];
-        for (q, vq) in v.iter().enumerate() {
-            let c = ratio(a, q);
+        for (c, vq) in ratios.iter().zip(v.iter()) {
             for (xk, vqk) in x.iter_mut().zip(vq) {
                 *xk += c * vqk;
             }
@@ -189,8 +240,8 @@ fn smallest_vector<const N: usize>(
     v[p0]
 }
 
-/// [`jacobi_eigen`] of Vᵀ M V given `v0` = Vᵀ: the eigenvalues, the eigenvectors of M itself
-/// (columns; the rotations accumulated straight into V's rows), and the smallest eigenvalue's
+/// [`jacobi_eigen`] of E M Eᵀ given `v0` = E: the eigenvalues, the eigenvectors of M itself
+/// (rows; the rotations accumulated straight into E's rows), and the smallest eigenvalue's
 /// vector to ~1e-12 (see [`smallest_vector`]). Sweeps stop once every eigenvalue but the
 /// smallest is within ε‖M‖ or [`RELATIVE`].
 fn jacobi_eigen_from<const N: usize>(
@@ -204,7 +255,6 @@ fn jacobi_eigen_from<const N: usize>(
         return None;
     }
     let tiny = f64::EPSILON * scale;
-    let rounds = N + N % 2 - 1;
     for _ in 0..MAX_SWEEPS {
         if !a.iter().flatten().all(|x| x.is_finite()) {
             return None;
@@ -212,15 +262,19 @@ fn jacobi_eigen_from<const N: usize>(
         let p0 = (0..N).min_by(|&i, &j| a[i][i].total_cmp(&a[j][j]))?;
         if eigenvalues_settled(&a, tiny, p0) {
             let smallest = smallest_vector(&mut a, &mut v, p0, tiny);
-            return Some((std::array::from_fn(|k| a[k][k]), transpose(&v), smallest));
+            return Some((std::array::from_fn(|k| a[k][k]), v, smallest));
         }
-        for round in 0..rounds {
-            for (p, q) in round_robin::<N>(round) {
-                rotate(&mut a, &mut v, (p.min(q), p.max(q)), tiny);
-            }
-        }
+        sweep(&mut a, &mut v, tiny);
     }
     None
+}
+
+/// One cyclic sweep: every pair once, round by round.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+fn sweep<const N: usize>(a: &mut Square<N>, v: &mut Square<N>, tiny: f64) {
+    for round in 0..N + N % 2 - 1 {
+        rotate_round(a, v, round, tiny);
+    }
 }
 
 /// Whether every off-diagonal element moves the eigenvalues by less than ε‖M‖ (`tiny`) or
@@ -260,54 +314,121 @@ fn round_robin<const N: usize>(round: usize) -> impl Iterator<Item = (usize, usi
         .filter(|&(p, q)| p < N && q < N)
 }
 
-/// One Jacobi rotation in the (p, q) plane that zeroes a[p][q] (full symmetric storage), and
-/// its accumulation into the eigenvectors (rows of `v`). An element far below `tiny` is
-/// zeroed without rotating.
-fn rotate<const N: usize>(a: &mut Square<N>, v: &mut Square<N>, (p, q): (usize, usize), tiny: f64) {
-    let apq = a[p][q];
-    let gap = a[q][q] - a[p][p];
-    // The rotation's tangent: t ≈ apq / gap when the element is small against the diagonal
-    // gap (a warm start's case; series exact to double precision), else the stable formula.
-    let t = if 1e4 * apq.abs() < gap.abs() {
-        let r = apq / gap;
-        r * (1.0 - r * r)
-    } else {
-        let theta = gap / (2.0 * apq);
-        theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt())
+/// One Jacobi rotation: the plane (p < q), its cosine and sine, and the diagonal's shift t·a_pq.
+#[derive(Clone, Copy)]
+struct Plane {
+    p: usize,
+    q: usize,
+    c: f64,
+    s: f64,
+    shift: f64,
+}
+
+impl Plane {
+    /// No rotation (it leaves every element as it is, to the bit).
+    const NONE: Self = Self {
+        p: 0,
+        q: 0,
+        c: 1.0,
+        s: 0.0,
+        shift: 0.0,
     };
-    if t.abs() < 1e-17 || apq.abs() <= tiny * 1e-3 {
+
+    /// The rotation in the (p, q) plane that zeroes a[p][q]; `NONE` in that plane for an
+    /// element far below `tiny` or a rotation below 1e-17 (the element is zeroed only).
+    fn zeroing<const N: usize>(a: &Square<N>, (p, q): (usize, usize), tiny: f64) -> Self {
+        let apq = a[p][q];
+        let gap = a[q][q] - a[p][p];
+        // The tangent: t ≈ apq / gap when the element is small against the diagonal gap (a
+        // warm start's case; series exact to double precision), else the stable formula.
+        let t = if 1e4 * apq.abs() < gap.abs() {
+            let r = apq / gap;
+            r * (1.0 - r * r)
+        } else {
+            let theta = gap / (2.0 * apq);
+            theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt())
+        };
+        if t.abs() < 1e-17 || apq.abs() <= tiny * 1e-3 {
+            return Self { p, q, ..Self::NONE };
+        }
+        // c = 1/√(1 + t²), by its series for small t.
+        let t2 = t * t;
+        let c = if t2 < 1e-8 {
+            1.0 - t2 * (0.5 - 0.375 * t2)
+        } else {
+            1.0 / (t2 + 1.0).sqrt()
+        };
+        Self {
+            p,
+            q,
+            c,
+            s: t * c,
+            shift: t * apq,
+        }
+    }
+
+    /// Rows p and q of `m` turned: row p ← c·p − s·q, row q ← s·p + c·q.
+    fn turn_rows<const N: usize>(&self, m: &mut Square<N>) {
+        let (rp, rq) = (m[self.p], m[self.q]);
+        for k in 0..N {
+            m[self.p][k] = self.c * rp[k] - self.s * rq[k];
+            m[self.q][k] = self.s * rp[k] + self.c * rq[k];
+        }
+    }
+
+    /// The 2×2 block of the rotated matrix exactly: the diagonal shifted, the element zero.
+    fn settle<const N: usize>(&self, a: &mut Square<N>, (app, aqq): (f64, f64)) {
+        let (p, q) = (self.p, self.q);
+        a[p][p] = app - self.shift;
+        a[q][q] = aqq + self.shift;
         a[p][q] = 0.0;
         a[q][p] = 0.0;
-        return;
     }
-    // c = 1/√(1 + t²), by its series for small t.
-    let t2 = t * t;
-    let c = if t2 < 1e-8 {
-        1.0 - t2 * (0.5 - 0.375 * t2)
-    } else {
-        1.0 / (t2 + 1.0).sqrt()
-    };
-    let s = t * c;
-    let (app, aqq) = (a[p][p], a[q][q]);
-    let (rp, rq) = (a[p], a[q]);
-    for k in 0..N {
-        a[p][k] = c * rp[k] - s * rq[k];
-        a[q][k] = s * rp[k] + c * rq[k];
-    }
+}
+
+/// One Jacobi rotation in the (p, q) plane that zeroes a[p][q] (full symmetric storage), and
+/// its accumulation into the eigenvectors (rows of `v`).
+fn rotate<const N: usize>(a: &mut Square<N>, v: &mut Square<N>, pair: (usize, usize), tiny: f64) {
+    let plane = Plane::zeroing(a, pair, tiny);
+    let diagonal = (a[plane.p][plane.p], a[plane.q][plane.q]);
+    plane.turn_rows(a);
     // Columns p and q are rows p and q by symmetry, but for the 2×2 block itself.
-    let (rp, rq) = (a[p], a[q]);
+    let (rp, rq) = (a[plane.p], a[plane.q]);
     for (row, (ep, eq)) in a.iter_mut().zip(rp.into_iter().zip(rq)) {
-        (row[p], row[q]) = (ep, eq);
+        (row[plane.p], row[plane.q]) = (ep, eq);
     }
-    a[p][p] = app - t * apq;
-    a[q][q] = aqq + t * apq;
-    a[p][q] = 0.0;
-    a[q][p] = 0.0;
-    let (vp, vq) = (v[p], v[q]);
-    for k in 0..N {
-        v[p][k] = c * vp[k] - s * vq[k];
-        v[q][k] = s * vp[k] + c * vq[k];
+    plane.settle(a, diagonal);
+    plane.turn_rows(v);
+}
+
+/// The rotations of one round-robin round (disjoint pairs) at once: each plane from the
+/// matrix before the round, then Jᵀ A J as row turns, a transpose, row turns again (all of
+/// a row's work in one pass, instead of a row and a column per rotation), the blocks settled
+/// exactly and the upper triangle mirrored. The same rotations as [`rotate`] one by one.
+#[inline(always)]
+fn rotate_round<const N: usize>(a: &mut Square<N>, v: &mut Square<N>, round: usize, tiny: f64) {
+    const { assert!(N <= 8, "a round holds at most four planes") };
+    let mut planes = [Plane::NONE; 4];
+    let mut diagonals = [(0.0, 0.0); 4];
+    let mut n = 0;
+    for (p, q) in round_robin::<N>(round) {
+        planes[n] = Plane::zeroing(a, (p.min(q), p.max(q)), tiny);
+        diagonals[n] = (a[planes[n].p][planes[n].p], a[planes[n].q][planes[n].q]);
+        n += 1;
     }
+    let planes = &planes[..n];
+    for plane in planes {
+        plane.turn_rows(a);
+    }
+    *a = std::array::from_fn(|i| std::array::from_fn(|j| a[j][i]));
+    for plane in planes {
+        plane.turn_rows(a);
+        plane.turn_rows(v);
+    }
+    for (plane, &diagonal) in planes.iter().zip(&diagonals) {
+        plane.settle(a, diagonal);
+    }
+    *a = mirror_upper(a);
 }
 
 #[cfg(test)]
@@ -360,8 +481,7 @@ mod tests {
         // The smallest eigenvalue's vector exactly; the others to √RELATIVE.
         assert!(eigen_residual(&m, &smallest, 1e-3) < 1e-12 * 7.0);
         for k in 0..6 {
-            let column = std::array::from_fn(|i| vectors[i][k]);
-            assert!(eigen_residual(&m, &column, got[k]) < 1e-4 * 7.0, "{k}");
+            assert!(eigen_residual(&m, &vectors[k], got[k]) < 1e-4 * 7.0, "{k}");
         }
         let gram = product(&transpose(&vectors), &vectors);
         for (i, row) in gram.iter().enumerate() {
@@ -425,8 +545,8 @@ mod tests {
                 nalgebra::SMatrix::<f64, 6, 6>::from_fn(|i, j| m2[i][j]).symmetric_eigenvalues();
             let mut want2: Vec<f64> = want2.iter().copied().collect();
             want2.sort_by(f64::total_cmp);
-            let rotated = product(&transpose(&v), &product(&m2, &v));
-            let (warm, _, x) = jacobi_eigen_from(rotated, transpose(&v)).unwrap();
+            let rotated = congruence(&m2, &v);
+            let (warm, _, x) = jacobi_eigen_from(rotated, v).unwrap();
             assert!(
                 eigenvalues_agree(&warm, &want2),
                 "case {case} warm: {warm:?} vs {want2:?}"

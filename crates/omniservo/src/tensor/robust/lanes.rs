@@ -44,6 +44,7 @@ impl Lanes {
     /// MSAC's truncated cost min(r², `thr2`) of each lane of group `g` under the model of
     /// calibrated coordinates `s` (splatted), and which lanes are inliers (r² < `thr2`, or
     /// f = 0), as bits. Padded lanes cost 0 and are never inliers.
+    #[inline(always)]
     fn truncated(&self, g: usize, s: &[f64x4; 6], thr2: f64x4) -> (f64x4, u32) {
         let dot = |row: &[f64x4; 6]| {
             (row[0] * s[0] + row[2] * s[2] + row[4] * s[4])
@@ -70,17 +71,7 @@ impl Lanes {
     /// Σ min(r², thr²) over all triplets and the number of inliers, or (∞, _) as soon as the
     /// partial cost reaches `bound` (checked every four triplets).
     pub(super) fn score_below(&self, s: &[f64; 6], thr: f64, bound: f64) -> (f64, usize) {
-        let (s, thr2) = (s.map(f64x4::splat), f64x4::splat(thr * thr));
-        let (mut cost, mut n) = (0.0, 0);
-        for g in 0..self.groups.len() {
-            if cost >= bound {
-                return (f64::INFINITY, n);
-            }
-            let (c, bits) = self.truncated(g, &s, thr2);
-            cost += c.reduce_add();
-            n += bits.count_ones() as usize;
-        }
-        (cost, n)
+        score_below(self, s, thr, bound)
     }
 
     /// The MSAC cost, and whether each triplet is an inlier into `inlier`.
@@ -111,6 +102,23 @@ impl Lanes {
         }
         out
     }
+}
+
+/// [`Lanes::score_below`], compiled for AVX2 too and chosen at run time (the same arithmetic
+/// lane by lane, so the same bits).
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+fn score_below(lanes: &Lanes, s: &[f64; 6], thr: f64, bound: f64) -> (f64, usize) {
+    let (s, thr2) = (s.map(f64x4::splat), f64x4::splat(thr * thr));
+    let (mut cost, mut n) = (0.0, 0);
+    for g in 0..lanes.groups.len() {
+        if cost >= bound {
+            return (f64::INFINITY, n);
+        }
+        let (c, bits) = lanes.truncated(g, &s, thr2);
+        cost += c.reduce_add();
+        n += bits.count_ones() as usize;
+    }
+    (cost, n)
 }
 
 #[cfg(test)]
