@@ -83,19 +83,15 @@ impl Caster {
     /// The texture's gray level and cell seen along a robot-frame ray, as
     /// `texture::shade(room.cast(…))` gives them (grays through `grays`).
     pub(crate) fn look(&self, ray: &Vector3<f64>, grays: &mut Grays) -> Option<(f64, u64)> {
-        self.look_among(ray, &self.boxes, grays)
+        self.look_among(ray, u64::MAX, grays)
     }
 
-    /// [`Caster::look`] for a ray known to miss every box ([`Caster::clear`]).
-    pub(crate) fn look_clear(&self, ray: &Vector3<f64>, grays: &mut Grays) -> Option<(f64, u64)> {
-        self.look_among(ray, &[], grays)
-    }
-
-    /// [`Caster::look`] among some of the boxes (relative (min, max) corners).
-    fn look_among(
+    /// [`Caster::look`] for a ray known to miss every box whose bit (box k, bit k; boxes past
+    /// the 64th are always tried) is clear in `boxes` ([`Caster::boxes_in_cone`]).
+    pub(crate) fn look_among(
         &self,
         ray: &Vector3<f64>,
-        boxes: &[([f64; 3], [f64; 3])],
+        boxes: u64,
         grays: &mut Grays,
     ) -> Option<(f64, u64)> {
         let d = self.world(ray);
@@ -112,7 +108,8 @@ impl Caster {
         if !t.is_finite() {
             return None;
         }
-        for (b, (lo, hi)) in boxes.iter().enumerate() {
+        let may_meet = |b: usize| boxes.checked_shr(b as u32).is_none_or(|m| m & 1 == 1);
+        for (b, (lo, hi)) in self.boxes.iter().enumerate().filter(|(b, _)| may_meet(*b)) {
             if let Some((tb, face)) = enter(lo, hi, &inv, t) {
                 (t, surface, axis) = (tb, 6 + 6 * b as u32 + face, face as usize / 2);
             }
@@ -135,9 +132,14 @@ impl Caster {
             }
         };
         let plane = if high { hi } else { lo };
+        let (a, b) = match axis {
+            0 => (1, 2),
+            1 => (0, 2),
+            _ => (0, 1),
+        };
         Face {
             surface,
-            axis,
+            order: [axis, a, b],
             plane_cells: texture::in_cells((plane, 0.0)).0,
         }
     }
@@ -156,12 +158,13 @@ impl Caster {
     /// Where a world direction meets `face`'s plane, in texture cells ([`texture::in_cells`]):
     /// one division.
     pub(crate) fn on_face(&self, face: &Face, d: &[f64; 3]) -> Option<(f64, f64)> {
-        let t = face.plane_cells / d[face.axis];
-        let p = |k: usize| self.centre_cells[k] + d[k] * t;
-        (t > 0.0 && t.is_finite()).then(|| match face.axis {
-            0 => (p(1), p(2)),
-            1 => (p(0), p(2)),
-            _ => (p(0), p(1)),
+        let [n, a, b] = face.order;
+        let t = face.plane_cells / d[n];
+        (t > 0.0 && t.is_finite()).then(|| {
+            (
+                self.centre_cells[a] + d[a] * t,
+                self.centre_cells[b] + d[b] * t,
+            )
         })
     }
 
@@ -204,7 +207,8 @@ impl Caster {
 /// camera centre along that axis.
 pub(crate) struct Face {
     pub(crate) surface: u32,
-    axis: usize,
+    /// The axis the face is perpendicular to, then its two in-plane axes in `uv`'s order.
+    order: [usize; 3],
     /// The plane's offset in texture cells.
     plane_cells: f64,
 }
@@ -217,7 +221,7 @@ impl Face {
     }
 }
 
-/// Angular margin (sine) added to a box's bounding sphere in [`Caster::clear`]: the rays
+/// Angular margin (sine) added to a box's bounding sphere in [`Caster::boxes_in_cone`]: the rays
 /// between a block's corners leave the cone of its corner rays by far less (0.6°).
 const CONE_MARGIN: f64 = 0.01;
 

@@ -79,15 +79,15 @@ impl Renderer {
 
     /// Mean texture over `samples`² sub-samples of pixel (u, v) whose corners see `quad`:
     /// rays interpolated between the corner rays, or through the exact model at the mirror's
-    /// rim; 0 where unlit. With `surface`, the sub-samples are known to meet it first; in a
-    /// `clear` block, to miss every box.
+    /// rim; 0 where unlit. With `surface`, the sub-samples are known to meet it first; else
+    /// they may meet only the boxes of mask `boxes` ([`Caster::boxes_in_cone`]).
     fn supersample(
         &self,
         caster: &Caster,
         table: &RayTable,
         (u, v): (u32, u32),
         surface: Option<u32>,
-        clear: bool,
+        boxes: u64,
         grays: &mut Grays,
     ) -> f64 {
         let n = self.samples.max(1);
@@ -113,11 +113,7 @@ impl Renderer {
                 (Some(c), _) => Some(Vector3::from(bilinear(&c.map(|r| r.into()), a, b))),
                 (None, rays) => rays.and_then(|r| r[k]),
             };
-            let seen = ray.and_then(|r| match clear {
-                true => caster.look_clear(&r, grays),
-                false => caster.look(&r, grays),
-            });
-            if let Some((g, _)) = seen {
+            if let Some((g, _)) = ray.and_then(|r| caster.look_among(&r, boxes, grays)) {
                 sum += g;
             }
         }
@@ -209,8 +205,9 @@ impl Renderer {
     }
 
     /// A block pixel by pixel: rays through its pixel corners, supersampling where needed.
-    /// Where no box can be seen in the block (`Caster::clear`), rays whose corners all meet
-    /// one surface meet only its plane: the block's, or a pixel's.
+    /// Rays in the block may meet only the boxes in the cone of its corner rays
+    /// ([`Caster::boxes_in_cone`]); where none but a surface's own box is there, rays whose
+    /// corners all meet that surface meet only its plane: the block's, or a pixel's.
     fn resolve(
         &self,
         caster: &Caster,
@@ -226,18 +223,13 @@ impl Renderer {
             table.ray(b.u0, b.v0 + b.rows),
             table.ray(b.u0 + b.cols, b.v0 + b.rows),
         ];
-        let one = one_surface(quad);
-        let (clear, surface) = match rays {
-            [Some(a), Some(b), Some(c), Some(d)] => {
-                let seen = caster.boxes_in_cone(&[a, b, c, d]);
-                let own = one
-                    .and_then(texture::box_of)
-                    .map_or(0, |k| 1u64.checked_shl(k as u32).unwrap_or(0));
-                let surface = one.filter(|_| seen & !own == 0);
-                (surface.is_some() || seen == 0, surface)
-            }
-            _ => (false, None),
+        let boxes = match rays {
+            [Some(a), Some(b), Some(c), Some(d)] => caster.boxes_in_cone(&[a, b, c, d]),
+            _ => u64::MAX,
         };
+        // The surface whose plane alone rays meeting it at a pixel's or block's corners meet.
+        let alone = |quad: &Quad| one_surface(quad).filter(|&s| boxes & !own_box(s) == 0);
+        let surface = alone(quad);
         let n = (b.cols + 1) as usize;
         let face = surface.map(|s| caster.face(s));
         let mut seen = [None; CORNERS];
@@ -246,8 +238,7 @@ impl Renderer {
                 let ray = table.ray(b.u0 + du, b.v0 + dv);
                 seen[dv as usize * n + du as usize] = ray.and_then(|r| match &face {
                     Some(f) => caster.look_on(f, &caster.world(&r), grays),
-                    None if clear => caster.look_clear(&r, grays),
-                    None => caster.look(&r, grays),
+                    None => caster.look_among(&r, boxes, grays),
                 });
             }
         }
@@ -257,10 +248,7 @@ impl Renderer {
             match uniform(&quad) {
                 Some(gray) => gray,
                 None if quad.iter().all(Option::is_none) && table.dark(u, v) => 0.0,
-                None => {
-                    let one = if clear { one_surface(&quad) } else { None };
-                    self.supersample(caster, table, (u, v), one, clear, grays)
-                }
+                None => self.supersample(caster, table, (u, v), alone(&quad), boxes, grays),
             }
         });
     }
@@ -316,6 +304,11 @@ fn bilinear_weights(a: f64, b: f64) -> [f64; 4] {
 fn bilinear(c: &[[f64; 3]; 4], a: f64, b: f64) -> [f64; 3] {
     let w = bilinear_weights(a, b);
     std::array::from_fn(|k| c[0][k] * w[0] + c[1][k] * w[1] + c[2][k] * w[2] + c[3][k] * w[3])
+}
+
+/// The mask bit of the box a surface belongs to, 0 for a wall (or a box past the mask's 64).
+fn own_box(surface: u32) -> u64 {
+    texture::box_of(surface).map_or(0, |k| 1u64.checked_shl(k as u32).unwrap_or(0))
 }
 
 /// The surface all four corner looks see, if they see one.

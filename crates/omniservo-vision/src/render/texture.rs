@@ -108,3 +108,33 @@ pub(crate) fn box_of(surface: u32) -> Option<usize> {
 pub fn texture(h: &Hit) -> f64 {
     shade(h).0
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast floor is `f64::floor`: at halves, at integers and just beside them, near
+    /// 2³⁰ and 2³¹, and far out.
+    #[test]
+    fn floor_is_the_floor() {
+        let mut xs = vec![0.0, -0.0, 1e-300, -1e-300, 1.5e9, -1.5e9, 4e18, -4e18];
+        for k in -40..=40 {
+            let base = f64::from(k) * 0.5;
+            xs.extend([
+                base,
+                base + 1e-12,
+                base - 1e-12,
+                base.next_up(),
+                base.next_down(),
+            ]);
+        }
+        for edge in [1_073_741_824.0f64, 2_147_483_648.0] {
+            for x in [edge, -edge] {
+                xs.extend([x, x - 0.5, x + 0.5, x.next_up(), x.next_down(), x - 1.0]);
+            }
+        }
+        for x in xs {
+            assert_eq!(floor(x), x.floor() as i64, "{x:e}");
+        }
+    }
+}
