@@ -144,6 +144,12 @@ impl Caster {
         }
     }
 
+    /// The camera centre's coordinates in `face`'s plane, in texture cells.
+    pub(crate) fn centre_on(&self, face: &Face) -> (f64, f64) {
+        let [_, a, b] = face.order;
+        (self.centre_cells[a], self.centre_cells[b])
+    }
+
     /// [`Caster::look`] for a world direction known to meet `face` first: its plane alone.
     pub(crate) fn look_on(
         &self,
@@ -214,6 +220,16 @@ pub(crate) struct Face {
 }
 
 impl Face {
+    /// The axis the face is perpendicular to, then its two in-plane axes.
+    pub(crate) fn order(&self) -> [usize; 3] {
+        self.order
+    }
+
+    /// The plane's offset from the camera centre, in texture cells.
+    pub(crate) fn plane_cells(&self) -> f64 {
+        self.plane_cells
+    }
+
     /// The gray and key of the cell at `x` on this face (in cells, [`Caster::on_face`]).
     pub(crate) fn shade(&self, x: (f64, f64), grays: &mut Grays) -> (f64, u64) {
         let cell = texture::cell_in_cells(self.surface, x);

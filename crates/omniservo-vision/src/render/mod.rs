@@ -122,7 +122,8 @@ impl Renderer {
     }
 
     /// [`Renderer::supersample`] of a pixel whose sub-samples all meet `face`, from its
-    /// corners' world directions and the sub-samples' bilinear `weights`.
+    /// corners' world directions and the sub-samples' bilinear `weights`: each sub-sample's
+    /// blend, then [`Caster::look_on`]'s arithmetic written out along the face's axes.
     fn supersample_on(
         caster: &Caster,
         face: &cast::Face,
@@ -130,19 +131,20 @@ impl Renderer {
         weights: &[[f64; 4]],
         grays: &mut Grays,
     ) -> f64 {
-        let sum: f64 = weights
-            .iter()
-            .filter_map(|w| {
-                let d = std::array::from_fn(|k| {
-                    corners[0][k] * w[0]
-                        + corners[1][k] * w[1]
-                        + corners[2][k] * w[2]
-                        + corners[3][k] * w[3]
-                });
-                caster.on_face(face, &d)
-            })
-            .map(|x| face.shade(x, grays).0)
-            .sum();
+        let [n, a, b] = face.order();
+        let along = |k: usize| corners.map(|c| c[k]);
+        let (cn, ca, cb) = (along(n), along(a), along(b));
+        let blend =
+            |c: &[f64; 4], w: &[f64; 4]| c[0] * w[0] + c[1] * w[1] + c[2] * w[2] + c[3] * w[3];
+        let (pa, pb) = caster.centre_on(face);
+        let mut sum = 0.0;
+        for w in weights {
+            let t = face.plane_cells() / blend(&cn, w);
+            if t > 0.0 && t < f64::INFINITY {
+                let x = (pa + blend(&ca, w) * t, pb + blend(&cb, w) * t);
+                sum += face.shade(x, grays).0;
+            }
+        }
         sum / weights.len() as f64
     }
 
