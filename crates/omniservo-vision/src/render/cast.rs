@@ -117,7 +117,7 @@ impl Caster {
         Some(grays.shade_at(surface, self.uv(axis, &d, t)))
     }
 
-    /// The plane of a surface, for rays known to meet it first ([`Caster::look_on`]).
+    /// The plane of a surface, for rays known to meet it first ([`super::lanes`]).
     pub(crate) fn face(&self, surface: u32) -> Face {
         let (axis, high, (lo, hi)) = match surface {
             0..6 => {
@@ -144,34 +144,13 @@ impl Caster {
         }
     }
 
-    /// The camera centre's coordinates in `face`'s plane, in texture cells.
-    pub(crate) fn centre_on(&self, face: &Face) -> (f64, f64) {
+    /// `face`'s plane as its looks in lanes need it ([`super::lanes`]).
+    pub(crate) fn plane(&self, face: &Face) -> super::lanes::Plane {
         let [_, a, b] = face.order;
-        (self.centre_cells[a], self.centre_cells[b])
-    }
-
-    /// [`Caster::look`] for a world direction known to meet `face` first: its plane alone.
-    pub(crate) fn look_on(
-        &self,
-        face: &Face,
-        d: &[f64; 3],
-        grays: &mut Grays,
-    ) -> Option<(f64, u64)> {
-        let x = self.on_face(face, d)?;
-        Some(face.shade(x, grays))
-    }
-
-    /// Where a world direction meets `face`'s plane, in texture cells ([`texture::in_cells`]):
-    /// one division.
-    pub(crate) fn on_face(&self, face: &Face, d: &[f64; 3]) -> Option<(f64, f64)> {
-        let [n, a, b] = face.order;
-        let t = face.plane_cells / d[n];
-        (t > 0.0 && t.is_finite()).then(|| {
-            (
-                self.centre_cells[a] + d[a] * t,
-                self.centre_cells[b] + d[b] * t,
-            )
-        })
+        super::lanes::Plane {
+            offset: face.plane_cells,
+            centre: (self.centre_cells[a], self.centre_cells[b]),
+        }
     }
 
     /// The boxes (bit k for box k) that may be seen within the cone of four robot-frame rays
@@ -225,20 +204,15 @@ impl Face {
         self.order
     }
 
-    /// The plane's offset from the camera centre, in texture cells.
-    pub(crate) fn plane_cells(&self) -> f64 {
-        self.plane_cells
-    }
-
-    /// The gray and key of the cell at `x` on this face (in cells, [`Caster::on_face`]).
-    pub(crate) fn shade(&self, x: (f64, f64), grays: &mut Grays) -> (f64, u64) {
-        let cell = texture::cell_in_cells(self.surface, x);
+    /// The gray and key of cell (i, j) of this face.
+    pub(crate) fn shade_cell(&self, cell: (i64, i64), grays: &mut Grays) -> (f64, u64) {
+        let cell = texture::cell(self.surface, cell);
         (grays.gray(self.surface, cell), cell.2)
     }
 }
 
-/// Angular margin (sine) added to a box's bounding sphere in [`Caster::boxes_in_cone`]: the rays
-/// between a block's corners leave the cone of its corner rays by far less (0.6°).
+/// Angular margin (sine) added to a box's bounding sphere in [`Caster::boxes_in_cone`]: the
+/// rays between a block's corners leave the cone of its corner rays by far less (0.6°).
 const CONE_MARGIN: f64 = 0.01;
 
 /// Entry distance and face of a ray into a box (slab test), if it enters in front of the

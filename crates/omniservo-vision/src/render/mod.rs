@@ -2,6 +2,7 @@
 //! room's planes and boxes, shaded by a procedural texture.
 
 mod cast;
+mod lanes;
 mod rays;
 mod room;
 mod texture;
@@ -123,29 +124,26 @@ impl Renderer {
 
     /// [`Renderer::supersample`] of a pixel whose sub-samples all meet `face`, from its
     /// corners' world directions and the sub-samples' bilinear `weights`: each sub-sample's
-    /// blend, then [`Caster::look_on`]'s arithmetic written out along the face's axes.
+    /// blend, then its cell on the face's plane ([`lanes`]), [`lanes::LANES`] sub-samples at a time
+    /// (their grays summed in order, as one by one).
     fn supersample_on(
         caster: &Caster,
         face: &cast::Face,
         corners: &[[f64; 3]; 4],
-        weights: &[[f64; 4]],
+        weights: &[rays::WeightLanes],
         grays: &mut Grays,
     ) -> f64 {
-        let [n, a, b] = face.order();
-        let along = |k: usize| corners.map(|c| c[k]);
-        let (cn, ca, cb) = (along(n), along(a), along(b));
-        let blend =
-            |c: &[f64; 4], w: &[f64; 4]| c[0] * w[0] + c[1] * w[1] + c[2] * w[2] + c[3] * w[3];
-        let (pa, pb) = caster.centre_on(face);
-        let mut sum = 0.0;
-        for w in weights {
-            let t = face.plane_cells() / blend(&cn, w);
-            if t > 0.0 && t < f64::INFINITY {
-                let x = (pa + blend(&ca, w) * t, pb + blend(&cb, w) * t);
-                sum += face.shade(x, grays).0;
+        let c = face.order().map(|k| corners.map(|corner| corner[k]));
+        let plane = caster.plane(face);
+        let (mut sum, mut count) = (0.0, 0);
+        for chunk in weights {
+            let cells = lanes::cells_of_blends(&plane, &c, &chunk.w);
+            for cell in (0..chunk.live).filter_map(|l| cells.get(l)) {
+                sum += face.shade_cell(cell, grays).0;
             }
+            count += chunk.live;
         }
-        sum / weights.len() as f64
+        sum / count as f64
     }
 
     /// The image seen from `pose`, rows of blocks in parallel, deterministic. Rays go through
@@ -235,13 +233,16 @@ impl Renderer {
         let n = (b.cols + 1) as usize;
         let face = surface.map(|s| caster.face(s));
         let mut seen = [None; CORNERS];
-        for dv in 0..=b.rows {
-            for du in 0..=b.cols {
-                let ray = table.ray(b.u0 + du, b.v0 + dv);
-                seen[dv as usize * n + du as usize] = ray.and_then(|r| match &face {
-                    Some(f) => caster.look_on(f, &caster.world(&r), grays),
-                    None => caster.look_among(&r, boxes, grays),
-                });
+        match &face {
+            Some(f) => looks_on(caster, f, table, b, grays, &mut seen),
+            None => {
+                for dv in 0..=b.rows {
+                    for du in 0..=b.cols {
+                        let ray = table.ray(b.u0 + du, b.v0 + dv);
+                        seen[dv as usize * n + du as usize] =
+                            ray.and_then(|r| caster.look_among(&r, boxes, grays));
+                    }
+                }
             }
         }
         b.fill(band, width, |u, v| {
@@ -270,6 +271,38 @@ impl Renderer {
         self.scene
             .camera
             .project(&Vector3::new(local.x, local.y, d.z))
+    }
+}
+
+/// What the pixel corners of block `b` see (row by row, `b.cols + 1` a row) when they are
+/// known to meet `face` first: their cells on its plane ([`lanes`]), [`lanes::LANES`] at a time.
+fn looks_on(
+    caster: &Caster,
+    face: &cast::Face,
+    table: &RayTable,
+    b: &Block,
+    grays: &mut Grays,
+    seen: &mut [Option<(f64, u64)>; CORNERS],
+) {
+    let (n, order, plane) = ((b.cols + 1) as usize, face.order(), caster.plane(face));
+    let count = n * (b.rows + 1) as usize;
+    for start in (0..count).step_by(lanes::LANES) {
+        // Spare lanes and corners outside the mirror hold NaN directions, which meet nothing.
+        let mut d = [[f64::NAN; lanes::LANES]; 3];
+        let live = lanes::LANES.min(count - start);
+        for l in 0..live {
+            let k = start + l;
+            if let Some(r) = table.ray(b.u0 + (k % n) as u32, b.v0 + (k / n) as u32) {
+                let w = caster.world(&r);
+                for (dk, &axis) in d.iter_mut().zip(&order) {
+                    dk[l] = w[axis];
+                }
+            }
+        }
+        let cells = lanes::cells(&plane, &d);
+        for (l, out) in seen[start..start + live].iter_mut().enumerate() {
+            *out = cells.get(l).map(|c| face.shade_cell(c, grays));
+        }
     }
 }
 

@@ -2,6 +2,8 @@ use nalgebra::{Point2, Vector3};
 use omniservo::{Camera, CameraModel};
 use rayon::prelude::*;
 
+use super::lanes::LANES;
+
 /// The robot-frame unit rays through every pixel corner (u − ½, v − ½) of a camera, `None`
 /// outside the mirror: the inverse camera model evaluated once instead of per frame.
 #[derive(Debug, Clone)]
@@ -15,8 +17,8 @@ pub struct RayTable {
     dark: Vec<bool>,
     /// Sub-samples per pixel side the rim rays and weights are for.
     pub samples: u32,
-    /// The corners' bilinear weights at each sub-sample.
-    pub weights: Vec<[f64; 4]>,
+    /// The corners' bilinear weights at the sub-samples, [`LANES`] sub-samples a chunk.
+    pub weights: Vec<WeightLanes>,
     /// The sub-sample rays of the pixels at the mirror's rim (some corner unlit, the pixel
     /// not dark), through the exact model: rays between unlit corners cannot be blended.
     rim: std::collections::HashMap<(u32, u32), Vec<Option<Vector3<f64>>>>,
@@ -74,9 +76,7 @@ impl RayTable {
             rays,
             dark,
             samples,
-            weights: super::sub_samples(samples)
-                .map(|(a, b)| super::bilinear_weights(a, b))
-                .collect(),
+            weights: WeightLanes::of(samples),
             rim,
         }
     }
@@ -106,5 +106,31 @@ impl RayTable {
     /// Whether pixel (u, v) is certainly unlit.
     pub fn dark(&self, u: u32, v: u32) -> bool {
         self.dark[v as usize * self.camera.size().0 as usize + u as usize]
+    }
+}
+
+/// The four corners' bilinear weights at [`LANES`] sub-samples (`w[m][l]`: corner m's in
+/// lane l), `live` of them real: the spare lanes of a pixel's last chunk repeat its last
+/// sub-sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WeightLanes {
+    pub w: [[f64; LANES]; 4],
+    pub live: usize,
+}
+
+impl WeightLanes {
+    /// The chunks of an n × n supersampling, its sub-samples in order.
+    fn of(samples: u32) -> Vec<Self> {
+        let all: Vec<[f64; 4]> = super::sub_samples(samples)
+            .map(|(a, b)| super::bilinear_weights(a, b))
+            .collect();
+        all.chunks(LANES)
+            .map(|chunk| Self {
+                w: std::array::from_fn(|m| {
+                    std::array::from_fn(|l| chunk[l.min(chunk.len() - 1)][m])
+                }),
+                live: chunk.len(),
+            })
+            .collect()
     }
 }

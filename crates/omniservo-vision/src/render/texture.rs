@@ -13,7 +13,7 @@ fn hash(a: u64, b: i64, c: i64) -> f64 {
 }
 
 /// ⌊x⌋ without a libm call (baseline x86-64 has no rounding instruction); |x| < 2⁶³.
-fn floor(x: f64) -> i64 {
+pub(crate) fn floor(x: f64) -> i64 {
     let t = x as i64;
     t - i64::from((t as f64) > x)
 }
@@ -46,7 +46,11 @@ pub(crate) fn in_cells((a, b): (f64, f64)) -> (f64, f64) {
 
 /// [`cell_at`] of coordinates already in cells ([`in_cells`]).
 pub(crate) fn cell_in_cells(surface: u32, (a, b): (f64, f64)) -> (i64, i64, u64) {
-    let (i, j) = (floor(a), floor(b));
+    cell(surface, (floor(a), floor(b)))
+}
+
+/// Texture cell (i, j) of `surface`: its indices and its key.
+pub(crate) fn cell(surface: u32, (i, j): (i64, i64)) -> (i64, i64, u64) {
     let key = (u64::from(surface) << 48) ^ ((i as u64 & 0xFF_FFFF) << 24) ^ (j as u64 & 0xFF_FFFF);
     (i, j, key)
 }

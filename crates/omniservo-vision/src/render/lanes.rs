@@ -1,0 +1,226 @@
+//! Looks on one face four rays at a time: where rays known to meet a face first meet its
+//! plane, and the texture cells there (`texture::cell_in_cells`), with AVX2 where the CPU has
+//! it. Each lane runs the scalar path's operations in its order (no fused multiply-add; ⌊x⌋
+//! exact either way), so both give the same cells. Hand-written: no crate intersects rays with
+//! planes in lanes, and `wide` compiles to 128-bit halves without a target CPU.
+
+/// Rays looked up together.
+pub(crate) const LANES: usize = 4;
+
+/// A face's plane as its looks need it: the offset along its normal from the camera centre
+/// and the centre's coordinates in the plane, all in texture cells.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Plane {
+    pub(crate) offset: f64,
+    pub(crate) centre: (f64, f64),
+}
+
+/// The cells seen in four lanes: indices along the face's two in-plane axes, lane l's valid
+/// where bit l of `hit` is set (its ray meets the plane in front).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Cells {
+    pub(crate) i: [i64; LANES],
+    pub(crate) j: [i64; LANES],
+    pub(crate) hit: u32,
+}
+
+impl Cells {
+    /// Lane `l`'s cell, if its ray meets the plane.
+    pub(crate) fn get(&self, l: usize) -> Option<(i64, i64)> {
+        (self.hit >> l & 1 == 1).then(|| (self.i[l], self.j[l]))
+    }
+}
+
+/// The cells that directions with components `d` (along the face's normal, then its two
+/// in-plane axes; each by lane) see on `plane`.
+pub(crate) fn cells(plane: &Plane, d: &[[f64; LANES]; 3]) -> Cells {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2.
+        if let Some(cells) = unsafe { avx2::cells(plane, d) } {
+            return cells;
+        }
+    }
+    scalar(plane, d)
+}
+
+/// [`cells`] of the bilinear blends of four corner directions: `c[k][m]` corner m's
+/// component along axis k (normal, a, b), `w[m][l]` corner m's weight in lane l; each
+/// component c0·w0 + c1·w1 + c2·w2 + c3·w3 in that order.
+pub(crate) fn cells_of_blends(plane: &Plane, c: &[[f64; 4]; 3], w: &[[f64; LANES]; 4]) -> Cells {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2.
+        if let Some(cells) = unsafe { avx2::cells_of_blends(plane, c, w) } {
+            return cells;
+        }
+    }
+    let d = c.map(|ck| {
+        std::array::from_fn(|l| {
+            ck[0] * w[0][l] + ck[1] * w[1][l] + ck[2] * w[2][l] + ck[3] * w[3][l]
+        })
+    });
+    scalar(plane, &d)
+}
+
+/// [`cells`] one lane at a time: the reference the AVX2 path equals.
+fn scalar(plane: &Plane, [dn, da, db]: &[[f64; LANES]; 3]) -> Cells {
+    let mut cells = Cells {
+        i: [0; LANES],
+        j: [0; LANES],
+        hit: 0,
+    };
+    for l in 0..LANES {
+        let t = plane.offset / dn[l];
+        if t > 0.0 && t < f64::INFINITY {
+            cells.i[l] = super::texture::floor(plane.centre.0 + da[l] * t);
+            cells.j[l] = super::texture::floor(plane.centre.1 + db[l] * t);
+            cells.hit |= 1 << l;
+        }
+    }
+    cells
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{Cells, Plane, LANES};
+    use std::arch::x86_64::*;
+
+    /// Four values as a vector (lane l = `x[l]`).
+    #[target_feature(enable = "avx2")]
+    fn load(x: &[f64; LANES]) -> __m256d {
+        _mm256_setr_pd(x[0], x[1], x[2], x[3])
+    }
+
+    /// [`super::cells`] with AVX2; `None` where an index is beyond ±2³¹ (the scalar path
+    /// then answers).
+    #[target_feature(enable = "avx2")]
+    pub(super) fn cells(plane: &Plane, [dn, da, db]: &[[f64; LANES]; 3]) -> Option<Cells> {
+        meet(plane, load(dn), load(da), load(db))
+    }
+
+    /// [`super::cells_of_blends`] with AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn cells_of_blends(
+        plane: &Plane,
+        c: &[[f64; 4]; 3],
+        w: &[[f64; LANES]; 4],
+    ) -> Option<Cells> {
+        let w = [load(&w[0]), load(&w[1]), load(&w[2]), load(&w[3])];
+        let blend = |ck: &[f64; 4]| {
+            let term = |m: usize| _mm256_mul_pd(_mm256_set1_pd(ck[m]), w[m]);
+            _mm256_add_pd(
+                _mm256_add_pd(_mm256_add_pd(term(0), term(1)), term(2)),
+                term(3),
+            )
+        };
+        meet(plane, blend(&c[0]), blend(&c[1]), blend(&c[2]))
+    }
+
+    /// The plane's parameter t = offset / dn, the in-plane points centre + d·t, their floors.
+    #[target_feature(enable = "avx2")]
+    fn meet(plane: &Plane, dn: __m256d, da: __m256d, db: __m256d) -> Option<Cells> {
+        let t = _mm256_div_pd(_mm256_set1_pd(plane.offset), dn);
+        let front = _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_GT_OQ>(t, _mm256_setzero_pd()),
+            _mm256_cmp_pd::<_CMP_LT_OQ>(t, _mm256_set1_pd(f64::INFINITY)),
+        );
+        let hit = _mm256_movemask_pd(front) as u32;
+        // Lanes that miss hold 0, as in the scalar path; those that meet need indices that
+        // fit in i32.
+        let at = |centre: f64, d: __m256d| {
+            let x = _mm256_add_pd(_mm256_set1_pd(centre), _mm256_mul_pd(d, t));
+            _mm256_and_pd(_mm256_floor_pd(x), front)
+        };
+        let (i, j) = (at(plane.centre.0, da), at(plane.centre.1, db));
+        let limit = _mm256_set1_pd(2_147_483_647.0);
+        let small = |x: __m256d| {
+            let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
+            _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(abs, limit)) as u32
+        };
+        if small(i) & small(j) & hit != hit {
+            return None;
+        }
+        Some(Cells {
+            i: lanes(_mm256_cvttpd_epi32(i)),
+            j: lanes(_mm256_cvttpd_epi32(j)),
+            hit,
+        })
+    }
+
+    /// The four i32 lanes of `x`, widened.
+    #[target_feature(enable = "avx2")]
+    fn lanes(x: __m128i) -> [i64; LANES] {
+        [
+            i64::from(_mm_cvtsi128_si32(x)),
+            i64::from(_mm_extract_epi32::<1>(x)),
+            i64::from(_mm_extract_epi32::<2>(x)),
+            i64::from(_mm_extract_epi32::<3>(x)),
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Directions of every kind (in front, behind, parallel, NaN, far out, on cell edges):
+    /// the dispatched path (AVX2 here) sees the cells the scalar reference sees, lane by lane.
+    #[test]
+    fn lanes_see_the_scalar_cells() {
+        let mut seed = 7u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let specials = [0.0, -0.0, f64::NAN, 1e-300, -1e-12, 1e12, 0.5, 2.0];
+        for case in 0..20_000 {
+            let plane = Plane {
+                offset: 10.0 * next(),
+                centre: (30.0 * next(), 30.0 * next()),
+            };
+            let mut d: [[f64; LANES]; 3] = std::array::from_fn(|_| std::array::from_fn(|_| next()));
+            if case % 7 == 0 {
+                d[0][case % LANES] = specials[case % specials.len()];
+            }
+            assert_eq!(
+                cells(&plane, &d),
+                scalar(&plane, &d),
+                "{case}: {plane:?} {d:?}"
+            );
+            let c: [[f64; 4]; 3] = std::array::from_fn(|_| std::array::from_fn(|_| next()));
+            let w: [[f64; LANES]; 4] =
+                std::array::from_fn(|_| std::array::from_fn(|_| next() + 0.5));
+            let blended = c.map(|ck| {
+                std::array::from_fn(|l| {
+                    ck[0] * w[0][l] + ck[1] * w[1][l] + ck[2] * w[2][l] + ck[3] * w[3][l]
+                })
+            });
+            assert_eq!(
+                cells_of_blends(&plane, &c, &w),
+                scalar(&plane, &blended),
+                "{case}"
+            );
+        }
+    }
+
+    /// A lane whose index passes i32 falls back to the scalar floor instead of wrapping.
+    #[test]
+    fn far_cells_are_not_wrapped() {
+        let plane = Plane {
+            offset: 1.0,
+            centre: (0.0, 0.0),
+        };
+        let d = [
+            [1e-12, 1.0, 1.0, 1.0],
+            [1.0, 0.5, -0.5, 2.5],
+            [-1.0, 0.25, 0.75, -2.5],
+        ];
+        let got = cells(&plane, &d);
+        assert_eq!(got, scalar(&plane, &d));
+        assert_eq!(got.get(0), Some((1_000_000_000_000, -1_000_000_000_000)));
+        assert_eq!(got.get(3), Some((2, -3)));
+    }
+}
