@@ -82,6 +82,7 @@ impl Caster {
 
     /// The texture's gray level and cell seen along a robot-frame ray, as
     /// `texture::shade(room.cast(…))` gives them (grays through `grays`).
+    #[cfg(test)]
     pub(crate) fn look(&self, ray: &Vector3<f64>, grays: &mut Grays) -> Option<(f64, u64)> {
         self.look_among(ray, u64::MAX, grays)
     }
@@ -94,6 +95,43 @@ impl Caster {
         boxes: u64,
         grays: &mut Grays,
     ) -> Option<(f64, u64)> {
+        let (surface, uv) = self.hit_among(ray, boxes)?;
+        Some(grays.shade_at(surface, uv))
+    }
+
+    /// [`Caster::look_among`] of the rays of four lanes (robot frame, x, y, z by lane; NaN
+    /// in a spare lane sees nothing), at once where the CPU allows ([`super::lanes::hits`]).
+    pub(crate) fn looks_among(
+        &self,
+        rays: &super::lanes::Lanes3,
+        boxes: u64,
+        grays: &mut Grays,
+    ) -> [Option<(f64, u64)>; super::lanes::LANES] {
+        match super::lanes::hits(&self.lanes_room(), boxes, rays) {
+            Some(hits) => std::array::from_fn(|l| {
+                let cell = hits.cells.get(l)?;
+                let cell = texture::cell(hits.surface[l], cell);
+                Some((grays.gray(hits.surface[l], cell), cell.2))
+            }),
+            None => {
+                std::array::from_fn(|l| self.look_among(&super::lanes::ray(rays, l), boxes, grays))
+            }
+        }
+    }
+
+    /// The room as [`super::lanes::hits`] reads it.
+    pub(crate) fn lanes_room(&self) -> super::lanes::Room<'_> {
+        super::lanes::Room {
+            walls: &self.walls,
+            boxes: &self.boxes,
+            centre: [self.centre.x, self.centre.y, self.centre.z],
+            axes: self.axes,
+        }
+    }
+
+    /// The surface a robot-frame ray meets first among the walls and the boxes of mask
+    /// `boxes` (as in [`Caster::look_among`]), and the point's coordinates on it, metres.
+    pub(crate) fn hit_among(&self, ray: &Vector3<f64>, boxes: u64) -> Option<(u32, (f64, f64))> {
         let d = self.world(ray);
         // A zero component gives ±∞, which the comparisons below treat as "never".
         let inv = d.map(|x| 1.0 / x);
@@ -114,7 +152,7 @@ impl Caster {
                 (t, surface, axis) = (tb, 6 + 6 * b as u32 + face, face as usize / 2);
             }
         }
-        Some(grays.shade_at(surface, self.uv(axis, &d, t)))
+        Some((surface, self.uv(axis, &d, t)))
     }
 
     /// The plane of a surface, for rays known to meet it first ([`super::lanes`]).
@@ -239,6 +277,56 @@ fn enter(lo: &[f64; 3], hi: &[f64; 3], inv: &[f64; 3], limit: f64) -> Option<(f6
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::lanes::{self, LANES};
+
+    /// Rays in lanes (AVX2 here) against the one-ray path: the same surface and cell in every
+    /// lane, for rays of every direction (axis-aligned ones and NaN lanes among them), from
+    /// poses inside and beside the boxes, with every box or some of them tried.
+    #[test]
+    fn hits_in_lanes_are_the_hits_one_by_one() {
+        let room = Room3::default();
+        let mut seed = 3u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut compared = 0;
+        for case in 0..4000 {
+            let pose = Pose2::from_degrees(20.0 * next(), -7.0 + 28.0 * next(), 360.0 * next());
+            let centre = Point3::new(pose.x, pose.y, 1.0 + next());
+            let caster = Caster::new(&room, &pose, centre);
+            let mut rays: lanes::Lanes3 = std::array::from_fn(|_| std::array::from_fn(|_| next()));
+            match case % 5 {
+                0 => rays[case % 3][case % LANES] = 0.0,
+                1 => (0..3).for_each(|k| rays[k][case % LANES] = f64::NAN),
+                _ => {}
+            }
+            let mask = if case % 3 == 0 {
+                u64::MAX
+            } else {
+                case as u64 * 2654435761
+            };
+            let Some(hits) = lanes::hits(&caster.lanes_room(), mask, &rays) else {
+                continue;
+            };
+            for l in 0..LANES {
+                let ray = lanes::ray(&rays, l);
+                let want = caster.hit_among(&ray, mask).map(|(surface, uv)| {
+                    let (i, j, _) = texture::cell_at(surface, uv);
+                    (surface, (i, j))
+                });
+                let got = hits.cells.get(l).map(|cell| (hits.surface[l], cell));
+                assert_eq!(
+                    got, want,
+                    "case {case} lane {l}: {pose:?} {ray:?} mask {mask:x}"
+                );
+                compared += 1;
+            }
+        }
+        assert!(compared > 15_000, "{compared}");
+    }
     use crate::render::{texture, Renderer};
     use nalgebra::Point2;
     use omniservo::{CameraModel, CameraPreset};

@@ -7,6 +7,14 @@
 /// Rays looked up together.
 pub(crate) const LANES: usize = 4;
 
+/// The x, y and z components of [`LANES`] rays, each by lane.
+pub(crate) type Lanes3 = [[f64; LANES]; 3];
+
+/// Lane `l`'s ray.
+pub(crate) fn ray(rays: &Lanes3, l: usize) -> nalgebra::Vector3<f64> {
+    nalgebra::Vector3::new(rays[0][l], rays[1][l], rays[2][l])
+}
+
 /// A face's plane as its looks need it: the offset along its normal from the camera centre
 /// and the centre's coordinates in the plane, all in texture cells.
 #[derive(Debug, Clone, Copy)]
@@ -33,7 +41,7 @@ impl Cells {
 
 /// The cells that directions with components `d` (along the face's normal, then its two
 /// in-plane axes; each by lane) see on `plane`.
-pub(crate) fn cells(plane: &Plane, d: &[[f64; LANES]; 3]) -> Cells {
+pub(crate) fn cells(plane: &Plane, d: &Lanes3) -> Cells {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2.
@@ -63,6 +71,38 @@ pub(crate) fn cells_of_blends(plane: &Plane, c: &[[f64; 4]; 3], w: &[[f64; LANES
     scalar(plane, &d)
 }
 
+/// The room as looks through it in lanes need it: its walls' (low, high) planes per axis and
+/// its boxes' (min, max) corners, relative to the camera centre; the centre; the robot's
+/// (cos, sin) axes. `Caster` holds them.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Room<'a> {
+    pub(crate) walls: &'a [(f64, f64); 3],
+    pub(crate) boxes: &'a [([f64; 3], [f64; 3])],
+    pub(crate) centre: [f64; 3],
+    pub(crate) axes: (f64, f64),
+}
+
+/// What four rays see: each lane's surface and texture cell, valid where bit l of `hit` is set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Hits {
+    pub(crate) surface: [u32; LANES],
+    pub(crate) cells: Cells,
+}
+
+/// `Caster::look_among` of four robot-frame rays (`r`: x, y, z by lane) up to the gray: the
+/// surfaces and cells they see, trying the boxes of mask `boxes` only; with AVX2 where the
+/// CPU has it, else `None` (as where a cell index passes ±2³¹): the caller then looks one
+/// ray at a time.
+pub(crate) fn hits(room: &Room, boxes: u64, r: &Lanes3) -> Option<Hits> {
+    #[cfg(target_arch = "x86_64")]
+    if room.boxes.len() <= 64 && std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2.
+        return unsafe { avx2::hits(room, boxes, r) };
+    }
+    let _ = (room, boxes, r);
+    None
+}
+
 /// [`cells`] one lane at a time: the reference the AVX2 path equals.
 fn scalar(plane: &Plane, [dn, da, db]: &[[f64; LANES]; 3]) -> Cells {
     let mut cells = Cells {
@@ -83,7 +123,7 @@ fn scalar(plane: &Plane, [dn, da, db]: &[[f64; LANES]; 3]) -> Cells {
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{Cells, Plane, LANES};
+    use super::{Cells, Hits, Plane, Room, LANES};
     use std::arch::x86_64::*;
 
     /// Four values as a vector (lane l = `x[l]`).
@@ -145,6 +185,121 @@ mod avx2 {
             i: lanes(_mm256_cvttpd_epi32(i)),
             j: lanes(_mm256_cvttpd_epi32(j)),
             hit,
+        })
+    }
+
+    /// [`super::hits`] with AVX2: the walls' planes, then each box of the mask by its slab
+    /// test, lane by lane as `Caster::look_among` (ties kept by the first, NaN compares
+    /// false, `f64::min` as `min(far, t1)`), then the hit's in-plane point in cells.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn hits(room: &Room, boxes: u64, r: &[[f64; LANES]; 3]) -> Option<Hits> {
+        let (c, s) = (_mm256_set1_pd(room.axes.0), _mm256_set1_pd(room.axes.1));
+        let (x, y) = (load(&r[0]), load(&r[1]));
+        let d = [
+            _mm256_sub_pd(_mm256_mul_pd(x, c), _mm256_mul_pd(y, s)),
+            _mm256_add_pd(_mm256_mul_pd(x, s), _mm256_mul_pd(y, c)),
+            load(&r[2]),
+        ];
+        let one = _mm256_set1_pd(1.0);
+        let inv = d.map(|dk| _mm256_div_pd(one, dk));
+        let (zero, eps) = (_mm256_setzero_pd(), _mm256_set1_pd(1e-9));
+        let mut t = _mm256_set1_pd(f64::INFINITY);
+        // Surface and axis of each lane's hit, as exact small integers in f64 lanes.
+        let (mut surface, mut axis) = (zero, zero);
+        for (k, (&(lo, hi), &inv)) in room.walls.iter().zip(&inv).enumerate() {
+            let high = _mm256_cmp_pd::<_CMP_GT_OQ>(inv, zero);
+            let plane = _mm256_blendv_pd(_mm256_set1_pd(lo), _mm256_set1_pd(hi), high);
+            let tk = _mm256_mul_pd(plane, inv);
+            let nearer = _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_GT_OQ>(tk, eps),
+                _mm256_cmp_pd::<_CMP_LT_OQ>(tk, t),
+            );
+            let wall = _mm256_add_pd(_mm256_set1_pd(2.0 * k as f64), _mm256_and_pd(high, one));
+            t = _mm256_blendv_pd(t, tk, nearer);
+            surface = _mm256_blendv_pd(surface, wall, nearer);
+            axis = _mm256_blendv_pd(axis, _mm256_set1_pd(k as f64), nearer);
+        }
+        // A lane that meets no wall sees nothing (boxes are inside the room).
+        let valid = _mm256_cmp_pd::<_CMP_LT_OQ>(t, _mm256_set1_pd(f64::INFINITY));
+        let hit = _mm256_movemask_pd(valid) as u32;
+        if hit == 0 {
+            return Some(Hits {
+                surface: [0; LANES],
+                cells: Cells {
+                    i: [0; LANES],
+                    j: [0; LANES],
+                    hit,
+                },
+            });
+        }
+        for (b, (lo, hi)) in room.boxes.iter().enumerate() {
+            if boxes >> b & 1 == 0 {
+                continue;
+            }
+            let (mut t0, mut t1) = (_mm256_set1_pd(f64::NEG_INFINITY), t);
+            let mut face = zero;
+            for k in 0..3 {
+                let a = _mm256_mul_pd(_mm256_set1_pd(lo[k]), inv[k]);
+                let bk = _mm256_mul_pd(_mm256_set1_pd(hi[k]), inv[k]);
+                let lt = _mm256_cmp_pd::<_CMP_LT_OQ>(a, bk);
+                let near = _mm256_blendv_pd(bk, a, lt);
+                let far = _mm256_blendv_pd(a, bk, lt);
+                let f = _mm256_blendv_pd(
+                    _mm256_set1_pd(2.0 * k as f64 + 1.0),
+                    _mm256_set1_pd(2.0 * k as f64),
+                    lt,
+                );
+                let later = _mm256_cmp_pd::<_CMP_GT_OQ>(near, t0);
+                t0 = _mm256_blendv_pd(t0, near, later);
+                face = _mm256_blendv_pd(face, f, later);
+                // f64::min(t1, far): t1 where far is NaN (t1 never is).
+                t1 = _mm256_min_pd(far, t1);
+            }
+            let enters = _mm256_and_pd(
+                _mm256_and_pd(
+                    _mm256_cmp_pd::<_CMP_LE_OQ>(t0, t1),
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(t0, eps),
+                ),
+                _mm256_cmp_pd::<_CMP_LT_OQ>(t0, t),
+            );
+            let own = _mm256_add_pd(_mm256_set1_pd(6.0 + 6.0 * b as f64), face);
+            t = _mm256_blendv_pd(t, t0, enters);
+            surface = _mm256_blendv_pd(surface, own, enters);
+            axis = _mm256_blendv_pd(
+                axis,
+                _mm256_floor_pd(_mm256_mul_pd(face, _mm256_set1_pd(0.5))),
+                enters,
+            );
+        }
+        // The hit's point, and its coordinates on the surface (axis 0: y, z; 1: x, z; 2: x, y).
+        let p = std::array::from_fn::<_, 3, _>(|k| {
+            _mm256_add_pd(_mm256_set1_pd(room.centre[k]), _mm256_mul_pd(d[k], t))
+        });
+        let a = _mm256_blendv_pd(p[0], p[1], _mm256_cmp_pd::<_CMP_EQ_OQ>(axis, zero));
+        let b = _mm256_blendv_pd(
+            p[2],
+            p[1],
+            _mm256_cmp_pd::<_CMP_EQ_OQ>(axis, _mm256_set1_pd(2.0)),
+        );
+        let cell = _mm256_set1_pd(crate::render::texture::CELL);
+        let i = _mm256_and_pd(_mm256_floor_pd(_mm256_div_pd(a, cell)), valid);
+        let j = _mm256_and_pd(_mm256_floor_pd(_mm256_div_pd(b, cell)), valid);
+        let limit = _mm256_set1_pd(2_147_483_647.0);
+        let small = |x: __m256d| {
+            let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
+            _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(abs, limit)) as u32
+        };
+        if small(i) & small(j) & hit != hit {
+            return None;
+        }
+        let surface = lanes(_mm256_cvttpd_epi32(_mm256_and_pd(surface, valid)));
+        Some(Hits {
+            surface: surface.map(|s| s as u32),
+            cells: Cells {
+                i: lanes(_mm256_cvttpd_epi32(i)),
+                j: lanes(_mm256_cvttpd_epi32(j)),
+                hit,
+            },
         })
     }
 

@@ -106,18 +106,21 @@ impl Renderer {
             Some(_) => None,
             None => table.rim(u, v),
         };
+        // A pixel with an unlit corner is at the rim, whose sub-sample rays the table holds
+        // (every such pixel that is not dark).
+        let ray = |k: usize| match (corners, rim) {
+            (Some(c), _) => {
+                let (a, b) = sub_sample(n, k);
+                Some(Vector3::from(bilinear(&c.map(|r| r.into()), a, b)))
+            }
+            (None, rays) => rays.and_then(|r| r[k]),
+        };
         let mut sum = 0.0;
-        for (k, (a, b)) in sub_samples(n).enumerate() {
-            // A pixel with an unlit corner is at the rim, whose sub-sample rays the table holds
-            // (every such pixel that is not dark).
-            let ray = match (corners, rim) {
-                (Some(c), _) => Some(Vector3::from(bilinear(&c.map(|r| r.into()), a, b))),
-                (None, rays) => rays.and_then(|r| r[k]),
-            };
-            if let Some((g, _)) = ray.and_then(|r| caster.look_among(&r, boxes, grays)) {
+        looks_among(caster, (n * n) as usize, boxes, grays, ray, |_, seen| {
+            if let Some((g, _)) = seen {
                 sum += g;
             }
-        }
+        });
         // Partly covered pixels at the mirror's rim fade to black.
         sum / f64::from(n * n)
     }
@@ -159,12 +162,14 @@ impl Renderer {
         let coarse: Vec<Option<(f64, u64)>> = (0..=bh)
             .into_par_iter()
             .flat_map_iter(|j| {
-                let (table, caster) = (&table, &caster);
                 let mut grays = Grays::new();
-                (0..=bw).map(move |i| {
-                    let (u, v) = ((i * BLOCK).min(w), (j * BLOCK).min(h));
-                    table.ray(u, v).and_then(|r| caster.look(&r, &mut grays))
-                })
+                let mut row = vec![None; (bw + 1) as usize];
+                let v = (j * BLOCK).min(h);
+                let ray = |i: usize| table.ray((i as u32 * BLOCK).min(w), v);
+                looks_among(&caster, row.len(), u64::MAX, &mut grays, ray, |i, look| {
+                    row[i] = look
+                });
+                row
             })
             .collect();
         let stride = (bw + 1) as usize;
@@ -236,13 +241,9 @@ impl Renderer {
         match &face {
             Some(f) => looks_on(caster, f, table, b, grays, &mut seen),
             None => {
-                for dv in 0..=b.rows {
-                    for du in 0..=b.cols {
-                        let ray = table.ray(b.u0 + du, b.v0 + dv);
-                        seen[dv as usize * n + du as usize] =
-                            ray.and_then(|r| caster.look_among(&r, boxes, grays));
-                    }
-                }
+                let ray = |k: usize| table.ray(b.u0 + (k % n) as u32, b.v0 + (k / n) as u32);
+                let count = n * (b.rows + 1) as usize;
+                looks_among(caster, count, boxes, grays, ray, |k, look| seen[k] = look);
             }
         }
         b.fill(band, width, |u, v| {
@@ -271,6 +272,32 @@ impl Renderer {
         self.scene
             .camera
             .project(&Vector3::new(local.x, local.y, d.z))
+    }
+}
+
+/// What `count` robot-frame rays (`ray(k)`, `None` outside the mirror) see, trying the
+/// boxes of mask `boxes` only ([`Caster::looks_among`], [`lanes::LANES`] at a time): `out(k,
+/// look)` for each k in order.
+fn looks_among(
+    caster: &Caster,
+    count: usize,
+    boxes: u64,
+    grays: &mut Grays,
+    ray: impl Fn(usize) -> Option<Vector3<f64>>,
+    mut out: impl FnMut(usize, Option<(f64, u64)>),
+) {
+    for start in (0..count).step_by(lanes::LANES) {
+        let live = lanes::LANES.min(count - start);
+        let mut rays = [[f64::NAN; lanes::LANES]; 3];
+        for (l, k) in (start..start + live).enumerate() {
+            if let Some(r) = ray(k) {
+                (rays[0][l], rays[1][l], rays[2][l]) = (r.x, r.y, r.z);
+            }
+        }
+        let looks = caster.looks_among(&rays, boxes, grays);
+        for (l, look) in looks.into_iter().enumerate().take(live) {
+            out(start + l, look);
+        }
     }
 }
 
@@ -325,8 +352,13 @@ fn uniform(quad: &Quad) -> Option<f64> {
 
 /// The sub-sample offsets (a, b) ∈ (0, 1)² of an n × n supersampling, row by row.
 fn sub_samples(n: u32) -> impl Iterator<Item = (f64, f64)> {
-    let at = move |i: u32| (f64::from(i) + 0.5) / f64::from(n);
-    (0..n).flat_map(move |i| (0..n).map(move |j| (at(i), at(j))))
+    (0..(n * n) as usize).map(move |k| sub_sample(n, k))
+}
+
+/// Sub-sample k of [`sub_samples`].
+fn sub_sample(n: u32, k: usize) -> (f64, f64) {
+    let at = |i: u32| (f64::from(i) + 0.5) / f64::from(n);
+    (at(k as u32 / n), at(k as u32 % n))
 }
 
 /// The weights at (a, b) of four corners (top-left, top-right, bottom-left, bottom-right)

@@ -19,7 +19,7 @@ pub(crate) fn floor(x: f64) -> i64 {
 }
 
 /// Side of the fine texture cells, metres; the coarse cells are four of them.
-const CELL: f64 = 0.4;
+pub(crate) const CELL: f64 = 0.4;
 
 /// Gray level in [0, 1] of a surface point and its 0.4 m texture cell (points in equal cells
 /// have equal gray): each cell a random gray (corners everywhere, for trackers), modulated
