@@ -246,14 +246,15 @@ fn noise_study() -> Config {
 }
 
 /// No silent failure: a belief that arrives where the view is not the target image is not
-/// an arrival, and the run stops saying so (seed 821 of the 30 %-outlier study: 24 cm off).
+/// an arrival, and the run stops saying so (seed 627 of the 30 %-outlier study: 24 cm off;
+/// seed 821 stopped so too until the estimators' rotations were batched, and now arrives).
 /// Seed 398, which arrived 2.7 m off by belief until the centre fit and the planned
 /// re-approach, arrives; so do the runs around it.
 #[test]
 fn an_arrival_whose_view_is_not_the_target_image_is_a_stop_with_the_reason() {
     let start = Pose2::from_degrees(5.0, -10.0, 35.0);
     let mut c = noise_study();
-    c.sim.seed = 821;
+    c.sim.seed = 627;
     c.sim.faults.outliers = 0.3;
     let r = run(&c, start);
     assert!(r.position_error() > 0.1, "{}", r.position_error());
