@@ -12,6 +12,9 @@ pub struct RayTable {
     /// x is NaN where unlit: 24 bytes a corner instead of an `Option`'s 32 (a frame reads
     /// the table, 19 MB at 1024×768, from memory).
     rays: Vec<[f64; 3]>,
+    /// Corners a row of `rays` holds (the image's width + 1), and pixels a row of `dark`.
+    stride: usize,
+    width: usize,
     /// Pixels none of whose sub-samples can be lit (all corners and the centre unlit, and
     /// the centre farther than two pixels from any lit corner's pixel).
     dark: Vec<bool>,
@@ -73,6 +76,8 @@ impl RayTable {
             .collect();
         Self {
             camera: model.clone(),
+            stride,
+            width: w as usize,
             rays,
             dark,
             samples,
@@ -88,7 +93,7 @@ impl RayTable {
 
     /// The ray through corner (u − ½, v − ½).
     pub fn ray(&self, u: u32, v: u32) -> Option<Vector3<f64>> {
-        let r = self.rays[v as usize * (self.camera.size().0 + 1) as usize + u as usize];
+        let r = self.rays[v as usize * self.stride + u as usize];
         (!r[0].is_nan()).then(|| Vector3::from(r))
     }
 
@@ -105,7 +110,7 @@ impl RayTable {
 
     /// Whether pixel (u, v) is certainly unlit.
     pub fn dark(&self, u: u32, v: u32) -> bool {
-        self.dark[v as usize * self.camera.size().0 as usize + u as usize]
+        self.dark[v as usize * self.width + u as usize]
     }
 }
 
