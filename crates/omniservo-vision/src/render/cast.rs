@@ -285,13 +285,7 @@ mod tests {
     #[test]
     fn hits_in_lanes_are_the_hits_one_by_one() {
         let room = Room3::default();
-        let mut seed = 3u64;
-        let mut next = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = lanes::uniform(3);
         let mut compared = 0;
         for case in 0..4000 {
             let pose = Pose2::from_degrees(20.0 * next(), -7.0 + 28.0 * next(), 360.0 * next());

@@ -173,12 +173,7 @@ mod avx2 {
             _mm256_and_pd(_mm256_floor_pd(x), front)
         };
         let (i, j) = (at(plane.centre.0, da), at(plane.centre.1, db));
-        let limit = _mm256_set1_pd(2_147_483_647.0);
-        let small = |x: __m256d| {
-            let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
-            _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(abs, limit)) as u32
-        };
-        if small(i) & small(j) & hit != hit {
+        if !fit(i, j, hit) {
             return None;
         }
         Some(Cells {
@@ -284,12 +279,7 @@ mod avx2 {
         let cell = _mm256_set1_pd(crate::render::texture::CELL);
         let i = _mm256_and_pd(_mm256_floor_pd(_mm256_div_pd(a, cell)), valid);
         let j = _mm256_and_pd(_mm256_floor_pd(_mm256_div_pd(b, cell)), valid);
-        let limit = _mm256_set1_pd(2_147_483_647.0);
-        let small = |x: __m256d| {
-            let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
-            _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(abs, limit)) as u32
-        };
-        if small(i) & small(j) & hit != hit {
+        if !fit(i, j, hit) {
             return None;
         }
         let surface = lanes(_mm256_cvttpd_epi32(_mm256_and_pd(surface, valid)));
@@ -301,6 +291,17 @@ mod avx2 {
                 hit,
             },
         })
+    }
+
+    /// Whether the cell indices `i`, `j` of the lanes in mask `hit` fit in i32.
+    #[target_feature(enable = "avx2")]
+    fn fit(i: __m256d, j: __m256d, hit: u32) -> bool {
+        let limit = _mm256_set1_pd(2_147_483_647.0);
+        let small = |x: __m256d| {
+            let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
+            _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(abs, limit)) as u32
+        };
+        small(i) & small(j) & hit == hit
     }
 
     /// The four i32 lanes of `x`, widened.
@@ -315,6 +316,17 @@ mod avx2 {
     }
 }
 
+/// Deterministic numbers uniform in [−½, ½) (a 64-bit LCG) for the renderer's tests.
+#[cfg(test)]
+pub(crate) fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -323,13 +335,7 @@ mod tests {
     /// the dispatched path (AVX2 here) sees the cells the scalar reference sees, lane by lane.
     #[test]
     fn lanes_see_the_scalar_cells() {
-        let mut seed = 7u64;
-        let mut next = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = uniform(7);
         let specials = [0.0, -0.0, f64::NAN, 1e-300, -1e-12, 1e12, 0.5, 2.0];
         for case in 0..20_000 {
             let plane = Plane {
