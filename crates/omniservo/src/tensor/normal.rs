@@ -162,7 +162,6 @@ fn congruence<const N: usize>(m: &Square<N>, e: &Square<N>) -> Square<N> {
     r
 }
 
-#[cfg(test)]
 fn transpose<const N: usize>(a: &Square<N>) -> Square<N> {
     std::array::from_fn(|i| std::array::from_fn(|j| a[j][i]))
 }
@@ -420,7 +419,7 @@ fn rotate_round<const N: usize>(a: &mut Square<N>, v: &mut Square<N>, round: usi
     for plane in planes {
         plane.turn_rows(a);
     }
-    *a = std::array::from_fn(|i| std::array::from_fn(|j| a[j][i]));
+    *a = transpose(a);
     for plane in planes {
         plane.turn_rows(a);
         plane.turn_rows(v);
@@ -487,6 +486,43 @@ mod tests {
         for (i, row) in gram.iter().enumerate() {
             for (j, x) in row.iter().enumerate() {
                 assert!((x - f64::from(u8::from(i == j))).abs() < 1e-13);
+            }
+        }
+    }
+
+    /// A round's rotations at once are its rotations one by one: the same matrix and
+    /// eigenvectors to rounding, from a generic start and from a nearly diagonal one.
+    #[test]
+    fn a_round_at_once_is_its_rotations_in_turn() {
+        for start in [known([4.0, 1e-3, 2.5, 7.0, 0.5, 3.0]), {
+            let mut m = known([4.0, 1e-3, 2.5, 7.0, 0.5, 3.0]);
+            let (_, v, _) = jacobi_eigen(m).unwrap();
+            m = congruence(&m, &v);
+            m[0][3] += 1e-4;
+            m[3][0] += 1e-4;
+            m
+        }] {
+            for round in 0..5 {
+                let (mut a, mut v) = (start, identity::<6>());
+                rotate_round(&mut a, &mut v, round, 1e-16);
+                let (mut b, mut w) = (start, identity::<6>());
+                for (p, q) in round_robin::<6>(round) {
+                    rotate(&mut b, &mut w, (p.min(q), p.max(q)), 1e-16);
+                }
+                for i in 0..6 {
+                    for j in 0..6 {
+                        assert!(
+                            (a[i][j] - b[i][j]).abs() < 1e-13,
+                            "round {round} a[{i}][{j}]"
+                        );
+                        assert!(
+                            (v[i][j] - w[i][j]).abs() < 1e-14,
+                            "round {round} v[{i}][{j}]"
+                        );
+                    }
+                }
+                let (p, q) = round_robin::<6>(round).next().unwrap();
+                assert_eq!(a[p.min(q)][p.max(q)], 0.0, "round {round}");
             }
         }
     }
