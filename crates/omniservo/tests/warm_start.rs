@@ -209,3 +209,42 @@ fn a_walk_toward_the_target_stays_on_the_svd() {
         }
     }
 }
+
+/// The end of a run: the current camera reaching 5 mm of the target's centre, then turning
+/// there (step 2 of the law), so that second/largest singular value falls below the normal
+/// equations' trusted 1e-4 (one-sided Jacobi answers there): each warm estimate is still the
+/// SVD's, to 1e-9, wherever that gap is above 1e-7.
+#[test]
+fn the_end_of_a_run_below_the_trusted_gap_stays_on_the_svd() {
+    let mut r = rng(8);
+    let c1 = Pose2::from_degrees(4.0, -9.0, 25.0);
+    let pts = random_points(&mut r, 30);
+    for est in LEAST_SQUARES {
+        let mut warm = WarmStart::default();
+        let mut below = 0;
+        for k in 0..3000 {
+            let s = (f64::from(k) / 1500.0).min(1.0);
+            let phi = 0.4 * (1.0 - s) + 0.3 * (f64::from(k - 1500).max(0.0) / 1500.0);
+            // To 5 mm of the target's centre, where the paper's law ends its step 1.
+            let c2 = Pose2::new(
+                2e-4 + 2.0 * (1.0 - s).powi(3),
+                -1e-4 - 3.0 * (1.0 - s).powi(3),
+                phi,
+            );
+            let tr = triplets(&c1, &c2, &pts);
+            let (fast, svd) = (est.estimate_warm(&tr, &mut warm), est.estimate(&tr));
+            match (fast, svd) {
+                (Ok(f), Ok(s)) if s.conditioning.gap() >= 1e-7 => {
+                    below += usize::from(s.conditioning.gap() < 1e-4);
+                    let verdict = agree(est, &tr, &f, &s);
+                    assert!(verdict.is_ok(), "{est:?} step {k}: {verdict:?}")
+                }
+                (f, s) => assert_eq!(f.is_ok(), s.is_ok(), "{est:?} step {k}"),
+            }
+        }
+        assert!(
+            below > 500,
+            "{est:?}: only {below} steps below the trusted gap"
+        );
+    }
+}

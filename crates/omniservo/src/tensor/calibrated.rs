@@ -55,8 +55,11 @@ fn solve_svd(triplets: &[BearingTriplet]) -> (Estimate, Square<6>) {
 }
 
 /// [`solve`] from the eigenbasis of the last reduced system (`warm`), updated: the normal
-/// equations where they can be trusted, else the SVD.
-pub(super) fn solve_warm(triplets: &[BearingTriplet], warm: &mut Option<Square<6>>) -> Estimate {
+/// equations where they can be trusted, else one-sided Jacobi, else the SVD.
+pub(super) fn solve_warm(
+    triplets: &[BearingTriplet],
+    warm: &mut Option<normal::Warm<6>>,
+) -> Estimate {
     let row = |t: &BearingTriplet| reduce(&t.kron_row());
     normal::with_rows(triplets, row, |rows| {
         normal::solve_warm(rows, warm, |s| Tensor1D(expand(s)), || solve_svd(triplets))

@@ -1,4 +1,4 @@
-use super::normal::Square;
+use super::normal::Warm;
 use super::{calibrated, linear, Tensor1D, TensorError};
 use crate::bearing::BearingTriplet;
 
@@ -104,10 +104,11 @@ impl Estimator {
     /// [`Estimator::estimate`] from the last estimate's system (`warm`, updated): a closed
     /// loop's consecutive systems differ little, so their normal equations, rotated into
     /// the last eigenbasis, are diagonalized in a sweep or two. The same tensor (to 1e-9,
-    /// up to sign) and conditioning; the SVD answers the first call, after a failure, and
-    /// wherever the normal equations cannot be trusted (second/largest singular value below
-    /// 1e-4), so every degenerate case is decided as by [`Estimator::estimate`]. MSAC
-    /// ignores `warm`.
+    /// up to sign) and conditioning. Where the normal equations cannot be trusted
+    /// (second/largest singular value below 1e-4) one-sided Jacobi on the system's
+    /// triangular factor answers, from the same basis; the SVD answers the first call, after
+    /// a failure, and below 1e-9, so every degenerate case is decided as by
+    /// [`Estimator::estimate`]. MSAC ignores `warm`.
     pub fn estimate_warm(
         self,
         triplets: &[BearingTriplet],
@@ -130,8 +131,8 @@ impl Estimator {
 /// equations, per estimator. Empty at first.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct WarmStart {
-    linear: Option<Square<8>>,
-    calibrated: Option<Square<6>>,
+    linear: Option<Warm<8>>,
+    calibrated: Option<Warm<6>>,
 }
 
 /// An estimate, or the error its degenerate system is.

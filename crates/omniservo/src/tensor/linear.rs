@@ -35,8 +35,11 @@ fn solve_svd(triplets: &[BearingTriplet]) -> (Estimate, Square<8>) {
 }
 
 /// [`solve`] from the eigenbasis of the last system (`warm`), updated: the normal equations
-/// where they can be trusted, else the SVD.
-pub(super) fn solve_warm(triplets: &[BearingTriplet], warm: &mut Option<Square<8>>) -> Estimate {
+/// where they can be trusted, else one-sided Jacobi, else the SVD.
+pub(super) fn solve_warm(
+    triplets: &[BearingTriplet],
+    warm: &mut Option<normal::Warm<8>>,
+) -> Estimate {
     normal::with_rows(triplets, BearingTriplet::kron_row, |rows| {
         normal::solve_warm(rows, warm, |x| Tensor1D(*x), || solve_svd(triplets))
     })

@@ -8,6 +8,7 @@ mod estimate;
 mod linear;
 mod normal;
 mod nullspace;
+mod one_sided;
 pub mod robust;
 
 pub use decompose::{score_cheirality, TensorGeometry};

@@ -1,8 +1,9 @@
 //! The estimators' warm path: the normal equations AᵀA of the system (2) accumulated straight
 //! from the rows, rotated into the eigenbasis of the previous estimate's system, and
 //! diagonalized there by a sweep or two of cyclic Jacobi (fixed size, no allocation). Squaring
-//! A squares its condition number, so below [`TRUSTED_GAP`] the caller answers with the SVD
-//! path instead, which stays the reference and decides every degenerate case.
+//! A squares its condition number, so below [`TRUSTED_GAP`] one-sided Jacobi answers instead
+//! (`one_sided.rs`), and the SVD path, which stays the reference, decides every degenerate
+//! case.
 
 use super::estimate::{Conditioning, Estimate};
 use super::Tensor1D;
@@ -69,18 +70,31 @@ fn second_and_largest<const N: usize>(values: &[f64; N]) -> (f64, f64) {
     (second, hi)
 }
 
+/// What the next warm estimate starts from: the last system's eigenbasis (rows), and whether
+/// its normal equations were well enough conditioned to try them again (a gap at least twice
+/// [`TRUSTED_GAP`]: the gap moves little from one period to the next, so one below it
+/// goes straight to one-sided Jacobi instead of failing the normal equations first).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Warm<const N: usize> {
+    basis: Square<N>,
+    normal: bool,
+}
+
 /// An estimate from `rows` warm-started from `warm` (updated): the tensor of the normal
-/// equations' null vector (`tensor` maps its coordinates to the eight elements), else what
-/// `svd` answers with its eigenbasis.
+/// equations' null vector (`tensor` maps its coordinates to the eight elements), else of
+/// one-sided Jacobi's ([`super::one_sided`]), else what `svd` answers with its eigenbasis.
 pub(super) fn solve_warm<const N: usize>(
     rows: &[[f64; N]],
-    warm: &mut Option<Square<N>>,
+    warm: &mut Option<Warm<N>>,
     tensor: impl Fn(&[f64; N]) -> Tensor1D,
     svd: impl FnOnce() -> (Estimate, Square<N>),
 ) -> Estimate {
-    let fast = warm
-        .as_ref()
-        .and_then(|basis| smallest_right_singular(rows, basis));
+    let fast = warm.as_ref().and_then(|w| {
+        w.normal
+            .then(|| smallest_right_singular(rows, &w.basis))
+            .flatten()
+            .or_else(|| super::one_sided::smallest_right_singular(rows, &w.basis))
+    });
     let (estimate, basis) = match fast {
         Some((x, conditioning, basis)) => (
             Estimate {
@@ -91,7 +105,8 @@ pub(super) fn solve_warm<const N: usize>(
         ),
         None => svd(),
     };
-    *warm = Some(basis);
+    let normal = estimate.conditioning.gap() >= 2.0 * TRUSTED_GAP;
+    *warm = Some(Warm { basis, normal });
     estimate
 }
 
