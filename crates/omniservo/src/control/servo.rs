@@ -355,7 +355,14 @@ impl Servo {
             };
             match places {
                 Some(places) => places.iter().for_each(|&i| keep(i)),
-                None => (0..found.len()).for_each(keep),
+                None => {
+                    // Every triplet, in bulk (a loop period's most common case).
+                    triplets.extend(found.iter().map(|&(_, t)| t));
+                    features.extend(found.iter().map(|&(id, _)| id));
+                    if sensitive {
+                        kept_sensitivities.extend_from_slice(sensitivities);
+                    }
+                }
             }
             Frame {
                 tensor,
