@@ -3,7 +3,7 @@ use crate::error::CliError;
 use crate::output::{csv, figures, json, table};
 use omniservo::control::compact;
 use omniservo::{Estimator, Pose2};
-use omniservo_sim::{Config, Measure, PaperCell, Phi1Mode, RunResult, TensorSource};
+use omniservo_sim::{Config, Keep, Measure, PaperCell, Phi1Mode, RunResult, TensorSource};
 use rayon::prelude::*;
 
 /// One run to do, and the paper's cell when it is one of Table 1's.
@@ -17,12 +17,19 @@ pub struct Job {
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     let config = build_config(args)?;
     let jobs = jobs(args, &config)?;
+    // The table reads each run's scores and last sample only; the files and the JSON (which
+    // counts the samples) read them all.
+    let keep = if args.out.is_some() || args.json {
+        Keep::Everything
+    } else {
+        Keep::Scores
+    };
     let results: Vec<RunResult> = jobs
         .par_iter()
         .map(|job| {
             let mut c = config.clone();
             c.sim.phi1 = job.phi1;
-            omniservo_sim::run(&c, job.start)
+            omniservo_sim::run_keeping(&c, job.start, keep)
         })
         .collect();
     let mut csv_names = Vec::new();
