@@ -370,7 +370,10 @@ fn basalts_ds_and_eucm_of_one_camera_give_the_same_rays() {
 }
 
 fn pixel_csv(points: &[(f64, f64)]) -> PathBuf {
-    let path = tmp("pixels.csv");
+    // A file of its own per call: the tests run in parallel threads of one process.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = tmp(&format!("pixels-{n}.csv"));
     let mut s = String::from("u,v\n");
     for (u, v) in points {
         s += &format!("{u},{v}\n");
