@@ -60,6 +60,23 @@ fn the_robust_law_through_pictures_ends_within_a_centimetre() {
     assert!(e <= 0.01 && h <= 0.5, "{r}");
 }
 
+/// The grid's farthest turned start, 16 m out: its first match finds too few features with
+/// 300 corners and widens to 900 (`frontend/first_match.rs`); the robust law then ends within
+/// 1 cm and 0.2° (0.49 cm, 0.001° when written; before the widening it stopped after 9 s
+/// with "no pose fits this frame", its first pose from 5 triplets 7 m wrong).
+#[test]
+fn the_robust_law_through_pictures_from_16_m_away() {
+    let doc = sweep_through_pictures(&["--start", "6,-15,-30", "--law", "robust"]);
+    let r = &doc["runs"][0];
+    let (e, h) = (
+        r["position_error_m"].as_f64().unwrap(),
+        r["heading_error_deg"].as_f64().unwrap(),
+    );
+    eprintln!("robust law, (6, -15, -30°): {:.2} cm, {h:.3}°", 100.0 * e);
+    assert_eq!(r["outcome"], "reached", "{r}");
+    assert!(e <= 0.01 && h <= 0.2, "{r}");
+}
+
 /// A real camera's pictures: 2 gray levels of sensor noise in every image and the run's
 /// views 20 % darker than the target image. The front end copes (normalized correlation for
 /// matching, tracking within the run's own views, the current view's brightness matched to

@@ -169,3 +169,47 @@ fn features_lost_on_the_way_are_found_again() {
         new.len()
     );
 }
+
+/// From 16 m away, (6, −15, −30°), 300 corners give fewer than 20 first matches; the search
+/// widened to three times the corners finds more, and as large a share of them correct
+/// (within 2 px of the renderer's exact image motion).
+#[test]
+fn a_far_start_widens_its_first_match() {
+    let r = renderer();
+    let cam = r.scene.camera.clone();
+    let target = r.render(&Pose2::ORIGIN);
+    let start = Pose2::from_degrees(6.0, -15.0, -30.0);
+    let initial = r.render(&start);
+    let correct = |f: &Frontend| {
+        let (initial, matched) = f.matched_pixels();
+        let good = initial
+            .iter()
+            .zip(&matched)
+            .filter(|(a, b)| {
+                r.motion(&start, &Pose2::ORIGIN, a)
+                    .is_some_and(|t| (t - *b).norm() < 2.0)
+            })
+            .count();
+        (initial.len(), good)
+    };
+    let narrow = FrontendParams {
+        widen_below: 0,
+        ..FrontendParams::default()
+    };
+    let (few, few_good) = correct(&Frontend::new(&target, &initial, &cam, narrow).unwrap());
+    let wide = Frontend::new(&target, &initial, &cam, FrontendParams::default()).unwrap();
+    let (many, many_good) = correct(&wide);
+    eprintln!("300 corners: {few} matches ({few_good} correct); widened: {many} ({many_good})");
+    assert!(
+        few < 20,
+        "{few} matches without widening: the start is not a far one"
+    );
+    assert!(
+        many > few && many >= 10,
+        "{many} matches widened against {few}"
+    );
+    assert!(
+        many_good * few >= few_good * many,
+        "{many_good}/{many} vs {few_good}/{few}"
+    );
+}

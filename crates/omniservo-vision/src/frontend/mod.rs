@@ -1,19 +1,19 @@
 //! The image front end of the loop: the target and initial images matched once (descriptors,
-//! ratio test, planar two-view geometry), the matched features tracked into every current
-//! image, and each target position refined by tracking once the current view is close
-//! enough to the target for it. As features are lost, new corners of the current image are
+//! ratio test, planar two-view geometry; searched again with more corners where few match,
+//! `first_match.rs`), the matched features tracked into every current image, and each
+//! target position refined by tracking once the current view is close enough to the target
+//! for it. As features are lost, new corners of the current image are
 //! matched against the target and initial images (`redetect.rs`). Its output is what the
 //! estimator needs: per feature, the pixel in the initial, current and target images.
 
+mod first_match;
 mod redetect;
 
-use crate::features::{
-    describe, match_features, planar_motion, refine_matches, Descriptor, DescriptorParams,
-    MatchParams,
-};
+use first_match::FirstMatch;
+
+use crate::features::{Descriptor, DescriptorParams, MatchParams};
 use crate::track::{
-    shi_tomasi, track_guided, CornerParams, Guess, Image32, LkParams, Pyramid, SequenceTracker,
-    TrackStatus,
+    track_guided, CornerParams, Guess, Image32, LkParams, Pyramid, SequenceTracker, TrackStatus,
 };
 use image::GrayImage;
 use nalgebra::{Matrix2, Point2};
@@ -44,6 +44,9 @@ pub struct FrontendParams {
     /// tracked (0: never).
     pub redetect_every: usize,
     pub redetect_below: usize,
+    /// With fewer first matches than this, the first match is searched again with three
+    /// times `corners.max_corners` (0: never): from 16 m away, 5–7 of 300 corners match.
+    pub widen_below: usize,
 }
 
 impl Default for FrontendParams {
@@ -64,6 +67,7 @@ impl Default for FrontendParams {
             refine_every: 5,
             redetect_every: 10,
             redetect_below: 40,
+            widen_below: 20,
         }
     }
 }
@@ -159,40 +163,9 @@ impl Frontend {
         }
         let levels = params.lk.levels.max(4);
         let (pt, pi) = (Pyramid::new(target, levels), Pyramid::new(initial, levels));
-        let centre = camera.principal_point();
         let valid = Mask::inside(camera, params.lk.half_window as f64 + 4.0);
-        let describe_all = |p: &Pyramid| {
-            let corners = shi_tomasi(&p.levels[0], &params.corners, |x, y| valid.get(x, y));
-            describe(p, centre, &corners, &params.descriptor)
-        };
-        let (dt, di) = (describe_all(&pt), describe_all(&pi));
-        let mut matches = match_features(&di, &dt, &params.matching);
-        refine_matches(
-            &pi,
-            &pt,
-            centre,
-            &mut matches,
-            &params.lk,
-            params.match_radius,
-        );
-        let rays = |p: &Point2<f64>| camera.unproject(p).map(|r| r.into_inner());
-        let pairs: Vec<_> = matches
-            .iter()
-            .filter_map(|m| Some((m, rays(&m.pa)?, rays(&m.pb)?)))
-            .collect();
-        let (ra, rb): (Vec<_>, Vec<_>) = pairs.iter().map(|(_, a, b)| (*a, *b)).unzip();
-        let keep = planar_motion(&ra, &rb, params.epipolar_threshold)
-            .map_or_else(|| vec![false; pairs.len()], |g| g.inliers);
-        let features: Vec<Feature> = pairs
-            .iter()
-            .zip(&keep)
-            .filter(|(_, k)| **k)
-            .map(|((m, _, _), _)| Feature {
-                initial: m.pa,
-                target: m.pb,
-                refined: false,
-            })
-            .collect();
+        let first = FirstMatch::widened(&pt, &pi, camera, &valid, &params);
+        let (features, dt, di) = (first.features, first.target, first.initial);
         if features.len() < 5 {
             return Err(FrontendError::TooFewMatches(features.len()));
         }
