@@ -45,16 +45,19 @@ fn table1_starts_reach_the_target_through_pictures() {
     }
 }
 
+/// A one-run sweep's run, its final position error (m) and heading error (°).
+fn only_run(doc: &Value) -> (&Value, f64, f64) {
+    let r = &doc["runs"][0];
+    let error = |key: &str| r[key].as_f64().unwrap();
+    (r, error("position_error_m"), error("heading_error_deg"))
+}
+
 /// The robust law through the same pictures, from the far turned start (0.37 cm, 0.05° when
 /// written; the paper's law 1.00 cm): what a robot with a real camera gets.
 #[test]
 fn the_robust_law_through_pictures_ends_within_a_centimetre() {
     let doc = sweep_through_pictures(&["--start", "-5,-12,-30", "--law", "robust"]);
-    let r = &doc["runs"][0];
-    let (e, h) = (
-        r["position_error_m"].as_f64().unwrap(),
-        r["heading_error_deg"].as_f64().unwrap(),
-    );
+    let (r, e, h) = only_run(&doc);
     eprintln!("robust law, (-5, -12, -30°): {:.2} cm, {h:.3}°", 100.0 * e);
     assert_eq!(r["outcome"], "reached", "{r}");
     assert!(e <= 0.01 && h <= 0.5, "{r}");
@@ -67,11 +70,7 @@ fn the_robust_law_through_pictures_ends_within_a_centimetre() {
 #[test]
 fn the_robust_law_through_pictures_from_16_m_away() {
     let doc = sweep_through_pictures(&["--start", "6,-15,-30", "--law", "robust"]);
-    let r = &doc["runs"][0];
-    let (e, h) = (
-        r["position_error_m"].as_f64().unwrap(),
-        r["heading_error_deg"].as_f64().unwrap(),
-    );
+    let (r, e, h) = only_run(&doc);
     eprintln!("robust law, (6, -15, -30°): {:.2} cm, {h:.3}°", 100.0 * e);
     assert_eq!(r["outcome"], "reached", "{r}");
     assert!(e <= 0.01 && h <= 0.2, "{r}");
@@ -95,11 +94,7 @@ fn the_robust_law_copes_with_sensor_noise_and_a_change_of_illumination() {
         "--illumination",
         "0.8",
     ]);
-    let r = &doc["runs"][0];
-    let (e, h) = (
-        r["position_error_m"].as_f64().unwrap(),
-        r["heading_error_deg"].as_f64().unwrap(),
-    );
+    let (r, e, h) = only_run(&doc);
     eprintln!(
         "robust law, noise 2, illumination 0.8: {:.2} cm, {h:.3}°",
         100.0 * e
