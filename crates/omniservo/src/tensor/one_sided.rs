@@ -39,7 +39,7 @@ pub(super) fn smallest_right_singular<const N: usize>(
     let sigma: [f64; N] = std::array::from_fn(|k| dot(&b[k], &b[k]).sqrt());
     let order = by_size(&sigma);
     let (smallest, second, largest) = (sigma[order[0]], sigma[order[1]], sigma[order[N - 1]]);
-    if !(largest.is_finite() && second >= DEFER_GAP * largest) {
+    if !(largest > 0.0 && largest.is_finite() && second >= DEFER_GAP * largest) {
         return None;
     }
     let x = v[order[0]];
