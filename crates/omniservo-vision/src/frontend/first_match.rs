@@ -22,17 +22,14 @@ pub(super) struct FirstMatch {
 }
 
 impl FirstMatch {
-    /// The first match of the pyramids `target` and `initial`; searched again with
-    /// [`WIDER`] times the corners when it finds fewer than `params.widen_below` features, and
-    /// the one with more features kept.
+    /// The first match `search` finds with `params`; searched again with [`WIDER`] times
+    /// the corners when it finds fewer than `params.widen_below` features, and the one with
+    /// more features kept.
     pub(super) fn widened(
-        target: &Pyramid,
-        initial: &Pyramid,
-        camera: &Camera,
-        valid: &Mask,
+        search: impl Fn(&FrontendParams) -> Self,
         params: &FrontendParams,
     ) -> Self {
-        let first = Self::new(target, initial, camera, valid, params);
+        let first = search(params);
         if first.features.len() >= params.widen_below {
             return first;
         }
@@ -43,7 +40,7 @@ impl FirstMatch {
             },
             ..params.clone()
         };
-        let second = Self::new(target, initial, camera, valid, &wider);
+        let second = search(&wider);
         if second.features.len() > first.features.len() {
             second
         } else {
@@ -51,8 +48,8 @@ impl FirstMatch {
         }
     }
 
-    /// The first match with `params`' corners.
-    fn new(
+    /// The first match of the pyramids `target` and `initial` with `params`' corners.
+    pub(super) fn new(
         target: &Pyramid,
         initial: &Pyramid,
         camera: &Camera,

@@ -164,7 +164,8 @@ impl Frontend {
         let levels = params.lk.levels.max(4);
         let (pt, pi) = (Pyramid::new(target, levels), Pyramid::new(initial, levels));
         let valid = Mask::inside(camera, params.lk.half_window as f64 + 4.0);
-        let first = FirstMatch::widened(&pt, &pi, camera, &valid, &params);
+        let search = |p: &FrontendParams| FirstMatch::new(&pt, &pi, camera, &valid, p);
+        let first = FirstMatch::widened(search, &params);
         let (features, dt, di) = (first.features, first.target, first.initial);
         if features.len() < 5 {
             return Err(FrontendError::TooFewMatches(features.len()));

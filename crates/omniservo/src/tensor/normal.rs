@@ -143,7 +143,7 @@ fn mirror_upper<const N: usize>(m: &Square<N>) -> Square<N> {
     std::array::from_fn(|i| std::array::from_fn(|j| m[i.min(j)][i.max(j)]))
 }
 
-fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
+pub(super) fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
@@ -383,11 +383,7 @@ impl Plane {
 
     /// Rows p and q of `m` turned: row p ← c·p − s·q, row q ← s·p + c·q.
     fn turn_rows<const N: usize>(&self, m: &mut Square<N>) {
-        let (rp, rq) = (m[self.p], m[self.q]);
-        for k in 0..N {
-            m[self.p][k] = self.c * rp[k] - self.s * rq[k];
-            m[self.q][k] = self.s * rp[k] + self.c * rq[k];
-        }
+        turn_rows(m, (self.p, self.q), (self.c, self.s));
     }
 
     /// The 2×2 block of the rotated matrix exactly: the diagonal shifted, the element zero.
@@ -397,6 +393,20 @@ impl Plane {
         a[q][q] = aqq + self.shift;
         a[p][q] = 0.0;
         a[q][p] = 0.0;
+    }
+}
+
+/// Rows p and q of `m` turned by cosine c and sine s: row p ← c·p − s·q, row q ← s·p + c·q.
+#[inline(always)]
+pub(super) fn turn_rows<const N: usize>(
+    m: &mut Square<N>,
+    (p, q): (usize, usize),
+    (c, s): (f64, f64),
+) {
+    let (rp, rq) = (m[p], m[q]);
+    for k in 0..N {
+        m[p][k] = c * rp[k] - s * rq[k];
+        m[q][k] = s * rp[k] + c * rq[k];
     }
 }
 

@@ -7,7 +7,7 @@
 //! same reason as the normal path's solver (a known basis to start from, no allocation).
 
 use super::estimate::{Conditioning, DEGENERATE_GAP};
-use super::normal::Square;
+use super::normal::{dot, turn_rows, Square};
 
 /// Columns count as orthogonal once the cosine of their angle is below this. What is left
 /// moves the smallest vector by at most this times σ_small/σ_large, and the singular values
@@ -105,8 +105,8 @@ fn sweep<const N: usize>(b: &mut Square<N>, v: &mut Square<N>) -> bool {
             if s == 0.0 {
                 continue;
             }
-            turn(b, (p, q), (c, s));
-            turn(v, (p, q), (c, s));
+            turn_rows(b, (p, q), (c, s));
+            turn_rows(v, (p, q), (c, s));
             (norms[p], norms[q]) = (alpha - t * gamma, beta + t * gamma);
             rotated = true;
         }
@@ -114,24 +114,11 @@ fn sweep<const N: usize>(b: &mut Square<N>, v: &mut Square<N>) -> bool {
     rotated
 }
 
-/// Rows p and q of `m` turned: row p ← c·p − s·q, row q ← s·p + c·q.
-fn turn<const N: usize>(m: &mut Square<N>, (p, q): (usize, usize), (c, s): (f64, f64)) {
-    let (rp, rq) = (m[p], m[q]);
-    for k in 0..N {
-        m[p][k] = c * rp[k] - s * rq[k];
-        m[q][k] = s * rp[k] + c * rq[k];
-    }
-}
-
 /// Indices of `values` from the smallest up.
 fn by_size<const N: usize>(values: &[f64; N]) -> [usize; N] {
     let mut order: [usize; N] = std::array::from_fn(|k| k);
     order.sort_unstable_by(|&i, &j| values[i].total_cmp(&values[j]));
     order
-}
-
-fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 #[cfg(test)]
