@@ -553,9 +553,11 @@ pub struct SimulateArgs {
     /// Control period, seconds.
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub dt: Option<f64>,
-    /// What the paper's law knows of the initial heading φ1.
-    #[arg(long)]
-    pub phi1: Option<Phi1Arg>,
+    /// What the paper's law knows of the initial heading φ1. `simulate` takes a list
+    /// (`known,zero`: Table 1's two blocks in one process), a run per value with --start;
+    /// `sweep` takes one.
+    #[arg(long, value_delimiter = ',', num_args = 1)]
+    pub phi1: Vec<Phi1Arg>,
     /// Control law: the paper's, or ours (docs/robust-law.md). With `robust` the estimator
     /// defaults to msac.
     #[arg(long)]

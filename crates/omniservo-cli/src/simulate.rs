@@ -150,7 +150,7 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     if let Some(dt) = args.dt {
         c.sim.dt = dt;
     }
-    if let Some(p) = args.phi1 {
+    if let Some(&p) = args.phi1.first() {
         c.sim.phi1 = phi1_mode(p);
     }
     if let Some(law) = args.law {
@@ -239,20 +239,36 @@ pub fn start_pose(flag: &str, s: StartArg, config: &Config) -> Result<Pose2, Cli
     Ok(Pose2::from_degrees(s.x, s.y, s.phi_deg))
 }
 
-/// One start from --start, or Table 1 (restricted to one φ1 block by --phi1): the paper's
-/// two blocks and, for the paper's law, a third with φ1 estimated from the images.
+/// One start from --start (a run per --phi1 value), or Table 1 (restricted to the --phi1
+/// blocks): the paper's two blocks and, for the paper's law, a third with φ1 estimated from
+/// the images.
 fn jobs(args: &SimulateArgs, config: &Config) -> Result<Vec<Job>, CliError> {
+    let mut blocks: Vec<Phi1Mode> = Vec::new();
+    for mode in args.phi1.iter().map(|&p| phi1_mode(p)) {
+        if !blocks.contains(&mode) {
+            blocks.push(mode);
+        }
+    }
     Ok(match args.start {
-        Some(s) => vec![Job {
-            start: start_pose("--start", s, config)?,
-            phi1: config.sim.phi1,
-            paper: None,
-        }],
+        Some(s) => {
+            let start = start_pose("--start", s, config)?;
+            if blocks.is_empty() {
+                blocks.push(config.sim.phi1);
+            }
+            blocks
+                .into_iter()
+                .map(|phi1| Job {
+                    start,
+                    phi1,
+                    paper: None,
+                })
+                .collect()
+        }
         None => {
-            let block = args.phi1.map(phi1_mode);
+            let wanted = |mode| blocks.is_empty() || blocks.contains(&mode);
             let mut jobs: Vec<Job> = omniservo_sim::TABLE1
                 .iter()
-                .filter(|cell| block.is_none_or(|b| b == cell.phi1))
+                .filter(|cell| wanted(cell.phi1))
                 .map(|cell| Job {
                     start: cell.start_pose(),
                     phi1: cell.phi1,
@@ -262,7 +278,7 @@ fn jobs(args: &SimulateArgs, config: &Config) -> Result<Vec<Job>, CliError> {
             // The paper has no such block: no values to set beside ours. The robust law needs
             // no φ1, so its table has the paper's two blocks only.
             let paper_law = config.sim.controller == omniservo_sim::LawKind::Paper;
-            if block == Some(Phi1Mode::Estimated) || (block.is_none() && paper_law) {
+            if blocks.contains(&Phi1Mode::Estimated) || (blocks.is_empty() && paper_law) {
                 jobs.extend(omniservo_sim::TABLE1[..4].iter().map(|cell| Job {
                     start: cell.start_pose(),
                     phi1: Phi1Mode::Estimated,

@@ -221,6 +221,12 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
     if let Some(SweepCommand::Merge(m)) = &args.merge {
         return crate::shard::merge(m);
     }
+    if args.sim.phi1.len() > 1 {
+        return Err(CliError::bad(format!(
+            "--phi1 takes one value in sweep, got {}",
+            args.sim.phi1.len()
+        )));
+    }
     let config = build_config(&args.sim)?;
     if args.seeds == 0 || args.seeds > 1_000_000 {
         return Err(CliError::bad(format!(

@@ -45,6 +45,42 @@ fn json_follows_the_contract() {
     }
 }
 
+/// `--phi1` as a list keeps those blocks of Table 1 in one process, each run the same as in
+/// the whole table; with `--start`, a run per value, in the order given, repeats dropped.
+#[test]
+fn phi1_as_a_list_keeps_its_blocks() {
+    let runs = |args: &[&str]| -> Vec<Value> {
+        let o = omniservo(args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+        doc["runs"].as_array().unwrap().clone()
+    };
+    let all = runs(&["simulate", "--json"]);
+    let paper = runs(&["simulate", "--phi1", "known,zero", "--json"]);
+    assert_eq!(paper.len(), 8);
+    for (r, want) in paper.iter().zip(&all) {
+        assert_eq!(r["phi1"], want["phi1"]);
+        assert_eq!(r["final"], want["final"], "{r}");
+        assert!(r["paper_final"].is_object(), "{r}");
+    }
+    assert_eq!(paper[0]["phi1"], "known");
+    assert_eq!(paper[7]["phi1"], "zero");
+    let one = runs(&[
+        "simulate",
+        "--start",
+        "1,-14,-6",
+        "--phi1",
+        "zero,known,zero",
+        "--json",
+    ]);
+    let phi1: Vec<&str> = one.iter().map(|r| r["phi1"].as_str().unwrap()).collect();
+    assert_eq!(phi1, ["zero", "known"]);
+    assert_eq!(
+        one[1]["final"], all[3]["final"],
+        "the start's φ1-known cell"
+    );
+}
+
 #[test]
 fn one_start_with_flags() {
     let o = omniservo(&[
@@ -157,6 +193,7 @@ fn bad_input_is_one_line_naming_the_value_with_exit_2() {
         (vec!["--camera", "foo"], "foo"),
         (vec!["--points", "3"], "3"),
         (vec!["--phi1", "maybe"], "maybe"),
+        (vec!["--phi1", "known,maybe"], "maybe"),
         (
             vec!["--config", "/nonexistent/omniservo.toml"],
             "/nonexistent/omniservo.toml",

@@ -167,6 +167,7 @@ fn bad_sweep_input_exits_2() {
         vec!["sweep", "--seeds", "0"],
         vec!["sweep", "--starts", "moon"],
         vec!["sweep", "--outliers", "1.5"],
+        vec!["sweep", "--phi1", "known,zero"],
     ] {
         let o = bin().args(&args).output().unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}");
