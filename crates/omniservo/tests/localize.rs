@@ -179,3 +179,36 @@ fn a_correspondence_wrong_for_a_while_comes_back() {
         "a wrong correspondence came back"
     );
 }
+
+/// A pose from a handful of bearings is not believed: from four (one of them off by 3°, as
+/// from a slipped track) the frame is a miss and the prediction stands; five exact ones
+/// move the belief toward where the robot is.
+#[test]
+fn a_frame_of_too_few_bearings_is_a_miss() {
+    let points = random_points(&mut rng(23), 30);
+    let initial = Pose2::from_degrees(2.0, -10.0, 10.0);
+    let (start, first) = started(&points, &initial);
+    // Pushed 5 cm sideways, no command: only the frames can tell.
+    let pushed = Pose2::new(first.x + 0.05, first.y, first.phi);
+    let trip = triplets(&initial, &pushed, &points);
+    let frame = |triplets| Observation {
+        tensor: Err("not estimated"),
+        raw: None,
+        triplets,
+        features: &[],
+        sensitivities: &[],
+    };
+    let mut four = trip[..4].to_vec();
+    four[0] = BearingTriplet::new(
+        four[0].initial,
+        four[0].current.turned(0.05),
+        four[0].target,
+    );
+    let mut l = start.clone();
+    assert!(l.update(&frame(&four), Velocity::ZERO, 0.05).is_err());
+    assert_eq!(l.pose_m(), start.pose_m());
+    let mut l = start.clone();
+    l.update(&frame(&trip[..5]), Velocity::ZERO, 0.05).unwrap();
+    let off = |l: &Localizer| (l.pose_m().position() - pushed.position()).norm();
+    assert!(off(&l) < off(&start) - 1e-3, "{} m", off(&l));
+}

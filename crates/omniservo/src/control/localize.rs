@@ -300,6 +300,13 @@ const MOTION_GATE: f64 = 0.4;
 /// and a frame's refined one that is believed.
 const GATE: f64 = 0.3;
 
+/// Fewest mapped points a frame's resection is believed from. A pose has three unknowns: from
+/// three bearings it is exactly determined, and one wrong bearing (a slipped track) moves it
+/// with nothing to show; two to spare let the residuals show it. With fewer the frame is a
+/// miss and the prediction stands (a fisheye turning fast in a re-approach kept 3 triplets,
+/// whose poses were 5–30 cm off).
+const MIN_RESECTION_POINTS: usize = 5;
+
 impl Localizer {
     /// Starts from the first frame after the pre-motion, which took the robot to `odometry`
     /// (metres, in the initial camera's frame): of the tensor's geometries, the one whose
@@ -634,7 +641,9 @@ impl Localizer {
         let loss = Loss::Cauchy {
             scale: self.params.cauchy_rad,
         };
-        let pose = resector.resect(&points, &bearings, start, loss);
+        let pose = (points.len() >= MIN_RESECTION_POINTS)
+            .then(|| resector.resect(&points, &bearings, start, loss))
+            .flatten();
         if pose.is_some() {
             let smoothing = Records::smoothing(frames);
             for (&id, res) in used.iter().zip(resector.residuals()) {

@@ -151,6 +151,13 @@ const PLANNED_REAPPROACH_M: f64 = 0.1;
 /// Fresh starts from a later frame (see [`RobustLaw::relocalize`]) before the law gives up.
 const MAX_RELOCALIZATIONS: usize = 1;
 
+/// Seconds of frames in a row that fit no pose which the law rides out on dead reckoning
+/// while it believes the target nearer than [`PLANNED_REAPPROACH_M`] (over centimetres the
+/// commands drift far less than a pose from a handful of bearings): a fisheye turning in
+/// place to re-approach can lose most of its tracks for a while. Enough for a half turn at
+/// the default turn rate and the short drive after.
+const MAX_BLIND_NEAR_S: f64 = 10.0;
+
 /// The robust law's state (see the module doc).
 #[derive(Debug, Clone)]
 pub struct RobustLaw {
@@ -179,6 +186,8 @@ pub struct RobustLaw {
     applied: Option<Velocity>,
     motion: MotionCheck,
     relocalizations: usize,
+    /// Seconds since the last frame that fit a pose (see [`MAX_BLIND_NEAR_S`]).
+    blind_s: f64,
     /// The localizer of an arrival in doubt ([`RobustLaw::doubted_arrival`]), while the
     /// law tries to start afresh: if the frame fits no geometry, the arrival stands.
     doubted: Option<Box<Localizer>>,
@@ -202,6 +211,7 @@ impl RobustLaw {
             applied: None,
             motion: MotionCheck::default(),
             relocalizations: 0,
+            blind_s: 0.0,
             doubted: None,
         }
     }
@@ -327,6 +337,7 @@ impl Controller for RobustLaw {
         self.applied = None;
         self.motion = MotionCheck::default();
         self.relocalizations = 0;
+        self.blind_s = 0.0;
         self.doubted = None;
         self.odometry = Pose2::new(0.0, self.params.premotion_m, 0.0);
         self.arc_m = 0.0;
@@ -344,13 +355,25 @@ impl Controller for RobustLaw {
             return self.start_late(t, t - t0, sent, frame);
         }
         let localizer = self.localizer.as_mut().ok_or(ControlError::NotStarted)?;
-        localizer
-            .update(frame, sent, t - t0)
-            .map_err(ControlError::Localize)?;
+        let seen = localizer.update(frame, sent, t - t0);
         let pose = localizer.pose_m();
         self.motion.applied(self.applied.unwrap_or(sent), t - t0);
         if let Some(plan) = &mut self.plan {
             plan.applied(self.applied.unwrap_or(sent), t - t0);
+        }
+        // The motion is counted up to now whatever the frame: on a miss the fail-safe holds
+        // `sent`, and the next period starts here.
+        self.last = Some((t, sent));
+        match seen {
+            Ok(()) => self.blind_s = 0.0,
+            Err(why) => {
+                // The belief moved by the commands; near the target, it stands for a while.
+                self.blind_s += t - t0;
+                let near = pose.distance_to_origin() < PLANNED_REAPPROACH_M;
+                if !(near && self.blind_s <= MAX_BLIND_NEAR_S) {
+                    return Err(ControlError::Localize(why));
+                }
+            }
         }
         if let Err(stalled) = self.motion.observe(t, &pose) {
             return self.relocalize(t, frame, stalled_reason(stalled));
@@ -367,7 +390,10 @@ impl Controller for RobustLaw {
         let was = self.mode;
         self.mode = self.next_mode(&pose, alpha);
         if self.mode == Mode::Done && was != Mode::Done {
-            if let Some(why) = self.doubted_arrival(frame) {
+            if self.blind_s > 0.0 {
+                // An arrival is judged on a frame that fits (the fail-safe checks its view).
+                self.mode = was;
+            } else if let Some(why) = self.doubted_arrival(frame) {
                 self.doubted = self.localizer.clone().map(Box::new);
                 return self.relocalize(t, frame, why);
             }
@@ -561,6 +587,132 @@ mod tests {
         });
         law.begin(&BLIND).unwrap();
         law
+    }
+
+    /// Exact bearing triplets of 30 points 5–10 m around, seen from `initial`, `current` and
+    /// the target (the origin).
+    fn exact_triplets(initial: &Pose2, current: &Pose2) -> Vec<crate::BearingTriplet> {
+        use crate::bearing::Bearing;
+        (0..30)
+            .map(|k| {
+                let (a, r) = (k as f64 * 2.4, 5.0 + (k % 6) as f64);
+                let p = nalgebra::Point2::new(r * a.cos(), r * a.sin() - 2.0);
+                let b = |c: &Pose2| Bearing::of_point(c, &p);
+                crate::BearingTriplet::new(b(initial), b(current), b(&Pose2::ORIGIN))
+            })
+            .collect()
+    }
+
+    /// Where a 1 m straight pre-motion to `first` began.
+    fn initial_of(first: &Pose2) -> Pose2 {
+        Pose2::new(
+            first.x + first.phi.sin(),
+            first.y - first.phi.cos(),
+            first.phi,
+        )
+    }
+
+    /// The law started from the exact frame at `first`, after a 1 m straight pre-motion, and
+    /// its first command (at t = 0).
+    fn started_at(first: Pose2) -> (RobustLaw, Velocity) {
+        let trip = exact_triplets(&initial_of(&first), &first);
+        let tensor = crate::Tensor1D::from_poses(&initial_of(&first), &first);
+        let frame = Observation {
+            tensor: Ok(tensor.normalized().unwrap()),
+            raw: Some(tensor),
+            triplets: &trip,
+            features: &[],
+            sensitivities: &[],
+        };
+        let mut law = RobustLaw::new(RobustLawParams {
+            premotion_m: 1.0,
+            ..RobustLawParams::default()
+        });
+        law.begin(&frame).unwrap();
+        let command = law.update(0.0, &frame).unwrap().command;
+        (law, command)
+    }
+
+    /// Far from the target a frame that fits no pose is an error, and the belief moves by
+    /// the command held over each period once: after three in a row it is the start's
+    /// moved by the command for three periods, not for the periods' running sum.
+    #[test]
+    fn far_off_a_miss_is_an_error_and_the_belief_moves_once_per_period() {
+        let first = Pose2::from_degrees(0.5, -3.0, 40.0);
+        let (mut law, command) = started_at(first);
+        let before = law.localizer.as_ref().unwrap().pose_m();
+        assert!(
+            command.omega.abs() > 0.1,
+            "{command:?}: a turn to show the heading"
+        );
+        for k in 1..=3 {
+            let e = law.update(0.1 * k as f64, &BLIND).unwrap_err();
+            assert!(matches!(e, ControlError::Localize(_)), "{e}");
+        }
+        let after = law.localizer.as_ref().unwrap().pose_m();
+        let turned = wrap_angle(after.phi - before.phi);
+        assert!(
+            (turned - 0.3 * command.omega).abs() < 1e-9,
+            "turned {turned} rad, the command {} rad over 0.3 s",
+            0.3 * command.omega
+        );
+    }
+
+    /// Exact frames every `dt` from `first` (the robot moving by the law's commands, from
+    /// `command`) until the law's final rotation; the time it began.
+    fn see_until_rotation(law: &mut RobustLaw, first: Pose2, command: Velocity, dt: f64) -> f64 {
+        let (mut pose, mut command, mut t) = (first, command, 0.0);
+        loop {
+            pose = crate::robot::Unicycle::step(&pose, command, dt);
+            t += dt;
+            let trip = exact_triplets(&initial_of(&first), &pose);
+            let frame = Observation {
+                triplets: &trip,
+                ..BLIND
+            };
+            let out = law.update(t, &frame).unwrap();
+            command = out.command;
+            assert!(t < 60.0, "no final rotation");
+            if out.mode == Mode::Rotate {
+                return t;
+            }
+        }
+    }
+
+    /// Within centimetres of the target, frames that fit no pose are ridden out on dead
+    /// reckoning for [`MAX_BLIND_NEAR_S`]: the law goes on commanding, never arrives
+    /// blind, and then gives up with the localizer's reason. Blind from the first frame 3.6 cm
+    /// off (the turn and the drive), and blind from the final rotation on (whose dwell, 4 s,
+    /// would end in an arrival).
+    #[test]
+    fn near_the_target_misses_are_ridden_out_for_a_while() {
+        let first = Pose2::from_degrees(0.03, -0.02, 0.0);
+        for seeing_until_rotation in [false, true] {
+            let (mut law, command) = started_at(first);
+            let dt = 0.1;
+            let blind_from = if seeing_until_rotation {
+                see_until_rotation(&mut law, first, command, dt)
+            } else {
+                0.0
+            };
+            let failed = (1..400).find_map(|k| {
+                let t = blind_from + k as f64 * dt;
+                match law.update(t, &BLIND) {
+                    Ok(out) => {
+                        assert_ne!(out.mode, Mode::Done, "arrived blind at {t} s");
+                        assert!(out.command.is_finite());
+                        None
+                    }
+                    Err(e) => Some((t - blind_from, e)),
+                }
+            });
+            let (blind, e) = failed.expect("never gave up");
+            assert!(matches!(e, ControlError::Localize(_)), "{e}");
+            assert!(
+                blind > MAX_BLIND_NEAR_S && blind <= MAX_BLIND_NEAR_S + 2.0 * dt,
+                "gave up after {blind} s blind"
+            );
+        }
     }
 
     /// Through the straight start the law asks for no tensor until the last two periods
