@@ -76,6 +76,33 @@ fn the_robust_law_through_pictures_from_16_m_away() {
     assert!(e <= 0.01 && h <= 0.2, "{r}");
 }
 
+/// Through Basalt's T265 fisheye (Kannala–Brandt, looking up), pictures rendered at its
+/// 848×800: the robust law reaches from (5, −5, 45°) within 1 cm and 0.2° (0.32 cm when
+/// written). Its re-approach turn loses most tracks (the walls are a thin ring at the rim):
+/// before a pose needed 5 bearings and misses near the target were ridden out, 3 triplets
+/// put the belief 30 cm off and the run stopped with "no pose fits this frame".
+#[test]
+fn the_robust_law_through_a_t265_fisheyes_pictures() {
+    let t265 = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/calibrations/basalt/t265_kb4_calib.json");
+    let t265 = t265.to_str().unwrap();
+    let doc = sweep_through_pictures(&[
+        "--start",
+        "5,-5,45",
+        "--law",
+        "robust",
+        "--calibration",
+        t265,
+    ]);
+    let (r, e, h) = only_run(&doc);
+    eprintln!(
+        "robust law, T265, (5, -5, 45°): {:.2} cm, {h:.3}°",
+        100.0 * e
+    );
+    assert_eq!(r["outcome"], "reached", "{r}");
+    assert!(e <= 0.01 && h <= 0.2, "{r}");
+}
+
 /// A real camera's pictures: 2 gray levels of sensor noise in every image and the run's
 /// views 20 % darker than the target image. The front end copes (normalized correlation for
 /// matching, tracking within the run's own views, the current view's brightness matched to
