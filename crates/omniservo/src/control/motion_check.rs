@@ -6,7 +6,8 @@
 //! fair part of that, and not far more; and since the law drives toward the target it
 //! believes in, that belief must near the target (a belief that drifts away with the robot,
 //! 5 → 51 m from the target while it drove 13 m: the images loop's (1, −14, −6°) with 7
-//! correspondences and the centre 10 px off).
+//! correspondences and the centre 10 px off). Whatever the window says, the belief may never
+//! be farther from the target than the robot could have gone ([`FARTHEST`]).
 
 use std::collections::VecDeque;
 
@@ -36,6 +37,13 @@ const MAX_FRACTION: f64 = 2.0;
 /// pass for a stall.
 const JUMP_M: f64 = 0.2;
 
+/// A belief farther from the target than this multiple of (where the check began + every
+/// metre driven since), plus this many metres, cannot be right however it got there (the
+/// factor and margin leave room for the scale's and the first geometry's errors). Jumps
+/// restart the window but not this: under 80 % feature dropout a belief that jumped every
+/// few frames, its scale gone, drifted 3.6 km off while the robot wandered out of the room.
+const FARTHEST: (f64, f64) = (1.5, 2.0);
+
 /// The last window of dead reckoning and belief, marked once a second.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct MotionCheck {
@@ -44,6 +52,10 @@ pub(crate) struct MotionCheck {
     marks: VecDeque<(f64, Pose2, Pose2)>,
     /// The dead reckoning and belief at the last observation.
     last: Option<(Pose2, Pose2)>,
+    /// Metres driven (forward or back) since the first observation, and the belief's
+    /// distance to the target then (see [`FARTHEST`]).
+    path_m: f64,
+    first_distance: Option<f64>,
 }
 
 /// What the check found wrong: metres driven and metres the belief moved over the window.
@@ -58,18 +70,32 @@ impl MotionCheck {
     pub(crate) fn reset(&mut self) {
         self.marks.clear();
         self.last = None;
+        self.path_m = 0.0;
+        self.first_distance = None;
     }
 
     /// The robot moved by `command` for `dt` seconds.
     pub(crate) fn applied(&mut self, command: Velocity, dt: f64) {
         self.odometry = Unicycle::step(&self.odometry, command, dt);
+        if self.first_distance.is_some() {
+            self.path_m += command.v.abs() * dt;
+        }
     }
 
     /// The belief at time `t` (metres, in the target's frame); `Err` when, over the last
     /// window, the robot drove at least [`MIN_DRIVEN_M`] and the belief moved less than
     /// [`MIN_FRACTION`] of that or more than [`MAX_FRACTION`] of it, or ended further from
-    /// the target than it began.
+    /// the target than it began; or, at any time, the belief is farther from the target
+    /// than [`FARTHEST`] allows.
     pub(crate) fn observe(&mut self, t: f64, belief: &Pose2) -> Result<(), OffMotion> {
+        let distance = belief.distance_to_origin();
+        let first = *self.first_distance.get_or_insert(distance);
+        if distance > FARTHEST.0 * (first + self.path_m) + FARTHEST.1 {
+            return Err(OffMotion {
+                driven_m: self.path_m,
+                believed_m: distance - first,
+            });
+        }
         if let Some((odometry, then)) = self.last {
             let driven = (self.odometry.position() - odometry.position()).norm();
             if (belief.position() - then.position()).norm() > JUMP_M + driven {
@@ -160,6 +186,27 @@ mod tests {
             assert!(check.observe(t, &belief).is_ok(), "{t}");
             check.applied(Velocity::new(0.3, 0.0), 0.1);
         }
+    }
+
+    /// A belief that jumps at every frame restarts the window each time, so only the bound on
+    /// its distance ([`FARTHEST`]) catches one walking away (1 m a frame from 20 m out: past
+    /// 1.5 × (20 m + the metres driven) + 2 m after 13 frames); one jumping about on its way
+    /// to the target never fails.
+    #[test]
+    fn a_jumping_belief_is_caught_once_farther_than_any_motion_allows() {
+        let run = |belief: &dyn Fn(f64) -> f64| {
+            let mut check = MotionCheck::default();
+            (0..600).find(|&k| {
+                let pose = Pose2::new(0.0, -belief(f64::from(k)), 0.0);
+                let failed = check.observe(f64::from(k) * 0.1, &pose).is_err();
+                check.applied(Velocity::new(0.3, 0.0), 0.1);
+                failed
+            })
+        };
+        let k = run(&|k| 20.0 + k).expect("a belief walking away must fail");
+        assert!((12..=14).contains(&k), "{k}");
+        let zigzag = |k: f64| (20.0 - 0.03 * k).max(0.0) + if k % 2.0 == 0.0 { 0.5 } else { -0.5 };
+        assert_eq!(run(&zigzag), None);
     }
 
     /// Turning in place, or creeping under the distance judged, never fails.
