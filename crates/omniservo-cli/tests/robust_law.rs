@@ -110,6 +110,34 @@ fn no_run_is_lost_where_the_first_geometry_can_go_wrong() {
     }
 }
 
+/// Under 80 % feature dropout (6 of 30 features a frame) and 1 px, the runs whose beliefs
+/// jumped every few frames and drifted kilometres off while the robot left the room (after
+/// 244–556 s) end near the target: the belief may never be farther than the motion allows
+/// (`control/motion_check.rs`).
+#[test]
+fn under_heavy_dropout_no_run_wanders_off() {
+    for (start, seed) in [("5,-5,45", "4"), ("5,-5,45", "19"), ("1,-14,-6", "2")] {
+        let doc = sweep(&[
+            "--start",
+            start,
+            "--seed",
+            seed,
+            "--dropout",
+            "0.8",
+            "--noise-px",
+            "1",
+            "--dt",
+            "0.05",
+        ]);
+        let r = &doc["runs"][0];
+        assert_eq!(loop_failures(&doc), 0, "{start} seed {seed}: {r}");
+        assert!(
+            r["position_error_m"].as_f64().unwrap() < 0.1,
+            "{start} seed {seed}: {r}"
+        );
+    }
+}
+
 /// Issue "Robust tensor estimation …": outliers cost nothing — from (5, −5, 45°), 1 px,
 /// 10 seeds, with 30 % wrong correspondences against the same seeds without: the medians
 /// within 1 cm, and no run fails that did not fail without outliers.
