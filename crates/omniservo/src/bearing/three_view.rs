@@ -203,7 +203,6 @@ fn gauss_newton(used: &[&Rays], mut p: P5, cauchy: Option<f64>) -> Option<(P5, M
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bearing::Bearing;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -211,13 +210,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         (0..30)
             .map(|_| Point2::new(rng.random_range(-12.0..12.0), rng.random_range(-22.0..8.0)))
-            .map(|p| {
-                BearingTriplet::new(
-                    Bearing::of_point(p1, &p),
-                    Bearing::of_point(p2, &p),
-                    Bearing::of_point(&Pose2::ORIGIN, &p),
-                )
-            })
+            .map(|p| BearingTriplet::of_point(p1, p2, &p))
             .collect()
     }
 

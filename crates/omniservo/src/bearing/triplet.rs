@@ -1,4 +1,6 @@
 use super::Bearing;
+use crate::geometry::Pose2;
+use nalgebra::Point2;
 
 /// One feature seen in the three views of the method: u (initial image, camera 1),
 /// v (current image, camera 2), w (target image, camera 3), the roles of eq. (2).
@@ -17,6 +19,16 @@ impl BearingTriplet {
             current,
             target,
         }
+    }
+
+    /// The exact triplet of scene point `point` seen from `initial`, `current` and the
+    /// target camera at the origin (eq. (2)'s frames), as [`Bearing::of_point`] sees it.
+    pub fn of_point(initial: &Pose2, current: &Pose2, point: &Point2<f64>) -> Self {
+        Self::new(
+            Bearing::of_point(initial, point),
+            Bearing::of_point(current, point),
+            Bearing::of_point(&Pose2::ORIGIN, point),
+        )
     }
 
     /// The row kron(u, v, w) of the trifocal system, in the element order T111 … T222.

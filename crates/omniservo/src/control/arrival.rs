@@ -83,7 +83,6 @@ pub fn false_arrival(mismatch: Option<f64>, n: usize, limit_deg: f64) -> Option<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bearing::Bearing;
     use crate::geometry::Pose2;
     use nalgebra::Point2;
 
@@ -92,12 +91,7 @@ mod tests {
             .map(|k| {
                 let a = k as f64 * 2.4;
                 let p = Point2::new(8.0 * a.cos(), 8.0 * a.sin());
-                let b = |c: &Pose2| Bearing::of_point(c, &p);
-                BearingTriplet::new(
-                    b(&Pose2::from_degrees(3.0, -4.0, 10.0)),
-                    b(&at),
-                    b(&Pose2::ORIGIN),
-                )
+                BearingTriplet::of_point(&Pose2::from_degrees(3.0, -4.0, 10.0), &at, &p)
             })
             .collect()
     }
@@ -132,10 +126,7 @@ mod tests {
         let seen_from = |at: Pose2| -> Vec<BearingTriplet> {
             walls
                 .iter()
-                .map(|p| {
-                    let b = |c: &Pose2| Bearing::of_point(c, p);
-                    BearingTriplet::new(b(&Pose2::ORIGIN), b(&at), b(&Pose2::ORIGIN))
-                })
+                .map(|p| BearingTriplet::of_point(&Pose2::ORIGIN, &at, p))
                 .collect()
         };
         let triplets = seen_from(Pose2::from_degrees(-2.11, -0.195, 4.83));

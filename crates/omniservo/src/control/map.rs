@@ -474,13 +474,7 @@ mod tests {
     fn seen(initial: &Pose2, current: &Pose2, points: &[Point2<f64>]) -> Vec<BearingTriplet> {
         points
             .iter()
-            .map(|p| {
-                BearingTriplet::new(
-                    Bearing::of_point(initial, p),
-                    Bearing::of_point(current, p),
-                    Bearing::of_point(&Pose2::ORIGIN, p),
-                )
-            })
+            .map(|p| BearingTriplet::of_point(initial, current, p))
             .collect()
     }
 

@@ -592,13 +592,11 @@ mod tests {
     /// Exact bearing triplets of 30 points 5–10 m around, seen from `initial`, `current` and
     /// the target (the origin).
     fn exact_triplets(initial: &Pose2, current: &Pose2) -> Vec<crate::BearingTriplet> {
-        use crate::bearing::Bearing;
         (0..30)
             .map(|k| {
                 let (a, r) = (k as f64 * 2.4, 5.0 + (k % 6) as f64);
                 let p = nalgebra::Point2::new(r * a.cos(), r * a.sin() - 2.0);
-                let b = |c: &Pose2| Bearing::of_point(c, &p);
-                crate::BearingTriplet::new(b(initial), b(current), b(&Pose2::ORIGIN))
+                crate::BearingTriplet::of_point(initial, current, &p)
             })
             .collect()
     }
@@ -615,8 +613,9 @@ mod tests {
     /// The law started from the exact frame at `first`, after a 1 m straight pre-motion, and
     /// its first command (at t = 0).
     fn started_at(first: Pose2) -> (RobustLaw, Velocity) {
-        let trip = exact_triplets(&initial_of(&first), &first);
-        let tensor = crate::Tensor1D::from_poses(&initial_of(&first), &first);
+        let initial = initial_of(&first);
+        let trip = exact_triplets(&initial, &first);
+        let tensor = crate::Tensor1D::from_poses(&initial, &first);
         let frame = Observation {
             tensor: Ok(tensor.normalized().unwrap()),
             raw: Some(tensor),

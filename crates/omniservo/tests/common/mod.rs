@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use nalgebra::Point2;
-use omniservo::{Bearing, BearingTriplet, Pose2};
+use omniservo::{BearingTriplet, Pose2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -34,12 +34,6 @@ pub fn random_points(rng: &mut impl Rng, n: usize) -> Vec<Point2<f64>> {
 pub fn triplets(c1: &Pose2, c2: &Pose2, points: &[Point2<f64>]) -> Vec<BearingTriplet> {
     points
         .iter()
-        .map(|p| {
-            BearingTriplet::new(
-                Bearing::of_point(c1, p),
-                Bearing::of_point(c2, p),
-                Bearing::of_point(&Pose2::ORIGIN, p),
-            )
-        })
+        .map(|p| BearingTriplet::of_point(c1, c2, p))
         .collect()
 }
