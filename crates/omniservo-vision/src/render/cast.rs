@@ -74,6 +74,11 @@ impl Caster {
         }
     }
 
+    /// The robot's (right, forward) axes in world coordinates: (cos φ, sin φ).
+    pub(crate) fn axes(&self) -> (f64, f64) {
+        self.axes
+    }
+
     /// A robot-frame ray as a world direction (see `Renderer::to_world`).
     pub(crate) fn world(&self, ray: &Vector3<f64>) -> [f64; 3] {
         let (c, s) = self.axes;

@@ -122,13 +122,13 @@ fn scalar(plane: &Plane, [dn, da, db]: &[[f64; LANES]; 3]) -> Cells {
 }
 
 #[cfg(target_arch = "x86_64")]
-mod avx2 {
+pub(super) mod avx2 {
     use super::{Cells, Hits, Plane, Room, LANES};
     use std::arch::x86_64::*;
 
     /// Four values as a vector (lane l = `x[l]`).
     #[target_feature(enable = "avx2")]
-    fn load(x: &[f64; LANES]) -> __m256d {
+    pub(in crate::render) fn load(x: &[f64; LANES]) -> __m256d {
         _mm256_setr_pd(x[0], x[1], x[2], x[3])
     }
 
@@ -147,19 +147,28 @@ mod avx2 {
         w: &[[f64; LANES]; 4],
     ) -> Option<Cells> {
         let w = [load(&w[0]), load(&w[1]), load(&w[2]), load(&w[3])];
-        let blend = |ck: &[f64; 4]| {
-            let term = |m: usize| _mm256_mul_pd(_mm256_set1_pd(ck[m]), w[m]);
-            _mm256_add_pd(
-                _mm256_add_pd(_mm256_add_pd(term(0), term(1)), term(2)),
-                term(3),
-            )
-        };
-        meet(plane, blend(&c[0]), blend(&c[1]), blend(&c[2]))
+        meet(plane, blend(&c[0], &w), blend(&c[1], &w), blend(&c[2], &w))
+    }
+
+    /// One component of the bilinear blends: ck[0]·w[0] + ck[1]·w[1] + ck[2]·w[2] + ck[3]·w[3]
+    /// in that order, lane by lane.
+    #[target_feature(enable = "avx2")]
+    pub(in crate::render) fn blend(ck: &[f64; 4], w: &[__m256d; 4]) -> __m256d {
+        let term = |m: usize| _mm256_mul_pd(_mm256_set1_pd(ck[m]), w[m]);
+        _mm256_add_pd(
+            _mm256_add_pd(_mm256_add_pd(term(0), term(1)), term(2)),
+            term(3),
+        )
     }
 
     /// The plane's parameter t = offset / dn, the in-plane points centre + d·t, their floors.
     #[target_feature(enable = "avx2")]
-    fn meet(plane: &Plane, dn: __m256d, da: __m256d, db: __m256d) -> Option<Cells> {
+    pub(in crate::render) fn meet(
+        plane: &Plane,
+        dn: __m256d,
+        da: __m256d,
+        db: __m256d,
+    ) -> Option<Cells> {
         let t = _mm256_div_pd(_mm256_set1_pd(plane.offset), dn);
         let front = _mm256_and_pd(
             _mm256_cmp_pd::<_CMP_GT_OQ>(t, _mm256_setzero_pd()),

@@ -2,6 +2,7 @@
 //! room's planes and boxes, shaded by a procedural texture.
 
 mod cast;
+mod face_block;
 mod lanes;
 mod rays;
 mod room;
@@ -34,6 +35,9 @@ pub struct Renderer {
     pub scene: RenderedScene,
     pub samples: u32,
     table: std::sync::OnceLock<RayTable>,
+    /// Whether blocks on one face take the one-pass path ([`face_block`]); off, every block
+    /// takes the general one: the same pixels, which a test checks.
+    face_blocks: bool,
 }
 
 impl Renderer {
@@ -42,6 +46,7 @@ impl Renderer {
             scene,
             samples: 3,
             table: std::sync::OnceLock::new(),
+            face_blocks: true,
         }
     }
 
@@ -212,7 +217,8 @@ impl Renderer {
     /// A block pixel by pixel: rays through its pixel corners, supersampling where needed.
     /// Rays in the block may meet only the boxes in the cone of its corner rays
     /// ([`Caster::boxes_in_cone`]); where none but a surface's own box is there, rays whose
-    /// corners all meet that surface meet only its plane: the block's, or a pixel's.
+    /// corners all meet that surface meet only its plane: the block's, or a pixel's. A block
+    /// on one face takes the one-pass path where the CPU has it ([`face_block`]).
     fn resolve(
         &self,
         caster: &Caster,
@@ -237,6 +243,23 @@ impl Renderer {
         let surface = alone(quad);
         let n = (b.cols + 1) as usize;
         let face = surface.map(|s| caster.face(s));
+        if let Some(face) = face.as_ref().filter(|_| self.face_blocks) {
+            let mut other = |u, v, none_hit: bool, grays: &mut Grays| {
+                if none_hit && table.dark(u, v) {
+                    0.0
+                } else {
+                    self.supersample(caster, table, (u, v), None, boxes, grays)
+                }
+            };
+            let fast = face_block::FaceBlock {
+                caster,
+                face,
+                table,
+            };
+            if fast.render(b, (&mut *band, width), grays, &mut other) {
+                return;
+            }
+        }
         let mut seen = [None; CORNERS];
         match &face {
             Some(f) => looks_on(caster, f, table, b, grays, &mut seen),
@@ -466,6 +489,32 @@ mod tests {
             .zip(slow.pixels())
             .filter(|(a, b)| a != b)
             .count()
+    }
+
+    /// Blocks on one face rendered in one pass ([`face_block`]) or the general way: the same
+    /// pixels, from generic and symmetric poses, inside a box's cone and far from any.
+    #[test]
+    fn face_blocks_are_the_general_path() {
+        let mut r = Renderer::new(RenderedScene {
+            room: Room3::default(),
+            camera: CameraPreset::Hyper.camera().into(),
+            camera_height: 1.0,
+        });
+        for samples in [2, 3] {
+            r.samples = samples;
+            for pose in [
+                Pose2::from_degrees(5.0, -5.0, 45.0),
+                Pose2::ORIGIN,
+                Pose2::from_degrees(-4.2, -9.7, 133.0),
+            ] {
+                let fast = r.render(&pose);
+                r.face_blocks = false;
+                let general = r.render(&pose);
+                r.face_blocks = true;
+                let differ = fast.pixels().zip(general.pixels()).filter(|(a, b)| a != b);
+                assert_eq!(differ.count(), 0, "{samples} {pose:?}");
+            }
+        }
     }
 
     /// A room of 70 boxes (more than the shortcut's mask holds): the reference image still.

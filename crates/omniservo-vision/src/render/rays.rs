@@ -97,6 +97,12 @@ impl RayTable {
         (!r[0].is_nan()).then(|| Vector3::from(r))
     }
 
+    /// The rays through corners (u .. u + n, v), NaN where unlit (as the table holds them).
+    pub fn row(&self, u: u32, v: u32, n: usize) -> &[[f64; 3]] {
+        let start = v as usize * self.stride + u as usize;
+        &self.rays[start..start + n]
+    }
+
     /// The four corner rays of pixel (u, v) (top-left, top-right, bottom-left, bottom-right)
     /// when all are inside the mirror.
     pub fn corners(&self, u: u32, v: u32) -> Option<[Vector3<f64>; 4]> {
