@@ -71,22 +71,19 @@ impl Corners {
         }
     }
 
-    /// The keys and grays of the corners that meet the plane, `n` a row: a corner's gray
-    /// is its left or upper neighbour's when they share a cell (cells span many pixels),
-    /// else the cache's.
+    /// The grays of the corners that meet the plane, `n` a row: a corner's gray is its left
+    /// or upper neighbour's when they share a key (cells span many pixels), else the cache's.
     fn shade(&mut self, (n, rows): (usize, usize), surface: u32, grays: &mut Grays) {
         let hit = self.hit;
+        let same = |k: usize, q: usize| hit >> q & 1 == 1 && self.keys[q] == self.keys[k];
         for row in 0..rows {
             for k in (row * n..(row + 1) * n).filter(|&k| hit >> k & 1 == 1) {
-                let cell = (self.i[k], self.j[k]);
-                self.keys[k] = texture::cell(surface, cell).2;
-                let same = |q: usize| hit >> q & 1 == 1 && (self.i[q], self.j[q]) == cell;
-                self.grays[k] = if k > row * n && same(k - 1) {
+                self.grays[k] = if k > row * n && same(k, k - 1) {
                     self.grays[k - 1]
-                } else if row > 0 && same(k - n) {
+                } else if row > 0 && same(k, k - n) {
                     self.grays[k - n]
                 } else {
-                    grays.gray(surface, (cell.0, cell.1, self.keys[k]))
+                    grays.gray(surface, (self.i[k], self.j[k], self.keys[k]))
                 };
             }
         }
@@ -126,29 +123,47 @@ mod avx2 {
         let n = (b.cols + 1) as usize;
         c.shade((n, (b.rows + 1) as usize), surface, grays);
         for r in 0..b.rows as usize {
-            let out = &mut band[r * width as usize..];
-            for col in 0..b.cols as usize {
+            let out = &mut band[r * width as usize + b.u0 as usize..];
+            let (top, bottom) = (c.hit >> (r * n), c.hit >> ((r + 1) * n));
+            // Bit `col`: pixel col's four corners meet the plane, or none does.
+            let lit = top & top >> 1 & bottom & bottom >> 1;
+            let unlit = !(top | top >> 1 | bottom | bottom >> 1);
+            let same = one_key(&c, r * n, n) & lit;
+            for (col, out) in out[..b.cols as usize].iter_mut().enumerate() {
                 let k = r * n + col;
-                let quad = [k, k + 1, k + n, k + n + 1];
-                let mask = quad.iter().fold(0, |m, &q| m | 1 << q);
-                let gray = if c.hit & mask == mask {
-                    let key = c.keys[k];
-                    if quad.iter().all(|&q| c.keys[q] == key) {
-                        c.grays[k]
-                    } else {
-                        match supersample(&c, &quad, &plane, surface, &fb.table.weights, grays) {
-                            Some(g) => g,
-                            None => return false,
-                        }
+                let gray = if same >> col & 1 == 1 {
+                    c.grays[k]
+                } else if lit >> col & 1 == 1 {
+                    let quad = [k, k + 1, k + n, k + n + 1];
+                    match supersample(&c, &quad, &plane, surface, &fb.table.weights, grays) {
+                        Some(g) => g,
+                        None => return false,
                     }
                 } else {
                     let (u, v) = (b.u0 + col as u32, b.v0 + r as u32);
-                    other(u, v, c.hit & mask == 0, grays)
+                    other(u, v, unlit >> col & 1 == 1, grays)
                 };
-                out[b.u0 as usize + col] = (255.0 * gray + 0.5) as u8;
+                *out = (255.0 * gray + 0.5) as u8;
             }
         }
         true
+    }
+
+    /// Bit p: the corners k + p, k + p + 1, k + n + p and k + n + p + 1 (pixel p of the row
+    /// from corner k, `n` corners a row) have one key, for p < [`LANES`].
+    #[target_feature(enable = "avx2")]
+    fn one_key(c: &Corners, k: usize, n: usize) -> u32 {
+        let at = |q: usize| {
+            let keys: &[u64; LANES] = c.keys[q..q + LANES].try_into().expect("a chunk");
+            // SAFETY: `keys` holds LANES u64s; unaligned load.
+            unsafe { _mm256_loadu_si256(keys.as_ptr().cast()) }
+        };
+        let (a, b, cc, d) = (at(k), at(k + 1), at(k + n), at(k + n + 1));
+        let eq = _mm256_and_si256(
+            _mm256_and_si256(_mm256_cmpeq_epi64(a, b), _mm256_cmpeq_epi64(a, cc)),
+            _mm256_cmpeq_epi64(a, d),
+        );
+        _mm256_movemask_pd(_mm256_castsi256_pd(eq)) as u32
     }
 
     /// Fills `c` with the block's pixel corners on the face, [`LANES`] at a time in
@@ -192,6 +207,9 @@ mod avx2 {
             };
             c.i[start..start + LANES].copy_from_slice(&cells.i);
             c.j[start..start + LANES].copy_from_slice(&cells.j);
+            for l in 0..LANES {
+                c.keys[start + l] = texture::cell(fb.face.surface, (cells.i[l], cells.j[l])).2;
+            }
             c.hit |= cells.hit << start;
         }
         true
