@@ -24,7 +24,48 @@ pub struct RayTable {
     pub weights: Vec<WeightLanes>,
     /// The sub-sample rays of the pixels at the mirror's rim (some corner unlit, the pixel
     /// not dark), through the exact model: rays between unlit corners cannot be blended.
-    rim: std::collections::HashMap<(u32, u32), Vec<Option<Vector3<f64>>>>,
+    rim: Rim,
+}
+
+/// A rim pixel and its sub-sample rays, `None` where unlit.
+type RimPixel = ((u32, u32), Vec<Option<Vector3<f64>>>);
+
+/// The sub-sample rays of the rim's pixels, row by row: a row's pixels by column, `per`
+/// rays each; found by a search in the row (a hash of every lookup cost 4 % of a study).
+#[derive(Debug, Clone)]
+struct Rim {
+    /// Row v's pixels are `cols[rows[v]..rows[v + 1]]`.
+    rows: Vec<usize>,
+    cols: Vec<u32>,
+    rays: Vec<Option<Vector3<f64>>>,
+    per: usize,
+}
+
+impl Rim {
+    /// From the rim's pixels (row by row, by column in a row) and their rays.
+    fn new(height: u32, per: usize, pixels: Vec<RimPixel>) -> Self {
+        let mut rows = vec![0; height as usize + 1];
+        for ((_, v), _) in &pixels {
+            rows[*v as usize + 1] += 1;
+        }
+        for v in 0..height as usize {
+            rows[v + 1] += rows[v];
+        }
+        let cols = pixels.iter().map(|((u, _), _)| *u).collect();
+        let rays = pixels.into_iter().flat_map(|(_, rays)| rays).collect();
+        Self {
+            rows,
+            cols,
+            rays,
+            per,
+        }
+    }
+
+    fn get(&self, u: u32, v: u32) -> Option<&[Option<Vector3<f64>>]> {
+        let (start, end) = (*self.rows.get(v as usize)?, *self.rows.get(v as usize + 1)?);
+        let i = start + self.cols[start..end].binary_search(&u).ok()?;
+        Some(&self.rays[i * self.per..(i + 1) * self.per])
+    }
 }
 
 impl RayTable {
@@ -60,7 +101,7 @@ impl RayTable {
             let inside = corner(0, 0) && corner(1, 0) && corner(0, 1) && corner(1, 1);
             !(inside || dark[(v * w + u) as usize])
         };
-        let rim = (0..h)
+        let rim: Vec<_> = (0..h)
             .into_par_iter()
             .flat_map_iter(|v| (0..w).map(move |u| (u, v)))
             .filter(rim_pixel)
@@ -82,13 +123,13 @@ impl RayTable {
             dark,
             samples,
             weights: WeightLanes::of(samples),
-            rim,
+            rim: Rim::new(h, (samples * samples) as usize, rim),
         }
     }
 
     /// The sub-sample rays of a pixel at the mirror's rim, `None` where unlit.
     pub fn rim(&self, u: u32, v: u32) -> Option<&[Option<Vector3<f64>>]> {
-        self.rim.get(&(u, v)).map(Vec::as_slice)
+        self.rim.get(u, v)
     }
 
     /// The ray through corner (u − ½, v − ½).
