@@ -47,6 +47,9 @@ impl FaceBlock<'_> {
 /// Corners a block holds, rounded up to whole chunks of lanes.
 const PADDED: usize = CORNERS.next_multiple_of(LANES);
 
+// A row of a block's pixels is one vector of keys (`one_key`), its corners bits of a u32.
+const _: () = assert!(super::BLOCK as usize <= LANES && PADDED <= 32);
+
 /// A block's pixel corners on the face, row by row: their directions' components (normal,
 /// then in-plane, as the face orders them), cells, keys and grays; bit k of `hit` where
 /// corner k's ray meets the plane in front.
