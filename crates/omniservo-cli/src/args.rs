@@ -120,7 +120,8 @@ pub struct ServoArgs {
     /// What the paper's law takes for the initial heading, degrees (0 works: §5.1).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub phi1_deg: f64,
-    /// Stop (one zero Twist) after this long without an image while moving, seconds.
+    /// A gap this long without an image while moving is a period without one: the
+    /// fail-safe holds the last command for `failsafe.hold_s`, then stops (one zero Twist).
     #[arg(long, default_value_t = 1.0)]
     pub image_timeout: f64,
 }

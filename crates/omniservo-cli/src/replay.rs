@@ -53,7 +53,6 @@ pub fn run(a: &ReplayArgs) -> Result<(), CliError> {
         odom_topic: a.odom_topic.clone(),
         target,
         start_stamp: a.start_stamp,
-        image_timeout_s: a.servo.image_timeout,
     };
     let clock = Instant::now();
     let result = replay(&a.bag, ServoNode::new(params), &opt);

@@ -5,6 +5,7 @@ use crate::args::{CameraArg, RosArgs, RosNetworkArgs, RosSimArgs, ServoArgs};
 use crate::error::CliError;
 use image::GrayImage;
 use omniservo::control::Saturation;
+use omniservo::run::RunConfig;
 use omniservo_ros::{
     Network, RecordOptions, RosError, ServoNode, ServoOptions, ServoParams, SimOptions,
 };
@@ -21,6 +22,10 @@ const DEFAULT_LIMITS: Saturation = Saturation {
     accel_max: Some(0.5),
     alpha_max: Some(1.0),
 };
+
+/// A robot camera's nominal frame period (10 Hz), seconds: the first command's period, and
+/// that of an image whose stamp repeats.
+const CAMERA_PERIOD_S: f64 = 0.1;
 
 /// The configuration file (or the defaults) with the camera preset or calibration file over
 /// it, and limits on.
@@ -105,7 +110,11 @@ pub fn servo_params(c: &mut Config, a: &ServoArgs) -> Result<ServoParams, CliErr
     Ok(ServoParams {
         // The robot's own camera: the simulator's faults (`[sim.faults]`) are no part of it.
         camera: c.sim.camera(),
-        servo: c.servo(a.phi1_deg.to_radians()),
+        run: RunConfig {
+            servo: c.servo(a.phi1_deg.to_radians()),
+            period_s: CAMERA_PERIOD_S,
+            frame_timeout_s: a.image_timeout,
+        },
         frontend: FrontendParams::default(),
     })
 }
@@ -154,7 +163,6 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
         status_topic: a.status_topic.clone(),
         command_topic: a.command_topic.clone(),
         odom_topic: (a.log_odom || a.record.is_some()).then(|| a.net.odom_topic.clone()),
-        image_timeout: seconds("image-timeout", a.servo.image_timeout)?,
         exit_when_finished: a.exit_when_finished,
         record: a.record.as_ref().map(|path| RecordOptions {
             path: path.clone(),

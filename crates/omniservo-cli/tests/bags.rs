@@ -170,12 +170,20 @@ fn live_twists(d: &Drive) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The replayed commands are the live ones: every image's answer, then the node's one zero
-/// Twist when ros-sim's images stopped (a stop by the watchdog, which no image carries).
+/// The replayed commands are the live ones: every image's answer, then what the live node's
+/// watchdog sent when ros-sim's images stopped (no image in the bag carries it): the last
+/// answer held, then one zero Twist.
 fn assert_live_commands(d: &Drive, replayed: &[(f64, f64, f64)], what: &str) {
     let live = live_twists(d);
-    assert_eq!(live.len(), replayed.len() + 1, "{what}: {live:?}");
-    assert_eq!(live.last(), Some(&(0.0, 0.0)), "{what}");
+    let watchdog = &live[replayed.len().min(live.len())..];
+    let (zero, held) = watchdog.split_last().expect("no watchdog command");
+    assert_eq!(zero, &(0.0, 0.0), "{what}: {live:?}");
+    let last = replayed.last().map(|r| (r.1, r.2));
+    assert!(
+        held.iter().all(|h| Some(*h) == last),
+        "{what}: {watchdog:?}"
+    );
+    assert!(held.len() <= 10, "{what}: held for {} periods", held.len());
     assert_live_commands_prefix(d, replayed, what);
 }
 
@@ -280,6 +288,7 @@ fn rosbags_written_bags_replay_to_the_live_commands_and_both_storages_agree() {
     let Some(d) = drive() else { return };
     let written = rewritten(d);
     let target = d.target.to_str().unwrap();
+    let mut lossless = None;
     for kind in ["raw", "png", "jpeg"] {
         let mut outputs = Vec::new();
         for storage in ["mcap", "db3"] {
@@ -290,8 +299,10 @@ fn rosbags_written_bags_replay_to_the_live_commands_and_both_storages_agree() {
             if kind != "jpeg" {
                 // Lossless images: exactly what the node saw live.
                 assert_live_commands(d, &rows, &name);
+                lossless = Some(rows.len());
             } else {
-                assert_eq!(rows.len() + 1, live_twists(d).len(), "{name}");
+                // Every image answered, as in the lossless replays.
+                assert_eq!(Some(rows.len()), lossless, "{name}");
             }
             let read = |f: &str| std::fs::read(out.join(f)).unwrap();
             outputs.push((read("commands.csv"), read("status.jsonl")));

@@ -69,7 +69,8 @@ fn peer(python: &Path, dir: &Path, domain: &str, args: &[&str]) -> Value {
 
 /// The Cyclone peer feeds `omniservo ros` 20 rendered frames in `encoding` with `reliability`,
 /// enlarged `scale` times: every image is answered with a Twist, and when the images stop the
-/// node stops the robot with exactly one zero Twist.
+/// node holds the last command for the fail-safe's hold, then stops the robot with exactly one
+/// zero Twist.
 fn servo_case(domain: &str, encoding: &str, reliability: &str, scale: u32) {
     let Some(python) = python() else { return };
     let dir = tmp(&format!("servo-{domain}"));
@@ -147,11 +148,17 @@ fn servo_case(domain: &str, encoding: &str, reliability: &str, scale: u32) {
     assert_eq!(fed["width"], 1024 * scale, "{fed}");
     assert_eq!(fed["unanswered"], 0, "an image went unanswered: {fed}");
     assert_eq!(fed["answers"], 20, "{fed}");
-    assert_eq!(fed["after_stop"], serde_json::json!([[0.0, 0.0]]), "{fed}");
+    // The watchdog holds the last answer for the fail-safe's hold, then one zero.
+    let after = fed["after_stop"].as_array().unwrap();
+    let (zero, held) = after.split_last().expect("no command after the images");
+    assert_eq!(zero, &serde_json::json!([0.0, 0.0]), "{fed}");
+    assert!(held.len() <= 2, "{fed}");
+    assert!(held.iter().all(|h| h[0] != 0.0), "a second zero: {fed}");
     assert_eq!(fed["last_status"]["phase"], "stopped", "{fed}");
+    assert_eq!(fed["last_status"]["reason_kind"], "no_frame", "{fed}");
     assert_eq!(report["phase"], "stopped", "{report}");
     assert!(
-        report["reason"].as_str().unwrap().contains("no image"),
+        report["reason"].as_str().unwrap().contains("no frame"),
         "{report}"
     );
     assert_eq!(report["rejected"], 0, "{report}");

@@ -1,7 +1,7 @@
 //! `omniservo ros` and `omniservo ros-sim` (feature `ros2`) in separate processes over DDS on
 //! loopback: the pair reaches the target from a Table 1 start with the paper's law and from
 //! behind the robot with the robust law, a cut image stream stops the robot with one zero
-//! Twist, and malformed images are refused with a logged reason.
+//! Twist once the fail-safe's hold has passed, and malformed images are refused with a logged reason.
 //! Each test has its own ROS domain so that they can run at the same time.
 
 use omniservo_ros::msgs::{Header, Image, Twist};
@@ -157,7 +157,7 @@ fn a_cut_image_stream_stops_the_robot() {
     assert!(moving, "the robot never moved");
     assert_eq!(report["phase"], "stopped", "{report}");
     assert!(
-        report["reason"].as_str().unwrap().contains("no image"),
+        report["reason"].as_str().unwrap().contains("no frame"),
         "{report}"
     );
     let (at, twist) = last_twist.expect("no Twist seen");
@@ -165,8 +165,10 @@ fn a_cut_image_stream_stops_the_robot() {
     let gap = at
         .duration_since(last_image.expect("no image seen"))
         .as_secs_f64();
+    // The watchdog's first miss after 0.5 s, one each 0.1 s after, the stop once the
+    // fail-safe's 1 s hold has passed: 1.1 s, with a margin for the two processes.
     assert!(
-        gap < 0.5 + 0.5,
+        (1.0..1.1 + 0.5).contains(&gap),
         "zero Twist {gap:.2} s after the last image"
     );
 }

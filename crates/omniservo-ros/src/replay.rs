@@ -37,8 +37,6 @@ pub struct ReplayOptions {
     pub target: TargetSource,
     /// Images stamped earlier are skipped, seconds.
     pub start_stamp: Option<f64>,
-    /// A gap in the image stamps this long while moving stops the node, as live.
-    pub image_timeout_s: f64,
 }
 
 /// What the node did with one image (or one order).
@@ -160,17 +158,9 @@ impl Run<'_> {
             return Ok(());
         }
         self.out.images += 1;
-        let moving = self.node.phase().is_moving();
-        if let Some(last) = self.last_stamp {
-            if moving && stamp - last > self.opt.image_timeout_s {
-                let reason = format!(
-                    "no image for {:.2} s (bag time {last} to {stamp} s)",
-                    stamp - last
-                );
-                let command = self.node.stop_for("watchdog", &reason);
-                self.push(stamp, command);
-                return Ok(());
-            }
+        // A gap in the bag's stamps, as the live node's watchdog would have seen it.
+        for (due, command) in self.node.watchdog(stamp) {
+            self.push(due, Some(command));
         }
         self.last_stamp = Some(stamp);
         let command = self.node.on_image(&img, stamp);
@@ -182,8 +172,8 @@ impl Run<'_> {
         match order {
             "teach" if matches!(self.opt.target, TargetSource::Recorded) => self.node.teach(),
             "stop" => {
-                let command = self.node.stop("stop requested");
                 let stamp = self.last_stamp.unwrap_or(0.0);
+                let command = self.node.stop(stamp, "stop requested");
                 if command.is_some() {
                     self.push(stamp, command);
                 }

@@ -1,14 +1,14 @@
 //! The servo node's logic, free of any transport: images with their stamps in, velocity
-//! commands and a status out. Waiting for a target → pre-motion → step 1 → step 2 → done;
-//! any stop (lost images, failed estimation, a stop request) sends one zero command and then
-//! nothing. The loop itself — estimation, law, fail-safe, limits — is the method crate's
-//! [`Servo`], the same object the simulator runs; this node turns images into its triplets.
+//! commands and a status out. It waits for a target, makes its front end from the first image
+//! after it, and from then on hands every image to the method crate's [`Run`] — the same
+//! object the simulator and a replay run: pre-motion, law, fail-safe, limits, watchdog and
+//! stop orders are all in it. This node only turns images into frames and runs into status.
 
 use image::GrayImage;
-use omniservo::bearing::TripletSensitivity;
-use omniservo::control::{LawConfig, Measurement, SafetyState, Servo, ServoConfig};
-use omniservo::{BearingTriplet, Camera, ControlOutput, Mode, Velocity};
-use omniservo_vision::frontend::{Frontend, FrontendParams};
+use omniservo::control::LawConfig;
+use omniservo::run::{Period, Phase as RunPhase, Run, RunConfig, RunStop};
+use omniservo::{Camera, ControlOutput, Velocity};
+use omniservo_vision::frontend::{Correspondences, Frontend, FrontendParams, ImageFrame};
 use serde::Serialize;
 
 /// Everything the node is set up with.
@@ -17,13 +17,12 @@ pub struct ServoParams {
     /// The camera model bearings are read through.
     pub camera: Camera,
     /// The robot side of the loop: law (for the paper's, φ1 is what the robot believes of its
-    /// initial heading; 0 works, §5.1), estimator, fail-safe, limits and pre-motion.
-    pub servo: ServoConfig,
+    /// initial heading; 0 works, §5.1), estimator, fail-safe, limits, pre-motion, watchdog.
+    pub run: RunConfig,
     pub frontend: FrontendParams,
 }
 
-/// Where the node is in its task: the paper's law goes through step 1 and step 2 (§3); ours
-/// localizes, then aligns, drives and rotates (docs/robust-law.md).
+/// Where the node is in its task: waiting for a target, or where its run is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Phase {
@@ -45,22 +44,41 @@ pub enum Phase {
 impl Phase {
     /// Whether the robot is being driven (the image watchdog is armed).
     pub fn is_moving(self) -> bool {
-        !matches!(
-            self,
-            Self::WaitingForTarget | Self::WaitingForStart | Self::Done | Self::Stopped
-        )
+        RunPhase::from(self).is_moving()
     }
+}
 
-    /// The phase a law's output puts the node in.
-    fn of(out: &ControlOutput) -> Self {
-        match out.mode {
-            Mode::Decoupling | Mode::Bounded => Self::Step1,
-            Mode::Orientation => Self::Step2,
-            Mode::Done => Self::Done,
-            _ if out.belief().is_none() => Self::Localize,
-            Mode::Align => Self::Align,
-            Mode::Drive | Mode::Straight => Self::Drive,
-            Mode::Rotate => Self::Rotate,
+impl From<RunPhase> for Phase {
+    fn from(p: RunPhase) -> Self {
+        match p {
+            RunPhase::WaitingForStart => Self::WaitingForStart,
+            RunPhase::Premotion => Self::Premotion,
+            RunPhase::Step1 => Self::Step1,
+            RunPhase::Step2 => Self::Step2,
+            RunPhase::Localize => Self::Localize,
+            RunPhase::Align => Self::Align,
+            RunPhase::Drive => Self::Drive,
+            RunPhase::Rotate => Self::Rotate,
+            RunPhase::Done => Self::Done,
+            RunPhase::Stopped => Self::Stopped,
+        }
+    }
+}
+
+impl From<Phase> for RunPhase {
+    /// Waiting for a target is, to the run, waiting for its start.
+    fn from(p: Phase) -> Self {
+        match p {
+            Phase::WaitingForTarget | Phase::WaitingForStart => Self::WaitingForStart,
+            Phase::Premotion => Self::Premotion,
+            Phase::Step1 => Self::Step1,
+            Phase::Step2 => Self::Step2,
+            Phase::Localize => Self::Localize,
+            Phase::Align => Self::Align,
+            Phase::Drive => Self::Drive,
+            Phase::Rotate => Self::Rotate,
+            Phase::Done => Self::Done,
+            Phase::Stopped => Self::Stopped,
         }
     }
 }
@@ -71,8 +89,9 @@ pub struct Status {
     pub phase: Phase,
     /// Why the node stopped, or why the last image gave nothing.
     pub reason: Option<String>,
-    /// The reason's cause as a stable name, for grouping: the servo's ([`omniservo::control::StopReason::kind`],
-    /// [`omniservo::control::Miss::kind`]), or `images`, `begin`, `watchdog`, `requested`.
+    /// The reason's cause as a stable name, for grouping: the run's
+    /// ([`omniservo::run::RunStop::kind`]: `images`, `begin`, `requested`, the fail-safe's
+    /// kinds, `no_frame` for a gap in the images), or a miss's ([`omniservo::control::Miss::kind`]).
     pub reason_kind: Option<&'static str>,
     /// Control time, seconds since step 1 began (image stamps).
     pub t: Option<f64>,
@@ -106,11 +125,8 @@ pub struct ServoNode {
     target: Option<GrayImage>,
     teach: bool,
     frontend: Option<Frontend>,
-    servo: Servo,
-    phase: Phase,
-    start_stamp: f64,
-    control_stamp: f64,
-    last_stamp: Option<f64>,
+    run: Run,
+    found: Correspondences,
     status: Status,
     /// The last image and its stamp: the same image again (a resend) is answered once only —
     /// a second answer would be taken for the answer to the next image.
@@ -120,15 +136,12 @@ pub struct ServoNode {
 impl ServoNode {
     pub fn new(params: ServoParams) -> Self {
         Self {
-            servo: Servo::new(&params.servo),
+            run: Run::new(&params.run),
             params,
             target: None,
             teach: false,
             frontend: None,
-            phase: Phase::WaitingForTarget,
-            start_stamp: 0.0,
-            control_stamp: 0.0,
-            last_stamp: None,
+            found: Correspondences::default(),
             status: Status {
                 phase: Phase::WaitingForTarget,
                 reason: None,
@@ -155,7 +168,10 @@ impl ServoNode {
     }
 
     pub fn phase(&self) -> Phase {
-        self.phase
+        match (&self.target, self.run.phase()) {
+            (None, RunPhase::WaitingForStart) => Phase::WaitingForTarget,
+            (_, p) => p.into(),
+        }
     }
 
     pub fn status(&self) -> &Status {
@@ -165,9 +181,7 @@ impl ServoNode {
     /// The target image, given up front (from a file).
     pub fn set_target(&mut self, img: GrayImage) {
         self.target = Some(img);
-        if self.phase == Phase::WaitingForTarget {
-            self.phase = Phase::WaitingForStart;
-        }
+        self.status.phase = self.phase();
     }
 
     /// "Teach": the next image becomes the target.
@@ -175,23 +189,23 @@ impl ServoNode {
         self.teach = true;
     }
 
-    /// Stops for good on a user's request: one zero command, then silence.
-    pub fn stop(&mut self, reason: &str) -> Option<Velocity> {
-        self.stop_for("requested", reason)
+    /// Stops for good on a user's request at `stamp`: one zero command, then silence.
+    pub fn stop(&mut self, stamp: f64, reason: &str) -> Option<Velocity> {
+        let period = self
+            .run
+            .stop(stamp, RunStop::Requested(reason.to_string()))?;
+        self.report(&period)
     }
 
-    /// Stops for good for a cause of kind `kind` (see [`Status::reason_kind`]).
-    pub fn stop_for(&mut self, kind: &'static str, reason: &str) -> Option<Velocity> {
-        if matches!(self.phase, Phase::Stopped | Phase::Done) {
-            return None;
+    /// The watchdog at `now` (stamp time: the last image's stamp plus the wall time since
+    /// it came, live; the next image's stamp, replayed): the commands for the periods a gap
+    /// in the images left without one, each with the stamp it was due at.
+    pub fn watchdog(&mut self, now: f64) -> Vec<(f64, Velocity)> {
+        let mut commands = Vec::new();
+        while let Some(period) = self.run.watchdog(now) {
+            commands.extend(self.report(&period).map(|c| (period.stamp, c)));
         }
-        self.phase = Phase::Stopped;
-        self.status.phase = Phase::Stopped;
-        self.status.reason = Some(reason.to_string());
-        self.status.reason_kind = Some(kind);
-        self.status.v = 0.0;
-        self.status.omega = 0.0;
-        Some(Velocity::ZERO)
+        commands
     }
 
     /// One camera image taken at `stamp` seconds: the command to send, if any.
@@ -207,112 +221,71 @@ impl ServoNode {
     }
 
     fn process(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
-        // A stop's reason stays on every status after it (it was cleared by the next image).
-        if self.phase != Phase::Stopped {
-            self.status.reason = None;
-            self.status.reason_kind = None;
-        }
         if self.teach {
             self.teach = false;
             self.set_target(img.clone());
-            self.status.phase = self.phase;
             return None;
         }
-        let command = match self.phase {
-            Phase::WaitingForTarget => None,
-            Phase::WaitingForStart => self.start(img, stamp),
-            Phase::Premotion => self.premotion(img, stamp),
-            Phase::Step1
-            | Phase::Step2
-            | Phase::Localize
-            | Phase::Align
-            | Phase::Drive
-            | Phase::Rotate => self.control(img, stamp),
-            // The zero command went out when the node got here: silence now.
-            Phase::Done | Phase::Stopped => None,
-        };
-        self.status.phase = self.phase;
-        if let Some(c) = command {
-            self.status.v = c.v;
-            self.status.omega = c.omega;
+        if self.run.is_finished() {
+            // Its zero command went out when it got there: silence now.
+            return None;
         }
-        command
+        let period = match &mut self.frontend {
+            None => self.start(img, stamp)?,
+            Some(frontend) => {
+                let mut frame = ImageFrame {
+                    frontend,
+                    image: img,
+                    camera: &self.params.camera,
+                    centre: centre_sensitive(&self.params.run),
+                    found: &mut self.found,
+                };
+                self.run.frame(stamp, &mut frame)
+            }
+        };
+        self.report(&period)
     }
 
-    fn start(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
+    /// The first image after a target: the front end matches the two, and the run starts.
+    fn start(&mut self, img: &GrayImage, stamp: f64) -> Option<Period> {
         let target = self.target.as_ref()?;
-        match Frontend::new(
-            target,
-            img,
-            &self.params.camera,
-            self.params.frontend.clone(),
-        ) {
+        let params = self.params.frontend.clone();
+        match Frontend::new(target, img, &self.params.camera, params) {
             Ok(f) => {
                 self.status.matched = f.matched();
                 self.frontend = Some(f);
-                self.phase = Phase::Premotion;
-                self.start_stamp = stamp;
-                self.last_stamp = Some(stamp);
-                let ahead = self.servo.premotion().command_at(0.0)?;
-                Some(self.limited(ahead, stamp))
+                Some(self.run.start(stamp))
             }
-            Err(e) => self.stop_for(
-                "images",
-                &format!("matching the initial and target images: {e}"),
-            ),
+            Err(e) => self.run.stop(stamp, RunStop::Start(e.to_string())),
         }
     }
 
-    fn premotion(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
-        // The features are tracked through the drive, or they are lost by its end.
-        let found = match self.triplets(img) {
-            Ok(found) => found,
-            Err(reason) => return self.stop_for("images", &reason),
+    /// The status after a period, and its command.
+    fn report(&mut self, period: &Period) -> Option<Velocity> {
+        self.status.phase = self.phase();
+        let step = period.step.as_ref();
+        if period.frame {
+            self.status.triplets = step.map_or(self.found.triplets.len(), |s| s.triplets);
+        }
+        if let Some(t) = period.t {
+            self.status.t = Some(t);
+        }
+        if let Some(s) = step {
+            self.status.tensor = s.tensor.map(|t| t.0);
+            self.record(s.output);
+        }
+        // A stop's reason stays on every status after it; a miss's only on its period's.
+        let reason = match self.run.stopped() {
+            Some(stop) => Some((stop.to_string(), stop.kind())),
+            None => period.reason(),
         };
-        if let Some(ahead) = self.servo.premotion().command_at(stamp - self.start_stamp) {
-            return Some(self.limited(ahead, stamp));
+        self.status.reason = reason.as_ref().map(|r| r.0.clone());
+        self.status.reason_kind = reason.map(|r| r.1);
+        if let Some(c) = period.command {
+            self.status.v = c.v;
+            self.status.omega = c.omega;
         }
-        if let Err(e) = self.servo.begin(found.measurement()) {
-            return self.stop_for("begin", &format!("initial tensor: {e}"));
-        }
-        self.phase = match self.params.servo.law {
-            LawConfig::Robust(_) => Phase::Localize,
-            _ => Phase::Step1,
-        };
-        self.control_stamp = stamp;
-        self.update(&found, stamp)
-    }
-
-    fn control(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
-        match self.triplets(img) {
-            Ok(found) => self.update(&found, stamp),
-            Err(reason) => self.stop_for("images", &reason),
-        }
-    }
-
-    /// The servo's command for this frame (the fail-safe and the limits are in it).
-    fn update(&mut self, found: &Found, stamp: f64) -> Option<Velocity> {
-        let t = stamp - self.control_stamp;
-        let dt = self.period(stamp);
-        let step = self.servo.step(t, dt, found.measurement());
-        self.status.t = Some(t);
-        self.status.triplets = step.triplets;
-        self.status.tensor = step.tensor.map(|t| t.0);
-        self.record(step.output);
-        if let SafetyState::Stopped { reason } = step.state {
-            return self.stop_for(reason.kind(), &reason.to_string());
-        }
-        if let SafetyState::Holding { reason, .. } = step.state {
-            self.status.reason = Some(reason.to_string());
-            self.status.reason_kind = Some(reason.kind());
-        }
-        if let Some(out) = step.output {
-            self.phase = Phase::of(&out);
-            if self.phase == Phase::Done {
-                return Some(Velocity::ZERO);
-            }
-        }
-        Some(step.command)
+        period.command
     }
 
     fn record(&mut self, out: Option<ControlOutput>) {
@@ -326,65 +299,10 @@ impl ServoNode {
             phi_deg: b.phi.to_degrees(),
         });
     }
-
-    /// A command from outside the law (the pre-motion's) through the servo's limits.
-    fn limited(&mut self, wanted: Velocity, stamp: f64) -> Velocity {
-        let dt = self.period(stamp);
-        self.servo.limit(wanted, dt)
-    }
-
-    /// Seconds since the previous command, by the image stamps; a repeated or backwards stamp
-    /// counts as a nominal period.
-    fn period(&mut self, stamp: f64) -> f64 {
-        let dt = self.last_stamp.map_or(0.1, |s| stamp - s);
-        self.last_stamp = Some(stamp);
-        if dt.is_finite() && dt > 0.0 {
-            dt
-        } else {
-            0.1
-        }
-    }
-
-    /// The tracked correspondences of this image as bearing triplets (with ids).
-    /// The frame's correspondences with their ids, and their sensitivities to the centre
-    /// when the robust law fits it (empty otherwise).
-    fn triplets(&mut self, img: &GrayImage) -> Result<Found, String> {
-        let frontend = self.frontend.as_mut().ok_or("no front end")?;
-        let found = frontend.push(img).map_err(|e| e.to_string())?;
-        let cam = &self.params.camera;
-        let centre =
-            matches!(self.params.servo.law, LawConfig::Robust(p) if p.localizer.estimate_centre);
-        let mut sensitivities = Vec::new();
-        let out: Vec<(usize, BearingTriplet)> = found
-            .iter()
-            .filter_map(|c| {
-                let t = c.triplet(cam)?;
-                if centre {
-                    sensitivities.push(c.sensitivity(cam));
-                }
-                Some((c.id, t))
-            })
-            .collect();
-        self.status.triplets = out.len();
-        Ok(Found {
-            triplets: out,
-            sensitivities,
-        })
-    }
 }
 
-/// One frame's correspondences, with their sensitivities to the centre or none.
-struct Found {
-    triplets: Vec<(usize, BearingTriplet)>,
-    sensitivities: Vec<TripletSensitivity>,
-}
-
-impl Found {
-    fn measurement(&self) -> Measurement<'_> {
-        if self.sensitivities.is_empty() {
-            Measurement::Triplets(&self.triplets)
-        } else {
-            Measurement::TripletsWithCentre(&self.triplets, &self.sensitivities)
-        }
-    }
+/// Whether the robot of `config` fits the projection centre, so each triplet comes with
+/// its sensitivities to it.
+pub fn centre_sensitive(config: &RunConfig) -> bool {
+    matches!(config.servo.law, LawConfig::Robust(p) if p.localizer.estimate_centre)
 }

@@ -1,7 +1,8 @@
 //! `omniservo ros`: the servo node on ROS 2. Images in (sensor_msgs/Image, mono8 / rgb8 /
 //! bgr8), `geometry_msgs/Twist` out on the command topic after every image, a JSON status
 //! (std_msgs/String) beside it; "teach" and "stop" arrive as std_msgs/String commands.
-//! Images that stop arriving for `image_timeout` while the robot moves: one zero Twist, stop.
+//! Images that stop arriving while the robot moves: the run's watchdog, in stamp time (the
+//! last image's stamp plus the wall time since), holds the last command, then stops.
 
 use crate::bag::record::{RecordCounts, RecordTopics, Recorder};
 use crate::convert::{to_gray, ImageError};
@@ -22,8 +23,6 @@ pub struct ServoOptions {
     pub command_topic: String,
     /// Odometry, logged in the status only (never used for control).
     pub odom_topic: Option<String>,
-    /// Longest gap between images while moving before the node stops.
-    pub image_timeout: Duration,
     /// Leave once done or stopped (after the zero Twist), instead of staying up.
     pub exit_when_finished: bool,
     /// Record what the node receives and sends to this MCAP bag.
@@ -106,6 +105,11 @@ pub fn run_servo(
         recorded: None,
     };
     let (mut latencies, mut first_command, mut last_image) = (Vec::new(), None, Instant::now());
+    // The clock the run reads: the newest image's stamp, and the wall time since it.
+    let mut last_stamp: Option<f64> = None;
+    let now = |last_stamp: Option<f64>, last_image: Instant| {
+        last_stamp.map(|s| s + last_image.elapsed().as_secs_f64())
+    };
     let log = |text: &str| eprintln!("omniservo ros: {text}");
     let send = |twist: Twist, rec: &mut Option<Recorder>| {
         let _ = cmd_vel.publish(twist);
@@ -127,7 +131,8 @@ pub fn run_servo(
             match cmd.trim() {
                 "teach" => servo.teach(),
                 "stop" => {
-                    if let Some(v) = servo.stop("stop requested") {
+                    let stamp = now(last_stamp, last_image).unwrap_or(0.0);
+                    if let Some(v) = servo.stop(stamp, "stop requested") {
                         send(Twist::planar(v.v, v.omega), &mut recorder);
                     }
                 }
@@ -164,6 +169,7 @@ pub fn run_servo(
                     }
                     Ok(gray) => {
                         let stamp = msg.header.stamp.seconds();
+                        last_stamp = Some(stamp);
                         if let Some(v) = servo.on_image(&gray, stamp) {
                             send(Twist::planar(v.v, v.omega), &mut recorder);
                             latencies.push(received.elapsed().as_secs_f64() * 1e3);
@@ -178,15 +184,18 @@ pub fn run_servo(
                 // first frame (matching) is not a gap in the stream.
                 last_image = Instant::now();
             }
-            None if moving && last_image.elapsed() > opt.image_timeout => {
-                let reason = format!("no image for {:.2} s", opt.image_timeout.as_secs_f64());
-                log(&reason);
-                if let Some(v) = servo.stop_for("watchdog", &reason) {
+            None if moving => {
+                let due = now(last_stamp, last_image).map_or(Vec::new(), |t| servo.watchdog(t));
+                for (_, v) in &due {
                     send(Twist::planar(v.v, v.omega), &mut recorder);
                     report.commands += 1;
                 }
-                let text = serde_json::to_string(servo.status()).unwrap_or_default();
-                publish_status(text, &mut recorder);
+                if !due.is_empty() {
+                    log(servo.status().reason.as_deref().unwrap_or("no image"));
+                    let text = serde_json::to_string(servo.status()).unwrap_or_default();
+                    publish_status(text, &mut recorder);
+                }
+                std::thread::sleep(Duration::from_millis(1));
             }
             None => std::thread::sleep(Duration::from_millis(1)),
         }

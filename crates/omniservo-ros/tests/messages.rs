@@ -4,6 +4,7 @@
 use byteorder::LittleEndian as LE;
 use image::GrayImage;
 use omniservo::control::{LawConfig, Premotion, Saturation, ServoConfig};
+use omniservo::run::RunConfig;
 use omniservo::{CameraPreset, Estimator, LawParams, RobustParams, Velocity};
 use omniservo_ros::convert::{from_gray, to_gray, ImageError};
 use omniservo_ros::msgs::{Covariance, Header, Image, Odometry, Time, Twist};
@@ -104,13 +105,17 @@ fn colour_and_padded_rows_convert_and_bad_images_are_refused() {
 fn node() -> ServoNode {
     ServoNode::new(ServoParams {
         camera: CameraPreset::Hyper.camera().into(),
-        servo: ServoConfig {
-            law: LawConfig::Paper(LawParams::default()),
-            estimator: Estimator::Msac,
-            msac: RobustParams::default(),
-            failsafe: Default::default(),
-            limits: Saturation::default(),
-            premotion: Premotion::default(),
+        run: RunConfig {
+            servo: ServoConfig {
+                law: LawConfig::Paper(LawParams::default()),
+                estimator: Estimator::Msac,
+                msac: RobustParams::default(),
+                failsafe: Default::default(),
+                limits: Saturation::default(),
+                premotion: Premotion::default(),
+            },
+            period_s: 0.1,
+            frame_timeout_s: 1.0,
         },
         frontend: Default::default(),
     })
@@ -131,7 +136,7 @@ fn the_node_waits_for_a_target_and_stops_once() {
     assert!(n.status().reason.as_deref().unwrap().contains("matched"));
     assert_eq!(n.status().reason_kind, Some("images"));
     assert_eq!(n.on_image(&img, 0.3), None);
-    assert_eq!(n.stop("again"), None);
+    assert_eq!(n.stop(0.3, "again"), None);
     // The first cause stands on every status after it.
     assert!(n.status().reason.as_deref().unwrap().contains("matched"));
     assert_eq!(n.status().reason_kind, Some("images"));
@@ -144,7 +149,7 @@ fn a_requested_stop_is_reported_by_kind() {
     let img = GrayImage::new(1024, 768);
     n.teach();
     assert_eq!(n.on_image(&img, 0.0), None);
-    assert_eq!(n.stop("stop requested"), Some(Velocity::ZERO));
+    assert_eq!(n.stop(0.0, "stop requested"), Some(Velocity::ZERO));
     assert_eq!(n.phase(), Phase::Stopped);
     assert_eq!(n.status().reason.as_deref(), Some("stop requested"));
     assert_eq!(n.status().reason_kind, Some("requested"));

@@ -14,9 +14,10 @@ use crate::recorder::{Keep, Recorder};
 use crate::scene::Scene;
 use nalgebra::Point2;
 use omniservo::bearing::{CentreSensitivity, TripletSensitivity};
-use omniservo::control::{Measurement, SafetyState, Servo, ServoStep};
+use omniservo::control::{Measurement, SafetyState};
 use omniservo::geometry::wrap_angle;
-use omniservo::{BearingTriplet, Mode, Pose2, Tensor1D, Unicycle, Velocity};
+use omniservo::run::{FrameSource, Period, Phase as RunPhase, Run, RunStop};
+use omniservo::{BearingTriplet, Pose2, Tensor1D, Unicycle, Velocity};
 use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -27,7 +28,8 @@ use std::collections::VecDeque;
 pub enum Outcome {
     /// The stop rule fired with the robot within the success tolerances of the target.
     Reached,
-    /// Outside the tolerances, or the loop stopped on an error (see `RunResult::failure`).
+    /// Outside the tolerances, or the loop stopped on an error (`RunResult::failure` says
+    /// which, always).
     Failed,
 }
 
@@ -51,7 +53,8 @@ pub struct RunResult {
     /// Mean over step 1 of (e1² + e2²)/2, the outputs' squared tracking error.
     pub tracking_mse: f64,
     pub outcome: Outcome,
-    /// Why the loop stopped early, if it did.
+    /// Why the run did not reach: it stopped early, or the law finished outside the success
+    /// tolerances ([`RunFailure::OutsideTolerance`]). `None` exactly when it reached.
     pub failure: Option<RunFailure>,
     /// φ1 as the robot estimated it from its first tensor (`sim.phi1 = "estimated"`), radians.
     pub phi1_estimated: Option<f64>,
@@ -272,36 +275,29 @@ enum Measured {
     Failed(String),
 }
 
-fn premotion_sample(t: f64, pose: Pose2, command: Velocity) -> Sample {
-    Sample {
-        t,
-        pose,
-        command,
-        outputs: [f64::NAN; 2],
-        references: [f64::NAN; 2],
-        det: f64::NAN,
-        phase: Phase::Premotion,
-        tensor: Tensor1D([f64::NAN; 8]),
-        triplets: 0,
-        safety: "ok",
-        miss: None,
-        belief: None,
-    }
+/// One frame of the simulated camera at `pose`, measured only if the run asks.
+struct SimFrame<'a> {
+    world: &'a mut World,
+    pose: Pose2,
+    /// Where the current view's pixels go, when this period's are recorded.
+    record: Option<(f64, &'a mut ImageRecord)>,
+    measured: Option<Measured>,
 }
 
-/// Drives straight ahead for the pre-motion; returns the pose where control starts.
-fn premotion(servo: &Servo, dt: f64, start: Pose2, samples: &mut Recorder) -> Pose2 {
-    let (steps, command) = servo.premotion().plan(dt);
-    let mut pose = start;
-    for k in 0..steps {
-        samples.push(premotion_sample(
-            (k as f64 - steps as f64) * dt,
-            pose,
-            command,
-        ));
-        pose = Unicycle::step(&pose, command, dt);
+impl FrameSource for SimFrame<'_> {
+    fn track(&mut self) -> Result<(), String> {
+        match &mut self.world.images {
+            Some(src) => src.follow(&self.pose),
+            // Projected points have nothing to follow.
+            None => Ok(()),
+        }
     }
-    pose
+
+    fn measure(&mut self) -> Measurement<'_> {
+        let measured = self.world.measure(&self.pose, self.record.take());
+        let measured = self.measured.insert(measured);
+        self.world.measurement(measured)
+    }
 }
 
 /// The accuracy floor of a configuration: the best-fit pose to its noisy target image with
@@ -319,9 +315,9 @@ pub fn accuracy_floor(config: &Config) -> Option<Pose2> {
     crate::floor::best_fit_pose(&points, &bearings)
 }
 
-/// Runs the closed loop from `start`: pre-motion, then the configured law fed by a frame at
-/// every control period (behind the fail-safe and the command limits), until its stop rule
-/// fires or the fail-safe stops the robot.
+/// Runs the closed loop from `start`: the robot's [`Run`] (pre-motion, then the configured
+/// law behind the fail-safe and the command limits) fed a frame at every control period,
+/// until its stop rule fires or the run stops.
 pub fn run(config: &Config, start: Pose2) -> RunResult {
     run_keeping(config, start, Keep::Everything)
 }
@@ -337,13 +333,13 @@ pub fn run_keeping(config: &Config, start: Pose2, keep: Keep) -> RunResult {
             Err(e) => return score(config, start, start, samples, Some(RunFailure::Images(e))),
         }
     }
-    let mut servo = Servo::new(&config.servo(config.phi1(start)));
-    let mut pose = premotion(&servo, config.sim.dt, start, &mut samples);
+    let mut run = Run::new(&config.run(config.phi1(start)));
+    let mut pose = start;
     let mut image = ImageRecord::default();
-    let failure = control(&mut world, &mut servo, &mut pose, &mut samples, &mut image).err();
+    let failure = drive(&mut world, &mut run, &mut pose, &mut samples, &mut image).err();
     let mut result = score(config, start, pose, samples, failure);
-    result.phi1_estimated = servo.estimated_phi1();
-    result.centre_offset_px = servo.centre_offset_px();
+    result.phi1_estimated = run.servo().estimated_phi1();
+    result.centre_offset_px = run.servo().centre_offset_px();
     if keep == Keep::Everything {
         // The initial and target pixels at the end: the front end finds features on the way.
         result.image = ImageRecord {
@@ -354,87 +350,114 @@ pub fn run_keeping(config: &Config, start: Pose2, keep: Keep) -> RunResult {
     result
 }
 
-/// The control loop proper; `Err` carries the reason it stopped early.
-fn control(
+/// The loop: a frame every period (or its loss), the run's command applied to the exact
+/// unicycle. Stamps put control's start at 0, so a sample's time is the law's; `Err`
+/// carries the reason the run ended early.
+fn drive(
     world: &mut World,
-    servo: &mut Servo,
+    run: &mut Run,
     pose: &mut Pose2,
     samples: &mut Recorder,
     image: &mut ImageRecord,
 ) -> Result<(), RunFailure> {
     let dt = world.config.sim.dt;
+    let premotion = run.config().servo.premotion.periods(dt);
+    let stamp = |k: usize| (k as f64 - premotion as f64) * dt;
     let every = ((ImageRecord::PERIOD_S / dt).round() as usize).max(1);
     let lag = (world.config.sim.faults.latency_s / dt).round() as usize;
-    let first = world.measure(pose, None);
-    servo
-        .begin(world.measurement(&first))
-        .map_err(RunFailure::Begin)?;
+    let control = (((run.servo().horizon_s() + 1.0) / dt).ceil()) as usize;
     let mut history: VecDeque<Pose2> = VecDeque::with_capacity(lag + 1);
-    let horizon = servo.horizon_s() + 1.0;
-    let steps = (horizon / dt).ceil() as usize;
-    for k in 0..=steps {
-        let t = k as f64 * dt;
-        history.push_back(*pose);
-        if history.len() > lag + 1 {
-            history.pop_front();
-        }
-        // With latency the image in hand was taken `lag` periods ago.
-        let seen = history[0];
-        let measured = if world.frame_dropped() {
-            None
-        } else {
-            let due = k % every == 0 && samples.keeps_everything();
-            let record = due.then_some((t, &mut *image));
-            Some(world.measure(&seen, record))
-        };
-        let measurement = measured
-            .as_ref()
-            .map_or(Measurement::Missing, |m| world.measurement(m));
-        let step = servo.step(t, dt, measurement);
-        samples.push(sample(t, *pose, &step));
-        if let SafetyState::Stopped { reason } = step.state {
-            return Err(RunFailure::Stopped(reason));
-        }
-        if step.output.is_some_and(|o| o.mode == Mode::Done) {
-            return Ok(());
-        }
-        *pose = Unicycle::step(pose, step.command, dt);
+    history.push_back(*pose);
+    let mut period = run.start(stamp(0));
+    for k in 1..=premotion + control {
+        samples.push(sample(&period, *pose));
+        *pose = Unicycle::step(pose, period.command.unwrap_or(Velocity::ZERO), dt);
         if !pose.is_finite() {
             return Err(RunFailure::NonFiniteState);
         }
         if !world.config.sim.room.contains(pose.x, pose.y) {
-            return Err(RunFailure::LeftRoom { t_s: t });
+            return Err(RunFailure::LeftRoom { t_s: period.stamp });
+        }
+        history.push_back(*pose);
+        if history.len() > lag + 1 {
+            history.pop_front();
+        }
+        period = if world.frame_dropped() {
+            run.missing(stamp(k))
+        } else {
+            // With latency the image in hand was taken `lag` periods ago.
+            let due = k >= premotion
+                && (k - premotion).is_multiple_of(every)
+                && samples.keeps_everything();
+            let mut frame = SimFrame {
+                pose: history[0],
+                record: due.then_some((stamp(k), &mut *image)),
+                world: &mut *world,
+                measured: None,
+            };
+            run.frame(stamp(k), &mut frame)
+        };
+        match run.phase() {
+            RunPhase::Done => {
+                samples.push(sample(&period, *pose));
+                return Ok(());
+            }
+            RunPhase::Stopped => {
+                samples.push(sample(&period, *pose));
+                return Err(failure(run.stopped()));
+            }
+            _ => {}
         }
     }
+    samples.push(sample(&period, *pose));
     Err(RunFailure::NeverDone)
 }
 
-/// The record of one control period: what the servo commanded, from which tensor, in which
-/// state, with the pose only the simulator knows.
-fn sample(t: f64, pose: Pose2, step: &ServoStep) -> Sample {
+/// The simulator's name for why the robot's run stopped.
+fn failure(stop: Option<&RunStop>) -> RunFailure {
+    match stop {
+        Some(RunStop::Start(why)) => RunFailure::Images(why.clone()),
+        Some(RunStop::Begin(e)) => RunFailure::Begin(e.clone()),
+        Some(RunStop::FailSafe(r)) => RunFailure::Stopped(r.clone()),
+        Some(RunStop::Requested(why)) => RunFailure::Node {
+            kind: "requested",
+            reason: why.clone(),
+        },
+        None => RunFailure::NeverDone,
+    }
+}
+
+/// The record of one period: what the run commanded, from which tensor, in which state,
+/// with the pose only the simulator knows.
+fn sample(period: &Period, pose: Pose2) -> Sample {
     let nan2 = [f64::NAN; 2];
-    let out = step.output;
-    let phase = match (out, &step.state) {
-        (Some(o), _) => Phase::Control(o.mode),
-        (None, SafetyState::Stopped { .. }) => Phase::Stopped,
-        (None, _) => Phase::Hold,
+    let step = period.step.as_ref();
+    let out = step.and_then(|s| s.output);
+    let state = step.map(|s| &s.state);
+    let phase = match (period.phase, out, state) {
+        (RunPhase::Premotion, _, _) => Phase::Premotion,
+        (_, Some(o), _) => Phase::Control(o.mode),
+        (_, None, Some(SafetyState::Holding { .. })) => Phase::Hold,
+        _ => Phase::Stopped,
     };
-    let miss = match &step.state {
-        SafetyState::Nominal => None,
-        SafetyState::Holding { reason, .. } => Some(reason.to_string()),
-        SafetyState::Stopped { reason } => Some(reason.to_string()),
+    // A lost track in the pre-motion is no miss of the law's: the drive goes on.
+    let miss = match period.reason() {
+        Some((_, "images")) if period.stop.is_none() => None,
+        r => r.map(|(why, _)| why),
     };
     Sample {
-        t,
+        t: period.stamp,
         pose,
-        command: step.command,
+        command: period.command.unwrap_or(Velocity::ZERO),
         outputs: out.and_then(|o| o.outputs()).unwrap_or(nan2),
         references: out.and_then(|o| o.references()).unwrap_or(nan2),
         det: out.and_then(|o| o.det()).unwrap_or(f64::NAN),
         phase,
-        tensor: step.tensor.unwrap_or(Tensor1D([f64::NAN; 8])),
-        triplets: step.triplets,
-        safety: step.state.label(),
+        tensor: step
+            .and_then(|s| s.tensor)
+            .unwrap_or(Tensor1D([f64::NAN; 8])),
+        triplets: step.map_or(0, |s| s.triplets),
+        safety: period.safety(),
         miss,
         belief: out.and_then(|o| o.belief()),
     }
@@ -462,11 +485,18 @@ fn score(
         image: ImageRecord::default(),
     };
     let ok = config.sim.success;
-    if result.failure.is_none()
-        && result.position_error() <= ok.position_m
-        && result.heading_error_deg() <= ok.heading_deg
-    {
-        result.outcome = Outcome::Reached;
+    let (position_m, heading_deg) = (result.position_error(), result.heading_error_deg());
+    if result.failure.is_none() {
+        if position_m <= ok.position_m && heading_deg <= ok.heading_deg {
+            result.outcome = Outcome::Reached;
+        } else {
+            result.failure = Some(RunFailure::OutsideTolerance {
+                position_m,
+                heading_deg,
+                step2: record.step2,
+                belief: result.samples.last().and_then(|s| s.belief),
+            });
+        }
     }
     result
 }

@@ -6,6 +6,7 @@ use crate::faults::Faults;
 use crate::scene::Room;
 use omniservo::control::{compact, ParamError};
 use omniservo::control::{FailSafeParams, LawConfig, RobustLawParams, ServoConfig};
+use omniservo::run::RunConfig;
 use omniservo::{Camera, CameraPreset, Estimator, LawParams, Pose2, RobustParams, UnifiedCamera};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -100,6 +101,9 @@ pub struct PremotionConfig {
     pub distance: Option<f64>,
     /// m/s.
     pub speed: f64,
+    /// Whether the front end follows the drive's frames (rendered images are rendered for
+    /// it); the law reads none of them.
+    pub track: bool,
 }
 
 impl Default for PremotionConfig {
@@ -107,6 +111,7 @@ impl Default for PremotionConfig {
         Self {
             distance: None,
             speed: Premotion::default().speed,
+            track: Premotion::default().track,
         }
     }
 }
@@ -125,6 +130,7 @@ impl PremotionConfig {
         Premotion {
             distance: self.distance.unwrap_or(unset),
             speed: self.speed,
+            track: self.track,
         }
     }
 }
@@ -323,6 +329,16 @@ impl Config {
         }
     }
 
+    /// The robot's run: [`Config::servo`] with the simulated camera's period `sim.dt` (frames
+    /// come in lockstep: the simulator counts a lost one itself, never by the watchdog).
+    pub fn run(&self, phi1: f64) -> RunConfig {
+        RunConfig {
+            servo: self.servo(phi1),
+            period_s: self.sim.dt,
+            frame_timeout_s: RunConfig::FRAME_TIMEOUT_S,
+        }
+    }
+
     /// The φ1 the simulated robot's paper law is told for a run from `start` (`sim.phi1`,
     /// with the `phi1_error_deg` fault).
     pub fn phi1(&self, start: Pose2) -> f64 {
@@ -501,6 +517,22 @@ impl Config {
         let hold = self.failsafe.hold_s;
         if !(hold.is_finite() && hold >= 0.0) {
             return Err(sim_err("failsafe.hold_s", hold, "must be >= 0 s"));
+        }
+        let view = self.failsafe.arrival_view_deg;
+        if view.is_nan() || view <= 0.0 {
+            return Err(sim_err(
+                "failsafe.arrival_view_deg",
+                view,
+                "must be > 0 degrees (inf: believe every arrival)",
+            ));
+        }
+        let belief = self.failsafe.arrival_belief_m;
+        if belief.is_nan() || belief <= 0.0 {
+            return Err(sim_err(
+                "failsafe.arrival_belief_m",
+                belief,
+                "must be > 0 m (inf: believe every arrival)",
+            ));
         }
         Ok(())
     }

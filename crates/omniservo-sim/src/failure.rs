@@ -2,6 +2,8 @@
 //! simulator can see (the robot left the room, the loop never ended).
 
 use omniservo::control::{ControlError, StopReason};
+use omniservo::geometry::wrap_angle;
+use omniservo::Pose2;
 
 /// Why the loop stopped before the law was done.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,6 +22,52 @@ pub enum RunFailure {
     NeverDone,
     /// A replayed robot's node stopped: its status topic's reason and cause.
     Node { kind: &'static str, reason: String },
+    /// The law finished outside the success tolerances: where, with what the run saw of why.
+    OutsideTolerance {
+        position_m: f64,
+        heading_deg: f64,
+        /// The true pose where the paper's step 2 began.
+        step2: Option<Pose2>,
+        /// Where a law that localizes believed the robot was at the end.
+        belief: Option<Pose2>,
+    },
+}
+
+/// Beyond this heading at step 2's start (degrees) the target is nearly abeam, where the
+/// paper's normalizing element T121 vanishes (docs/method.md, "Degeneracy").
+const ABEAM_DEG: f64 = 80.0;
+
+fn outside_tolerance(
+    f: &mut std::fmt::Formatter<'_>,
+    (position_m, heading_deg): (f64, f64),
+    step2: Option<Pose2>,
+    belief: Option<Pose2>,
+) -> std::fmt::Result {
+    write!(
+        f,
+        "the law finished {:.2} cm and {heading_deg:.2}° from the target",
+        100.0 * position_m
+    )?;
+    if let Some(p) = step2 {
+        let phi = wrap_angle(p.phi).to_degrees();
+        write!(
+            f,
+            "; step 2 began {:.2} cm off, turned {phi:.1}°",
+            100.0 * p.distance_to_origin()
+        )?;
+        if phi.abs() > ABEAM_DEG {
+            f.write_str(" (the target nearly abeam, where the normalizing T121 vanishes)")?;
+        }
+    }
+    if let Some(b) = belief {
+        write!(
+            f,
+            "; it believed itself {:.2} cm and {:.2}° off",
+            100.0 * b.distance_to_origin(),
+            wrap_angle(b.phi).to_degrees().abs()
+        )?;
+    }
+    Ok(())
 }
 
 impl std::fmt::Display for RunFailure {
@@ -32,6 +80,12 @@ impl std::fmt::Display for RunFailure {
             Self::LeftRoom { t_s } => write!(f, "the robot left the room at t = {t_s:.2} s"),
             Self::NeverDone => f.write_str("the stop rule never fired"),
             Self::Node { reason, .. } => f.write_str(reason),
+            Self::OutsideTolerance {
+                position_m,
+                heading_deg,
+                step2,
+                belief,
+            } => outside_tolerance(f, (*position_m, *heading_deg), *step2, *belief),
         }
     }
 }
@@ -39,7 +93,7 @@ impl std::fmt::Display for RunFailure {
 impl RunFailure {
     /// A stable name of the cause, for grouping (a sweep's `failure_kind` column): `images`,
     /// `begin`, the fail-safe's [`StopReason::kind`], `non_finite_state`, `left_room`,
-    /// `never_done`, or a replayed node's.
+    /// `never_done`, `outside_tolerance`, or a replayed node's.
     pub fn kind(&self) -> &'static str {
         match self {
             Self::Images(_) => "images",
@@ -49,6 +103,7 @@ impl RunFailure {
             Self::LeftRoom { .. } => "left_room",
             Self::NeverDone => "never_done",
             Self::Node { kind, .. } => kind,
+            Self::OutsideTolerance { .. } => "outside_tolerance",
         }
     }
 }

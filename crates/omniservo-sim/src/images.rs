@@ -7,7 +7,7 @@ use image::GrayImage;
 use nalgebra::Point2;
 use omniservo::bearing::TripletSensitivity;
 use omniservo::{BearingTriplet, Camera, Pose2};
-use omniservo_vision::frontend::{Frontend, FrontendParams};
+use omniservo_vision::frontend::{Correspondence, Correspondences, Frontend, FrontendParams};
 use omniservo_vision::render::Slab;
 use omniservo_vision::{RenderedScene, Renderer, Room3};
 use rand::SeedableRng;
@@ -119,28 +119,28 @@ impl ImageSource {
         })
     }
 
-    /// Renders the view from `pose` and returns its correspondences with their ids, and the
-    /// current pixels by id (for the record).
-    pub fn observe(&mut self, pose: &Pose2) -> Result<Observed, String> {
+    /// Renders the view from `pose` and tracks into it, measuring nothing (the pre-motion).
+    pub fn follow(&mut self, pose: &Pose2) -> Result<(), String> {
+        self.push(pose).map(|_| ())
+    }
+
+    fn push(&mut self, pose: &Pose2) -> Result<Vec<Correspondence>, String> {
         let image = self.appearance.apply(self.renderer.render(pose));
         let found = self.frontend.push(&image).map_err(|e| e.to_string())?;
         if self.frontend.matched() != self.initial.len() {
             (self.initial, self.target) = self.frontend.matched_pixels();
         }
+        Ok(found)
+    }
+
+    /// Renders the view from `pose` and returns its correspondences with their ids, and the
+    /// current pixels by id (for the record).
+    pub fn observe(&mut self, pose: &Pose2) -> Result<Observed, String> {
+        let found = self.push(pose)?;
         let mut pixels = vec![None; self.initial.len()];
-        let mut sensitivities = Vec::new();
-        let triplets = found
-            .iter()
-            .filter_map(|c| {
-                pixels[c.id] = Some(c.current);
-                let t = c.triplet(&self.extraction)?;
-                if self.centre {
-                    sensitivities.push(c.sensitivity(&self.extraction));
-                }
-                Some((c.id, t))
-            })
-            .collect();
-        Ok((triplets, sensitivities, pixels))
+        let mut out = Correspondences::default();
+        out.fill(&found, &self.extraction, self.centre, Some(&mut pixels));
+        Ok((out.triplets, out.sensitivities, pixels))
     }
 }
 

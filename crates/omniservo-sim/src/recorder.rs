@@ -3,7 +3,7 @@
 //! the scores — kept as the samples go by, so the record is never built.
 
 use crate::record::{Phase, Sample};
-use omniservo::Mode;
+use omniservo::{Mode, Pose2};
 
 /// Every sample, or the last one alone.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -21,6 +21,8 @@ pub(crate) struct Recorder {
     tau: f64,
     samples: Vec<Sample>,
     switch_time: Option<f64>,
+    /// The true pose where step 2 (the orientation law (18)) began.
+    step2: Option<Pose2>,
     /// Sum and count of (e1² + e2²)/2 over step 1.
     tracking: (f64, usize),
 }
@@ -29,6 +31,8 @@ pub(crate) struct Recorder {
 pub(crate) struct Record {
     pub samples: Vec<Sample>,
     pub switch_time: Option<f64>,
+    /// The true pose where step 2 began, if it did.
+    pub step2: Option<Pose2>,
     /// Mean over step 1 of (e1² + e2²)/2; NaN with no step-1 output.
     pub tracking_mse: f64,
 }
@@ -41,6 +45,7 @@ impl Recorder {
             tau,
             samples: Vec::new(),
             switch_time: None,
+            step2: None,
             tracking: (0.0, 0),
         }
     }
@@ -48,6 +53,9 @@ impl Recorder {
     pub(crate) fn push(&mut self, s: Sample) {
         if self.switch_time.is_none() && s.phase == Phase::Control(Mode::Bounded) {
             self.switch_time = Some(s.t);
+        }
+        if self.step2.is_none() && s.phase == Phase::Control(Mode::Orientation) {
+            self.step2 = Some(s.pose);
         }
         if matches!(s.phase, Phase::Control(_)) && s.t <= self.tau && s.outputs[0].is_finite() {
             let e = [
@@ -73,6 +81,7 @@ impl Recorder {
         Record {
             samples: self.samples,
             switch_time: self.switch_time,
+            step2: self.step2,
             tracking_mse: if n == 0 { f64::NAN } else { sum / n as f64 },
         }
     }

@@ -245,13 +245,14 @@ fn noise_study() -> Config {
     c
 }
 
-/// No silent failure: a belief that arrives where the view is not the target image is not
-/// an arrival, and the run stops saying so (seed 627 of the 30 %-outlier study: 24 cm off;
-/// seed 821 stopped so too until the estimators' rotations were batched, and now arrives).
-/// Seed 398, which arrived 2.7 m off by belief until the centre fit and the planned
-/// re-approach, arrives; so do the runs around it.
+/// No silent failure: an arrival the robot cannot believe is not an arrival, and the run
+/// stops saying so. Seed 627 of the 30 %-outlier study gives up its approaches believing
+/// itself 19 cm off (18.5 cm, truly); before the one run its view, 24 cm off, was not the
+/// target image. (Seed 821 does the same, 22 cm off.) Seed 398, which arrived 2.7 m off by
+/// belief until the centre fit and the planned re-approach, arrives; so do the runs around
+/// it. The view check itself: `tests/failsafe.rs` in the method crate.
 #[test]
-fn an_arrival_whose_view_is_not_the_target_image_is_a_stop_with_the_reason() {
+fn an_arrival_the_robot_cannot_believe_is_a_stop_with_the_reason() {
     let start = Pose2::from_degrees(5.0, -10.0, 35.0);
     let mut c = noise_study();
     c.sim.seed = 627;
@@ -259,11 +260,8 @@ fn an_arrival_whose_view_is_not_the_target_image_is_a_stop_with_the_reason() {
     let r = run(&c, start);
     assert!(r.position_error() > 0.1, "{}", r.position_error());
     let why = r.failure.clone().expect("no reason");
-    assert_eq!(why.kind(), "false_arrival", "{why}");
-    assert!(
-        why.to_string().contains("the view is not the target image"),
-        "{why}"
-    );
+    assert_eq!(why.kind(), "short_of_target", "{why}");
+    assert!(why.to_string().contains("short of the target"), "{why}");
     assert_eq!(r.outcome, Outcome::Failed);
     c.sim.faults.outliers = 0.0;
     c.sim.seed = 398;

@@ -39,7 +39,8 @@
 //!
 //! The modules follow the data, each depending only on those before it:
 //!
-//! `geometry` → `camera` → `bearing` → `tensor` → `control` → `robot`
+//! `geometry` → `camera` → `bearing` → `tensor` → `control` → `robot`, and `run`: the robot
+//! side of the loop as one object, from a frame to the command for the wheels.
 //!
 //! Conventions (fixed once, here): the target camera C3 is the world origin; a robot pose is
 //! `(x, y, φ)` with x to the right, y forward, φ counter-clockwise seen from above; a bearing
@@ -50,6 +51,7 @@ pub mod camera;
 pub mod control;
 pub mod geometry;
 pub mod robot;
+pub mod run;
 pub mod tensor;
 
 pub use bearing::{Bearing, BearingTriplet};

@@ -184,9 +184,10 @@ fn a_non_finite_command_never_reaches_the_motors() {
     assert!(reason.to_string().contains("not finite"), "{reason}");
 }
 
-/// A law that believes it has arrived (at the origin, or has no belief at all).
+/// A law that believes it has arrived (at `belief`, or has no belief at all).
 struct Arrives {
     localizes: bool,
+    belief: Pose2,
 }
 
 impl omniservo::control::Controller for Arrives {
@@ -203,7 +204,7 @@ impl omniservo::control::Controller for Arrives {
             command: Velocity::ZERO,
             mode: omniservo::control::Mode::Done,
             diagnostics: omniservo::control::Diagnostics::Robust {
-                belief: self.localizes.then_some(Pose2::ORIGIN),
+                belief: self.localizes.then_some(self.belief),
                 outputs: None,
                 centre_offset_px: None,
             },
@@ -234,7 +235,12 @@ fn views(at: Pose2) -> Vec<omniservo::BearingTriplet> {
 }
 
 fn arrive(localizes: bool, at: Pose2) -> SafetyState {
-    let mut f = FailSafe::new(Arrives { localizes }, FailSafeParams::default());
+    arrive_believing(localizes, at, Pose2::ORIGIN)
+}
+
+fn arrive_believing(localizes: bool, at: Pose2, belief: Pose2) -> SafetyState {
+    let law = Arrives { localizes, belief };
+    let mut f = FailSafe::new(law, FailSafeParams::default());
     let t = views(at);
     let frame = Observation {
         tensor: Err("not estimated"),
@@ -273,4 +279,19 @@ fn an_arrival_is_believed_only_where_the_view_is_the_target_image() {
         arrive(false, Pose2::from_degrees(-2.0, 1.8, 30.0)),
         SafetyState::Nominal
     );
+}
+
+/// A law that finishes believing itself 19 cm from the target (seed 627 of the 30 %-outlier
+/// study, its approaches given up) has not arrived, whatever the view: a stop that says so.
+#[test]
+fn an_arrival_is_believed_only_within_the_belief_limit() {
+    let at = Pose2::from_degrees(0.15, 0.11, 0.02);
+    let SafetyState::Stopped { reason } = arrive_believing(true, at, at) else {
+        panic!("believed")
+    };
+    assert_eq!(reason.kind(), "short_of_target");
+    assert!(reason.to_string().contains("18.60 cm"), "{reason}");
+    // 4.9 cm believed, within the 5 cm limit: believed (the view decides).
+    let near = Pose2::from_degrees(0.04, 0.0283, 0.0);
+    assert_eq!(arrive_believing(true, near, near), SafetyState::Nominal);
 }

@@ -7,7 +7,10 @@
 //! estimator needs: per feature, the pixel in the initial, current and target images.
 
 mod first_match;
+mod frame;
 mod redetect;
+
+pub use frame::{Correspondences, ImageFrame};
 
 use first_match::FirstMatch;
 

@@ -42,6 +42,9 @@ pub enum StopReason {
     Misses { miss: Miss, misses: usize },
     /// A localizing law arrived where the view is not the target image.
     FalseArrival(FalseArrival),
+    /// A localizing law finished believing itself farther from the target than
+    /// `arrival_belief_m` (it gave up its approaches): metres believed, and the limit.
+    ShortOfTarget { believed_m: f64, limit_m: f64 },
 }
 
 impl std::fmt::Display for StopReason {
@@ -51,16 +54,27 @@ impl std::fmt::Display for StopReason {
                 write!(f, "{miss} (after {misses} consecutive misses)")
             }
             Self::FalseArrival(a) => a.fmt(f),
+            Self::ShortOfTarget {
+                believed_m,
+                limit_m,
+            } => write!(
+                f,
+                "the law finished short of the target: it believes itself {:.2} cm from it \
+                 (limit {:.2} cm)",
+                100.0 * believed_m,
+                100.0 * limit_m
+            ),
         }
     }
 }
 
 impl StopReason {
-    /// A stable name of the cause ([`Miss::kind`], or `false_arrival`).
+    /// A stable name of the cause ([`Miss::kind`], `false_arrival` or `short_of_target`).
     pub fn kind(&self) -> &'static str {
         match self {
             Self::Misses { miss, .. } => miss.kind(),
             Self::FalseArrival(_) => "false_arrival",
+            Self::ShortOfTarget { .. } => "short_of_target",
         }
     }
 }
@@ -100,6 +114,9 @@ pub struct FailSafeParams {
     /// degrees (`inf`: believe every arrival). The robust law asks it also of the spread of
     /// its trusted correspondences' differences ([`super::view_spread`]).
     pub arrival_view_deg: f64,
+    /// A localizing law's arrival is believed only where it believes itself within this of
+    /// the target, metres (the simulator's success tolerance): past it, it gave up short.
+    pub arrival_belief_m: f64,
 }
 
 impl Default for FailSafeParams {
@@ -107,6 +124,7 @@ impl Default for FailSafeParams {
         Self {
             hold_s: 1.0,
             arrival_view_deg: ARRIVAL_VIEW_DEG,
+            arrival_belief_m: 0.05,
         }
     }
 }
@@ -183,11 +201,21 @@ impl<C: Controller> FailSafe<C> {
             // Only a law that believes where it is can be wrong about it; the paper's ends
             // by its stop rule (§3), as the paper's tables do.
             Ok(out) if out.mode == Mode::Done && out.belief().is_some() => {
+                let believed_m = out.belief().map_or(0.0, |b| b.distance_to_origin());
+                let limit_m = self.params.arrival_belief_m;
                 let limit = self.params.arrival_view_deg;
                 let n = triplets.map_or(0, <[_]>::len);
-                match false_arrival(triplets.and_then(view_mismatch), n, limit) {
-                    Some(wrong) => {
-                        let reason = StopReason::FalseArrival(wrong);
+                let reason = if believed_m > limit_m {
+                    Some(StopReason::ShortOfTarget {
+                        believed_m,
+                        limit_m,
+                    })
+                } else {
+                    false_arrival(triplets.and_then(view_mismatch), n, limit)
+                        .map(StopReason::FalseArrival)
+                };
+                match reason {
+                    Some(reason) => {
                         self.stopped = Some(reason.clone());
                         (Velocity::ZERO, None, SafetyState::Stopped { reason })
                     }

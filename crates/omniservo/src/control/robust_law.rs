@@ -194,6 +194,11 @@ pub struct RobustLaw {
 }
 
 impl RobustLaw {
+    /// The straight drive before `begin`, as the commands sent drove it, metres.
+    pub fn set_premotion_m(&mut self, m: f64) {
+        self.params.premotion_m = m;
+    }
+
     pub fn new(params: RobustLawParams) -> Self {
         Self {
             params,

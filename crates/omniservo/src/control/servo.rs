@@ -27,7 +27,8 @@ pub enum LawConfig {
 }
 
 /// The straight drive before control (docs/method.md, "Pre-motion"): identical initial and
-/// current views make the tensor degenerate.
+/// current views make the tensor degenerate. It lasts `distance / speed` seconds of the
+/// frames' stamps, through the command limits, on every shell.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
@@ -36,6 +37,9 @@ pub struct Premotion {
     pub distance: f64,
     /// m/s.
     pub speed: f64,
+    /// Whether the front end follows the frames of the drive (a tracker sees the motion it
+    /// must keep its features through); the law reads none of them.
+    pub track: bool,
 }
 
 impl Default for Premotion {
@@ -43,23 +47,31 @@ impl Default for Premotion {
         Self {
             distance: 0.1,
             speed: 0.1,
+            track: true,
         }
     }
 }
 
 impl Premotion {
-    /// The drive as whole control periods of `dt`: how many, and the speed that covers the
-    /// distance exactly in them.
-    pub fn plan(&self, dt: f64) -> (usize, Velocity) {
-        let steps = (self.distance / (self.speed * dt)).round() as usize;
-        let v = self.distance / (steps.max(1) as f64 * dt);
-        (steps, Velocity::new(v, 0.0))
+    /// Stamps closer than this to the drive's end count as at it (ROS stamps are whole
+    /// nanoseconds; a simulator's sums of periods carry rounding), seconds.
+    const STAMP_TOLERANCE_S: f64 = 1e-6;
+
+    /// How long the drive lasts, seconds.
+    pub fn duration_s(&self) -> f64 {
+        self.distance / self.speed
     }
 
-    /// The command `elapsed` seconds after the drive began, or `None` once it is over (for a
-    /// robot whose frames come when they come).
-    pub fn command_at(&self, elapsed: f64) -> Option<Velocity> {
-        (elapsed < self.distance / self.speed.max(1e-6)).then(|| Velocity::new(self.speed, 0.0))
+    /// Whether the drive is over `elapsed` seconds after its first frame (a stamp that is
+    /// not a number ends it: it cannot be timed).
+    pub fn is_over(&self, elapsed: f64) -> bool {
+        elapsed.is_nan() || elapsed >= self.duration_s() - Self::STAMP_TOLERANCE_S
+    }
+
+    /// How many frames a camera with period `dt` sees before the drive is over: the first
+    /// control frame is this many periods after the first.
+    pub fn periods(&self, dt: f64) -> usize {
+        (0..).find(|&k| self.is_over(k as f64 * dt)).unwrap_or(0)
     }
 }
 
@@ -234,21 +246,21 @@ impl Servo {
         }
     }
 
-    /// The drive before control.
-    pub fn premotion(&self) -> Premotion {
-        self.config.premotion
-    }
-
     /// The longest the law may take once started, seconds.
     pub fn horizon_s(&self) -> f64 {
         self.law.inner().horizon_s()
     }
 
-    /// Starts control on the first frame after the pre-motion (T^ini for the paper's law).
-    pub fn begin(&mut self, measurement: Measurement<'_>) -> Result<(), ControlError> {
+    /// Starts control on the first frame after the pre-motion (T^ini for the paper's law),
+    /// which drove `driven_m` metres straight ahead.
+    pub fn begin(
+        &mut self,
+        measurement: Measurement<'_>,
+        driven_m: f64,
+    ) -> Result<(), ControlError> {
         let frame = self.measure(measurement, true);
         let result = match &frame {
-            Some(f) => self.start(&f.observation()),
+            Some(f) => self.start(&f.observation(), driven_m),
             None => Err(ControlError::Estimate("no frame".into())),
         };
         self.recycle(frame);
@@ -270,9 +282,12 @@ impl Servo {
         self.phi1
     }
 
-    fn start(&mut self, first: &Observation<'_>) -> Result<(), ControlError> {
+    fn start(&mut self, first: &Observation<'_>, driven_m: f64) -> Result<(), ControlError> {
+        if let Law::Robust(law) = self.law.inner_mut() {
+            law.set_premotion_m(driven_m);
+        }
         if let LawConfig::PaperEstimatedPhi1(p) = self.config.law {
-            let drive = Pose2::new(0.0, self.config.premotion.distance, 0.0);
+            let drive = Pose2::new(0.0, driven_m, 0.0);
             // Where the decomposition has no geometry (a drive along the line to the target:
             // collinear centres), the scene triangulated from the drive has.
             let phi1 = match motion_geometry(first, drive) {

@@ -1,0 +1,244 @@
+//! The simulator and the robot give the same run: one start through `omniservo simulate
+//! --measure images` and through `omniservo ros` driving `ros-sim` in lockstep over DDS on
+//! loopback (stamps = simulated time, one exact unicycle step a period, the same rendered
+//! pictures). The same phases in the same order, every period's command equal to 1e-6, the
+//! final poses within 1 mm; and `omniservo replay` of the node's recording commands the same
+//! again. One start of each law. Each test has its own ROS domain.
+
+use omniservo_ros::bag::{self, BagMessage};
+use omniservo_ros::msgs::Twist;
+mod nodes;
+
+use nodes::{bin, finish, spawn};
+use serde_json::Value;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// The robot's limits (the node always runs with some) and estimator, for both shells.
+const CONFIG: &str = r#"
+[law.saturation]
+v_max = 0.5
+omega_max = 1.0
+accel_max = 0.5
+alpha_max = 1.0
+
+[sim]
+estimator = "msac"
+"#;
+
+fn dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("omniservo-lockstep-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> Value {
+    let o = bin().args(args).output().unwrap();
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// One period as a shell saw it: the phase's name and the command.
+#[derive(Debug, Clone, PartialEq)]
+struct Row {
+    phase: String,
+    v: f64,
+    omega: f64,
+}
+
+/// The simulator's periods from its CSV: the mode column (`premotion`, the law's modes).
+fn simulated(csv_path: &Path) -> Vec<Row> {
+    let mut r = csv::Reader::from_path(csv_path).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let (v, omega, mode) = (col("v"), col("omega"), col("mode"));
+    r.records()
+        .map(|rec| {
+            let rec = rec.unwrap();
+            Row {
+                phase: rec[mode].to_string(),
+                v: rec[v].parse().unwrap(),
+                omega: rec[omega].parse().unwrap(),
+            }
+        })
+        .collect()
+}
+
+/// The node's periods from its recording: each Twist it sent, with the mode of the status
+/// it published after it (`premotion` before control).
+fn recorded(bag_path: &Path) -> Vec<Row> {
+    let mut rows: Vec<Row> = Vec::new();
+    let mut pending: Option<Twist> = None;
+    bag::visit(bag_path, &mut |m: BagMessage<'_>| {
+        match m.topic {
+            "/cmd_vel" => pending = Some(bag::decode(m.data).unwrap()),
+            "/omniservo/status" => {
+                let text: String = bag::decode(m.data).unwrap();
+                let status: Value = serde_json::from_str(&text).unwrap();
+                if let Some(t) = pending.take() {
+                    let phase = match status["phase"].as_str().unwrap() {
+                        "premotion" => "premotion".to_string(),
+                        _ => status["mode"].as_str().unwrap_or("none").to_string(),
+                    };
+                    rows.push(Row {
+                        phase,
+                        v: t.linear.x,
+                        omega: t.angular.z,
+                    });
+                }
+            }
+            _ => {}
+        }
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    rows
+}
+
+/// The phases in the order they came, each once.
+fn sequence(rows: &[Row]) -> Vec<&str> {
+    let mut out: Vec<&str> = rows.iter().map(|r| r.phase.as_str()).collect();
+    out.dedup();
+    out
+}
+
+fn assert_same_commands(a: &[Row], b: &[Row], what: &str) {
+    assert_eq!(
+        a.len(),
+        b.len(),
+        "{what}: {} periods against {}",
+        a.len(),
+        b.len()
+    );
+    let worst = a.iter().zip(b).fold(0.0f64, |m, (x, y)| {
+        m.max((x.v - y.v).abs()).max((x.omega - y.omega).abs())
+    });
+    eprintln!(
+        "{what}: {} periods, largest difference {worst:.1e}",
+        a.len()
+    );
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        let (dv, dw) = ((x.v - y.v).abs(), (x.omega - y.omega).abs());
+        assert!(
+            dv <= 1e-6 && dw <= 1e-6,
+            "{what}: period {k} ({}): ({}, {}) against ({}, {})",
+            x.phase,
+            x.v,
+            x.omega,
+            y.v,
+            y.omega
+        );
+    }
+}
+
+/// The start through the simulator, then through the node and ros-sim, then the replay.
+fn same_run(tag: &str, domain: &str, start: &str, law: &[&str]) {
+    let d = dir(tag);
+    let config = d.join("robot.toml");
+    std::fs::write(&config, CONFIG).unwrap();
+    let config = config.to_str().unwrap();
+    // The simulator.
+    let sim_out = d.join("sim");
+    let mut args = vec![
+        "simulate",
+        "--config",
+        config,
+        "--start",
+        start,
+        "--measure",
+        "images",
+    ];
+    args.extend(["--dt", "0.1", "--json", "--out", sim_out.to_str().unwrap()]);
+    args.extend(law);
+    let simulated_run = run(&args);
+    let csv_path = std::fs::read_dir(&sim_out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "csv") && p.to_string_lossy().contains("run"))
+        .expect("the simulator's run CSV");
+    let sim_rows = simulated(&csv_path);
+    // The robot: the node driving ros-sim in lockstep, one exact unicycle step a period.
+    let target = d.join("target");
+    let o = bin()
+        .args(["render", "--pose", "0,0,0", "--samples", "2", "--out"])
+        .arg(&target)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let png = target.join("frame_0000.png");
+    let bag_path = d.join("robot.mcap");
+    let net = ["--localhost", "--domain", domain, "--config", config];
+    let mut sim_args = vec![
+        "ros-sim",
+        "--start",
+        start,
+        "--rate-hz",
+        "10",
+        "--quit-after",
+        "3",
+    ];
+    sim_args.extend(net);
+    let robot = spawn(&sim_args);
+    let mut node_args = vec![
+        "ros",
+        "--target",
+        png.to_str().unwrap(),
+        "--exit-when-finished",
+    ];
+    node_args.extend(["--record", bag_path.to_str().unwrap()]);
+    node_args.extend(net);
+    node_args.extend(law);
+    let (report, err) = finish(spawn(&node_args), Duration::from_secs(900));
+    let report = report.unwrap_or_else(|| panic!("the node gave no report: {err}"));
+    let (robot, err) = finish(robot, Duration::from_secs(30));
+    let robot = robot.unwrap_or_else(|| panic!("ros-sim gave no report: {err}"));
+    eprintln!("node: {report}\nros-sim: {robot}");
+    let node_rows = recorded(&bag_path);
+    // The same phases, the same commands, the same end.
+    assert_eq!(sequence(&sim_rows), sequence(&node_rows));
+    assert_same_commands(&sim_rows, &node_rows, "simulator against node");
+    let fin = &simulated_run["runs"][0]["final"];
+    let gap = (fin["x"].as_f64().unwrap() - robot["final_x"].as_f64().unwrap())
+        .hypot(fin["y"].as_f64().unwrap() - robot["final_y"].as_f64().unwrap());
+    eprintln!(
+        "phases {:?}; final poses {:.2e} m apart",
+        sequence(&sim_rows),
+        gap
+    );
+    assert!(gap <= 1e-3, "final poses {:.3} mm apart", gap * 1e3);
+    // The replay of the recording: the same commands again.
+    let replay_out = d.join("replay");
+    let mut replay_args = vec!["replay", bag_path.to_str().unwrap(), "--config", config];
+    replay_args.extend(["--out", replay_out.to_str().unwrap()]);
+    replay_args.extend(law);
+    run(&replay_args);
+    let mut r = csv::Reader::from_path(replay_out.join("commands.csv")).unwrap();
+    let replayed: Vec<Row> = r
+        .records()
+        .map(|rec| {
+            let rec = rec.unwrap();
+            Row {
+                phase: String::new(),
+                v: rec[1].parse().unwrap(),
+                omega: rec[2].parse().unwrap(),
+            }
+        })
+        .collect();
+    assert_same_commands(&node_rows, &replayed, "node against its replay");
+}
+
+#[test]
+fn the_paper_law_runs_the_same_in_the_simulator_and_on_the_robot() {
+    same_run("paper", "51", "0,-8,0", &["--law", "paper", "--tau", "40"]);
+}
+
+#[test]
+fn the_robust_law_runs_the_same_in_the_simulator_and_on_the_robot() {
+    same_run("robust", "52", "4,-7,150", &["--law", "robust"]);
+}
