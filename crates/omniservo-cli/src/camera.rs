@@ -3,16 +3,16 @@
 //! an import with it.
 
 use crate::args::CameraArgs;
-use crate::calibration::{self, Calibration, Camera};
 use crate::error::CliError;
 use nalgebra::{Point2, Vector3};
 use omniservo::camera::{ImageAxes, Mounted};
 use omniservo::{Bearing, CameraModel, UnifiedCamera};
+use omniservo_calib::{self as calibration, Calibration, Camera};
 use std::fmt::Write as _;
 use std::path::Path;
 
 pub fn run(a: &CameraArgs) -> Result<(), CliError> {
-    let cal = calibration::load(&a.file, a.camera_name.as_deref())
+    let cal = calibration::load_named(&a.file, a.camera_name.as_deref())
         .map_err(|e| CliError::bad(e.to_string()))?;
     let optical = cal.camera.with_axes(ImageAxes::default());
     let out = match (&a.pixels, &a.rays) {

@@ -29,7 +29,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::bad(format!("cannot read '{}': {e}", args.file.display())))?;
     let camera = match &args.calibration {
         Some(file) => Some(
-            crate::calibration::load(file, None)
+            omniservo_calib::load_named(file, None)
                 .map_err(|e| CliError::bad(e.to_string()))?
                 .camera,
         ),

@@ -1,7 +1,6 @@
 //! `omniservo`: the command-line face of the method and its simulator.
 
 mod args;
-mod calibration;
 mod camera;
 mod centre;
 mod error;

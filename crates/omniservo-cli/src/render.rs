@@ -63,7 +63,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     }
     let camera = match &args.calibration {
         Some(file) => {
-            crate::calibration::load(file, None)
+            omniservo_calib::load_named(file, None)
                 .map_err(|e| CliError::bad(e.to_string()))?
                 .camera
         }

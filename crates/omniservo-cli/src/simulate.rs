@@ -83,7 +83,7 @@ pub fn resolve_calibration(
         Some(base) if file.is_relative() => base.join(file),
         _ => file.clone(),
     };
-    let cal = crate::calibration::load(&path, None).map_err(|e| CliError::bad(e.to_string()))?;
+    let cal = omniservo_calib::load_named(&path, None).map_err(|e| CliError::bad(e.to_string()))?;
     let camera = match config.sim.mount {
         Some(mount) => cal.camera.with_axes(mount),
         None => cal.camera,

@@ -185,7 +185,7 @@ fn bearings(args: &TrackArgs, size: (u32, u32)) -> Result<(Bearings, [f64; 2]), 
         (Some(path), _) => (path, crate::simulate::load_config(path)?.sim.camera()),
         (None, Some(path)) => (
             path,
-            crate::calibration::load(path, None)
+            omniservo_calib::load_named(path, None)
                 .map_err(|e| CliError::bad(e.to_string()))?
                 .camera,
         ),

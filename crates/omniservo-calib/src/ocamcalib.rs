@@ -3,10 +3,10 @@
 //! length first), the centre as row and column (0-based, the C convention the file states),
 //! the affine parameters c d e, and the image size as height then width.
 
-use super::{Calibration, Camera, Format, Problem};
+use super::{Calibration, Camera, Format, ParseError};
 use omniservo::ScaramuzzaCamera;
 
-pub(super) fn from_text(text: &str) -> Result<Calibration, Problem> {
+pub fn from_text(text: &str) -> Result<Calibration, ParseError> {
     let lines: Vec<Vec<&str>> = text
         .lines()
         .map(str::trim)
@@ -21,7 +21,7 @@ pub(super) fn from_text(text: &str) -> Result<Calibration, Problem> {
         "image size",
     ];
     if lines.len() != names.len() {
-        return Err(Problem::new(
+        return Err(ParseError::new(
             "file",
             format!(
                 "{} lines of numbers, OCamCalib writes 5 ({})",
@@ -30,34 +30,36 @@ pub(super) fn from_text(text: &str) -> Result<Calibration, Problem> {
             ),
         ));
     }
-    let numbers = |k: usize| -> Result<Vec<f64>, Problem> {
+    let numbers = |k: usize| -> Result<Vec<f64>, ParseError> {
         lines[k]
             .iter()
             .map(|w| {
                 w.parse::<f64>()
                     .ok()
                     .filter(|x| x.is_finite())
-                    .ok_or_else(|| Problem::new(names[k], format!("'{w}' is not a finite number")))
+                    .ok_or_else(|| {
+                        ParseError::new(names[k], format!("'{w}' is not a finite number"))
+                    })
             })
             .collect()
     };
-    let counted = |k: usize| -> Result<Vec<f64>, Problem> {
+    let counted = |k: usize| -> Result<Vec<f64>, ParseError> {
         let v = numbers(k)?;
         let (n, rest) = v
             .split_first()
-            .ok_or_else(|| Problem::new(names[k], "empty"))?;
+            .ok_or_else(|| ParseError::new(names[k], "empty"))?;
         if n.fract() != 0.0 || *n as usize != rest.len() || rest.is_empty() {
-            return Err(Problem::new(
+            return Err(ParseError::new(
                 names[k],
                 format!("says {n} coefficients and has {}", rest.len()),
             ));
         }
         Ok(rest.to_vec())
     };
-    let exactly = |k: usize, count: usize| -> Result<Vec<f64>, Problem> {
+    let exactly = |k: usize, count: usize| -> Result<Vec<f64>, ParseError> {
         let v = numbers(k)?;
         if v.len() != count {
-            return Err(Problem::new(
+            return Err(ParseError::new(
                 names[k],
                 format!("{} values, expected {count}", v.len()),
             ));
@@ -81,7 +83,7 @@ pub(super) fn from_text(text: &str) -> Result<Calibration, Problem> {
         width,
         height,
     };
-    camera.validate().map_err(|e| Problem::new("model", e))?;
+    camera.validate().map_err(|e| ParseError::new("model", e))?;
     Ok(Calibration {
         format: Format::OcamCalib,
         camera: Camera::from(camera),

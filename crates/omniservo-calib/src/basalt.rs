@@ -5,32 +5,32 @@
 //! refused naming the model. Pixel (0, 0) is taken to be the top-left pixel's centre, as in
 //! OpenCV and Kalibr.
 
-use super::{dimension, Calibration, Camera, Format, Problem};
+use super::{dimension, Calibration, Camera, Format, ParseError};
 use omniservo::{DoubleSphereCamera, EucmCamera, KannalaBrandtCamera};
 use serde_json::Value;
 
 /// The camera `camera_name` (`camN` or `N`; camera 0 unless given) of a Basalt file.
-pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<Calibration, Problem> {
-    let v: Value =
-        serde_json::from_str(text).map_err(|e| Problem::new("file", format!("not JSON: {e}")))?;
+pub fn from_json(text: &str, camera_name: Option<&str>) -> Result<Calibration, ParseError> {
+    let v: Value = serde_json::from_str(text)
+        .map_err(|e| ParseError::new("file", format!("not JSON: {e}")))?;
     let root = v
         .get("value0")
-        .ok_or_else(|| Problem::new("value0", "missing: JSON, but not a Basalt calibration"))?;
+        .ok_or_else(|| ParseError::new("value0", "missing: JSON, but not a Basalt calibration"))?;
     let cams = root
         .get("intrinsics")
         .and_then(Value::as_array)
-        .ok_or_else(|| Problem::new("value0.intrinsics", "missing or not a list"))?;
+        .ok_or_else(|| ParseError::new("value0.intrinsics", "missing or not a list"))?;
     let index = match camera_name {
         None => 0,
         Some(n) => n
             .strip_prefix("cam")
             .unwrap_or(n)
             .parse::<usize>()
-            .map_err(|_| Problem::new("camera name", format!("'{n}' is not camN or N")))?,
+            .map_err(|_| ParseError::new("camera name", format!("'{n}' is not camN or N")))?,
     };
     let key = format!("value0.intrinsics[{index}]");
     let cam = cams.get(index).ok_or_else(|| {
-        Problem::new(
+        ParseError::new(
             &key,
             format!("no such camera (the file has {})", cams.len()),
         )
@@ -38,20 +38,20 @@ pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<Calibra
     let kind = cam
         .get("camera_type")
         .and_then(Value::as_str)
-        .ok_or_else(|| Problem::new(format!("{key}.camera_type"), "missing"))?;
+        .ok_or_else(|| ParseError::new(format!("{key}.camera_type"), "missing"))?;
     let params = cam
         .get("intrinsics")
-        .ok_or_else(|| Problem::new(format!("{key}.intrinsics"), "missing"))?;
-    let num = |name: &str| -> Result<f64, Problem> {
+        .ok_or_else(|| ParseError::new(format!("{key}.intrinsics"), "missing"))?;
+    let num = |name: &str| -> Result<f64, ParseError> {
         let k = format!("{key}.intrinsics.{name}");
         let x = params
             .get(name)
-            .ok_or_else(|| Problem::new(&k, "missing"))?
+            .ok_or_else(|| ParseError::new(&k, "missing"))?
             .as_f64()
-            .ok_or_else(|| Problem::new(&k, "not a number"))?;
+            .ok_or_else(|| ParseError::new(&k, "not a number"))?;
         x.is_finite()
             .then_some(x)
-            .ok_or_else(|| Problem::new(&k, format!("{x} is not a finite number")))
+            .ok_or_else(|| ParseError::new(&k, format!("{x} is not a finite number")))
     };
     let (width, height) = resolution(root, index)?;
     let (fx, fy, cx, cy) = (num("fx")?, num("fy")?, num("cx")?, num("cy")?);
@@ -96,7 +96,7 @@ pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<Calibra
             height,
         }),
         other => {
-            return Err(Problem::new(
+            return Err(ParseError::new(
                 format!("{key}.camera_type"),
                 format!(
                 "Basalt's '{other}' model is not known to this build (ds, eucm, ucm and kb4 are)"
@@ -106,7 +106,7 @@ pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<Calibra
     };
     camera
         .validate()
-        .map_err(|e| Problem::new(format!("{key}.intrinsics"), e))?;
+        .map_err(|e| ParseError::new(format!("{key}.intrinsics"), e))?;
     Ok(Calibration {
         format: Format::Basalt,
         camera,
@@ -115,14 +115,14 @@ pub(super) fn from_json(text: &str, camera_name: Option<&str>) -> Result<Calibra
 }
 
 /// `value0.resolution[index]` as (width, height).
-fn resolution(root: &Value, index: usize) -> Result<(u32, u32), Problem> {
+fn resolution(root: &Value, index: usize) -> Result<(u32, u32), ParseError> {
     let key = format!("value0.resolution[{index}]");
     let pair = root
         .get("resolution")
         .and_then(|r| r.get(index))
         .and_then(Value::as_array)
         .filter(|a| a.len() == 2)
-        .ok_or_else(|| Problem::new(&key, "missing or not [width, height]"))?;
+        .ok_or_else(|| ParseError::new(&key, "missing or not [width, height]"))?;
     let at = |k: usize| {
         let v = pair[k].as_f64().unwrap_or(f64::NAN);
         dimension(&key, v)

@@ -1,23 +1,43 @@
 //! Calibration files as other tools write them, read into the camera model they describe:
 //! OpenCV `cv::omnidir` (YAML or XML, `cv::FileStorage`), Kalibr camchains, Basalt's JSON,
-//! OCamCalib's `calib_results.txt`, and our own TOML.
+//! OCamCalib's `calib_results.txt`, and omniservo's own TOML.
+//!
+//! A Kalibr camchain (here the example of Kalibr's documentation, `cam0` of its stereo pair),
+//! and the ray of one of its pixels:
+//!
+//! ```
+//! # let path = std::env::temp_dir().join(format!("camchain-{}.yaml", std::process::id()));
+//! # std::fs::write(&path, "cam0:\n  camera_model: omni\n  distortion_model: radtan\n  \
+//! #   distortion_coeffs: [-0.3524, 0.1621, 0.00037, 0.00099]\n  \
+//! #   intrinsics: [0.6711, 770.78, 770.56, 362.16, 247.89]\n  resolution: [752, 480]\n")?;
+//! use omniservo::CameraModel;
+//! let camera = omniservo_calib::load(&path)?;
+//! assert_eq!(camera.size(), (752, 480));
+//! let ray = camera.unproject(&nalgebra::Point2::new(400.0, 300.0));
+//! # assert!(ray.is_some());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! The format is found from the content, not the name; the camera is whatever model the file
 //! describes (the unified model with radial-tangential distortion, ξ = 0 being a pinhole;
-//! Basalt's double sphere, EUCM, UCM and KB4; OCamCalib's polynomial model), and every
-//! command runs it. A file that describes a model this build does not know is refused
-//! naming it.
+//! Basalt's double sphere, EUCM, UCM and KB4; OCamCalib's polynomial model). A file that
+//! describes a model this crate does not read is refused naming it; so is an empty file. Each
+//! format's reader also takes the text itself ([`opencv`], [`kalibr`], [`basalt`],
+//! [`ocamcalib`], [`from_toml`]), and [`from_str`] finds the format of a text.
 //!
 //! What a file does not say stays ours, with a documented default: the mounting (identity
 //! image axes: u along the robot's right, v along its forward axis, optical axis up) and the
 //! band of elevations (none: every pixel the model maps).
 
-mod basalt;
-mod kalibr;
-mod ocamcalib;
-mod opencv;
+pub mod basalt;
+pub mod kalibr;
+pub mod ocamcalib;
+pub mod opencv;
 
+use omniservo::camera::ImageAxes;
 pub use omniservo::Camera;
-use omniservo::UnifiedCamera;
+use omniservo::{CameraPreset, UnifiedCamera};
+use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -30,7 +50,7 @@ pub struct Calibration {
     pub name: Option<String>,
 }
 
-/// What the unified-model readers (OpenCV, our TOML) give.
+/// What the unified-model readers (OpenCV, our TOML) give before their camera is checked.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct UnifiedCalibration {
     pub format: Format,
@@ -71,14 +91,15 @@ pub struct CalibrationError {
     pub what: String,
 }
 
-/// A problem found while reading a file's text, before the file's name is attached.
-#[derive(Debug, PartialEq)]
-pub(crate) struct Problem {
+/// What is wrong with a calibration's text: the key (or `file`, `yaml`, `xml`, …) and why.
+#[derive(Debug, Clone, Error, PartialEq)]
+#[error("{key}: {what}")]
+pub struct ParseError {
     pub key: String,
     pub what: String,
 }
 
-impl Problem {
+impl ParseError {
     pub fn new(key: impl Into<String>, what: impl Into<String>) -> Self {
         Self {
             key: key.into(),
@@ -87,35 +108,63 @@ impl Problem {
     }
 }
 
+/// The camera of the calibration file at `path`, whatever its format and model (a file of
+/// several cameras: the first).
+pub fn load(path: &Path) -> Result<Camera, CalibrationError> {
+    load_named(path, None).map(|c| c.camera)
+}
+
 /// Reads the calibration in `path`, whatever its model; `camera_name` picks one camera of a
 /// multi-camera file (Kalibr: `cam0` unless given; Basalt: camera 0).
-pub fn load(path: &Path, camera_name: Option<&str>) -> Result<Calibration, CalibrationError> {
-    let fail = |p: Problem| CalibrationError {
+pub fn load_named(path: &Path, camera_name: Option<&str>) -> Result<Calibration, CalibrationError> {
+    let fail = |p: ParseError| CalibrationError {
         file: path.to_path_buf(),
         key: p.key,
         what: p.what,
     };
-    let bytes = std::fs::read(path).map_err(|e| fail(Problem::new("file", e.to_string())))?;
+    let bytes = std::fs::read(path).map_err(|e| fail(ParseError::new("file", e.to_string())))?;
     let text =
-        String::from_utf8(bytes).map_err(|_| fail(Problem::new("file", "not UTF-8 text")))?;
-    if text.trim_start().starts_with('{') {
-        return basalt::from_json(&text, camera_name).map_err(fail);
-    }
-    if is_ocamcalib(&text) {
-        return ocamcalib::from_text(&text).map_err(fail);
-    }
-    if is_kalibr(&text) {
-        return kalibr::from_yaml(&text, camera_name).map_err(fail);
-    }
+        String::from_utf8(bytes).map_err(|_| fail(ParseError::new("file", "not UTF-8 text")))?;
     if let Some(named) = named_calibration(&text, path).map_err(fail)? {
         return named;
     }
-    let c = parse(&text).map_err(fail)?;
-    Ok(Calibration {
-        format: c.format,
-        camera: Camera::Unified(c.camera),
-        name: c.name,
-    })
+    from_str(&text, camera_name).map_err(fail)
+}
+
+/// The calibration a text holds, its format found from its content (a TOML that names
+/// another file, `[sim] calibration`, is read from the current folder: [`load_named`] reads
+/// it from the TOML's own).
+pub fn from_str(text: &str, camera_name: Option<&str>) -> Result<Calibration, ParseError> {
+    if text.trim().is_empty() {
+        return Err(ParseError::new(
+            "file",
+            "empty: a calibration file holds a camera",
+        ));
+    }
+    if text.trim_start().starts_with('{') {
+        return basalt::from_json(text, camera_name);
+    }
+    if is_ocamcalib(text) {
+        return ocamcalib::from_text(text);
+    }
+    if is_kalibr(text) {
+        return kalibr::from_yaml(text, camera_name);
+    }
+    if let Some(named) = named_calibration(text, Path::new("")).transpose() {
+        return named?.map_err(|e| ParseError::new(e.key, e.what));
+    }
+    let c = parse(text)?;
+    Ok(c.into())
+}
+
+impl From<UnifiedCalibration> for Calibration {
+    fn from(c: UnifiedCalibration) -> Self {
+        Self {
+            format: c.format,
+            camera: Camera::Unified(c.camera),
+            name: c.name,
+        }
+    }
 }
 
 /// Whether a text is a Kalibr camchain (and not an OpenCV file).
@@ -130,21 +179,21 @@ fn is_kalibr(text: &str) -> bool {
 }
 
 /// [`load`] of an OpenCV or TOML file's text (the unified model).
-fn parse(text: &str) -> Result<UnifiedCalibration, Problem> {
+fn parse(text: &str) -> Result<UnifiedCalibration, ParseError> {
     let head = text.trim_start();
     let calibration = if head.starts_with("<?xml") || head.starts_with("<opencv_storage") {
-        opencv::from_xml(text)?
+        opencv::unified_from_xml(text)?
     } else if head.starts_with("%YAML") || text.contains("camera_matrix") || has_key(text, "K") {
-        opencv::from_yaml(text)?
+        opencv::unified_from_yaml(text)?
     } else {
-        from_toml(text)?
+        unified_from_toml(text)?
     };
     check(&calibration.camera)?;
     Ok(calibration)
 }
 
 /// [`check`] of a unified camera read by another format's reader.
-pub(crate) fn checked(c: UnifiedCamera) -> Result<UnifiedCamera, Problem> {
+pub(crate) fn checked(c: UnifiedCamera) -> Result<UnifiedCamera, ParseError> {
     check(&c)?;
     Ok(c)
 }
@@ -162,6 +211,27 @@ fn has_key(text: &str, key: &str) -> bool {
     })
 }
 
+/// What omniservo's TOML says of its camera: `[sim]`'s camera keys (the rest of a
+/// configuration is the simulator's, not read here).
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct CameraToml {
+    sim: SimCamera,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct SimCamera {
+    camera: Option<CameraPreset>,
+    camera_model: Option<UnifiedCamera>,
+    calibration: Option<PathBuf>,
+    mount: Option<ImageAxes>,
+}
+
+fn camera_toml(text: &str) -> Result<CameraToml, ParseError> {
+    toml::from_str(text).map_err(|e| ParseError::new("toml", e.message().trim().to_string()))
+}
+
 /// A configuration whose camera is another file (`[sim] calibration`, relative to the
 /// configuration's folder), read with the configuration's `[sim] mount` over it; `None` for
 /// any other text. The named file may not name a third.
@@ -169,11 +239,12 @@ fn has_key(text: &str, key: &str) -> bool {
 fn named_calibration(
     text: &str,
     path: &Path,
-) -> Result<Option<Result<Calibration, CalibrationError>>, Problem> {
-    let Ok(config) = omniservo_sim::Config::from_toml(text) else {
+) -> Result<Option<Result<Calibration, CalibrationError>>, ParseError> {
+    let Ok(config) = camera_toml(text) else {
         return Ok(None);
     };
-    let (Some(file), None) = (&config.sim.calibration, &config.sim.camera_model) else {
+    let sim = config.sim;
+    let (Some(file), None) = (&sim.calibration, &sim.camera_model) else {
         return Ok(None);
     };
     let named = match path.parent() {
@@ -181,38 +252,54 @@ fn named_calibration(
         _ => file.clone(),
     };
     let inner = std::fs::read_to_string(&named).unwrap_or_default();
-    if omniservo_sim::Config::from_toml(&inner).is_ok_and(|c| c.sim.calibration.is_some()) {
-        return Err(Problem::new(
+    if camera_toml(&inner).is_ok_and(|c| c.sim.calibration.is_some()) {
+        return Err(ParseError::new(
             "sim.calibration",
             format!("'{}' names another calibration in turn", named.display()),
         ));
     }
-    let mut any = match load(&named, None) {
+    let mut any = match load_named(&named, None) {
         Ok(a) => a,
         Err(e) => return Ok(Some(Err(e))),
     };
-    if let Some(mount) = config.sim.mount {
+    if let Some(mount) = sim.mount {
         any.camera = any.camera.with_axes(mount);
     }
     Ok(Some(Ok(any)))
 }
 
-/// Our own TOML: a configuration's `[sim.camera_model]`, else its `[sim] camera` preset.
-fn from_toml(text: &str) -> Result<UnifiedCalibration, Problem> {
-    let config =
-        omniservo_sim::Config::from_toml(text).map_err(|e| Problem::new("toml", e.to_string()))?;
+/// Our own TOML: a configuration's `[sim.camera_model]`, else its `[sim] camera` preset (the
+/// default preset when it names neither: the camera that configuration runs).
+pub fn from_toml(text: &str) -> Result<Calibration, ParseError> {
+    let c = unified_from_toml(text)?;
+    check(&c.camera)?;
+    Ok(c.into())
+}
+
+fn unified_from_toml(text: &str) -> Result<UnifiedCalibration, ParseError> {
+    let sim = camera_toml(text)?.sim;
+    if sim.camera_model.is_some() && sim.calibration.is_some() {
+        return Err(ParseError::new(
+            "sim.calibration and sim.camera_model",
+            "name two cameras: keep one",
+        ));
+    }
+    let camera = match (sim.camera_model, sim.camera) {
+        (Some(model), _) => model,
+        (None, preset) => preset.unwrap_or_default().camera(),
+    };
+    camera
+        .validate()
+        .map_err(|why| ParseError::new("sim.camera_model", why))?;
     Ok(UnifiedCalibration {
         format: Format::Toml,
-        camera: config
-            .sim
-            .camera_model
-            .unwrap_or(config.sim.camera.camera()),
+        camera,
         name: None,
     })
 }
 
 /// Every parameter finite and in its range: an imported model never silently misbehaves.
-fn check(c: &UnifiedCamera) -> Result<(), Problem> {
+fn check(c: &UnifiedCamera) -> Result<(), ParseError> {
     let d = &c.distortion;
     let values = [
         ("xi", c.xi),
@@ -226,19 +313,19 @@ fn check(c: &UnifiedCamera) -> Result<(), Problem> {
         ("p2", d.p2),
     ];
     if let Some((key, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
-        return Err(Problem::new(*key, format!("{v} is not a finite number")));
+        return Err(ParseError::new(*key, format!("{v} is not a finite number")));
     }
     if c.xi < 0.0 {
-        return Err(Problem::new("xi", format!("{} is negative", c.xi)));
+        return Err(ParseError::new("xi", format!("{} is negative", c.xi)));
     }
     if !(c.gamma_u > 0.0 && c.gamma_v > 0.0) {
-        return Err(Problem::new(
+        return Err(ParseError::new(
             "focal length",
             format!("fx = {}, fy = {}: both must be > 0", c.gamma_u, c.gamma_v),
         ));
     }
     if c.width == 0 || c.height == 0 {
-        return Err(Problem::new(
+        return Err(ParseError::new(
             "image size",
             format!("{} × {} pixels", c.width, c.height),
         ));
@@ -270,10 +357,10 @@ pub(crate) fn unified(
 }
 
 /// An image dimension from a number read as f64.
-pub(crate) fn dimension(key: &str, v: f64) -> Result<u32, Problem> {
+pub(crate) fn dimension(key: &str, v: f64) -> Result<u32, ParseError> {
     if v.fract() == 0.0 && v >= 1.0 && v <= f64::from(u32::MAX) {
         Ok(v as u32)
     } else {
-        Err(Problem::new(key, format!("{v} is not a pixel count")))
+        Err(ParseError::new(key, format!("{v} is not a pixel count")))
     }
 }

@@ -7,16 +7,17 @@
 //! OpenCV's (the top-left pixel's centre), as in the aslam_cv cameras it calibrates.
 
 use super::opencv::number;
-use super::{checked, dimension, unified, Calibration, Camera, Format, Problem};
+use super::{checked, dimension, unified, Calibration, Camera, Format, ParseError};
 use omniservo::{DoubleSphereCamera, EucmCamera, KannalaBrandtCamera};
 use yaml_rust2::{Yaml, YamlLoader};
 
-pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, Problem> {
-    let docs = YamlLoader::load_from_str(text).map_err(|e| Problem::new("yaml", e.to_string()))?;
+pub fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, ParseError> {
+    let docs =
+        YamlLoader::load_from_str(text).map_err(|e| ParseError::new("yaml", e.to_string()))?;
     let doc = docs
         .into_iter()
         .next()
-        .ok_or_else(|| Problem::new("yaml", "empty document"))?;
+        .ok_or_else(|| ParseError::new("yaml", "empty document"))?;
     let name = name.unwrap_or("cam0");
     let cam = &doc[name];
     if cam.is_badvalue() {
@@ -24,7 +25,7 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, P
             .as_hash()
             .map(|h| h.keys().filter_map(Yaml::as_str).collect())
             .unwrap_or_default();
-        return Err(Problem::new(
+        return Err(ParseError::new(
             name,
             format!("no such camera (the file has {})", names.join(", ")),
         ));
@@ -32,13 +33,13 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, P
     let text_of = |k: &str| {
         cam[k]
             .as_str()
-            .ok_or_else(|| Problem::new(format!("{name}.{k}"), "missing or not a name"))
+            .ok_or_else(|| ParseError::new(format!("{name}.{k}"), "missing or not a name"))
     };
-    let numbers = |k: &str| -> Result<Vec<f64>, Problem> {
+    let numbers = |k: &str| -> Result<Vec<f64>, ParseError> {
         let key = format!("{name}.{k}");
         match &cam[k] {
             Yaml::Array(items) => items.iter().map(|x| number(&key, x)).collect(),
-            _ => Err(Problem::new(key, "missing or not a list")),
+            _ => Err(ParseError::new(key, "missing or not a list")),
         }
     };
     let (model, distortion) = (text_of("camera_model")?, text_of("distortion_model")?);
@@ -46,7 +47,7 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, P
     let size = match numbers("resolution")?[..] {
         [w, h] => (dimension("resolution", w)?, dimension("resolution", h)?),
         ref v => {
-            return Err(Problem::new(
+            return Err(ParseError::new(
                 format!("{name}.resolution"),
                 format!("{} values, not [width, height]", v.len()),
             ))
@@ -54,7 +55,7 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, P
     };
     let (width, height) = size;
     let count = |want: usize| {
-        Problem::new(
+        ParseError::new(
             format!("{name}.intrinsics"),
             format!(
                 "{} values; Kalibr's {model} model has {want}",
@@ -62,17 +63,17 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, P
             ),
         )
     };
-    let coeffs = |n: usize, what: &str| -> Result<Vec<f64>, Problem> {
+    let coeffs = |n: usize, what: &str| -> Result<Vec<f64>, ParseError> {
         let v = numbers("distortion_coeffs")?;
         if v.len() != n {
-            return Err(Problem::new(
+            return Err(ParseError::new(
                 format!("{name}.distortion_coeffs"),
                 format!("{} values; {distortion} has {n} ({what})", v.len()),
             ));
         }
         Ok(v)
     };
-    let invalid = |e: &str| Problem::new(format!("{name}.intrinsics"), e);
+    let invalid = |e: &str| ParseError::new(format!("{name}.intrinsics"), e);
     let camera = match (model, distortion) {
         ("omni" | "pinhole", "none" | "radtan") => {
             let (xi, k) = match (model, &intrinsics[..]) {
@@ -141,13 +142,13 @@ pub(super) fn from_yaml(text: &str, name: Option<&str>) -> Result<Calibration, P
             Camera::from(c)
         }
         ("omni" | "pinhole" | "ds" | "eucm", _) => {
-            return Err(Problem::new(
+            return Err(ParseError::new(
                 format!("{name}.distortion_model"),
                 format!("Kalibr's {model} + {distortion} is not known to this build"),
             ))
         }
         (other, _) => {
-            return Err(Problem::new(
+            return Err(ParseError::new(
                 format!("{name}.camera_model"),
                 format!("Kalibr's '{other}' model is not known to this build"),
             ))
