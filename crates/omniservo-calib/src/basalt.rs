@@ -39,6 +39,9 @@ pub fn from_json(text: &str, camera_name: Option<&str>) -> Result<Calibration, P
         .get("camera_type")
         .and_then(Value::as_str)
         .ok_or_else(|| ParseError::new(format!("{key}.camera_type"), "missing"))?;
+    if !MODELS.contains(&kind) {
+        return Err(unknown_model(&key, kind));
+    }
     let params = cam
         .get("intrinsics")
         .ok_or_else(|| ParseError::new(format!("{key}.intrinsics"), "missing"))?;
@@ -95,14 +98,7 @@ pub fn from_json(text: &str, camera_name: Option<&str>) -> Result<Calibration, P
             width,
             height,
         }),
-        other => {
-            return Err(ParseError::new(
-                format!("{key}.camera_type"),
-                format!(
-                "Basalt's '{other}' model is not known to this build (ds, eucm, ucm and kb4 are)"
-            ),
-            ))
-        }
+        other => return Err(unknown_model(&key, other)),
     };
     camera
         .validate()
@@ -115,6 +111,17 @@ pub fn from_json(text: &str, camera_name: Option<&str>) -> Result<Calibration, P
 }
 
 /// `value0.resolution[index]` as (width, height).
+/// The models read: double sphere, extended unified, unified, Kannala–Brandt.
+const MODELS: [&str; 4] = ["ds", "eucm", "ucm", "kb4"];
+
+/// A model refused by name, before its numbers are read.
+fn unknown_model(key: &str, model: &str) -> ParseError {
+    ParseError::new(
+        format!("{key}.camera_type"),
+        format!("Basalt's '{model}' model is not known to this build (ds, eucm, ucm and kb4 are)"),
+    )
+}
+
 fn resolution(root: &Value, index: usize) -> Result<(u32, u32), ParseError> {
     let key = format!("value0.resolution[{index}]");
     let pair = root

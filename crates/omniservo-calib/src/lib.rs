@@ -228,8 +228,18 @@ struct SimCamera {
     mount: Option<ImageAxes>,
 }
 
+/// The camera tables of a TOML text; an error names the line it found wrong.
 fn camera_toml(text: &str) -> Result<CameraToml, ParseError> {
-    toml::from_str(text).map_err(|e| ParseError::new("toml", e.message().trim().to_string()))
+    toml::from_str(text).map_err(|e| {
+        let place = e.span().map(|span| {
+            let start = span.start.min(text.len());
+            let line_no = text[..start].matches('\n').count() + 1;
+            let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
+            format!(" (line {line_no}: `{line}`)")
+        });
+        let what = format!("{}{}", e.message().trim(), place.unwrap_or_default());
+        ParseError::new("toml", what)
+    })
 }
 
 /// A configuration whose camera is another file (`[sim] calibration`, relative to the

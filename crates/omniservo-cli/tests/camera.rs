@@ -955,3 +955,18 @@ fn a_configuration_names_its_calibration_and_mounts_it() {
         .unwrap();
     refused(&o, &["sim.mount", "sim.calibration"]);
 }
+
+/// An empty file is not a camera (it read as a TOML naming none, the default camera, and
+/// `simulate` ran with it): every command that takes a calibration refuses it, naming it.
+#[test]
+fn an_empty_calibration_file_is_refused() {
+    let empty = tmp("empty.yml");
+    std::fs::write(&empty, "").unwrap();
+    let name = empty.to_str().unwrap();
+    refused(&camera(&[empty.as_os_str()]), &[name, "empty"]);
+    let o = bin()
+        .args(["simulate", "--start", "1,-6,20", "--calibration", name])
+        .output()
+        .unwrap();
+    refused(&o, &[name, "empty"]);
+}
