@@ -146,9 +146,17 @@ fn a_cut_image_stream_stops_the_robot() {
         }
         std::thread::sleep(Duration::from_millis(2));
     }
-    std::thread::sleep(Duration::from_millis(300));
-    while let Ok(Some((t, _))) = twists.take() {
-        last_twist = Some((Instant::now(), t));
+    // The node has left: its last Twist (the zero) is in flight or here; wait for it.
+    let gone = Instant::now();
+    while gone.elapsed() < Duration::from_secs(5)
+        && last_twist
+            .as_ref()
+            .is_none_or(|(_, t)| *t != Twist::planar(0.0, 0.0))
+    {
+        while let Ok(Some((t, _))) = twists.take() {
+            last_twist = Some((Instant::now(), t));
+        }
+        std::thread::sleep(Duration::from_millis(2));
     }
     let (report, err) = finish(node.take().unwrap(), Duration::from_secs(5));
     let _ = finish(sim, Duration::from_secs(10));
@@ -184,6 +192,9 @@ fn malformed_images_are_refused_with_a_reason() {
     let commands = net
         .publisher::<String>("/omniservo/command", "std_msgs", "String", &reliable())
         .unwrap();
+    let status = net
+        .subscription::<String>("/omniservo/status", "std_msgs", "String", &reliable())
+        .unwrap();
     let node = spawn(&[
         "ros",
         "--localhost",
@@ -193,7 +204,26 @@ fn malformed_images_are_refused_with_a_reason() {
         target.to_str().unwrap(),
         "--exit-when-finished",
     ]);
-    std::thread::sleep(Duration::from_secs(2));
+    // Until the node has subscribed to both topics (discovery), bounded.
+    let up = Instant::now();
+    while up.elapsed() < Duration::from_secs(60)
+        && (images.get_subscription_count(&net.node) == 0
+            || commands.get_subscription_count(&net.node) == 0)
+    {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // Each image, once the node has answered the last on its status topic (it takes only
+    // the newest of those waiting), bounded.
+    let send = |img: Image| {
+        let _ = images.publish(img);
+        let sent = Instant::now();
+        while sent.elapsed() < Duration::from_secs(5) {
+            if let Ok(Some(_)) = status.take() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    };
     let bad = |encoding: &str, data: usize| Image {
         header: Header::default(),
         height: 768,
@@ -204,18 +234,14 @@ fn malformed_images_are_refused_with_a_reason() {
         data: vec![0; data],
     };
     for _ in 0..5 {
-        let _ = images.publish(bad("32FC1", 1024 * 768));
-        std::thread::sleep(Duration::from_millis(100));
-        let _ = images.publish(bad("mono8", 1000));
-        std::thread::sleep(Duration::from_millis(100));
-        let small = Image {
+        send(bad("32FC1", 1024 * 768));
+        send(bad("mono8", 1000));
+        send(Image {
             height: 10,
             width: 10,
             step: 10,
             ..bad("mono8", 100)
-        };
-        let _ = images.publish(small);
-        std::thread::sleep(Duration::from_millis(100));
+        });
     }
     let _ = commands.publish("stop".to_string());
     let (report, err) = finish(node, Duration::from_secs(20));

@@ -28,6 +28,7 @@
 //! ```
 
 pub mod centre;
+pub mod cpu;
 pub mod features;
 pub mod frontend;
 pub mod render;

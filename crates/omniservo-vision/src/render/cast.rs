@@ -289,6 +289,10 @@ mod tests {
     /// poses inside and beside the boxes, with every box or some of them tried.
     #[test]
     fn hits_in_lanes_are_the_hits_one_by_one() {
+        if !crate::cpu::lanes_or_note("hits_in_lanes_are_the_hits_one_by_one") {
+            // The one-ray path is the reference: `looks_are_the_reference_casts`.
+            return;
+        }
         let room = Room3::default();
         let mut next = lanes::uniform(3);
         let mut compared = 0;

@@ -35,7 +35,7 @@ impl FaceBlock<'_> {
         other: &mut Other,
     ) -> bool {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::cpu::avx2() {
             // SAFETY: the CPU has AVX2.
             return unsafe { avx2::render(self, b, (band, width), grays, other) };
         }

@@ -43,7 +43,7 @@ impl Cells {
 /// in-plane axes; each by lane) see on `plane`.
 pub(crate) fn cells(plane: &Plane, d: &Lanes3) -> Cells {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
+    if crate::cpu::avx2() {
         // SAFETY: the CPU has AVX2.
         if let Some(cells) = unsafe { avx2::cells(plane, d) } {
             return cells;
@@ -57,7 +57,7 @@ pub(crate) fn cells(plane: &Plane, d: &Lanes3) -> Cells {
 /// component c0·w0 + c1·w1 + c2·w2 + c3·w3 in that order.
 pub(crate) fn cells_of_blends(plane: &Plane, c: &[[f64; 4]; 3], w: &[[f64; LANES]; 4]) -> Cells {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
+    if crate::cpu::avx2() {
         // SAFETY: the CPU has AVX2.
         if let Some(cells) = unsafe { avx2::cells_of_blends(plane, c, w) } {
             return cells;
@@ -95,7 +95,7 @@ pub(crate) struct Hits {
 /// ray at a time.
 pub(crate) fn hits(room: &Room, boxes: u64, r: &Lanes3) -> Option<Hits> {
     #[cfg(target_arch = "x86_64")]
-    if room.boxes.len() <= 64 && std::arch::is_x86_feature_detected!("avx2") {
+    if room.boxes.len() <= 64 && crate::cpu::avx2() {
         // SAFETY: the CPU has AVX2.
         return unsafe { avx2::hits(room, boxes, r) };
     }
@@ -344,6 +344,8 @@ mod tests {
     /// the dispatched path (AVX2 here) sees the cells the scalar reference sees, lane by lane.
     #[test]
     fn lanes_see_the_scalar_cells() {
+        // Without AVX2 the dispatched path is the scalar one: the comparison checks nothing.
+        crate::cpu::lanes_or_note("lanes_see_the_scalar_cells");
         let mut next = uniform(7);
         let specials = [0.0, -0.0, f64::NAN, 1e-300, -1e-12, 1e12, 0.5, 2.0];
         for case in 0..20_000 {

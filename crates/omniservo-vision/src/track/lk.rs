@@ -219,7 +219,7 @@ fn sample_row(d: &[f32], w: usize, last: usize, at: (i32, i32), step: (i32, i32)
     #[cfg(target_arch = "x86_64")]
     let done = {
         let fits = last + w + 1 < d.len() && d.len() < i32::MAX as usize;
-        if fits && std::arch::is_x86_feature_detected!("avx2") {
+        if fits && crate::cpu::avx2() {
             // SAFETY: the CPU has AVX2, the indices fit in i32, and the gathers read d at
             // indices clamped to [0, last] plus at most w + 1, inside d as just checked.
             unsafe { gather_rows::sample_row_avx2(d, w, last, at, step, row) }
@@ -307,7 +307,7 @@ mod gather_rows {
     mod tests {
         #[test]
         fn gathers_give_the_scalar_bits() {
-            if !std::arch::is_x86_feature_detected!("avx2") {
+            if !crate::cpu::lanes_or_note("gathers_give_the_scalar_bits") {
                 return;
             }
             let (w, h) = (64usize, 48usize);
@@ -483,7 +483,10 @@ fn track_point(from: &Pyramid, to: &Pyramid, g: Guess, p: &LkParams) -> Track {
 
 /// Tracks a prepared point of `from` into `to` from position `at` and warp `warp` (a guess, as
 /// in [`Guess`]), with the forward–backward check.
-#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+#[cfg_attr(
+    not(feature = "scalar"),
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))
+)]
 pub fn track_from(
     from: &Pyramid,
     prepared: &Prepared,

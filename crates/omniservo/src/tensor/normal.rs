@@ -125,7 +125,10 @@ pub(super) fn with_rows<T, const N: usize, R>(
 /// AᵀA of the rows: the upper triangle accumulated (it stays in registers), then mirrored.
 /// Compiled for AVX2 too, chosen at run time: the pairs of a row are summed four lanes at a
 /// time, each sum in the same order, so every CPU gets the same bits.
-#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+#[cfg_attr(
+    not(feature = "scalar"),
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))
+)]
 fn gram<const N: usize>(rows: &[[f64; N]]) -> Square<N> {
     let mut m = [[0.0; N]; N];
     for r in rows {
@@ -150,7 +153,10 @@ pub(super) fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
 /// E M Eᵀ for symmetric M and E's rows `e`: M Eᵀ first, each element summed in the order of
 /// the plain product, a row of the result at a time (four lanes under AVX2, chosen at run
 /// time; the same bits on every CPU).
-#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+#[cfg_attr(
+    not(feature = "scalar"),
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))
+)]
 fn congruence<const N: usize>(m: &Square<N>, e: &Square<N>) -> Square<N> {
     let mut et = [[0.0; N]; N];
     for (j, row) in e.iter().enumerate() {
@@ -284,7 +290,10 @@ fn jacobi_eigen_from<const N: usize>(
 }
 
 /// One cyclic sweep: every pair once, round by round.
-#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+#[cfg_attr(
+    not(feature = "scalar"),
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))
+)]
 fn sweep<const N: usize>(a: &mut Square<N>, v: &mut Square<N>, tiny: f64) {
     for round in 0..N + N % 2 - 1 {
         rotate_round(a, v, round, tiny);

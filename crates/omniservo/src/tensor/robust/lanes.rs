@@ -106,7 +106,10 @@ impl Lanes {
 
 /// [`Lanes::score_below`], compiled for AVX2 too and chosen at run time (the same arithmetic
 /// lane by lane, so the same bits).
-#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+#[cfg_attr(
+    not(feature = "scalar"),
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))
+)]
 fn score_below(lanes: &Lanes, s: &[f64; 6], thr: f64, bound: f64) -> (f64, usize) {
     let (s, thr2) = (s.map(f64x4::splat), f64x4::splat(thr * thr));
     let (mut cost, mut n) = (0.0, 0);
