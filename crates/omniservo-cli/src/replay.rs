@@ -8,6 +8,7 @@ use crate::error::CliError;
 use crate::output::{figures, json};
 use crate::ros::{config, print_json, servo_params, target_image};
 use crate::simulate::Job;
+use omniservo::run::Phase as RunPhase;
 use omniservo::{Mode, Pose2, Tensor1D, Velocity};
 use omniservo_ros::replay::{replay, Replay, ReplayOptions, ReplayRow, TargetSource};
 use omniservo_ros::{Phase as NodePhase, ServoNode};
@@ -170,7 +171,7 @@ fn run_result(r: &Replay) -> RunResult {
         phi: f64::NAN,
     };
     let last = r.rows.last().map(|row| &row.status);
-    let done = last.is_some_and(|s| s.phase == NodePhase::Done);
+    let done = last.is_some_and(|s| s.phase == NodePhase::Run(RunPhase::Done));
     RunResult {
         start: samples.first().map_or(nan, |s| s.pose),
         phi1: Phi1Mode::Zero,
@@ -201,8 +202,8 @@ fn sample(row: &ReplayRow, t: f64, pose: Pose2) -> Sample {
     let nan2 = [f64::NAN; 2];
     let mode = s.mode.and_then(Mode::from_name);
     let phase = match (s.phase, mode) {
-        (NodePhase::Premotion, _) => Phase::Premotion,
-        (NodePhase::Stopped, _) => Phase::Stopped,
+        (NodePhase::Run(RunPhase::Premotion), _) => Phase::Premotion,
+        (NodePhase::Run(RunPhase::Stopped), _) => Phase::Stopped,
         (_, Some(m)) => Phase::Control(m),
         _ => Phase::Hold,
     };

@@ -22,64 +22,37 @@ pub struct ServoParams {
     pub frontend: FrontendParams,
 }
 
-/// Where the node is in its task: waiting for a target, or where its run is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
+/// Where the node is in its task: waiting for a target, or where its run is (the run's
+/// phases, one vocabulary for the simulator's record, this status and a replay's rows).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Phase {
     WaitingForTarget,
-    WaitingForStart,
-    Premotion,
-    Step1,
-    Step2,
-    /// The robust law has started but does not know where it is yet.
-    Localize,
-    Align,
-    /// Driving to the target position (or backing onto it).
-    Drive,
-    Rotate,
-    Done,
-    Stopped,
+    Run(RunPhase),
 }
 
 impl Phase {
     /// Whether the robot is being driven (the image watchdog is armed).
     pub fn is_moving(self) -> bool {
-        RunPhase::from(self).is_moving()
+        matches!(self, Self::Run(p) if p.is_moving())
     }
-}
 
-impl From<RunPhase> for Phase {
-    fn from(p: RunPhase) -> Self {
-        match p {
-            RunPhase::WaitingForStart => Self::WaitingForStart,
-            RunPhase::Premotion => Self::Premotion,
-            RunPhase::Step1 => Self::Step1,
-            RunPhase::Step2 => Self::Step2,
-            RunPhase::Localize => Self::Localize,
-            RunPhase::Align => Self::Align,
-            RunPhase::Drive => Self::Drive,
-            RunPhase::Rotate => Self::Rotate,
-            RunPhase::Done => Self::Done,
-            RunPhase::Stopped => Self::Stopped,
+    /// Done or stopped: nothing more goes to the wheels.
+    pub fn is_finished(self) -> bool {
+        matches!(self, Self::Run(RunPhase::Done | RunPhase::Stopped))
+    }
+
+    /// The snake_case name the status topic carries.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::WaitingForTarget => "waiting_for_target",
+            Self::Run(p) => p.name(),
         }
     }
 }
 
-impl From<Phase> for RunPhase {
-    /// Waiting for a target is, to the run, waiting for its start.
-    fn from(p: Phase) -> Self {
-        match p {
-            Phase::WaitingForTarget | Phase::WaitingForStart => Self::WaitingForStart,
-            Phase::Premotion => Self::Premotion,
-            Phase::Step1 => Self::Step1,
-            Phase::Step2 => Self::Step2,
-            Phase::Localize => Self::Localize,
-            Phase::Align => Self::Align,
-            Phase::Drive => Self::Drive,
-            Phase::Rotate => Self::Rotate,
-            Phase::Done => Self::Done,
-            Phase::Stopped => Self::Stopped,
-        }
+impl Serialize for Phase {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
     }
 }
 
@@ -170,7 +143,7 @@ impl ServoNode {
     pub fn phase(&self) -> Phase {
         match (&self.target, self.run.phase()) {
             (None, RunPhase::WaitingForStart) => Phase::WaitingForTarget,
-            (_, p) => p.into(),
+            (_, p) => Phase::Run(p),
         }
     }
 

@@ -199,7 +199,7 @@ pub fn run_servo(
             }
             None => std::thread::sleep(Duration::from_millis(1)),
         }
-        if opt.exit_when_finished && matches!(servo.phase(), Phase::Done | Phase::Stopped) {
+        if opt.exit_when_finished && servo.phase().is_finished() {
             // Let the last messages reach their readers.
             std::thread::sleep(Duration::from_millis(500));
             break;

@@ -4,7 +4,7 @@
 use byteorder::LittleEndian as LE;
 use image::GrayImage;
 use omniservo::control::{LawConfig, Premotion, Saturation, ServoConfig};
-use omniservo::run::RunConfig;
+use omniservo::run::{Phase as RunPhase, RunConfig};
 use omniservo::{CameraPreset, Estimator, LawParams, RobustParams, Velocity};
 use omniservo_ros::convert::{from_gray, to_gray, ImageError};
 use omniservo_ros::msgs::{Covariance, Header, Image, Odometry, Time, Twist};
@@ -129,10 +129,10 @@ fn the_node_waits_for_a_target_and_stops_once() {
     assert_eq!(n.phase(), Phase::WaitingForTarget);
     n.teach();
     assert_eq!(n.on_image(&img, 0.1), None);
-    assert_eq!(n.phase(), Phase::WaitingForStart);
+    assert_eq!(n.phase(), Phase::Run(RunPhase::WaitingForStart));
     // A black start image matches nothing: the node stops with one zero command, and says why.
     assert_eq!(n.on_image(&img, 0.2), Some(Velocity::ZERO));
-    assert_eq!(n.phase(), Phase::Stopped);
+    assert_eq!(n.phase(), Phase::Run(RunPhase::Stopped));
     assert!(n.status().reason.as_deref().unwrap().contains("matched"));
     assert_eq!(n.status().reason_kind, Some("images"));
     assert_eq!(n.on_image(&img, 0.3), None);
@@ -150,7 +150,7 @@ fn a_requested_stop_is_reported_by_kind() {
     n.teach();
     assert_eq!(n.on_image(&img, 0.0), None);
     assert_eq!(n.stop(0.0, "stop requested"), Some(Velocity::ZERO));
-    assert_eq!(n.phase(), Phase::Stopped);
+    assert_eq!(n.phase(), Phase::Run(RunPhase::Stopped));
     assert_eq!(n.status().reason.as_deref(), Some("stop requested"));
     assert_eq!(n.status().reason_kind, Some("requested"));
 }
@@ -161,12 +161,12 @@ fn a_resent_image_is_answered_once() {
     let img = GrayImage::new(1024, 768);
     n.teach();
     assert_eq!(n.on_image(&img, 0.0), None);
-    assert_eq!(n.phase(), Phase::WaitingForStart);
+    assert_eq!(n.phase(), Phase::Run(RunPhase::WaitingForStart));
     // The same stamp and picture again: no second step of the node, no second answer.
     assert_eq!(n.on_image(&img, 0.0), None);
-    assert_eq!(n.phase(), Phase::WaitingForStart);
+    assert_eq!(n.phase(), Phase::Run(RunPhase::WaitingForStart));
     // A new image (same stamp, other pixels: a driver that does not stamp) is processed.
     let other = GrayImage::from_pixel(1024, 768, image::Luma([1]));
     assert_eq!(n.on_image(&other, 0.0), Some(Velocity::ZERO));
-    assert_eq!(n.phase(), Phase::Stopped);
+    assert_eq!(n.phase(), Phase::Run(RunPhase::Stopped));
 }
