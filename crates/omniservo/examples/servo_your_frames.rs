@@ -7,7 +7,9 @@
 //! bearings of wall points with 2 mrad of noise; put your camera and your base in their place.
 
 use nalgebra::Point2;
-use omniservo::control::{CommandLimiter, FailSafe, FailSafeParams, Observation, SafetyState};
+use omniservo::control::{
+    CommandLimiter, FailSafe, FailSafeParams, NoTensor, Observation, SafetyState,
+};
 use omniservo::{
     Bearing, BearingTriplet, Estimator, LawParams, Mode, Pose2, Saturation, TwoStepLaw, Unicycle,
     Velocity,
@@ -84,10 +86,10 @@ fn main() {
         let frame = triplets(&initial, &camera.bearings(&robot), &target);
         let estimate = Estimator::Calibrated.estimate(&frame);
         let tensor = estimate
-            .map_err(|e| e.to_string())
-            .and_then(|e| e.tensor.normalized().map_err(|e| e.to_string()));
+            .and_then(|e| e.tensor.normalized())
+            .map_err(NoTensor::from);
         let observation = Observation {
-            tensor: tensor.as_ref().copied().map_err(String::as_str),
+            tensor: tensor.as_ref().copied(),
             raw: None,
             triplets: &frame,
             features: &[],

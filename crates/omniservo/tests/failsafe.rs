@@ -1,6 +1,7 @@
 //! The fail-safe holds the last good command for a bounded time, then stops for good; the
 //! limiter bounds speed and acceleration.
 
+use omniservo::control::NoTensor;
 use omniservo::control::{
     CommandLimiter, FailSafe, FailSafeParams, Miss, Observation, SafetyState, StopReason,
 };
@@ -44,7 +45,10 @@ fn holds_then_stops_and_stays_stopped() {
         assert_eq!(cmd, good, "held command at {t}");
         assert!(matches!(state, SafetyState::Holding { misses, .. } if misses == k));
     }
-    let (cmd, _, state) = f.update(0.51, Err(Miss::Estimate("too few".into())));
+    let (cmd, _, state) = f.update(
+        0.51,
+        Err(Miss::Estimate(NoTensor::Frontend("too few".into()))),
+    );
     assert_eq!(cmd, Velocity::ZERO);
     let SafetyState::Stopped { reason } = state else {
         panic!("{state:?}")
@@ -52,11 +56,11 @@ fn holds_then_stops_and_stays_stopped() {
     assert_eq!(
         reason,
         StopReason::Misses {
-            miss: Miss::Estimate("too few".into()),
+            miss: Miss::Estimate(NoTensor::Frontend("too few".into())),
             misses: 51
         }
     );
-    assert_eq!(reason.kind(), "estimate");
+    assert_eq!(reason.kind(), "images");
     assert!(reason.to_string().contains("51 consecutive"), "{reason}");
     // A good tensor later does not restart the robot.
     let (cmd, out, state) = f.update(0.6, Ok(&Observation::tensor_only(tensor_at(4.7))));
@@ -243,7 +247,7 @@ fn arrive_believing(localizes: bool, at: Pose2, belief: Pose2) -> SafetyState {
     let mut f = FailSafe::new(law, FailSafeParams::default());
     let t = views(at);
     let frame = Observation {
-        tensor: Err("not estimated"),
+        tensor: Err(&NoTensor::NotAsked),
         raw: None,
         triplets: &t,
         features: &[],

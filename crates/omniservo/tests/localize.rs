@@ -5,6 +5,7 @@ mod common;
 
 use common::{random_points, rng, triplets};
 use nalgebra::Point2;
+use omniservo::control::NoTensor;
 use omniservo::control::{Localizer, LocalizerParams, Observation};
 use omniservo::{Bearing, BearingTriplet, Pose2, Tensor1D, Velocity};
 use rand::Rng;
@@ -74,7 +75,7 @@ fn persistent_wrong_correspondences_do_not_move_the_belief() {
                 .map(|&(i, u, w)| BearingTriplet::new(u, seen[i], w)),
         );
         let frame = Observation {
-            tensor: Err("not estimated"),
+            tensor: Err(&NoTensor::NotAsked),
             raw: None,
             triplets: &trip,
             features: &[],
@@ -116,7 +117,9 @@ fn a_geometry_against_the_motion_driven_cannot_start_it() {
 #[test]
 fn a_frame_without_a_tensor_cannot_start_it() {
     let frame = Observation {
-        tensor: Err("degenerate"),
+        tensor: Err(&NoTensor::Tensor(omniservo::TensorError::Degenerate {
+            ratio: 0.0,
+        })),
         raw: None,
         triplets: &[],
         features: &[],
@@ -156,7 +159,7 @@ fn a_correspondence_wrong_for_a_while_comes_back() {
     };
     let step = |l: &mut Localizer, trip: &[BearingTriplet]| {
         let frame = Observation {
-            tensor: Err("not estimated"),
+            tensor: Err(&NoTensor::NotAsked),
             raw: None,
             triplets: trip,
             features: &[],
@@ -192,7 +195,7 @@ fn a_frame_of_too_few_bearings_is_a_miss() {
     let pushed = Pose2::new(first.x + 0.05, first.y, first.phi);
     let trip = triplets(&initial, &pushed, &points);
     let frame = |triplets| Observation {
-        tensor: Err("not estimated"),
+        tensor: Err(&NoTensor::NotAsked),
         raw: None,
         triplets,
         features: &[],

@@ -1,5 +1,5 @@
 use super::arrival::{false_arrival, view_mismatch, FalseArrival};
-use super::{ControlError, ControlOutput, Controller, Mode, Observation};
+use super::{ControlError, ControlOutput, Controller, Mode, NoTensor, Observation};
 use crate::geometry::Velocity;
 
 /// Why a frame gave the controller nothing to work with.
@@ -7,8 +7,9 @@ use crate::geometry::Velocity;
 pub enum Miss {
     /// No image arrived for this control period.
     NoFrame,
-    /// The tensor could not be estimated or normalized, or its conditioning collapsed.
-    Estimate(String),
+    /// The frame had no tensor for the law: the front end gave nothing, or the estimator or
+    /// the normalization refused.
+    Estimate(NoTensor),
     /// The law refused the tensor.
     Control(ControlError),
 }
@@ -24,12 +25,13 @@ impl std::fmt::Display for Miss {
 }
 
 impl Miss {
-    /// A stable name of the cause, for grouping (sweeps, logs): `no_frame`, `estimate`, or
-    /// the law's [`ControlError::kind`].
+    /// A stable name of the cause, for grouping (sweeps, logs): `no_frame`, the missing
+    /// tensor's [`NoTensor::kind`] (`images`, `degenerate`, `too_few_triplets`, …), or the
+    /// law's [`ControlError::kind`].
     pub fn kind(&self) -> &'static str {
         match self {
             Self::NoFrame => "no_frame",
-            Self::Estimate(_) => "estimate",
+            Self::Estimate(e) => e.kind(),
             Self::Control(e) => e.kind(),
         }
     }

@@ -267,7 +267,10 @@ fn plausible(frame: &Observation<'_>) -> Vec<TensorGeometry> {
 /// best disagrees with the motion by more than `MOTION_GATE` (the tensor's wrong root).
 pub fn motion_geometry(frame: &Observation<'_>, odometry: Pose2) -> Result<TensorGeometry, String> {
     if frame.any_tensor().is_none() {
-        let e = frame.tensor.err().unwrap_or("none");
+        let e = frame
+            .tensor
+            .err()
+            .map_or("none".into(), ToString::to_string);
         return Err(format!("no initial tensor: {e}"));
     }
     let driven = odometry.position().coords;

@@ -21,7 +21,7 @@ pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState, StopReason, ARRI
 pub use law::TwoStepLaw;
 pub use limiter::CommandLimiter;
 pub use localize::{Localizer, LocalizerParams};
-pub use observation::Observation;
+pub use observation::{NoTensor, Observation};
 pub use output::{ControlOutput, Diagnostics};
 pub use params::{compact, LawParams, ParamError, Saturation, StopRule};
 pub use reference::CosineReference;
@@ -97,9 +97,9 @@ pub enum ControlError {
     NonFiniteTensor,
     #[error("T112 = {value:.3e} is too close to 0 to divide by in (18)")]
     NearZeroT112 { value: f64 },
-    /// The frame had no tensor and the law needs one; the estimator's reason.
+    /// The frame had no tensor and the law needs one, and why.
     #[error("{0}")]
-    Estimate(String),
+    Estimate(NoTensor),
     #[error("cannot localize: {0}")]
     Localize(String),
     /// Refused by the fail-safe: no motor should ever be sent a NaN or an infinity.
@@ -114,7 +114,7 @@ impl ControlError {
             Self::NotStarted => "not_started",
             Self::NonFiniteTensor => "non_finite_tensor",
             Self::NearZeroT112 { .. } => "near_zero_t112",
-            Self::Estimate(_) => "estimate",
+            Self::Estimate(e) => e.kind(),
             Self::Localize(_) => "localize",
             Self::NonFiniteCommand { .. } => "non_finite_command",
         }
@@ -146,9 +146,7 @@ pub trait Controller {
 
 /// The tensor of a frame, or the estimator's reason as a control error.
 fn tensor_of(frame: &Observation<'_>) -> Result<Tensor1D, ControlError> {
-    frame
-        .tensor
-        .map_err(|e| ControlError::Estimate(e.to_string()))
+    frame.tensor.map_err(|e| ControlError::Estimate(e.clone()))
 }
 
 impl<C: Controller + ?Sized> Controller for Box<C> {

@@ -1,12 +1,44 @@
 use crate::bearing::{BearingTriplet, TripletSensitivity};
-use crate::tensor::Tensor1D;
+use crate::tensor::{Tensor1D, TensorError};
+use thiserror::Error;
+
+/// Why a frame has no normalized tensor: typed, so that a lost track, a degenerate tensor and
+/// a law that did not ask count apart in a sweep and on the status topic.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum NoTensor {
+    /// No frame came this period.
+    #[error("no frame")]
+    NoFrame,
+    /// The law did not ask for one this frame (a localizing law needs it only to start).
+    #[error("not estimated: the law did not ask for it")]
+    NotAsked,
+    /// The front end gave no correspondences for the frame, in its words.
+    #[error("the front end gave nothing: {0}")]
+    Frontend(String),
+    /// The estimator or the normalization refused.
+    #[error(transparent)]
+    Tensor(#[from] TensorError),
+}
+
+impl NoTensor {
+    /// A stable name of the cause: `no_frame`, `not_estimated`, `images`, or the
+    /// estimator's [`TensorError::kind`].
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::NoFrame => "no_frame",
+            Self::NotAsked => "not_estimated",
+            Self::Frontend(_) => "images",
+            Self::Tensor(e) => e.kind(),
+        }
+    }
+}
 
 /// What one frame gives a controller: the normalized tensor (or why there is none) and the
 /// bearing triplets it was estimated from. The paper's law needs only the tensor; ours also
 /// uses the bearings, which stay informative where the tensor degenerates (at the target).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Observation<'a> {
-    pub tensor: Result<Tensor1D, &'a str>,
+    pub tensor: Result<Tensor1D, &'a NoTensor>,
     /// The estimate before normalization, when there is one: a law that needs no T121
     /// (ours) can still use a tensor with the target abeam.
     pub raw: Option<Tensor1D>,

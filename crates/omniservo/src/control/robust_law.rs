@@ -577,7 +577,7 @@ mod tests {
 
     /// A frame without a tensor or bearings.
     const BLIND: Observation<'static> = Observation {
-        tensor: Err("not estimated"),
+        tensor: Err(&crate::control::NoTensor::NotAsked),
         raw: None,
         triplets: &[],
         features: &[],

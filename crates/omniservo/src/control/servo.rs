@@ -6,12 +6,11 @@
 use super::localize::motion_geometry;
 use super::{
     CommandLimiter, ControlError, ControlOutput, Controller, FailSafe, FailSafeParams, LawParams,
-    Miss, Observation, RobustLaw, RobustLawParams, SafetyState, Saturation, TwoStepLaw,
+    Miss, NoTensor, Observation, RobustLaw, RobustLawParams, SafetyState, Saturation, TwoStepLaw,
 };
 use crate::bearing::{geometry_from_drive, BearingTriplet, TripletSensitivity};
 use crate::geometry::{Pose2, Velocity};
 use crate::tensor::{msac_from, Estimator, InlierMemory, RobustParams, Tensor1D, WarmStart};
-use std::borrow::Cow;
 
 /// Which law drives the robot, with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -165,8 +164,7 @@ impl Controller for Law {
 
 /// One frame's measurement, owned; its triplets' buffer goes back to the servo afterwards.
 struct Frame {
-    /// Mostly a fixed text ("not estimated"), so it is not allocated per frame.
-    tensor: Result<Tensor1D, Cow<'static, str>>,
+    tensor: Result<Tensor1D, NoTensor>,
     raw: Option<Tensor1D>,
     triplets: Vec<BearingTriplet>,
     /// Their feature ids, parallel to `triplets`.
@@ -178,7 +176,7 @@ struct Frame {
 impl Frame {
     fn observation(&self) -> Observation<'_> {
         Observation {
-            tensor: self.tensor.as_ref().copied().map_err(|e| e.as_ref()),
+            tensor: self.tensor.as_ref().copied(),
             raw: self.raw,
             triplets: &self.triplets,
             features: &self.features,
@@ -186,10 +184,7 @@ impl Frame {
         }
     }
 
-    fn without_triplets(
-        tensor: Result<Tensor1D, Cow<'static, str>>,
-        raw: Option<Tensor1D>,
-    ) -> Self {
+    fn without_triplets(tensor: Result<Tensor1D, NoTensor>, raw: Option<Tensor1D>) -> Self {
         Self {
             tensor,
             raw,
@@ -261,7 +256,7 @@ impl Servo {
         let frame = self.measure(measurement, true);
         let result = match &frame {
             Some(f) => self.start(&f.observation(), driven_m),
-            None => Err(ControlError::Estimate("no frame".into())),
+            None => Err(ControlError::Estimate(NoTensor::NoFrame)),
         };
         self.recycle(frame);
         result
@@ -343,12 +338,13 @@ impl Servo {
             Measurement::Missing => return None,
             Measurement::Tensor(t) => {
                 self.frames += 1;
-                let tensor = t.normalized().map_err(|e| e.to_string().into());
+                let tensor = t.normalized().map_err(NoTensor::from);
                 return Some(Frame::without_triplets(tensor, Some(t)));
             }
             Measurement::Failed(why) => {
                 self.frames += 1;
-                return Some(Frame::without_triplets(Err(why.to_string().into()), None));
+                let fault = NoTensor::Frontend(why.to_string());
+                return Some(Frame::without_triplets(Err(fault), None));
             }
             Measurement::Triplets(found) => (found, &[][..]),
             Measurement::TripletsWithCentre(found, s) => (found, s),
@@ -388,10 +384,9 @@ impl Servo {
             }
         };
         if !wanted {
-            let tensor = Err(Cow::Borrowed("not estimated: the law did not ask for it"));
-            return Some(frame(tensor, None, None));
+            return Some(frame(Err(NoTensor::NotAsked), None, None));
         }
-        let pending = || Err(Cow::Borrowed("not estimated yet"));
+        let pending = || Err(NoTensor::NotAsked);
         let (mut f, estimate) = match self.config.estimator {
             Estimator::Msac => {
                 let mut places = Vec::new();
@@ -409,7 +404,7 @@ impl Servo {
             self.previous = Some(est.tensor);
             est.tensor.normalized()
         });
-        f.tensor = tensor.map_err(|e| e.to_string().into());
+        f.tensor = tensor.map_err(NoTensor::from);
         Some(f)
     }
 

@@ -26,3 +26,16 @@ pub enum TensorError {
         relative: f64,
     },
 }
+
+impl TensorError {
+    /// A stable name of the cause, for grouping (sweeps, the status topic).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::TooFewTriplets { .. } => "too_few_triplets",
+            Self::NonFiniteBearing { .. } => "non_finite_bearing",
+            Self::Degenerate { .. } => "degenerate",
+            Self::NonFiniteTensor => "non_finite_tensor",
+            Self::NearZeroNormalizer { .. } => "near_zero_normalizer",
+        }
+    }
+}
