@@ -113,7 +113,7 @@ fn no_run_is_lost_where_the_first_geometry_can_go_wrong() {
 /// Under 80 % feature dropout (6 of 30 features a frame) and 1 px, the runs whose beliefs
 /// jumped every few frames and drifted kilometres off while the robot left the room (after
 /// 244–556 s) end near the target: the belief may never be farther than the motion allows
-/// (`control/motion_check.rs`).
+/// (`localize/motion_check.rs`).
 #[test]
 fn under_heavy_dropout_no_run_wanders_off() {
     for (start, seed) in [("5,-5,45", "4"), ("5,-5,45", "19"), ("1,-14,-6", "2")] {

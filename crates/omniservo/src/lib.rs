@@ -39,8 +39,11 @@
 //!
 //! The modules follow the data, each depending only on those before it:
 //!
-//! `geometry` → `camera` → `bearing` → `tensor` → `control` → `robot`, and `run`: the robot
-//! side of the loop as one object, from a frame to the command for the wheels.
+//! `geometry` → `camera` → `bearing` → `tensor` → `observation` (what a frame gives a law)
+//! → `robot` (the unicycle) → `localize` (where the robot is, from its frames and its
+//! commands) → `control` (the laws, the fail-safe, the servo) → `run` (the robot side of the
+//! loop as one object, from a frame to the command for the wheels); `param` is the check
+//! every parameter struct shares.
 //!
 //! Conventions (fixed once, here): the target camera C3 is the world origin; a robot pose is
 //! `(x, y, φ)` with x to the right, y forward, φ counter-clockwise seen from above; a bearing
@@ -50,6 +53,9 @@ pub mod bearing;
 pub mod camera;
 pub mod control;
 pub mod geometry;
+pub mod localize;
+pub mod observation;
+pub mod param;
 pub mod robot;
 pub mod run;
 pub mod tensor;

@@ -2,13 +2,13 @@
 //! position, drive to it steering at it, then turn in place to the target heading. It starts
 //! from any heading, needs no φ1, and its end point is the image-matching pose.
 
-use super::motion_check::{MotionCheck, OffMotion};
 use super::reapproach::Reapproach;
 use super::{
     false_arrival, view_spread, ControlError, ControlOutput, Controller, Diagnostics, Localizer,
     LocalizerParams, Mode, Observation, ParamError,
 };
 use crate::geometry::{wrap_angle, Pose2, Velocity};
+use crate::localize::motion_check::{MotionCheck, OffMotion};
 
 /// Every parameter of the robust law.
 #[derive(Debug, Clone, Copy, PartialEq)]

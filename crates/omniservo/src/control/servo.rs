@@ -3,13 +3,13 @@
 //! command limits. The simulator, the ROS 2 node and any replay are shells around it: they
 //! supply each frame's identified bearing triplets and apply the command it returns.
 
-use super::localize::motion_geometry;
 use super::{
     CommandLimiter, ControlError, ControlOutput, Controller, FailSafe, FailSafeParams, LawParams,
     Miss, NoTensor, Observation, RobustLaw, RobustLawParams, SafetyState, Saturation, TwoStepLaw,
 };
 use crate::bearing::{geometry_from_drive, BearingTriplet, TripletSensitivity};
 use crate::geometry::{Pose2, Velocity};
+use crate::localize::motion_geometry;
 use crate::tensor::{msac_from, Estimator, InlierMemory, RobustParams, Tensor1D, WarmStart};
 
 /// Which law drives the robot, with its parameters.

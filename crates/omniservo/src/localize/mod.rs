@@ -11,15 +11,20 @@
 //! the accuracy floor's best-fit pose when they are right, off from it by the noise times
 //! their relative errors — which is why the depths come from a bundle adjustment.
 
-use super::map::Map;
-use super::records::{per_frames, Records};
-use super::{Observation, ParamError};
+mod map;
+pub(crate) mod motion_check;
+mod records;
+
 use crate::bearing::{bearing_residual, Bearing, BearingTriplet, TripletSensitivity};
 use crate::bearing::{ray_direction, refine_three_view, triangulate, Loss, Resector};
 use crate::geometry::{wrap_angle, Pose2, Velocity};
+use crate::observation::Observation;
+use crate::param::ParamError;
 use crate::robot::Unicycle;
 use crate::tensor::{score_cheirality, TensorGeometry};
+use map::Map;
 use nalgebra::{Matrix2, Point2, Vector2};
+use records::{per_frames, Records};
 
 /// Tuning of the [`Localizer`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -595,7 +600,7 @@ impl Localizer {
     pub fn is_trusted(&self, feature: Option<usize>, t: &BearingTriplet) -> bool {
         let limit = self.records.current_limit();
         self.records
-            .find(super::map::key(feature, t))
+            .find(map::key(feature, t))
             .is_none_or(|id| self.records.trusted_under(id, limit))
     }
 

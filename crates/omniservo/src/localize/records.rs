@@ -2,9 +2,9 @@
 //! finds its residual record and its slot in the map.
 
 use super::map::{key, Key, Map};
-use super::observation::feature_of;
 use crate::bearing::BearingTriplet;
 use crate::geometry::Pose2;
+use crate::observation::feature_of;
 use nalgebra::Point2;
 use rustc_hash::FxHashMap;
 

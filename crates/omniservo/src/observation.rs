@@ -1,3 +1,6 @@
+//! What one frame gives a law: the normalized tensor or, typed, why there is none; the
+//! bearing triplets with their feature ids and their sensitivities to the projection centre.
+
 use crate::bearing::{BearingTriplet, TripletSensitivity};
 use crate::tensor::{Tensor1D, TensorError};
 use thiserror::Error;
@@ -76,7 +79,7 @@ impl<'a> Observation<'a> {
 }
 
 /// Triplet `i`'s feature id, when `features` is parallel to `n` triplets (else empty).
-pub(super) fn feature_of(features: &[usize], n: usize, i: usize) -> Option<usize> {
+pub(crate) fn feature_of(features: &[usize], n: usize, i: usize) -> Option<usize> {
     (features.len() == n)
         .then(|| features.get(i).copied())
         .flatten()

@@ -2,12 +2,12 @@
 //! adjustment over the initial view and keyframes of the current view (see
 //! [`crate::bearing::Bundle`]), refreshed as the robot moves.
 
-use super::observation::feature_of;
 use crate::bearing::{
     bearing_residual, ray_direction, triangulate, Bearing, BearingTriplet, Bundle,
     CentreSensitivity, TripletSensitivity, View,
 };
 use crate::geometry::Pose2;
+use crate::observation::feature_of;
 use nalgebra::Vector2;
 use rustc_hash::FxHashMap;
 
