@@ -259,3 +259,62 @@ fn four_shards_merged_equal_the_unsharded_study() {
     }
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// The failure kinds docs/cli.md lists: a run that does not reach carries one of them.
+const DOCUMENTED_KINDS: [&str; 18] = [
+    "images",
+    "begin",
+    "no_frame",
+    "too_few_triplets",
+    "degenerate",
+    "non_finite_bearing",
+    "non_finite_tensor",
+    "near_zero_normalizer",
+    "localize",
+    "near_zero_t112",
+    "non_finite_command",
+    "false_arrival",
+    "short_of_target",
+    "left_room",
+    "non_finite_state",
+    "never_done",
+    "outside_tolerance",
+    "requested",
+];
+
+/// Every run of the grid that does not reach says why, by a documented kind and a sentence;
+/// the paper's law from (−1, −5, 10°) finishes 2 m off turned away, and says where step 2
+/// began and that the target was abeam there.
+#[test]
+fn every_run_that_does_not_reach_carries_a_documented_kind() {
+    let o = bin()
+        .args(["sweep", "--starts", "grid", "--dt", "0.05", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let runs = doc["runs"].as_array().unwrap();
+    let failed: Vec<&Value> = runs.iter().filter(|r| r["outcome"] != "reached").collect();
+    assert!(failed.len() > 50, "the paper's law misses most of the grid");
+    for r in &failed {
+        let kind = r["failure_kind"].as_str().unwrap();
+        assert!(DOCUMENTED_KINDS.contains(&kind), "{kind}: {r}");
+        assert!(!r["failure"].as_str().unwrap().is_empty(), "{r}");
+    }
+    for kind in doc["summary"]["failure_kinds"].as_object().unwrap().keys() {
+        assert!(DOCUMENTED_KINDS.contains(&kind.as_str()), "{kind}");
+    }
+    let o = bin()
+        .args(["simulate", "--start", "-1,-5,10", "--json"])
+        .output()
+        .unwrap();
+    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let run = &doc["runs"][0];
+    assert_eq!(run["outcome"], "failed", "{run}");
+    assert_eq!(run["failure_kind"], "outside_tolerance", "{run}");
+    let why = run["failure"].as_str().unwrap();
+    assert!(
+        why.contains("step 2 began") && why.contains("abeam"),
+        "{why}"
+    );
+}
