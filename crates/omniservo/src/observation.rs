@@ -84,3 +84,22 @@ pub(crate) fn feature_of(features: &[usize], n: usize, i: usize) -> Option<usize
         .then(|| features.get(i).copied())
         .flatten()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A lost track and a degenerate tensor are told apart by kind.
+    #[test]
+    fn each_missing_tensor_has_its_kind() {
+        let degenerate = NoTensor::from(TensorError::Degenerate { ratio: 1e-12 });
+        let kinds = [
+            NoTensor::NoFrame.kind(),
+            NoTensor::NotAsked.kind(),
+            NoTensor::Frontend("lost".into()).kind(),
+            degenerate.kind(),
+        ];
+        assert_eq!(kinds, ["no_frame", "not_estimated", "images", "degenerate"]);
+        assert!(degenerate.to_string().contains("degenerate configuration"));
+    }
+}

@@ -229,3 +229,47 @@ fn both_laws_reach_the_target_on_exact_bearings() {
         assert!(off < 0.02, "{law:?} ended {off} m off");
     }
 }
+
+/// A source whose front end loses its track: every frame fails.
+struct Lost;
+
+impl FrameSource for Lost {
+    fn track(&mut self) -> Result<(), String> {
+        Err("every feature lost".into())
+    }
+
+    fn measure(&mut self) -> Measurement<'_> {
+        Measurement::Failed("every feature lost")
+    }
+}
+
+/// Each period says what the fail-safe did and why, by kind: a lost track in the pre-motion
+/// (the drive goes on), a missed pre-motion period (held), a lost track under the law (held,
+/// then a stop of kind `images`, not the estimator's).
+#[test]
+fn every_period_says_what_the_fail_safe_did_and_why() {
+    let start = Pose2::from_degrees(0.0, -8.0, 0.0);
+    let mut run = Run::new(&config(paper(start), Saturation::default(), ONE_METRE));
+    assert_eq!(run.start(0.0).safety(), "ok");
+    let tracked = run.frame(0.1, &mut Lost);
+    assert_eq!(tracked.safety(), "ok");
+    assert_eq!(tracked.reason().map(|r| r.1), Some("images"));
+    assert_eq!(tracked.command, Some(Velocity::new(0.1, 0.0)));
+    let blind = run.missing(0.2);
+    assert_eq!((blind.safety(), blind.blind), ("hold", Some(1)));
+    assert_eq!(blind.reason().map(|r| r.1), Some("no_frame"));
+    // Control on exact bearings, then the track lost: held for the hold, then stopped.
+    let (_, mut exact) = drive(&mut run, start, 0.1, 0.0, 1);
+    exact.pose = Unicycle::step(&start, Velocity::new(0.1, 0.0), 10.0);
+    assert!(run.frame(10.0, &mut exact).phase.is_control());
+    let held = run.frame(10.1, &mut Lost);
+    assert_eq!(held.safety(), "hold");
+    assert_eq!(held.reason().map(|r| r.1), Some("images"));
+    let stopped = (2..30)
+        .map(|k| run.frame(10.0 + 0.1 * f64::from(k), &mut Lost))
+        .find(|p| p.stop.is_some())
+        .expect("no stop after the hold");
+    assert_eq!(stopped.safety(), "stopped");
+    assert_eq!(run.stopped().unwrap().kind(), "images");
+    assert!(stopped.reason().unwrap().0.contains("every feature lost"));
+}
