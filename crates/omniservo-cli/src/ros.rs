@@ -107,14 +107,17 @@ pub fn servo_params(c: &mut Config, a: &ServoArgs) -> Result<ServoParams, CliErr
     c.sim.estimator = a.estimator.estimator();
     // The robot's frames are images: their pre-motion (1 m unless set).
     c.sim.measure = omniservo_sim::Measure::Images;
+    let run = RunConfig {
+        servo: c.servo(a.phi1_deg.to_radians()),
+        period_s: CAMERA_PERIOD_S,
+        frame_timeout_s: a.image_timeout,
+    };
+    run.validate()
+        .map_err(|e| CliError::bad(format!("robot: {e}")))?;
     Ok(ServoParams {
         // The robot's own camera: the simulator's faults (`[sim.faults]`) are no part of it.
         camera: c.sim.camera(),
-        run: RunConfig {
-            servo: c.servo(a.phi1_deg.to_radians()),
-            period_s: CAMERA_PERIOD_S,
-            frame_timeout_s: a.image_timeout,
-        },
+        run,
         frontend: FrontendParams::default(),
     })
 }

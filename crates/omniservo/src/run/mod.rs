@@ -20,6 +20,7 @@ pub use source::{FrameSource, Given};
 
 use crate::control::{LawConfig, Measurement, SafetyState, Servo, ServoConfig, ServoStep};
 use crate::geometry::Velocity;
+use crate::param::ParamError;
 
 /// What a run is set up with: the servo's configuration and the camera's clock.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,6 +38,18 @@ pub struct RunConfig {
 impl RunConfig {
     /// The default frame timeout, seconds: five periods of a 10 Hz camera.
     pub const FRAME_TIMEOUT_S: f64 = 0.5;
+
+    /// Both times finite and positive (the watchdog counts gaps in them).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let positive = |x: f64| x > 0.0;
+        ParamError::check("period_s", self.period_s, positive, "must be > 0 s")?;
+        ParamError::check(
+            "frame_timeout_s",
+            self.frame_timeout_s,
+            positive,
+            "must be > 0 s",
+        )
+    }
 }
 
 /// The stamps a run has seen.
@@ -202,7 +215,9 @@ impl Run {
             self.config.period_s
         };
         let due = last + wait;
-        (now >= due).then(|| self.missing(due))
+        // A wait that does not move the clock on (refused by `validate`) counts no gap:
+        // calling this until `None` must end.
+        (due > last && now >= due).then(|| self.missing(due))
     }
 
     /// Stops for good for a cause from outside the loop (an operator's order, a front end

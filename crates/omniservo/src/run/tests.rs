@@ -273,3 +273,29 @@ fn every_period_says_what_the_fail_safe_did_and_why() {
     assert_eq!(run.stopped().unwrap().kind(), "images");
     assert!(stopped.reason().unwrap().0.contains("every feature lost"));
 }
+
+/// A configuration whose watchdog would not move the clock on is refused, and a run built
+/// from one anyway counts no gap instead of hanging.
+#[test]
+fn a_watchdog_that_cannot_move_on_is_refused_and_never_hangs() {
+    let start = Pose2::from_degrees(0.0, -8.0, 0.0);
+    for (period_s, frame_timeout_s) in [(0.1, 0.0), (0.0, 0.5), (0.1, f64::NAN), (-1.0, 0.5)] {
+        let c = RunConfig {
+            period_s,
+            frame_timeout_s,
+            ..config(paper(start), Saturation::default(), ONE_METRE)
+        };
+        assert!(c.validate().is_err(), "{period_s} {frame_timeout_s}");
+        let mut run = Run::new(&c);
+        run.start(0.0);
+        assert!(
+            std::iter::from_fn(|| run.watchdog(100.0))
+                .take(10_000)
+                .count()
+                < 10_000
+        );
+    }
+    assert!(config(paper(start), Saturation::default(), ONE_METRE)
+        .validate()
+        .is_ok());
+}
