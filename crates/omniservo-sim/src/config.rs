@@ -276,6 +276,12 @@ pub enum ConfigError {
         value: String,
         reason: &'static str,
     },
+    #[error("failsafe.{name} = {value}: {reason}")]
+    FailSafe {
+        name: &'static str,
+        value: f64,
+        reason: &'static str,
+    },
 }
 
 /// The most control periods a run may take (horizon / dt): past it, a run would not end
@@ -514,25 +520,31 @@ impl Config {
             };
             return Err(sim_err(name, value, rule));
         }
+        let failsafe = |name, value, reason| ConfigError::FailSafe {
+            name,
+            value,
+            reason,
+        };
         let hold = self.failsafe.hold_s;
         if !(hold.is_finite() && hold >= 0.0) {
-            return Err(sim_err("failsafe.hold_s", hold, "must be >= 0 s"));
+            return Err(failsafe("hold_s", hold, "must be >= 0 s"));
         }
-        let view = self.failsafe.arrival_view_deg;
-        if view.is_nan() || view <= 0.0 {
-            return Err(sim_err(
-                "failsafe.arrival_view_deg",
-                view,
+        // The arrival checks: positive, or inf to believe every arrival.
+        for (name, value, reason) in [
+            (
+                "arrival_view_deg",
+                self.failsafe.arrival_view_deg,
                 "must be > 0 degrees (inf: believe every arrival)",
-            ));
-        }
-        let belief = self.failsafe.arrival_belief_m;
-        if belief.is_nan() || belief <= 0.0 {
-            return Err(sim_err(
-                "failsafe.arrival_belief_m",
-                belief,
+            ),
+            (
+                "arrival_belief_m",
+                self.failsafe.arrival_belief_m,
                 "must be > 0 m (inf: believe every arrival)",
-            ));
+            ),
+        ] {
+            if value.is_nan() || value <= 0.0 {
+                return Err(failsafe(name, value, reason));
+            }
         }
         Ok(())
     }

@@ -72,10 +72,22 @@ fn bad_values_are_named() {
             "[robust.localizer]\nresect_period_s = -0.1\n",
             "robust.localizer.resect_period_s = -0.1",
         ),
+        (
+            "[failsafe]\narrival_view_deg = 0\n",
+            "failsafe.arrival_view_deg = 0",
+        ),
+        (
+            "[failsafe]\narrival_belief_m = nan\n",
+            "failsafe.arrival_belief_m = NaN",
+        ),
     ];
     for (text, name) in cases {
         let e = Config::from_toml(text).unwrap_err().to_string();
         assert!(e.contains(name), "{text:?} -> {e}");
+        assert!(
+            !e.contains("sim.failsafe"),
+            "[failsafe] is no [sim] table: {e}"
+        );
         assert!(!e.contains('\n'), "{e}");
     }
 }
