@@ -4,28 +4,37 @@
 
 use crate::figure::{Figure, Glyph, Panel, Rule, Series, Style};
 use omniservo::{Mode, Tensor1D};
-use omniservo_sim::{Config, LawKind, Phase, RunResult, Sample};
+use omniservo_record::{LawKind, Phase, RunResult, Sample};
 
 /// At most this many points per series: enough for any screen, small files.
 const MAX_POINTS: usize = 4000;
 
+/// What the figures need of a run's configuration: the law, step 1's length τ and the
+/// switching threshold T_h of (20).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Context {
+    pub law: LawKind,
+    pub tau: f64,
+    pub threshold: f64,
+}
+
 /// A run's name in legends: its start, and for the paper's law its φ1 mode (Table 1's block).
-pub fn run_label(r: &RunResult, config: &Config) -> String {
+pub fn run_label(r: &RunResult, config: &Context) -> String {
     let start = format!(
         "({}, {}, {}°)",
         r.start.x,
         r.start.y,
         (r.start.phi.to_degrees() * 100.0).round() / 100.0
     );
-    match config.sim.controller {
+    match config.law {
         LawKind::Paper => format!("{start} φ1 {}", r.phi1.name()),
         LawKind::Robust => start,
     }
 }
 
 /// A figure's title, with the paper's figure it reproduces when the run is the paper's law.
-fn title(config: &Config, what: String, paper_figure: &str) -> String {
-    match config.sim.controller {
+fn title(config: &Context, what: String, paper_figure: &str) -> String {
+    match config.law {
         LawKind::Paper => format!("{what} (cf. Fig. {paper_figure})"),
         LawKind::Robust => what,
     }
@@ -68,7 +77,7 @@ fn panel(title: &str, x: &str, y: &str) -> Panel {
 }
 
 /// The paths on the plane (Fig. 4b): every run, its start and the target as oriented robots.
-pub fn paths(runs: &[RunResult], config: &Config) -> Figure {
+pub fn paths(runs: &[RunResult], config: &Context) -> Figure {
     let mut p = panel("Paths on the plane", "x (m)", "y (m)");
     p.equal_aspect = true;
     for (i, r) in runs.iter().enumerate() {
@@ -94,7 +103,7 @@ pub fn paths(runs: &[RunResult], config: &Config) -> Figure {
 }
 
 /// x, y and φ against time for every run (Fig. 4c).
-pub fn states(runs: &[RunResult], config: &Config) -> Figure {
+pub fn states(runs: &[RunResult], config: &Context) -> Figure {
     let mut panels = vec![
         panel("x", "t (s)", "x (m)"),
         panel("y", "t (s)", "y (m)"),
@@ -129,7 +138,7 @@ pub fn states(runs: &[RunResult], config: &Config) -> Figure {
 }
 
 /// ξ1 and ξ2 with their references (Fig. 5a), every run.
-pub fn outputs(runs: &[RunResult], config: &Config) -> Figure {
+pub fn outputs(runs: &[RunResult], config: &Context) -> Figure {
     let mut panels = vec![
         panel("ξ1 = T112 + T121", "t (s)", "ξ1"),
         panel("ξ2 = T212 + T221", "t (s)", "ξ2"),
@@ -179,7 +188,7 @@ fn step_rules(r: &RunResult, tau: f64) -> Vec<Rule> {
 }
 
 /// v and ω of one run with the switch to (16) and the step change marked (Fig. 5b).
-pub fn velocities(r: &RunResult, config: &Config, index: usize) -> Figure {
+pub fn velocities(r: &RunResult, config: &Context, index: usize) -> Figure {
     let c = control(&r.samples);
     let mut v = panel("Translational velocity", "t (s)", "v (m/s)");
     let mut w = panel("Rotational velocity", "t (s)", "ω (rad/s)");
@@ -195,7 +204,7 @@ pub fn velocities(r: &RunResult, config: &Config, index: usize) -> Figure {
         Style::Line,
         thin(&c).map(|s| (s.t, s.command.omega)).collect(),
     ));
-    v.vertical = step_rules(r, config.law.tau);
+    v.vertical = step_rules(r, config.tau);
     w.vertical = v.vertical.clone();
     Figure {
         name: format!("velocities_{}", index + 1),
@@ -211,7 +220,7 @@ pub fn velocities(r: &RunResult, config: &Config, index: usize) -> Figure {
 }
 
 /// The eight normalized tensor elements of one run (Fig. 6).
-pub fn tensor(r: &RunResult, config: &Config, index: usize) -> Figure {
+pub fn tensor(r: &RunResult, config: &Context, index: usize) -> Figure {
     let c = control(&r.samples);
     let mut t1 = panel("T1 elements", "t (s)", "normalized value");
     let mut t2 = panel("T2 elements", "t (s)", "normalized value");
@@ -236,7 +245,7 @@ pub fn tensor(r: &RunResult, config: &Config, index: usize) -> Figure {
 }
 
 /// |det M| (scale-free) against the switching threshold T_h of (20).
-pub fn determinant(r: &RunResult, config: &Config, index: usize) -> Figure {
+pub fn determinant(r: &RunResult, config: &Context, index: usize) -> Figure {
     let c = control(&r.samples);
     let mut p = panel("|det M| (T_N = 1)", "t (s)", "|det M|");
     p.series.push(series(
@@ -246,10 +255,10 @@ pub fn determinant(r: &RunResult, config: &Config, index: usize) -> Figure {
         thin(&c).map(|s| (s.t, s.det.abs())).collect(),
     ));
     p.horizontal.push(Rule {
-        at: config.law.threshold,
-        label: format!("T_h = {}", config.law.threshold),
+        at: config.threshold,
+        label: format!("T_h = {}", config.threshold),
     });
-    p.vertical = step_rules(r, config.law.tau);
+    p.vertical = step_rules(r, config.tau);
     Figure {
         name: format!("det_{}", index + 1),
         title: format!("Switching test (20), {}", run_label(r, config)),
@@ -260,7 +269,7 @@ pub fn determinant(r: &RunResult, config: &Config, index: usize) -> Figure {
 }
 
 /// How well a localizing law knew where it was: its belief minus the true pose over time.
-pub fn localization(r: &RunResult, config: &Config, index: usize) -> Figure {
+pub fn localization(r: &RunResult, config: &Context, index: usize) -> Figure {
     let with: Vec<(f64, f64, f64, f64)> = thin(&r.samples)
         .filter_map(|s| {
             let b = s.belief?;
@@ -303,7 +312,7 @@ pub fn localization(r: &RunResult, config: &Config, index: usize) -> Figure {
 }
 
 /// Image-point motion (Fig. 7): initial points, current tracks, target points.
-pub fn image_points(r: &RunResult, config: &Config, index: usize) -> Figure {
+pub fn image_points(r: &RunResult, config: &Context, index: usize) -> Figure {
     let im = &r.image;
     let mut p = panel("Image points", "u (px)", "v (px)");
     p.y_down = true;
@@ -354,7 +363,7 @@ pub fn image_points(r: &RunResult, config: &Config, index: usize) -> Figure {
 }
 
 /// Every figure for a set of runs: the shared ones, then each run's own.
-pub fn all(runs: &[RunResult], config: &Config) -> Vec<Figure> {
+pub fn all(runs: &[RunResult], config: &Context) -> Vec<Figure> {
     let mut figs = vec![
         paths(runs, config),
         states(runs, config),

@@ -118,7 +118,7 @@ pub fn render(summary: &Summary, figures: &[(String, String)]) -> String {
             "<figure id=\"{stem}\">{body}<figcaption>{FIGURES}/{stem}.svg (and .png)</figcaption></figure>"
         );
     }
-    let params = toml::to_string(&summary.config).unwrap_or_else(|e| e.to_string());
+    let params = toml::to_string(&without_nulls(&summary.config)).unwrap_or_else(|e| e.to_string());
     let _ = write!(
         h,
         "<h2>Parameters</h2>\n<pre>{}</pre>\n</body></html>\n",
@@ -166,4 +166,19 @@ fn table(runs: &[RunSummary]) -> String {
     }
     t.push_str("</table>\n");
     t
+}
+
+/// A JSON value as TOML can hold it: an absent value (`null`) is left out, as TOML has none.
+fn without_nulls(v: &serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    match v {
+        Value::Object(map) => Value::Object(
+            map.iter()
+                .filter(|(_, x)| !x.is_null())
+                .map(|(k, x)| (k.clone(), without_nulls(x)))
+                .collect(),
+        ),
+        Value::Array(items) => Value::Array(items.iter().map(without_nulls).collect()),
+        other => other.clone(),
+    }
 }

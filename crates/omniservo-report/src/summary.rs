@@ -2,7 +2,7 @@
 
 use omniservo::geometry::wrap_angle;
 use omniservo::Pose2;
-use omniservo_sim::{Config, PaperCell, RunResult};
+use omniservo_record::{PaperCell, RunResult};
 use serde::{Deserialize, Serialize};
 
 /// JSON has no NaN: serde_json writes it as null, which reads back as NaN (a replayed bag
@@ -53,7 +53,7 @@ pub struct RunSummary {
     #[serde(deserialize_with = "nan_if_null")]
     pub heading_error_deg: f64,
     pub failure: Option<String>,
-    /// The failure's cause as a stable name ([`omniservo_sim::RunFailure::kind`]).
+    /// The failure's cause as a stable name ([`omniservo_record::RunFailure::kind`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failure_kind: Option<String>,
     /// Table 1's final location for this cell (metres, degrees), when it is one.
@@ -93,5 +93,7 @@ impl RunSummary {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     pub runs: Vec<RunSummary>,
-    pub config: Config,
+    /// The configuration that produced them, as its producer wrote it (the simulator's
+    /// `Config`, a replay's).
+    pub config: serde_json::Value,
 }

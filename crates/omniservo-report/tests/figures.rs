@@ -1,8 +1,18 @@
 //! Figures carry what they claim: PNG size and drawn text, SVG structure, labels and names.
 
 use omniservo::Pose2;
+use omniservo_report::build::Context;
 use omniservo_report::{build, render_png, render_svg};
 use omniservo_sim::{run, Config, LawKind, RunResult};
+
+/// What the figures read of a configuration.
+fn ctx(c: &Config) -> Context {
+    Context {
+        law: c.sim.controller,
+        tau: c.law.tau,
+        threshold: c.law.threshold,
+    }
+}
 
 fn short_run() -> (RunResult, Config) {
     let mut c = Config::default();
@@ -30,7 +40,7 @@ fn texts(svg: &str) -> Vec<String> {
 #[test]
 fn every_figure_renders_to_svg_with_its_labels_and_series_names() {
     let (r, c) = short_run();
-    let figs = build::all(std::slice::from_ref(&r), &c);
+    let figs = build::all(std::slice::from_ref(&r), &ctx(&c));
     let names: Vec<&str> = figs.iter().map(|f| f.name.as_str()).collect();
     for want in [
         "paths",
@@ -78,7 +88,7 @@ fn every_figure_renders_to_svg_with_its_labels_and_series_names() {
 #[test]
 fn velocity_figure_marks_the_switch_and_the_step_change() {
     let (r, c) = short_run();
-    let fig = build::velocities(&r, &c, 0);
+    let fig = build::velocities(&r, &ctx(&c), 0);
     let t = texts(&render_svg(&fig).unwrap());
     assert!(r.switch_time.is_some());
     assert!(t.iter().any(|s| s.contains("bounded law")), "{t:?}");
@@ -88,7 +98,7 @@ fn velocity_figure_marks_the_switch_and_the_step_change() {
 #[test]
 fn png_has_the_figure_size_and_drawn_text() {
     let (r, c) = short_run();
-    let fig = build::paths(std::slice::from_ref(&r), &c);
+    let fig = build::paths(std::slice::from_ref(&r), &ctx(&c));
     let path = std::env::temp_dir().join(format!("omniservo-fig-{}.png", std::process::id()));
     render_png(&fig, &path).unwrap();
     let img = image::open(&path).unwrap().to_rgb8();
@@ -111,7 +121,7 @@ fn png_has_the_figure_size_and_drawn_text() {
 #[test]
 fn image_points_figure_spans_the_image_with_rows_downward() {
     let (r, c) = short_run();
-    let fig = build::image_points(&r, &c, 0);
+    let fig = build::image_points(&r, &ctx(&c), 0);
     let p = &fig.panels[0];
     assert!(p.y_down);
     assert_eq!(p.x_range, Some((0.0, 1024.0)));
@@ -125,7 +135,7 @@ fn image_points_figure_spans_the_image_with_rows_downward() {
 #[test]
 fn the_paper_law_figures_cite_the_paper_and_the_robust_law_figures_do_not() {
     let (r, c) = short_run();
-    let paper = build::all(std::slice::from_ref(&r), &c);
+    let paper = build::all(std::slice::from_ref(&r), &ctx(&c));
     let velocities = paper.iter().find(|f| f.name == "velocities_1").unwrap();
     assert!(
         velocities.title.contains("cf. Fig. 5b"),
@@ -141,7 +151,7 @@ fn the_paper_law_figures_cite_the_paper_and_the_robust_law_figures_do_not() {
     let mut robust = c.clone();
     robust.sim.controller = LawKind::Robust;
     let r = run(&robust, Pose2::from_degrees(5.0, -5.0, 45.0));
-    for fig in build::all(std::slice::from_ref(&r), &robust) {
+    for fig in build::all(std::slice::from_ref(&r), &ctx(&robust)) {
         assert!(!fig.title.contains("cf. Fig."), "{}", fig.title);
         assert!(!fig.title.contains("φ1"), "{}", fig.title);
         for s in fig.panels.iter().flat_map(|p| &p.series) {

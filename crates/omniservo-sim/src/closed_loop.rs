@@ -2,7 +2,7 @@
 //! moves, period after period, from the pre-motion to the stop rule, a failure, or the wall.
 //! Only here is the true pose known; the controller is fed what a camera would give it.
 
-use crate::config::{Config, Measure, Phi1Mode, TensorSource};
+use crate::config::{Config, Measure, TensorSource};
 use crate::failure::RunFailure;
 use crate::faults::{Mismatch, Spurious};
 use crate::images::ImageSource;
@@ -15,81 +15,13 @@ use crate::scene::Scene;
 use nalgebra::Point2;
 use omniservo::bearing::{CentreSensitivity, TripletSensitivity};
 use omniservo::control::{Measurement, SafetyState};
-use omniservo::geometry::wrap_angle;
 use omniservo::run::{FrameSource, Period, Phase as RunPhase, Run, RunStop};
 use omniservo::{BearingTriplet, Pose2, Tensor1D, Unicycle, Velocity};
+use omniservo_record::{ImageRecord, Outcome, RunResult};
 use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::VecDeque;
-
-/// How a run ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Outcome {
-    /// The stop rule fired with the robot within the success tolerances of the target.
-    Reached,
-    /// Outside the tolerances, or the loop stopped on an error (`RunResult::failure` says
-    /// which, always).
-    Failed,
-}
-
-impl Outcome {
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Reached => "reached",
-            Self::Failed => "failed",
-        }
-    }
-}
-
-/// The record and score of one closed-loop run.
-#[derive(Debug, Clone)]
-pub struct RunResult {
-    pub start: Pose2,
-    pub phi1: Phi1Mode,
-    pub final_pose: Pose2,
-    /// Control time of the switch to the bounded law (20), if it happened.
-    pub switch_time: Option<f64>,
-    /// Mean over step 1 of (e1² + e2²)/2, the outputs' squared tracking error.
-    pub tracking_mse: f64,
-    pub outcome: Outcome,
-    /// Why the run did not reach: it stopped early, or the law finished outside the success
-    /// tolerances ([`RunFailure::OutsideTolerance`]). `None` exactly when it reached.
-    pub failure: Option<RunFailure>,
-    /// φ1 as the robot estimated it from its first tensor (`sim.phi1 = "estimated"`), radians.
-    pub phi1_estimated: Option<f64>,
-    /// The projection centre's offset (u, v, pixels) the robust law had fitted at the end.
-    pub centre_offset_px: Option<[f64; 2]>,
-    pub samples: Vec<Sample>,
-    /// Feature pixels of the three images over the run (empty tracks with the oracle).
-    pub image: ImageRecord,
-}
-
-/// Where the features were in the images: the frozen initial and target views, and the
-/// current view every [`ImageRecord::PERIOD_S`] seconds of control.
-#[derive(Debug, Clone, Default)]
-pub struct ImageRecord {
-    pub width: u32,
-    pub height: u32,
-    pub initial: Vec<Option<Point2<f64>>>,
-    pub target: Vec<Option<Point2<f64>>>,
-    pub current: Vec<(f64, Vec<Option<Point2<f64>>>)>,
-}
-
-impl ImageRecord {
-    /// Sampling period of the current-view record, seconds.
-    pub const PERIOD_S: f64 = 0.5;
-}
-
-impl RunResult {
-    pub fn position_error(&self) -> f64 {
-        self.final_pose.distance_to_origin()
-    }
-
-    pub fn heading_error_deg(&self) -> f64 {
-        wrap_angle(self.final_pose.phi).to_degrees().abs()
-    }
-}
 
 /// The loop's fixed world: scene, measurement model and the frozen initial and target views.
 struct World {

@@ -42,49 +42,7 @@ impl Measure {
     }
 }
 
-/// Which control law drives the robot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum LawKind {
-    /// The paper's two-step sliding-mode law, exactly as printed with docs/method.md's corrections.
-    #[default]
-    Paper,
-    /// Ours: localize from the images, align, drive, rotate (docs/robust-law.md).
-    Robust,
-}
-
-impl LawKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Paper => "paper",
-            Self::Robust => "robust",
-        }
-    }
-}
-
-/// What the paper's law is told of the initial heading φ1 (Table 1's two blocks), or that it
-/// estimates it from the images (a third block).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Phi1Mode {
-    /// The true initial heading, as the paper's first block.
-    #[default]
-    Known,
-    /// φ1 = 0 whatever the start, as the paper's second block.
-    Zero,
-    /// From the first tensor after the pre-motion, as the paper obtains it on its robot.
-    Estimated,
-}
-
-impl Phi1Mode {
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Known => "known",
-            Self::Zero => "zero",
-            Self::Estimated => "estimated",
-        }
-    }
-}
+pub use omniservo_record::{LawKind, Phi1Mode};
 
 /// The forward drive before control: the robot's own (`omniservo::control::Premotion`).
 pub use omniservo::control::Premotion;

@@ -17,21 +17,23 @@
 
 pub mod closed_loop;
 pub mod config;
-pub mod failure;
+pub use omniservo_record::failure;
 pub mod faults;
 pub mod floor;
 pub mod images;
 pub mod measure;
-pub mod record;
+/// The record of a run (its own crate, `omniservo-record`).
+pub use omniservo_record as record;
 pub mod recorder;
 pub mod scene;
 pub mod study;
 
-pub use closed_loop::{accuracy_floor, run, run_keeping, ImageRecord, Outcome, RunResult};
+pub use closed_loop::{accuracy_floor, run, run_keeping};
 pub use config::{Config, ConfigError, LawKind, Measure, Phi1Mode, SimParams, TensorSource};
 pub use failure::RunFailure;
 pub use faults::Faults;
 pub use measure::{Eye, MeasurementModel, View};
+pub use omniservo_record::{ImageRecord, Outcome, RunResult};
 pub use record::{Phase, Sample};
 pub use recorder::Keep;
 pub use scene::{Room, Scene};

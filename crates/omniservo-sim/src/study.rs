@@ -1,19 +1,11 @@
 //! The paper's simulation study: the starts and printed final locations of its Table 1, run
 //! with both φ1 modes.
 
-use crate::closed_loop::{run, RunResult};
+use crate::closed_loop::run;
 use crate::config::{Config, Phi1Mode};
-use omniservo::Pose2;
+use omniservo_record::RunResult;
 
-/// One cell of the paper's Table 1: a start and the final location it reports, in cm, cm, °.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PaperCell {
-    /// Start (x m, y m, φ °).
-    pub start: (f64, f64, f64),
-    pub phi1: Phi1Mode,
-    /// Final (x cm, y cm, φ °) as printed in Table 1.
-    pub paper_final: (f64, f64, f64),
-}
+pub use omniservo_record::PaperCell;
 
 /// Table 1 of the paper: four starts, φ1 known (first block) and φ1 = 0 (second block).
 pub const TABLE1: [PaperCell; 8] = [
@@ -32,12 +24,6 @@ const fn cell(start: (f64, f64, f64), phi1: Phi1Mode, paper_final: (f64, f64, f6
         start,
         phi1,
         paper_final,
-    }
-}
-
-impl PaperCell {
-    pub fn start_pose(&self) -> Pose2 {
-        Pose2::from_degrees(self.start.0, self.start.1, self.start.2)
     }
 }
 

@@ -9,9 +9,18 @@ use std::path::Path;
 
 /// Writes every figure of the runs into `dir/figures/` as SVG and PNG.
 pub fn write_all(dir: &Path, runs: &[RunResult], config: &Config) -> Result<usize, CliError> {
-    let figures = build::all(runs, config);
+    let figures = build::all(runs, &context(config));
     write_figures(dir, &figures)?;
     Ok(figures.len())
+}
+
+/// What the figures read of a configuration.
+pub fn context(c: &Config) -> build::Context {
+    build::Context {
+        law: c.sim.controller,
+        tau: c.law.tau,
+        threshold: c.law.threshold,
+    }
 }
 
 /// Writes figures into `dir/figures/` as SVG and PNG, in parallel.

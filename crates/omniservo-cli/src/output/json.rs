@@ -20,7 +20,8 @@ pub fn document(config: &Config, jobs: &[Job], results: &[RunResult], csv: &[Str
         .collect();
     Summary {
         runs,
-        config: config.clone(),
+        // A configuration always encodes (serde_json writes a non-finite number as null).
+        config: serde_json::to_value(config).unwrap_or_default(),
     }
 }
 
