@@ -13,9 +13,11 @@ fn hash(a: u64, b: i64, c: i64) -> f64 {
 }
 
 /// ⌊x⌋ without a libm call (baseline x86-64 has no rounding instruction); |x| < 2⁶³.
+/// Beyond, the cast saturates and the result wraps, as the AVX2 lanes compute it (and as a
+/// release build always did: a debug build's overflow check fired on a ray at 1e-300).
 pub(crate) fn floor(x: f64) -> i64 {
     let t = x as i64;
-    t - i64::from((t as f64) > x)
+    t.wrapping_sub(i64::from((t as f64) > x))
 }
 
 /// Side of the fine texture cells, metres; the coarse cells are four of them.
