@@ -126,7 +126,7 @@ pub(super) fn with_rows<T, const N: usize, R>(
 /// Compiled for AVX2 too, chosen at run time: the pairs of a row are summed four lanes at a
 /// time, each sum in the same order, so every CPU gets the same bits.
 #[cfg_attr(
-    not(feature = "scalar"),
+    not(omniservo_scalar),
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))
 )]
 fn gram<const N: usize>(rows: &[[f64; N]]) -> Square<N> {
@@ -154,7 +154,7 @@ pub(super) fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
 /// the plain product, a row of the result at a time (four lanes under AVX2, chosen at run
 /// time; the same bits on every CPU).
 #[cfg_attr(
-    not(feature = "scalar"),
+    not(omniservo_scalar),
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))
 )]
 fn congruence<const N: usize>(m: &Square<N>, e: &Square<N>) -> Square<N> {
@@ -291,7 +291,7 @@ fn jacobi_eigen_from<const N: usize>(
 
 /// One cyclic sweep: every pair once, round by round.
 #[cfg_attr(
-    not(feature = "scalar"),
+    not(omniservo_scalar),
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))
 )]
 fn sweep<const N: usize>(a: &mut Square<N>, v: &mut Square<N>, tiny: f64) {

@@ -107,7 +107,7 @@ impl Lanes {
 /// [`Lanes::score_below`], compiled for AVX2 too and chosen at run time (the same arithmetic
 /// lane by lane, so the same bits).
 #[cfg_attr(
-    not(feature = "scalar"),
+    not(omniservo_scalar),
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))
 )]
 fn score_below(lanes: &Lanes, s: &[f64; 6], thr: f64, bound: f64) -> (f64, usize) {
