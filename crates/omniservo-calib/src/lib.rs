@@ -30,13 +30,14 @@
 //! band of elevations (none: every pixel the model maps).
 
 pub mod basalt;
+mod camera_config;
 pub mod kalibr;
 pub mod ocamcalib;
 pub mod opencv;
 
-use omniservo::camera::ImageAxes;
+pub use camera_config::CameraConfig;
 pub use omniservo::Camera;
-use omniservo::{CameraPreset, UnifiedCamera};
+use omniservo::UnifiedCamera;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -77,7 +78,7 @@ impl Format {
             Self::Kalibr => "Kalibr camchain YAML",
             Self::Basalt => "Basalt calibration JSON",
             Self::OcamCalib => "OCamCalib calib_results.txt",
-            Self::Toml => "omniservo TOML ([sim.camera_model] or [sim] camera)",
+            Self::Toml => "omniservo TOML ([robot.camera])",
         }
     }
 }
@@ -132,7 +133,7 @@ pub fn load_named(path: &Path, camera_name: Option<&str>) -> Result<Calibration,
 }
 
 /// The calibration a text holds, its format found from its content (a TOML that names
-/// another file, `[sim] calibration`, is read from the current folder: [`load_named`] reads
+/// another file, `[robot.camera] calibration`, is read from the current folder: [`load_named`] reads
 /// it from the TOML's own).
 pub fn from_str(text: &str, camera_name: Option<&str>) -> Result<Calibration, ParseError> {
     if text.trim().is_empty() {
@@ -211,26 +212,33 @@ fn has_key(text: &str, key: &str) -> bool {
     })
 }
 
-/// What omniservo's TOML says of its camera: `[sim]`'s camera keys (the rest of a
-/// configuration is the simulator's, not read here).
+/// What omniservo's TOML says of its camera: `[robot.camera]` (the rest of a configuration
+/// is the robot's law and the simulator's world, not read here).
 #[derive(Debug, Default, Deserialize)]
 #[serde(default)]
 struct CameraToml {
-    sim: SimCamera,
+    robot: RobotCamera,
+    sim: toml::Table,
 }
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(default)]
-struct SimCamera {
-    camera: Option<CameraPreset>,
-    camera_model: Option<UnifiedCamera>,
-    calibration: Option<PathBuf>,
-    mount: Option<ImageAxes>,
+struct RobotCamera {
+    camera: CameraConfig,
 }
 
-/// The camera tables of a TOML text; an error names the line it found wrong.
-fn camera_toml(text: &str) -> Result<CameraToml, ParseError> {
-    toml::from_str(text).map_err(|e| {
+/// The camera keys of `[sim]` before the `[robot]` table, and where they are now.
+const MOVED: [(&str, &str); 4] = [
+    ("camera", "robot.camera.preset"),
+    ("camera_model", "robot.camera.model"),
+    ("calibration", "robot.camera.calibration"),
+    ("mount", "robot.camera.mount"),
+];
+
+/// The camera table of a TOML text; an error names the line it found wrong, or the old key
+/// and its new place.
+fn camera_toml(text: &str) -> Result<CameraConfig, ParseError> {
+    let toml: CameraToml = toml::from_str(text).map_err(|e| {
         let place = e.span().map(|span| {
             let start = span.start.min(text.len());
             let line_no = text[..start].matches('\n').count() + 1;
@@ -239,22 +247,28 @@ fn camera_toml(text: &str) -> Result<CameraToml, ParseError> {
         });
         let what = format!("{}{}", e.message().trim(), place.unwrap_or_default());
         ParseError::new("toml", what)
-    })
+    })?;
+    if let Some((old, new)) = MOVED.iter().find(|(old, _)| toml.sim.contains_key(*old)) {
+        return Err(ParseError::new(
+            format!("sim.{old}"),
+            format!("moved to {new} (docs/configuration.md, \"Moved keys\")"),
+        ));
+    }
+    Ok(toml.robot.camera)
 }
 
-/// A configuration whose camera is another file (`[sim] calibration`, relative to the
-/// configuration's folder), read with the configuration's `[sim] mount` over it; `None` for
-/// any other text. The named file may not name a third.
+/// A configuration whose camera is another file (`[robot.camera] calibration`, relative to
+/// the configuration's folder), read with its `mount` over it; `None` for any other text.
+/// The named file may not name a third.
 #[allow(clippy::type_complexity)]
 fn named_calibration(
     text: &str,
     path: &Path,
 ) -> Result<Option<Result<Calibration, CalibrationError>>, ParseError> {
-    let Ok(config) = camera_toml(text) else {
+    let Ok(mut camera) = camera_toml(text) else {
         return Ok(None);
     };
-    let sim = config.sim;
-    let (Some(file), None) = (&sim.calibration, &sim.camera_model) else {
+    let (Some(file), None) = (&camera.calibration, &camera.model) else {
         return Ok(None);
     };
     let named = match path.parent() {
@@ -262,23 +276,23 @@ fn named_calibration(
         _ => file.clone(),
     };
     let inner = std::fs::read_to_string(&named).unwrap_or_default();
-    if camera_toml(&inner).is_ok_and(|c| c.sim.calibration.is_some()) {
+    if camera_toml(&inner).is_ok_and(|c| c.calibration.is_some()) {
         return Err(ParseError::new(
-            "sim.calibration",
+            "robot.camera.calibration",
             format!("'{}' names another calibration in turn", named.display()),
         ));
     }
-    let mut any = match load_named(&named, None) {
-        Ok(a) => a,
-        Err(e) => return Ok(Some(Err(e))),
-    };
-    if let Some(mount) = sim.mount {
-        any.camera = any.camera.with_axes(mount);
+    if let Err(e) = camera.resolve(path.parent()) {
+        return Ok(Some(Err(e)));
     }
-    Ok(Some(Ok(any)))
+    Ok(Some(Ok(Calibration {
+        format: Format::Toml,
+        camera: camera.camera(),
+        name: None,
+    })))
 }
 
-/// Our own TOML: a configuration's `[sim.camera_model]`, else its `[sim] camera` preset (the
+/// Our own TOML: a configuration's `[robot.camera]`: its `model`, else its `preset` (the
 /// default preset when it names neither: the camera that configuration runs).
 pub fn from_toml(text: &str) -> Result<Calibration, ParseError> {
     let c = unified_from_toml(text)?;
@@ -287,20 +301,17 @@ pub fn from_toml(text: &str) -> Result<Calibration, ParseError> {
 }
 
 fn unified_from_toml(text: &str) -> Result<UnifiedCalibration, ParseError> {
-    let sim = camera_toml(text)?.sim;
-    if sim.camera_model.is_some() && sim.calibration.is_some() {
+    let given = camera_toml(text)?;
+    if given.model.is_some() && given.calibration.is_some() {
         return Err(ParseError::new(
-            "sim.calibration and sim.camera_model",
+            "robot.camera.calibration and robot.camera.model",
             "name two cameras: keep one",
         ));
     }
-    let camera = match (sim.camera_model, sim.camera) {
-        (Some(model), _) => model,
-        (None, preset) => preset.unwrap_or_default().camera(),
-    };
+    let camera = given.model.unwrap_or_else(|| given.preset.camera());
     camera
         .validate()
-        .map_err(|why| ParseError::new("sim.camera_model", why))?;
+        .map_err(|why| ParseError::new("robot.camera.model", why))?;
     Ok(UnifiedCalibration {
         format: Format::Toml,
         camera,

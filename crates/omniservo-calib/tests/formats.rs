@@ -119,11 +119,14 @@ fn what_is_not_a_camera_is_refused_naming_the_key() {
         // Basalt JSON with a model outside the list.
         ("{\"value0\": {\"intrinsics\": [{\"camera_type\": \"pinhole\", \"intrinsics\": {}}], \"resolution\": [[640, 480]]}}", "pinhole"),
         // Our TOML with a camera model short of a parameter, and one that cannot be.
-        ("[sim.camera_model]\ngamma_u = 300.0\n", "missing field `xi`"),
+        ("[robot.camera.model]\ngamma_u = 300.0\n", "missing field `xi`"),
         (
-            "[sim.camera_model]\nxi = 0.9\ngamma_u = -3.0\ngamma_v = 230.0\nu0 = 512.0\nv0 = 384.0\n",
-            "sim.camera_model",
+            "[robot.camera.model]\nxi = 0.9\ngamma_u = -3.0\ngamma_v = 230.0\nu0 = 512.0\nv0 = 384.0\n",
+            "robot.camera.model",
         ),
+        // A camera table of the layout before [robot]: where it went.
+        ("[sim.camera_model]\nxi = 0.9\n", "moved to robot.camera.model"),
+        ("[sim]\ncamera = \"para\"\n", "moved to robot.camera.preset"),
     ];
     for (text, says) in cases {
         let path = tmp("bad", text);
@@ -137,14 +140,15 @@ fn what_is_not_a_camera_is_refused_naming_the_key() {
 
 #[test]
 fn our_toml_is_the_camera_a_configuration_runs() {
-    let preset = from_str("[sim]\ncamera = \"fisheye\"\n", None).unwrap();
+    let preset = from_str("[robot.camera]\npreset = \"fisheye\"\n", None).unwrap();
     assert_eq!(preset.format, Format::Toml);
     assert_eq!(
         preset.camera,
         Camera::Unified(omniservo::CameraPreset::Fisheye.camera())
     );
-    // Keys of the rest of a configuration are the simulator's: not read, not refused.
-    let config = from_str("[law]\ntau = 60.0\n\n[sim]\nnoise_px = 1.0\n", None).unwrap();
+    // Keys of the rest of a configuration are the law's and the simulator's: not read, not
+    // refused.
+    let config = from_str("[robot.paper]\ntau = 60.0\n\n[sim]\nnoise_px = 1.0\n", None).unwrap();
     assert_eq!(
         config.camera,
         Camera::Unified(omniservo::CameraPreset::Hyper.camera())

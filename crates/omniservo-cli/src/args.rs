@@ -51,7 +51,9 @@ pub struct RosNetworkArgs {
     /// Only the loopback interface (127.0.0.1): both nodes on this machine.
     #[arg(long)]
     pub localhost: bool,
-    /// TOML file setting any parameter ([law], [sim], [failsafe]); flags override it.
+    /// TOML file: its [robot] table (law, estimator, msac, limits, premotion, failsafe,
+    /// camera, frontend; docs/configuration.md) sets the servo node, the whole file (with
+    /// [sim]) the simulated robot of `ros-sim`; flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Camera preset (with --config, the file's camera unless given).
@@ -110,11 +112,12 @@ pub struct ServoArgs {
     /// Duration of step 1, seconds.
     #[arg(long, value_name = "SECONDS")]
     pub tau: Option<f64>,
-    /// Control law. On the robot it is this flag's, not the config's `sim.controller`
-    /// (the simulator's choice): the robust law unless `paper` is asked for.
+    /// Control law, over the config's `robot.law` (a robot runs the robust law unless
+    /// `paper` is asked for).
     #[arg(long, default_value = "robust")]
     pub law: LawArg,
-    /// Tensor estimator (matched images always hold some wrong matches: msac).
+    /// Tensor estimator, over the config's `robot.estimator` (matched images always hold
+    /// some wrong matches: msac).
     #[arg(long, default_value = "msac")]
     pub estimator: EstimatorArg,
     /// What the paper's law takes for the initial heading, degrees (0 works: §5.1).
@@ -131,7 +134,9 @@ pub struct ServoArgs {
 pub struct ReplayArgs {
     /// The bag: an .mcap or .db3 file, or a rosbag2 folder.
     pub bag: PathBuf,
-    /// TOML file setting any parameter ([law], [sim], [failsafe]); flags override it.
+    /// TOML file whose [robot] table (law, estimator, msac, limits, premotion, failsafe,
+    /// camera, frontend; docs/configuration.md) sets the servo node; a [sim] table beside it
+    /// is the simulator's and not read; flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Camera preset (with --config, the file's camera unless given).
@@ -204,7 +209,7 @@ pub struct TrackArgs {
     /// bearings θ = atan2(u − u0, v − v0). Needed unless --config gives a camera model.
     #[arg(long, visible_alias = "center", value_name = "U0,V0", value_parser = parse_pair)]
     pub centre: Option<[f64; 2]>,
-    /// TOML whose `[sim] camera` or `[sim.camera_model]` is the calibration: bearings through
+    /// TOML whose `[robot.camera]` is the calibration: bearings through
     /// the full model (distortion, image axes), its centre unless --centre is given.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
@@ -621,7 +626,7 @@ pub struct SimulateArgs {
     /// |dω/dt| limit, rad/s².
     #[arg(long, value_name = "RAD_S2")]
     pub alpha_max: Option<f64>,
-    /// TOML file setting any parameter ([law], [robust], [failsafe], [sim]; docs/configuration.md);
+    /// TOML file setting any parameter ([robot], [sim]; docs/configuration.md);
     /// flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,

@@ -3,6 +3,7 @@
 mod args;
 mod camera;
 mod centre;
+mod config;
 mod error;
 mod estimate;
 mod output;

@@ -4,15 +4,17 @@
 //! summary and report of `simulate --out` (the belief against the bag's odometry).
 
 use crate::args::ReplayArgs;
+use crate::config::robot_config;
 use crate::error::CliError;
 use crate::output::{figures, json};
-use crate::ros::{config, print_json, servo_params, target_image};
+use crate::ros::{print_json, servo_params, target_image};
 use crate::simulate::Job;
 use omniservo::run::Phase as RunPhase;
 use omniservo::{Mode, Pose2, Tensor1D, Velocity};
+use omniservo_config::RobotConfig;
+use omniservo_record::{ImageRecord, Outcome, Phase, Phi1Mode, RunFailure, RunResult, Sample};
 use omniservo_ros::replay::{replay, Replay, ReplayOptions, ReplayRow, TargetSource};
 use omniservo_ros::{Phase as NodePhase, ServoNode};
-use omniservo_sim::{Config, ImageRecord, Outcome, Phase, Phi1Mode, RunResult, Sample};
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
@@ -34,8 +36,8 @@ struct ReplayReport {
 
 /// `omniservo replay`.
 pub fn run(a: &ReplayArgs) -> Result<(), CliError> {
-    let mut c = config(a.config.as_deref(), a.camera, a.calibration.as_deref())?;
-    let params = servo_params(&mut c, &a.servo)?;
+    let mut robot = robot_config(a.config.as_deref(), a.camera, a.calibration.as_deref())?;
+    let params = servo_params(&mut robot, &a.servo)?;
     let size = params.camera.size();
     let target = match (&a.target, a.target_stamp) {
         (Some(path), _) => TargetSource::Image(target_image(path, size)?),
@@ -59,7 +61,7 @@ pub fn run(a: &ReplayArgs) -> Result<(), CliError> {
     let result = replay(&a.bag, ServoNode::new(params), &opt);
     let elapsed = clock.elapsed().as_secs_f64();
     if let Some(dir) = &a.out {
-        write_out(dir, &result, &c)?;
+        write_out(dir, &result, &robot)?;
     }
     let last = result.rows.last().map(|r| &r.status);
     let report = ReplayReport {
@@ -78,7 +80,7 @@ pub fn run(a: &ReplayArgs) -> Result<(), CliError> {
     }
 }
 
-fn write_out(dir: &Path, r: &Replay, config: &Config) -> Result<(), CliError> {
+fn write_out(dir: &Path, r: &Replay, robot: &RobotConfig) -> Result<(), CliError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::io(&format!("cannot create '{}'", dir.display()), e))?;
     write_commands(&dir.join("commands.csv"), &r.rows)?;
@@ -88,7 +90,7 @@ fn write_out(dir: &Path, r: &Replay, config: &Config) -> Result<(), CliError> {
         return Ok(());
     }
     let runs = [run];
-    figures::write_all(dir, &runs, config)?;
+    figures::write_all(dir, &runs, robot)?;
     let job = Job {
         start: runs[0].start,
         phi1: runs[0].phi1,
@@ -96,10 +98,16 @@ fn write_out(dir: &Path, r: &Replay, config: &Config) -> Result<(), CliError> {
     };
     json::write(
         &dir.join("summary.json"),
-        &json::document(config, &[job], &runs, &[]),
+        &json::document(&Replayed { robot }, &[job], &runs, &[]),
     )?;
     omniservo_report::html::write_report(dir).map_err(|e| CliError::Failed(e.to_string()))?;
     Ok(())
+}
+
+/// The configuration a replay ran, as its summary writes it: the robot's table alone.
+#[derive(Serialize)]
+struct Replayed<'a> {
+    robot: &'a RobotConfig,
 }
 
 fn write_commands(path: &Path, rows: &[ReplayRow]) -> Result<(), CliError> {
@@ -177,7 +185,7 @@ fn run_result(r: &Replay) -> RunResult {
         phi1: Phi1Mode::Zero,
         final_pose: samples.last().map_or(nan, |s| s.pose),
         switch_time: None,
-        tracking_mse: f64::NAN,
+        tracking_mse: None,
         outcome: if done {
             Outcome::Reached
         } else {
@@ -187,7 +195,7 @@ fn run_result(r: &Replay) -> RunResult {
             .and_then(|s| {
                 let kind = s.reason_kind.unwrap_or("node");
                 let reason = s.reason.clone()?;
-                Some(omniservo_sim::RunFailure::Node { kind, reason })
+                Some(RunFailure::Node { kind, reason })
             })
             .filter(|_| !done),
         phi1_estimated: None,
@@ -199,7 +207,6 @@ fn run_result(r: &Replay) -> RunResult {
 
 fn sample(row: &ReplayRow, t: f64, pose: Pose2) -> Sample {
     let s = &row.status;
-    let nan2 = [f64::NAN; 2];
     let mode = s.mode.and_then(Mode::from_name);
     let phase = match (s.phase, mode) {
         (NodePhase::Run(RunPhase::Premotion), _) => Phase::Premotion,
@@ -211,11 +218,11 @@ fn sample(row: &ReplayRow, t: f64, pose: Pose2) -> Sample {
         t,
         pose,
         command: row.command.unwrap_or(Velocity::ZERO),
-        outputs: s.outputs.unwrap_or(nan2),
-        references: s.references.unwrap_or(nan2),
-        det: f64::NAN,
+        outputs: s.outputs,
+        references: s.references,
+        det: None,
         phase,
-        tensor: Tensor1D(s.tensor.unwrap_or([f64::NAN; 8])),
+        tensor: s.tensor.map(Tensor1D),
         triplets: s.triplets,
         safety: match phase {
             Phase::Hold => "hold",

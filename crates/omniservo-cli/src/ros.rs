@@ -1,58 +1,22 @@
 //! `omniservo ros` and `omniservo ros-sim` (feature `ros2`): the configuration of the two
-//! ROS 2 nodes from the same TOML and flags as `simulate`, and their reports as JSON.
+//! ROS 2 nodes from the same TOML and flags as `simulate`, and their reports as JSON. The
+//! servo node (and `replay`) reads the file's `[robot]` table alone, as a [`RobotConfig`];
+//! `ros-sim`, the simulated robot, reads the whole simulator configuration.
 
-use crate::args::{CameraArg, RosArgs, RosNetworkArgs, RosSimArgs, ServoArgs};
+use crate::args::{RosArgs, RosNetworkArgs, RosSimArgs, ServoArgs};
 use crate::error::CliError;
 use image::GrayImage;
-use omniservo::control::Saturation;
-use omniservo::run::RunConfig;
+use omniservo_config::RobotConfig;
 use omniservo_ros::{
     Network, RecordOptions, RosError, ServoNode, ServoOptions, ServoParams, SimOptions,
 };
-use omniservo_sim::Config;
-use omniservo_vision::frontend::FrontendParams;
 use omniservo_vision::{RenderedScene, Renderer};
 use std::path::Path;
 use std::time::Duration;
 
-/// Velocity and acceleration limits are always on: a configured limit, else these.
-const DEFAULT_LIMITS: Saturation = Saturation {
-    v_max: Some(0.5),
-    omega_max: Some(1.0),
-    accel_max: Some(0.5),
-    alpha_max: Some(1.0),
-};
-
 /// A robot camera's nominal frame period (10 Hz), seconds: the first command's period, and
 /// that of an image whose stamp repeats.
 const CAMERA_PERIOD_S: f64 = 0.1;
-
-/// The configuration file (or the defaults) with the camera preset or calibration file over
-/// it, and limits on.
-pub fn config(
-    file: Option<&Path>,
-    camera: Option<CameraArg>,
-    calibration: Option<&Path>,
-) -> Result<Config, CliError> {
-    let mut c = match file {
-        Some(path) => crate::simulate::load_config(path)?,
-        None => Config::default(),
-    };
-    if let Some(cam) = camera {
-        c.sim.camera = cam.preset();
-        c.sim.camera_model = None;
-        c.sim.calibration = None;
-        c.sim.calibrated = None;
-    }
-    crate::simulate::apply_calibration(&mut c, calibration)?;
-    let s = &mut c.law.saturation;
-    s.v_max = s.v_max.or(DEFAULT_LIMITS.v_max);
-    s.omega_max = s.omega_max.or(DEFAULT_LIMITS.omega_max);
-    s.accel_max = s.accel_max.or(DEFAULT_LIMITS.accel_max);
-    s.alpha_max = s.alpha_max.or(DEFAULT_LIMITS.alpha_max);
-    c.validate()?;
-    Ok(c)
-}
 
 fn network(net: &RosNetworkArgs) -> Network {
     let env = std::env::var("ROS_DOMAIN_ID")
@@ -89,12 +53,11 @@ pub fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
     crate::output::print_document(&text)
 }
 
-/// The servo node's setup from the configuration and the law's flags (`ros` and `replay`);
-/// the flags are written into `c`, which then describes what the node runs.
-pub fn servo_params(c: &mut Config, a: &ServoArgs) -> Result<ServoParams, CliError> {
+/// The servo node's setup from the robot's configuration and the law's flags (`ros` and
+/// `replay`); the flags are written into `robot`, which then describes what the node runs.
+pub fn servo_params(robot: &mut RobotConfig, a: &ServoArgs) -> Result<ServoParams, CliError> {
     if let Some(t) = a.tau {
-        c.law.tau = t;
-        c.validate()?;
+        robot.paper.tau = t;
     }
     if !a.phi1_deg.is_finite() {
         return Err(CliError::bad(format!(
@@ -103,22 +66,22 @@ pub fn servo_params(c: &mut Config, a: &ServoArgs) -> Result<ServoParams, CliErr
         )));
     }
     seconds("image-timeout", a.image_timeout)?;
-    c.sim.controller = a.law.kind();
-    c.sim.estimator = a.estimator.estimator();
+    robot.law = a.law.kind();
+    robot.estimator = a.estimator.estimator();
+    robot.validate().map_err(|e| CliError::bad(e.to_string()))?;
     // The robot's frames are images: their pre-motion (1 m unless set).
-    c.sim.measure = omniservo_sim::Measure::Images;
-    let run = RunConfig {
-        servo: c.servo(a.phi1_deg.to_radians()),
-        period_s: CAMERA_PERIOD_S,
-        frame_timeout_s: a.image_timeout,
-    };
+    let run = robot.run(
+        a.phi1_deg.to_radians(),
+        true,
+        CAMERA_PERIOD_S,
+        a.image_timeout,
+    );
     run.validate()
         .map_err(|e| CliError::bad(format!("robot: {e}")))?;
     Ok(ServoParams {
-        // The robot's own camera: the simulator's faults (`[sim.faults]`) are no part of it.
-        camera: c.sim.camera(),
+        camera: robot.camera(),
         run,
-        frontend: FrontendParams::default(),
+        frontend: robot.frontend.clone(),
     })
 }
 
@@ -145,12 +108,12 @@ pub fn target_image(path: &Path, (width, height): (u32, u32)) -> Result<GrayImag
 
 /// `omniservo ros`.
 pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
-    let mut c = config(
+    let mut robot = crate::config::robot_config(
         a.net.config.as_deref(),
         a.net.camera,
         a.net.calibration.as_deref(),
     )?;
-    let params = servo_params(&mut c, &a.servo)?;
+    let params = servo_params(&mut robot, &a.servo)?;
     let size = params.camera.size();
     let target = match &a.target {
         Some(path) => Some(target_image(path, size)?),
@@ -179,14 +142,19 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
 
 /// `omniservo ros-sim`.
 pub fn run_sim(a: &RosSimArgs) -> Result<(), CliError> {
-    let c = config(
-        a.net.config.as_deref(),
+    let mut c = match a.net.config.as_deref() {
+        Some(path) => crate::config::load_config(path)?,
+        None => omniservo_sim::Config::default(),
+    };
+    crate::config::apply_camera(
+        &mut c.robot.camera,
         a.net.camera,
         a.net.calibration.as_deref(),
     )?;
+    c.validate()?;
     let mut renderer = Renderer::new(RenderedScene {
         room: omniservo_sim::images::room3(&c),
-        camera: c.sim.camera(),
+        camera: c.camera(),
         camera_height: c.sim.camera_height,
     });
     renderer.samples = c.sim.render_samples;

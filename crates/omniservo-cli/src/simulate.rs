@@ -28,14 +28,14 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         .par_iter()
         .map(|job| {
             let mut c = config.clone();
-            c.sim.phi1 = job.phi1;
+            c.set_phi1_mode(job.phi1);
             omniservo_sim::run_keeping(&c, job.start, keep)
         })
         .collect();
     let mut csv_names = Vec::new();
     if let Some(dir) = &args.out {
         csv_names = csv::write_runs(dir, &results)?;
-        figures::write_all(dir, &results, &config)?;
+        figures::write_all(dir, &results, &config.robot)?;
         json::write(
             &dir.join("summary.json"),
             &json::document(&config, &jobs, &results, &csv_names),
@@ -50,82 +50,23 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// A TOML configuration file, validated; errors name the file.
-pub fn load_config(path: &std::path::Path) -> Result<Config, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::bad(format!("cannot read config file '{}': {e}", path.display())))?;
-    let mut config = Config::from_toml(&text)
-        .map_err(|e| CliError::bad(format!("config file '{}': {e}", path.display())))?;
-    if config.sim.calibration.is_some() && config.sim.camera_model.is_some() {
-        return Err(CliError::bad(format!(
-            "config file '{}': sim.calibration and sim.camera_model both give the camera",
-            path.display()
-        )));
-    }
-    resolve_calibration(&mut config, path.parent())?;
-    Ok(config)
-}
-
-/// Reads `sim.calibration` (relative to `base`, the TOML file's folder) into
-/// `sim.calibrated`, of any model, unless a camera is already there.
-pub fn resolve_calibration(
-    config: &mut Config,
-    base: Option<&std::path::Path>,
-) -> Result<(), CliError> {
-    let (Some(file), None, None) = (
-        &config.sim.calibration,
-        &config.sim.camera_model,
-        &config.sim.calibrated,
-    ) else {
-        return Ok(());
-    };
-    let path = match base {
-        Some(base) if file.is_relative() => base.join(file),
-        _ => file.clone(),
-    };
-    let cal = omniservo_calib::load_named(&path, None).map_err(|e| CliError::bad(e.to_string()))?;
-    let camera = match config.sim.mount {
-        Some(mount) => cal.camera.with_axes(mount),
-        None => cal.camera,
-    };
-    config.sim.calibrated = Some(camera);
-    config.sim.calibration = Some(path);
-    Ok(())
-}
-
-/// `--calibration FILE` over a configuration: its camera replaces the configuration's.
-pub fn apply_calibration(
-    config: &mut Config,
-    file: Option<&std::path::Path>,
-) -> Result<(), CliError> {
-    if let Some(file) = file {
-        config.sim.calibration = Some(file.to_path_buf());
-        config.sim.camera_model = None;
-        config.sim.calibrated = None;
-        resolve_calibration(config, None)?;
-    }
-    Ok(())
-}
-
 /// The config file (if any), then the flags over it, validated.
 pub fn build_config(args: &SimulateArgs) -> Result<Config, CliError> {
     let mut config = match &args.config {
-        Some(path) => load_config(path)?,
+        Some(path) => crate::config::load_config(path)?,
         None => Config::default(),
     };
     apply_flags(args, &mut config);
-    apply_calibration(&mut config, args.calibration.as_deref())?;
+    crate::config::apply_camera(
+        &mut config.robot.camera,
+        args.camera,
+        args.calibration.as_deref(),
+    )?;
     config.validate()?;
     Ok(config)
 }
 
 fn apply_flags(args: &SimulateArgs, c: &mut Config) {
-    if let Some(cam) = args.camera {
-        c.sim.camera = cam.preset();
-        c.sim.camera_model = None;
-        c.sim.calibration = None;
-        c.sim.calibrated = None;
-    }
     if let Some(n) = args.noise_px {
         c.sim.noise_px = n;
     }
@@ -136,10 +77,10 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
         c.sim.seed = s;
     }
     if let Some(t) = args.tau {
-        c.law.tau = t;
+        c.robot.paper.tau = t;
     }
     if let Some(e) = args.boundary_layer {
-        c.law.boundary_layer = Some(e);
+        c.robot.paper.boundary_layer = Some(e);
     }
     if let Some(n) = args.image_noise {
         c.sim.image_noise = n;
@@ -151,12 +92,12 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
         c.sim.dt = dt;
     }
     if let Some(&p) = args.phi1.first() {
-        c.sim.phi1 = phi1_mode(p);
+        c.set_phi1_mode(phi1_mode(p));
     }
     if let Some(law) = args.law {
-        c.sim.controller = law.kind();
+        c.robot.law = law.kind();
         if law == LawArg::Robust && args.estimator.is_none() {
-            c.sim.estimator = Estimator::Msac;
+            c.robot.estimator = Estimator::Msac;
         }
     }
     if let Some(m) = args.measure {
@@ -167,11 +108,11 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
         // Wide-baseline matches always hold some wrong ones: MSAC. (And, unless set, the
         // 1 m pre-motion of images: `PremotionConfig::resolve`.)
         if m == MeasureArg::Images && args.estimator.is_none() {
-            c.sim.estimator = Estimator::Msac;
+            c.robot.estimator = Estimator::Msac;
         }
     }
     if let Some(e) = args.estimator {
-        c.sim.estimator = e.estimator();
+        c.robot.estimator = e.estimator();
     }
     apply_faults(args, c);
     if let Some(t) = args.tensor {
@@ -199,7 +140,7 @@ fn apply_faults(args: &SimulateArgs, c: &mut Config) {
     if let Some(e) = args.centre_error {
         f.centre_error_px = e;
     }
-    let sat = &mut c.law.saturation;
+    let sat = &mut c.robot.limits;
     for (slot, v) in [
         (&mut sat.v_max, args.v_max),
         (&mut sat.omega_max, args.omega_max),
@@ -253,7 +194,7 @@ fn jobs(args: &SimulateArgs, config: &Config) -> Result<Vec<Job>, CliError> {
         Some(s) => {
             let start = start_pose("--start", s, config)?;
             if blocks.is_empty() {
-                blocks.push(config.sim.phi1);
+                blocks.push(config.phi1_mode());
             }
             blocks
                 .into_iter()
@@ -277,7 +218,7 @@ fn jobs(args: &SimulateArgs, config: &Config) -> Result<Vec<Job>, CliError> {
                 .collect();
             // The paper has no such block: no values to set beside ours. The robust law needs
             // no φ1, so its table has the paper's two blocks only.
-            let paper_law = config.sim.controller == omniservo_sim::LawKind::Paper;
+            let paper_law = config.robot.law == omniservo_sim::LawKind::Paper;
             if blocks.contains(&Phi1Mode::Estimated) || (blocks.is_empty() && paper_law) {
                 jobs.extend(omniservo_sim::TABLE1[..4].iter().map(|cell| Job {
                     start: cell.start_pose(),

@@ -182,7 +182,7 @@ impl Bearings {
 /// The bearing model and the projection centre from --centre, --config and --calibration.
 fn bearings(args: &TrackArgs, size: (u32, u32)) -> Result<(Bearings, [f64; 2]), CliError> {
     let (path, cam) = match (&args.config, &args.calibration) {
-        (Some(path), _) => (path, crate::simulate::load_config(path)?.sim.camera()),
+        (Some(path), _) => (path, crate::config::load_config(path)?.camera()),
         (None, Some(path)) => (
             path,
             omniservo_calib::load_named(path, None)

@@ -184,7 +184,7 @@ fn the_loop_runs_through_every_model_the_tools_write() {
         assert!(r["position_error_m"].as_f64().unwrap() < 0.01, "{r}");
     }
     assert_eq!(
-        table1["config"]["sim"]["calibrated"]["kannala_brandt"]["camera"]["width"],
+        table1["config"]["robot"]["camera"]["calibrated"]["kannala_brandt"]["camera"]["width"],
         848
     );
     for (file, law) in [(&t265, "robust"), (&ocam, "robust"), (&ocam, "paper")] {
@@ -639,7 +639,7 @@ fn malformed_calibrations_are_refused_naming_the_key() {
     );
 }
 
-/// `--calibration FILE` and `[sim] calibration = "FILE"` (relative to the TOML's folder) give
+/// `--calibration FILE` and `[robot.camera] calibration = "FILE"` (relative to the TOML's folder) give
 /// the simulator the file's camera: the same run either way; a bad file is refused by the
 /// commands as by `omniservo camera`.
 #[test]
@@ -659,22 +659,26 @@ fn the_commands_take_a_calibration_file() {
     let dir = tmp("cfg");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::copy(&yml, dir.join("cam.yml")).unwrap();
-    std::fs::write(dir.join("robot.toml"), "[sim]\ncalibration = \"cam.yml\"\n").unwrap();
+    std::fs::write(
+        dir.join("robot.toml"),
+        "[robot.camera]\ncalibration = \"cam.yml\"\n",
+    )
+    .unwrap();
     let toml = sim(&["--config".as_ref(), dir.join("robot.toml").as_os_str()]);
     assert_eq!(flag["runs"], toml["runs"]);
     assert_eq!(flag["runs"][0]["outcome"], "reached", "{flag}");
     let preset = sim(&[]);
     assert_ne!(flag["runs"][0]["final"], preset["runs"][0]["final"]);
     assert!(
-        flag["config"]["sim"]["calibrated"]["unified"]["xi"] == 1.1626668803623734,
+        flag["config"]["robot"]["camera"]["calibrated"]["unified"]["xi"] == 1.1626668803623734,
         "{flag}"
     );
     // Both a calibration and a full model in one TOML: refused.
     let both = std::fs::read_to_string(repo().join("configs/vmr-camera.toml"))
         .unwrap()
         .replace(
-            "[sim.camera_model]",
-            "[sim]\ncalibration = \"cam.yml\"\n\n[sim.camera_model]",
+            "[robot.camera.model]",
+            "[robot.camera]\ncalibration = \"cam.yml\"\n\n[robot.camera.model]",
         );
     std::fs::write(dir.join("both.toml"), both).unwrap();
     refused(
@@ -683,7 +687,11 @@ fn the_commands_take_a_calibration_file() {
             .arg(dir.join("both.toml"))
             .output()
             .unwrap(),
-        &["both.toml", "sim.calibration and sim.camera_model"],
+        &[
+            "both.toml",
+            "robot.camera.calibration",
+            "robot.camera.model",
+        ],
     );
     // render with the calibration: its image size; two frames for track.
     let frames = dir.join("frames");
@@ -902,15 +910,18 @@ fn real_corners_reproject_with_opencvs_rms_through_the_imported_files() {
     }
 }
 
-/// A configuration whose camera is another tool's file (`[sim] calibration`) is that file's
-/// camera, with the configuration's `[sim] mount` over it: the optical rays unchanged, the
+/// A configuration whose camera is another tool's file (`[robot.camera] calibration`) is that
+/// file's camera, with the configuration's `mount` over it: the optical rays unchanged, the
 /// bearings turned by the mount. A mount without such a file is refused.
 #[test]
 fn a_configuration_names_its_calibration_and_mounts_it() {
     let vmr = calibrations().join("opencv-omnidir/vmr_omnidir.yml");
     let write = |name: &str, extra: &str| {
         let path = tmp(name);
-        let text = format!("[sim]\ncalibration = {:?}\n{extra}", vmr.to_str().unwrap());
+        let text = format!(
+            "[robot.camera]\ncalibration = {:?}\n{extra}",
+            vmr.to_str().unwrap()
+        );
         std::fs::write(&path, text).unwrap();
         path
     };
@@ -947,13 +958,13 @@ fn a_configuration_names_its_calibration_and_mounts_it() {
     }
     assert!(ok(&camera(&[turned.as_os_str()])).contains("mount: the image turned by 90°"));
     let lone = tmp("lone-mount.toml");
-    std::fs::write(&lone, "[sim]\nmount = { rotation = 1.0 }\n").unwrap();
+    std::fs::write(&lone, "[robot.camera]\nmount = { rotation = 1.0 }\n").unwrap();
     let o = bin()
         .args(["simulate", "--start", "1,-6,20", "--config"])
         .arg(&lone)
         .output()
         .unwrap();
-    refused(&o, &["sim.mount", "sim.calibration"]);
+    refused(&o, &["robot.camera.mount", "robot.camera.calibration"]);
 }
 
 /// An empty file is not a camera (it read as a TOML naming none, the default camera, and

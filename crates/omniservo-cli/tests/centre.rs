@@ -97,7 +97,7 @@ fn the_centre_of_rendered_images_is_the_cameras() {
     let toml = dir.join("moved.toml");
     std::fs::write(
         &toml,
-        "[sim.camera_model]\nxi = 0.9\ngamma_u = 230.0\n\
+        "[robot.camera.model]\nxi = 0.9\ngamma_u = 230.0\n\
          gamma_v = 230.0\nu0 = 519.5\nv0 = 377.25\nwidth = 1024\nheight = 768\n\
          min_elevation = -0.4363\nmax_elevation = 1.0472\n",
     )

@@ -109,8 +109,8 @@ fn one_start_with_flags() {
     assert_eq!(doc["runs"].as_array().unwrap().len(), 1);
     assert_eq!(r["start"]["x"], -5.0);
     assert_eq!(r["phi1"], "zero");
-    assert_eq!(doc["config"]["sim"]["camera"], "para");
-    assert_eq!(doc["config"]["law"]["tau"], 80.0);
+    assert_eq!(doc["config"]["robot"]["camera"]["preset"], "para");
+    assert_eq!(doc["config"]["robot"]["paper"]["tau"], 80.0);
     assert_eq!(r["outcome"], "reached", "{r}");
 }
 
@@ -154,7 +154,7 @@ fn out_writes_a_csv_per_run_and_a_summary() {
 #[test]
 fn config_file_sets_parameters_and_flags_override_it() {
     let path = std::env::temp_dir().join(format!("omniservo-cli-cfg-{}.toml", std::process::id()));
-    std::fs::write(&path, "[law]\ntau = 50\n[sim]\npoints = 25\n").unwrap();
+    std::fs::write(&path, "[robot.paper]\ntau = 50\n[sim]\npoints = 25\n").unwrap();
     let o = omniservo(&[
         "simulate",
         "--start",
@@ -167,7 +167,7 @@ fn config_file_sets_parameters_and_flags_override_it() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(doc["config"]["law"]["tau"], 50.0);
+    assert_eq!(doc["config"]["robot"]["paper"]["tau"], 50.0);
     assert_eq!(doc["config"]["sim"]["points"], 40);
     let _ = std::fs::remove_file(&path);
 }

@@ -106,7 +106,7 @@ fn servo_case(domain: &str, encoding: &str, reliability: &str, scale: u32) {
         std::fs::write(
             &config,
             format!(
-                "[sim.camera_model]\nxi = 0.9\ngamma_u = {g}\ngamma_v = {g}\nu0 = {u}\nv0 = {v}\n\
+                "[robot.camera.model]\nxi = 0.9\ngamma_u = {g}\ngamma_v = {g}\nu0 = {u}\nv0 = {v}\n\
                  width = {w}\nheight = {h}\nmin_elevation = {lo}\nmax_elevation = {hi}\n",
                 g = 230.0 * s,
                 u = 512.0 * s + (s - 1.0) / 2.0,

@@ -17,14 +17,14 @@ use std::time::Duration;
 
 /// The robot's limits (the node always runs with some) and estimator, for both shells.
 const CONFIG: &str = r#"
-[law.saturation]
+[robot]
+estimator = "msac"
+
+[robot.limits]
 v_max = 0.5
 omega_max = 1.0
 accel_max = 0.5
 alpha_max = 1.0
-
-[sim]
-estimator = "msac"
 "#;
 
 fn dir(tag: &str) -> PathBuf {

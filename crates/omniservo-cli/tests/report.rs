@@ -118,7 +118,7 @@ fn report_is_self_contained_with_table_parameters_and_figures() {
         "<table",
         "-0.28",
         "0.98",
-        "[law]",
+        "[robot.paper]",
         "tau = 100.0",
         "id=\"paths\"",
         "id=\"velocities_1\"",

@@ -229,7 +229,11 @@ fn without_the_fit_a_centre_ten_pixels_off_is_not_absorbed() {
     let dir = std::env::temp_dir().join(format!("omniservo-nofit-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let config = dir.join("nofit.toml");
-    std::fs::write(&config, "[robust.localizer]\nestimate_centre = false\n").unwrap();
+    std::fs::write(
+        &config,
+        "[robot.robust.localizer]\nestimate_centre = false\n",
+    )
+    .unwrap();
     let doc = sweep(&["--config", config.to_str().unwrap(), "--centre-error=0,-10"]);
     let worst = doc["runs"]
         .as_array()

@@ -170,7 +170,7 @@ fn real_images_through_their_calibration() {
     let f = |k: &str| cal[k].as_f64().unwrap();
     let d = |i: usize| cal["k1k2p1p2"][i].as_f64().unwrap();
     let toml = format!(
-        "[sim.camera_model]\nxi = {}\ngamma_u = {}\ngamma_v = {}\nu0 = {}\nv0 = {}\nwidth = 1024\nheight = 768\nmin_elevation = -1.55\nmax_elevation = 1.56\ndistortion = {{ k1 = {}, k2 = {}, p1 = {}, p2 = {} }}\n",
+        "[robot.camera.model]\nxi = {}\ngamma_u = {}\ngamma_v = {}\nu0 = {}\nv0 = {}\nwidth = 1024\nheight = 768\nmin_elevation = -1.55\nmax_elevation = 1.56\ndistortion = {{ k1 = {}, k2 = {}, p1 = {}, p2 = {} }}\n",
         f("xi"), f("gamma1"), f("gamma2"), f("u0"), f("v0"), d(0), d(1), d(2), d(3)
     );
     let cfg = tmp("vmr").with_extension("toml");

@@ -79,13 +79,14 @@ pub struct RunResult {
     pub final_pose: Pose2,
     /// Control time of the switch to the bounded law (20), if it happened.
     pub switch_time: Option<f64>,
-    /// Mean over step 1 of (e1² + e2²)/2, the outputs' squared tracking error.
-    pub tracking_mse: f64,
+    /// Mean over step 1 of (e1² + e2²)/2, the outputs' squared tracking error (the paper's
+    /// law's; `None` for a law without outputs or a run that never controlled).
+    pub tracking_mse: Option<f64>,
     pub outcome: Outcome,
     /// Why the run did not reach: it stopped early, or the law finished outside the success
     /// tolerances ([`RunFailure::OutsideTolerance`]). `None` exactly when it reached.
     pub failure: Option<RunFailure>,
-    /// φ1 as the robot estimated it from its first tensor (`sim.phi1 = "estimated"`), radians.
+    /// φ1 as the robot estimated it from its first tensor (`robot.phi1 = "estimated"`), radians.
     pub phi1_estimated: Option<f64>,
     /// The projection centre's offset (u, v, pixels) the robust law had fitted at the end.
     pub centre_offset_px: Option<[f64; 2]>,

@@ -26,8 +26,9 @@ impl Phase {
     }
 }
 
-/// One control period of a run. Control quantities are NaN during the pre-motion and when
-/// the fail-safe held or stopped (no law output that period).
+/// One control period of a run. The law's quantities are `None` where the law gave none:
+/// in the pre-motion, when the fail-safe held or stopped, and for a law without them (the
+/// robust law has no outputs ξ nor det M).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     /// Seconds since the start of control (negative during the pre-motion).
@@ -35,12 +36,14 @@ pub struct Sample {
     /// True pose at the sample (the simulator's knowledge, never the controller's).
     pub pose: Pose2,
     pub command: Velocity,
-    pub outputs: [f64; 2],
-    pub references: [f64; 2],
-    pub det: f64,
+    /// ξ1, ξ2 of (10), and their references of (17).
+    pub outputs: Option<[f64; 2]>,
+    pub references: Option<[f64; 2]>,
+    /// det M of (12), scale-free.
+    pub det: Option<f64>,
     pub phase: Phase,
-    /// Normalized tensor the controller used.
-    pub tensor: Tensor1D,
+    /// Normalized tensor the controller used, if it used one.
+    pub tensor: Option<Tensor1D>,
     /// Triplets the estimate used.
     pub triplets: usize,
     /// The fail-safe's state: "ok", "hold" or "stopped".

@@ -146,8 +146,12 @@ pub fn outputs(runs: &[RunResult], config: &Context) -> Figure {
     for (i, r) in runs.iter().enumerate() {
         let c = control(&r.samples);
         for (k, p) in panels.iter_mut().enumerate() {
-            let out = thin(&c).map(|s| (s.t, s.outputs[k])).collect();
-            let refs = thin(&c).map(|s| (s.t, s.references[k])).collect();
+            let out = thin(&c)
+                .filter_map(|s| Some((s.t, s.outputs?[k])))
+                .collect();
+            let refs = thin(&c)
+                .filter_map(|s| Some((s.t, s.references?[k])))
+                .collect();
             p.series
                 .push(series(run_label(r, config), i, Style::Line, out));
             let name = if i == 0 {
@@ -225,7 +229,9 @@ pub fn tensor(r: &RunResult, config: &Context, index: usize) -> Figure {
     let mut t1 = panel("T1 elements", "t (s)", "normalized value");
     let mut t2 = panel("T2 elements", "t (s)", "normalized value");
     for (k, name) in Tensor1D::NAMES.iter().enumerate() {
-        let pts = thin(&c).map(|s| (s.t, s.tensor.0[k])).collect();
+        let pts = thin(&c)
+            .filter_map(|s| Some((s.t, s.tensor?.0[k])))
+            .collect();
         let target = if k < 4 { &mut t1 } else { &mut t2 };
         target
             .series
@@ -252,7 +258,7 @@ pub fn determinant(r: &RunResult, config: &Context, index: usize) -> Figure {
         "|det M|".into(),
         0,
         Style::Line,
-        thin(&c).map(|s| (s.t, s.det.abs())).collect(),
+        thin(&c).filter_map(|s| Some((s.t, s.det?.abs()))).collect(),
     ));
     p.horizontal.push(Rule {
         at: config.threshold,

@@ -69,7 +69,7 @@ impl RunSummary {
             start: r.start.into(),
             final_pose: r.final_pose.into(),
             switch_time_s: r.switch_time,
-            tracking_mse: r.tracking_mse.is_finite().then_some(r.tracking_mse),
+            tracking_mse: r.tracking_mse.filter(|m| m.is_finite()),
             outcome: r.outcome.name().into(),
             phi1: r.phi1.name().into(),
             phi1_estimated_deg: r.phi1_estimated.map(f64::to_degrees),

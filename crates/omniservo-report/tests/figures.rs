@@ -8,15 +8,15 @@ use omniservo_sim::{run, Config, LawKind, RunResult};
 /// What the figures read of a configuration.
 fn ctx(c: &Config) -> Context {
     Context {
-        law: c.sim.controller,
-        tau: c.law.tau,
-        threshold: c.law.threshold,
+        law: c.robot.law,
+        tau: c.robot.paper.tau,
+        threshold: c.robot.paper.threshold,
     }
 }
 
 fn short_run() -> (RunResult, Config) {
     let mut c = Config::default();
-    c.law.tau = 30.0;
+    c.robot.paper.tau = 30.0;
     c.sim.dt = 0.05;
     (run(&c, Pose2::from_degrees(5.0, -5.0, 45.0)), c)
 }
@@ -149,7 +149,7 @@ fn the_paper_law_figures_cite_the_paper_and_the_robust_law_figures_do_not() {
     );
 
     let mut robust = c.clone();
-    robust.sim.controller = LawKind::Robust;
+    robust.robot.law = LawKind::Robust;
     let r = run(&robust, Pose2::from_degrees(5.0, -5.0, 45.0));
     for fig in build::all(std::slice::from_ref(&r), &ctx(&robust)) {
         assert!(!fig.title.contains("cf. Fig."), "{}", fig.title);

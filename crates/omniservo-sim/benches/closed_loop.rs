@@ -29,8 +29,8 @@ fn closed_loop_run_10hz() -> f64 {
 fn robust_law_run_20hz() -> f64 {
     let mut c = Config::default();
     c.sim.dt = 0.05;
-    c.sim.controller = omniservo_sim::LawKind::Robust;
-    c.sim.estimator = omniservo::Estimator::Msac;
+    c.robot.law = omniservo_sim::LawKind::Robust;
+    c.robot.estimator = omniservo::Estimator::Msac;
     run(black_box(&c), Pose2::from_degrees(-5.0, -12.0, -30.0)).position_error()
 }
 
@@ -44,8 +44,8 @@ fn measure_30_points(bencher: divan::Bencher, noise_px: f64) {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let scene = omniservo_sim::Scene::on_walls(&c.sim.room, 30, &mut rng);
     let model = omniservo_sim::MeasurementModel {
-        camera: c.sim.camera(),
-        extraction: c.sim.camera(),
+        camera: c.camera(),
+        extraction: c.camera(),
         dropout: 0.0,
         camera_height: c.sim.camera_height,
         noise_px,

@@ -9,8 +9,8 @@ use omniservo_sim::{accuracy_floor, run, Config, LawKind};
 
 fn main() {
     let mut config = Config::default(); // the reference room, the `hyper` camera, 30 points
-    config.sim.controller = LawKind::Robust;
-    config.sim.estimator = omniservo::Estimator::Msac;
+    config.robot.law = LawKind::Robust;
+    config.robot.estimator = omniservo::Estimator::Msac;
     config.sim.noise_px = 1.0;
     config.sim.dt = 0.05;
     config.validate().expect("a valid configuration");

@@ -59,7 +59,7 @@ impl World {
         let sim = &config.sim;
         let mut rng = ChaCha8Rng::seed_from_u64(sim.seed);
         let scene = Scene::on_walls(&sim.room, sim.points, &mut rng);
-        let camera = sim.camera();
+        let camera = config.camera();
         let mut model = MeasurementModel {
             extraction: sim.faults.believed_camera(&camera),
             camera,
@@ -196,8 +196,8 @@ impl World {
 /// Whether the robot of `config` fits the projection centre, so the camera gives it each
 /// bearing's sensitivity to it.
 pub(crate) fn centre_sensitive(config: &Config) -> bool {
-    config.sim.controller == crate::config::LawKind::Robust
-        && config.robust.localizer.estimate_centre
+    config.robot.law == crate::config::LawKind::Robust
+        && config.robot.robust.localizer.estimate_centre
 }
 
 /// What one frame measured; the triplets stay in the world's buffer.
@@ -257,7 +257,7 @@ pub fn run(config: &Config, start: Pose2) -> RunResult {
 /// [`run`] keeping only what `keep` says: with [`Keep::Scores`], `samples` holds the last
 /// sample alone and `image` nothing (a sweep's rows need no more).
 pub fn run_keeping(config: &Config, start: Pose2, keep: Keep) -> RunResult {
-    let mut samples = Recorder::new(keep, config.law.tau);
+    let mut samples = Recorder::new(keep, config.robot.paper.tau);
     let mut world = World::new(config, start);
     if config.sim.measure == Measure::Images {
         match ImageSource::new(config, start) {
@@ -362,7 +362,6 @@ fn failure(stop: Option<&RunStop>) -> RunFailure {
 /// The record of one period: what the run commanded, from which tensor, in which state,
 /// with the pose only the simulator knows.
 fn sample(period: &Period, pose: Pose2) -> Sample {
-    let nan2 = [f64::NAN; 2];
     let step = period.step.as_ref();
     let out = step.and_then(|s| s.output);
     let state = step.map(|s| &s.state);
@@ -381,13 +380,11 @@ fn sample(period: &Period, pose: Pose2) -> Sample {
         t: period.stamp,
         pose,
         command: period.command.unwrap_or(Velocity::ZERO),
-        outputs: out.and_then(|o| o.outputs()).unwrap_or(nan2),
-        references: out.and_then(|o| o.references()).unwrap_or(nan2),
-        det: out.and_then(|o| o.det()).unwrap_or(f64::NAN),
+        outputs: out.and_then(|o| o.outputs()),
+        references: out.and_then(|o| o.references()),
+        det: out.and_then(|o| o.det()),
         phase,
-        tensor: step
-            .and_then(|s| s.tensor)
-            .unwrap_or(Tensor1D([f64::NAN; 8])),
+        tensor: step.and_then(|s| s.tensor),
         triplets: step.map_or(0, |s| s.triplets),
         safety: period.safety(),
         miss,
@@ -405,7 +402,7 @@ fn score(
     let record = samples.finish();
     let mut result = RunResult {
         start,
-        phi1: config.sim.phi1,
+        phi1: config.phi1_mode(),
         final_pose,
         switch_time: record.switch_time,
         tracking_mse: record.tracking_mse,

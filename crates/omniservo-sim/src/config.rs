@@ -1,13 +1,14 @@
-//! The whole configuration of a run, as a TOML file sets it: the paper's law, the robust
-//! law, the fail-safe, and the simulated world (`[sim]`); every value validated before a run.
-//! The defaults in full are in docs/configuration.md, tested against `Config::default()`.
+//! The whole configuration of a simulated run, as a TOML file sets it: what the robot runs
+//! (`[robot]`, the same [`RobotConfig`] a robot's node reads) and the simulated world, its
+//! faults and its seed (`[sim]`); every value validated before a run. The defaults in full
+//! are in docs/configuration.md, tested against `Config::default()`.
 
 use crate::faults::Faults;
 use crate::scene::Room;
-use omniservo::control::{compact, ParamError};
-use omniservo::control::{FailSafeParams, LawConfig, RobustLawParams, ServoConfig};
+use omniservo::control::{compact, ServoConfig};
 use omniservo::run::RunConfig;
-use omniservo::{Camera, CameraPreset, Estimator, LawParams, Pose2, RobustParams, UnifiedCamera};
+use omniservo::{Camera, Pose2};
+use omniservo_config::{check_moved, Phi1Source, RobotConfig, RobotConfigError};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -44,54 +45,8 @@ impl Measure {
 
 pub use omniservo_record::{LawKind, Phi1Mode};
 
-/// The forward drive before control: the robot's own (`omniservo::control::Premotion`).
-pub use omniservo::control::Premotion;
-
-/// `[sim.premotion]`: the drive before control as configured. An unset distance is the one
-/// the measurement needs (docs/method.md, "Pre-motion"): 0.1 m with exact points, 1 m with
-/// images or noise that is not exact — unset, not "whatever equals the default", so that an
-/// explicit 0.1 m stays 0.1 m.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PremotionConfig {
-    /// Metres straight ahead; `None`: the measurement's default.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub distance: Option<f64>,
-    /// m/s.
-    pub speed: f64,
-    /// Whether the front end follows the drive's frames (rendered images are rendered for
-    /// it); the law reads none of them.
-    pub track: bool,
-}
-
-impl Default for PremotionConfig {
-    fn default() -> Self {
-        Self {
-            distance: None,
-            speed: Premotion::default().speed,
-            track: Premotion::default().track,
-        }
-    }
-}
-
-impl PremotionConfig {
-    /// The distance with images when none is set, metres.
-    pub const IMAGES_M: f64 = 1.0;
-
-    /// The drive for frames that are rendered images (`images`) or projected points.
-    pub fn resolve(&self, images: bool) -> Premotion {
-        let unset = if images {
-            Self::IMAGES_M
-        } else {
-            Premotion::default().distance
-        };
-        Premotion {
-            distance: self.distance.unwrap_or(unset),
-            speed: self.speed,
-            track: self.track,
-        }
-    }
-}
+/// The drive before control as configured (`[robot.premotion]`).
+pub use omniservo_config::PremotionConfig;
 
 /// When a run counts as having reached the target.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -116,24 +71,6 @@ impl Default for Success {
 pub struct SimParams {
     /// Control period, seconds (the paper: 0.01 s in simulation, 0.1 s on the robot).
     pub dt: f64,
-    pub camera: CameraPreset,
-    /// A full camera model, overriding the preset.
-    pub camera_model: Option<UnifiedCamera>,
-    /// A calibration file in another tool's format (OpenCV cv::omnidir YAML or XML, Kalibr,
-    /// Basalt, OCamCalib), relative to the TOML file's folder. The command line reads it into
-    /// `calibrated`; a library caller must do so itself (a configuration with only this is
-    /// refused).
-    pub calibration: Option<std::path::PathBuf>,
-    /// The camera read from `calibration`, of any model, mounted: written out (a run's JSON
-    /// says what camera it ran) but never read from a TOML (the file is), set by whoever
-    /// reads the file.
-    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none")]
-    pub calibrated: Option<Camera>,
-    /// How the camera read from `calibration` sits on the robot, which no calibration file
-    /// says: the image's rotation and mirroring (`ImageAxes`); absent, the identity (image u
-    /// along the robot's right, v along its forward axis, optical axis up). Only with
-    /// `calibration`: a `[sim.camera_model]` has its own `axes`.
-    pub mount: Option<omniservo::camera::ImageAxes>,
     /// Camera centre above the floor, metres.
     pub camera_height: f64,
     /// Pixel noise σ per coordinate.
@@ -141,9 +78,6 @@ pub struct SimParams {
     /// Number of scene points.
     pub points: usize,
     pub seed: u64,
-    pub estimator: Estimator,
-    /// The control law; its parameters are `[law]` (paper) or `[robust]` (robust).
-    pub controller: LawKind,
     pub tensor: TensorSource,
     /// Projected points or rendered images.
     pub measure: Measure,
@@ -155,89 +89,54 @@ pub struct SimParams {
     /// Brightness of the initial and current views relative to the target image's (a global
     /// illumination change, e.g. 0.8; `measure = "images"`).
     pub illumination: f64,
+    /// What the simulator tells the paper's law of φ1 (known or zero; `robot.phi1 =
+    /// "estimated"` has it estimate it instead).
     pub phi1: Phi1Mode,
-    pub premotion: PremotionConfig,
     pub room: Room,
     pub success: Success,
     /// Measurement faults (all off by default).
     pub faults: Faults,
-    /// Parameters of the robust estimator (`estimator = "msac"`).
-    pub msac: RobustParams,
 }
 
 impl Default for SimParams {
     fn default() -> Self {
         Self {
             dt: 0.01,
-            camera: CameraPreset::Hyper,
-            camera_model: None,
-            calibration: None,
-            calibrated: None,
-            mount: None,
             camera_height: 1.0,
             noise_px: 0.0,
             points: 30,
             seed: 1,
-            estimator: Estimator::Calibrated,
-            controller: LawKind::Paper,
             tensor: TensorSource::Images,
             measure: Measure::Points,
             render_samples: 2,
             image_noise: 0.0,
             illumination: 1.0,
             phi1: Phi1Mode::Known,
-            premotion: PremotionConfig::default(),
             room: Room::default(),
             success: Success::default(),
             faults: Faults::default(),
-            msac: RobustParams::default(),
         }
     }
 }
 
-impl SimParams {
-    /// The camera: the one read from `calibration`, else `camera_model`, else the preset.
-    pub fn camera(&self) -> Camera {
-        match (&self.calibrated, self.camera_model) {
-            (Some(c), _) => c.clone(),
-            (None, Some(m)) => m.into(),
-            (None, None) => self.camera.camera().into(),
-        }
-    }
-}
-
-/// A whole configuration: the law's parameters and the simulator's. Every field may be set
-/// from TOML (`[law]`, `[sim]` tables); missing fields keep their defaults.
+/// A whole configuration: what the robot runs and the simulated world. Every field may be
+/// set from TOML (`[robot]`, `[sim]` tables); missing fields keep their defaults.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
-    pub law: LawParams,
-    /// Parameters of the robust law (`sim.controller = "robust"`).
-    pub robust: RobustLawParams,
-    /// How long the robot bridges missing estimates before it stops.
-    pub failsafe: FailSafeParams,
+    pub robot: RobotConfig,
     pub sim: SimParams,
 }
 
 /// A configuration that cannot be used.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ConfigError {
-    #[error("{0}")]
-    Toml(String),
-    #[error("law.{0}")]
-    Law(#[from] ParamError),
-    #[error("robust.{0}")]
-    Robust(ParamError),
+    #[error(transparent)]
+    Robot(#[from] RobotConfigError),
     #[error("sim.{name} = {value}: {reason}")]
     Sim {
         name: &'static str,
         value: String,
-        reason: &'static str,
-    },
-    #[error("failsafe.{name} = {value}: {reason}")]
-    FailSafe {
-        name: &'static str,
-        value: f64,
         reason: &'static str,
     },
 }
@@ -254,59 +153,50 @@ fn sim_err(name: &'static str, value: impl ToString, reason: &'static str) -> Co
     }
 }
 
-/// A TOML error as one line: the message, the line number and the offending line.
-fn toml_error(text: &str, e: &toml::de::Error) -> ConfigError {
-    let place = e.span().map(|span| {
-        let start = span.start.min(text.len());
-        let line_no = text[..start].matches('\n').count() + 1;
-        let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
-        format!(" (line {line_no}: `{line}`)")
-    });
-    ConfigError::Toml(format!(
-        "{}{}",
-        e.message().trim(),
-        place.unwrap_or_default()
-    ))
-}
-
 impl Config {
-    /// What the robot side of the loop is set up with: the law (the paper's told `phi1`,
-    /// radians), estimator, fail-safe, limits and pre-motion.
+    /// Whether the loop's frames are rendered images (a robot's always are).
+    pub fn images(&self) -> bool {
+        self.sim.measure == Measure::Images
+    }
+
+    /// What the robot side of the loop is set up with, the paper's law told `phi1`
+    /// (radians).
     pub fn servo(&self, phi1: f64) -> ServoConfig {
-        let law = match self.sim.controller {
-            LawKind::Paper if self.sim.phi1 == Phi1Mode::Estimated => {
-                LawConfig::PaperEstimatedPhi1(self.law)
-            }
-            LawKind::Paper => LawConfig::Paper(LawParams { phi1, ..self.law }),
-            LawKind::Robust => LawConfig::Robust(self.robust),
-        };
-        ServoConfig {
-            law,
-            estimator: self.sim.estimator,
-            msac: self.sim.msac,
-            failsafe: self.failsafe,
-            limits: self.law.saturation,
-            premotion: self
-                .sim
-                .premotion
-                .resolve(self.sim.measure == Measure::Images),
-        }
+        self.robot.servo(phi1, self.images())
     }
 
     /// The robot's run: [`Config::servo`] with the simulated camera's period `sim.dt` (frames
     /// come in lockstep: the simulator counts a lost one itself, never by the watchdog).
     pub fn run(&self, phi1: f64) -> RunConfig {
-        RunConfig {
-            servo: self.servo(phi1),
-            period_s: self.sim.dt,
-            frame_timeout_s: RunConfig::FRAME_TIMEOUT_S,
+        self.robot
+            .run(phi1, self.images(), self.sim.dt, RunConfig::FRAME_TIMEOUT_S)
+    }
+
+    /// The camera the robot sees with.
+    pub fn camera(&self) -> Camera {
+        self.robot.camera()
+    }
+
+    /// What the paper's law knows of φ1 in this run: `sim.phi1`, or estimated.
+    pub fn phi1_mode(&self) -> Phi1Mode {
+        match self.robot.phi1 {
+            Phi1Source::Estimated => Phi1Mode::Estimated,
+            Phi1Source::Given => self.sim.phi1,
         }
+    }
+
+    /// This configuration with the paper's law told or estimating φ1 as `mode` says.
+    pub fn set_phi1_mode(&mut self, mode: Phi1Mode) {
+        (self.robot.phi1, self.sim.phi1) = match mode {
+            Phi1Mode::Estimated => (Phi1Source::Estimated, Phi1Mode::Known),
+            told => (Phi1Source::Given, told),
+        };
     }
 
     /// The φ1 the simulated robot's paper law is told for a run from `start` (`sim.phi1`,
     /// with the `phi1_error_deg` fault).
     pub fn phi1(&self, start: Pose2) -> f64 {
-        let told = match self.sim.phi1 {
+        let told = match self.phi1_mode() {
             // Estimated: the servo replaces it with its estimate (and the fault does not apply).
             Phi1Mode::Known | Phi1Mode::Estimated => start.phi,
             Phi1Mode::Zero => 0.0,
@@ -347,58 +237,39 @@ impl Config {
         Ok(())
     }
 
-    /// Parses TOML text, then validates it.
+    /// Parses TOML text, then validates it; a key of an older layout fails naming its new
+    /// place.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let config: Config = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
+        let parse = |e: &toml::de::Error| RobotConfigError::toml(text, e);
+        let table: toml::Table = toml::from_str(text).map_err(|e| parse(&e))?;
+        check_moved(&table)?;
+        let config: Config = toml::from_str(text).map_err(|e| parse(&e))?;
         config.validate_values()?;
         Ok(config)
     }
 
     /// Checks every value a user may set; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let s = &self.sim;
-        if let (Some(file), None, None) = (&s.calibration, &s.camera_model, &s.calibrated) {
-            return Err(sim_err(
-                "calibration",
-                file.display(),
-                "is read by the command line into sim.calibrated; load it before running",
-            ));
-        }
+        self.robot.validate()?;
         self.validate_values()
     }
 
-    /// [`Config::validate`] but for an unread `sim.calibration`: what a file may say before
-    /// the calibration it names is loaded.
+    /// [`Config::validate`] but for an unread `robot.camera.calibration`: what a file may say
+    /// before the calibration it names is loaded.
     fn validate_values(&self) -> Result<(), ConfigError> {
-        self.law.validate()?;
-        self.robust.validate().map_err(ConfigError::Robust)?;
+        self.robot.validate_values()?;
         let s = &self.sim;
-        if let Some(m) = &s.mount {
-            if s.calibration.is_none() {
-                return Err(sim_err(
-                    "mount",
-                    format!("{m:?}"),
-                    "sets the mount of a camera read from sim.calibration; a [sim.camera_model] has its own axes",
-                ));
-            }
-            if !m.rotation.is_finite() {
-                return Err(sim_err(
-                    "mount.rotation",
-                    m.rotation,
-                    "must be finite (radians)",
-                ));
-            }
-        }
+        let law = &self.robot.paper;
         let pos = |x: f64| x.is_finite() && x > 0.0;
         if !pos(s.dt) {
             return Err(sim_err("dt", s.dt, "must be > 0 s"));
         }
-        if s.dt > self.law.tau {
-            return Err(sim_err("dt", s.dt, "must not exceed law.tau"));
+        if s.dt > law.tau {
+            return Err(sim_err("dt", s.dt, "must not exceed robot.paper.tau"));
         }
-        let horizon = match s.controller {
-            LawKind::Paper => self.law.tau + self.law.stop.max_seconds(),
-            LawKind::Robust => self.robust.max_seconds,
+        let horizon = match self.robot.law {
+            LawKind::Paper => law.tau + law.stop.max_seconds(),
+            LawKind::Robust => self.robot.robust.max_seconds,
         };
         if horizon / s.dt > MAX_PERIODS {
             return Err(ConfigError::Sim {
@@ -413,7 +284,14 @@ impl Config {
         if !s.camera_height.is_finite() {
             return Err(sim_err("camera_height", s.camera_height, "must be finite"));
         }
-        let min = s.estimator.min_triplets();
+        if s.phi1 == Phi1Mode::Estimated {
+            return Err(sim_err(
+                "phi1",
+                "estimated",
+                "is the robot's: set robot.phi1 = \"estimated\"",
+            ));
+        }
+        let min = self.robot.estimator.min_triplets();
         if s.points < min || s.points > 100_000 {
             return Err(sim_err(
                 "points",
@@ -421,25 +299,13 @@ impl Config {
                 "must be at least the estimator's minimum (5 calibrated, 7 linear) and at most 100000",
             ));
         }
-        if let Some(d) = s.premotion.distance {
-            if !(d.is_finite() && d >= 0.0) {
-                return Err(sim_err("premotion.distance", d, "must be >= 0 m"));
-            }
-        }
-        if !pos(s.premotion.speed) {
-            let v = s.premotion.speed;
-            return Err(sim_err("premotion.speed", v, "must be > 0 m/s"));
-        }
         if !(pos(s.success.position_m) && pos(s.success.heading_deg)) {
             return Err(sim_err("success", "", "tolerances must be > 0"));
         }
         if let Err(reason) = s.room.validate() {
             return Err(sim_err("room", "", reason));
         }
-        let camera = s.camera();
-        if let Err(reason) = camera.validate() {
-            return Err(sim_err("camera_model", "", reason));
-        }
+        let camera = self.camera();
         if s.faults.xi_error != 0.0 && camera.xi().is_none() {
             return Err(sim_err(
                 "faults.xi_error",
@@ -453,9 +319,6 @@ impl Config {
                 value: value.to_string(),
                 reason: "is out of range (probabilities in [0, 1), latency 0..10 s, finite errors)",
             });
-        }
-        if let Err(reason) = s.msac.validate() {
-            return Err(sim_err("msac", "", reason));
         }
         if !(s.image_noise.is_finite() && (0.0..=64.0).contains(&s.image_noise)) {
             return Err(sim_err(
@@ -477,32 +340,6 @@ impl Config {
                 ("illumination", s.illumination)
             };
             return Err(sim_err(name, value, rule));
-        }
-        let failsafe = |name, value, reason| ConfigError::FailSafe {
-            name,
-            value,
-            reason,
-        };
-        let hold = self.failsafe.hold_s;
-        if !(hold.is_finite() && hold >= 0.0) {
-            return Err(failsafe("hold_s", hold, "must be >= 0 s"));
-        }
-        // The arrival checks: positive, or inf to believe every arrival.
-        for (name, value, reason) in [
-            (
-                "arrival_view_deg",
-                self.failsafe.arrival_view_deg,
-                "must be > 0 degrees (inf: believe every arrival)",
-            ),
-            (
-                "arrival_belief_m",
-                self.failsafe.arrival_belief_m,
-                "must be > 0 m (inf: believe every arrival)",
-            ),
-        ] {
-            if value.is_nan() || value <= 0.0 {
-                return Err(failsafe(name, value, reason));
-            }
         }
         Ok(())
     }

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// Measurement faults of the simulated robot (each off by default). Pixel noise, control
 /// period and command limits live with the other parameters (`sim.noise_px`, `sim.dt`,
-/// `law.saturation`).
+/// `robot.limits`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Faults {

@@ -7,7 +7,7 @@ use image::GrayImage;
 use nalgebra::Point2;
 use omniservo::bearing::TripletSensitivity;
 use omniservo::{BearingTriplet, Camera, Pose2};
-use omniservo_vision::frontend::{Correspondence, Correspondences, Frontend, FrontendParams};
+use omniservo_vision::frontend::{Correspondence, Correspondences, Frontend};
 use omniservo_vision::render::Slab;
 use omniservo_vision::{RenderedScene, Renderer, Room3};
 use rand::SeedableRng;
@@ -94,19 +94,24 @@ impl ImageSource {
         let sim = &config.sim;
         let mut renderer = Renderer::new(RenderedScene {
             room: room3(config),
-            camera: sim.camera(),
+            camera: config.camera(),
             camera_height: sim.camera_height,
         });
         renderer.samples = sim.render_samples;
-        let extraction = sim.faults.believed_camera(&sim.camera());
+        let extraction = sim.faults.believed_camera(&config.camera());
         // The target image under the reference illumination, the views of this run under
         // `illumination`; the sensor's noise in every one.
         let mut appearance = Appearance::new(config, 1.0);
         let target = appearance.apply(renderer.render(&Pose2::ORIGIN));
         appearance.gain = sim.illumination;
         let initial = appearance.apply(renderer.render(&start));
-        let frontend = Frontend::new(&target, &initial, &extraction, FrontendParams::default())
-            .map_err(|e| format!("images: {e}"))?;
+        let frontend = Frontend::new(
+            &target,
+            &initial,
+            &extraction,
+            config.robot.frontend.clone(),
+        )
+        .map_err(|e| format!("images: {e}"))?;
         let (initial, target) = frontend.matched_pixels();
         Ok(Self {
             renderer,

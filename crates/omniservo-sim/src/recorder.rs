@@ -34,7 +34,7 @@ pub(crate) struct Record {
     /// The true pose where step 2 began, if it did.
     pub step2: Option<Pose2>,
     /// Mean over step 1 of (e1² + e2²)/2; NaN with no step-1 output.
-    pub tracking_mse: f64,
+    pub tracking_mse: Option<f64>,
 }
 
 impl Recorder {
@@ -57,13 +57,12 @@ impl Recorder {
         if self.step2.is_none() && s.phase == Phase::Control(Mode::Orientation) {
             self.step2 = Some(s.pose);
         }
-        if matches!(s.phase, Phase::Control(_)) && s.t <= self.tau && s.outputs[0].is_finite() {
-            let e = [
-                s.outputs[0] - s.references[0],
-                s.outputs[1] - s.references[1],
-            ];
-            self.tracking.0 += 0.5 * (e[0] * e[0] + e[1] * e[1]);
-            self.tracking.1 += 1;
+        if let (Phase::Control(_), Some(y), Some(r)) = (s.phase, s.outputs, s.references) {
+            if s.t <= self.tau && y[0].is_finite() {
+                let e = [y[0] - r[0], y[1] - r[1]];
+                self.tracking.0 += 0.5 * (e[0] * e[0] + e[1] * e[1]);
+                self.tracking.1 += 1;
+            }
         }
         if self.keep == Keep::Scores {
             self.samples.clear();
@@ -82,7 +81,7 @@ impl Recorder {
             samples: self.samples,
             switch_time: self.switch_time,
             step2: self.step2,
-            tracking_mse: if n == 0 { f64::NAN } else { sum / n as f64 },
+            tracking_mse: (n > 0).then(|| sum / n as f64),
         }
     }
 }
@@ -90,18 +89,18 @@ impl Recorder {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use omniservo::{Pose2, Tensor1D, Velocity};
+    use omniservo::{Pose2, Velocity};
 
     fn sample(t: f64, phase: Phase, e: f64) -> Sample {
         Sample {
             t,
             pose: Pose2::ORIGIN,
             command: Velocity::ZERO,
-            outputs: [e, 0.0],
-            references: [0.0, -e],
-            det: f64::NAN,
+            outputs: Some([e, 0.0]),
+            references: Some([0.0, -e]),
+            det: None,
             phase,
-            tensor: Tensor1D([f64::NAN; 8]),
+            tensor: None,
             triplets: 0,
             safety: "ok",
             miss: None,
@@ -130,7 +129,7 @@ mod tests {
             r.finish()
         };
         let (all, scores) = (record(Keep::Everything), record(Keep::Scores));
-        // (Samples hold NaNs, so they are compared by time.)
+        // (Samples are compared by time.)
         let times = |s: &[Sample]| s.iter().map(|s| s.t).collect::<Vec<_>>();
         assert_eq!(times(&all.samples), times(&run));
         assert_eq!(times(&scores.samples), [run[run.len() - 1].t]);
@@ -140,14 +139,14 @@ mod tests {
         let step1 = &run[4..=124];
         let mse = step1
             .iter()
-            .map(|s| 0.5 * (s.outputs[0].powi(2) + s.outputs[0].powi(2)))
+            .map(|s| s.outputs.unwrap()[0].powi(2))
             .sum::<f64>()
             / step1.len() as f64;
-        assert!(
-            (all.tracking_mse - mse).abs() <= 1e-15 * mse,
-            "{}",
-            all.tracking_mse
+        let all_mse = all.tracking_mse.unwrap();
+        assert!((all_mse - mse).abs() <= 1e-15 * mse, "{all_mse}");
+        assert_eq!(
+            scores.tracking_mse.map(f64::to_bits),
+            Some(all_mse.to_bits())
         );
-        assert_eq!(scores.tracking_mse.to_bits(), all.tracking_mse.to_bits());
     }
 }

@@ -27,13 +27,13 @@ const fn cell(start: (f64, f64, f64), phi1: Phi1Mode, paper_final: (f64, f64, f6
     }
 }
 
-/// Runs every cell of Table 1 under `config` (its `sim.phi1` is set per cell).
+/// Runs every cell of Table 1 under `config` (its φ1 mode set per cell).
 pub fn paper_study(config: &Config) -> Vec<(PaperCell, RunResult)> {
     TABLE1
         .iter()
         .map(|cell| {
             let mut c = config.clone();
-            c.sim.phi1 = cell.phi1;
+            c.set_phi1_mode(cell.phi1);
             (*cell, run(&c, cell.start_pose()))
         })
         .collect()

@@ -13,16 +13,98 @@ fn defaults_round_trip_through_toml() {
 #[test]
 fn a_partial_file_sets_only_its_fields() {
     let c = Config::from_toml(
-        "[law]\ntau = 60\nstop = { rule = \"t122_below\", threshold = 0.001, seconds = 30 }\n\
-         [law.saturation]\nv_max = 0.3\n[sim]\nnoise_px = 1.0\ncamera = \"para\"\n[sim.premotion]\ndistance = 1.0\n",
+        "[robot.paper]\ntau = 60\nstop = { rule = \"t122_below\", threshold = 0.001, seconds = 30 }\n\
+         [robot.limits]\nv_max = 0.3\n[robot.camera]\npreset = \"para\"\n[robot.premotion]\ndistance = 1.0\n\
+         [robot.frontend.lk]\nlevels = 4\n[sim]\nnoise_px = 1.0\n",
     )
     .unwrap();
-    assert_eq!(c.law.tau, 60.0);
-    assert_eq!(c.law.saturation.v_max, Some(0.3));
+    assert_eq!(c.robot.paper.tau, 60.0);
+    assert_eq!(c.robot.limits.v_max, Some(0.3));
     assert_eq!(c.sim.noise_px, 1.0);
-    assert_eq!(c.sim.camera, omniservo::CameraPreset::Para);
-    assert_eq!(c.sim.premotion.distance, Some(1.0));
-    assert_eq!(c.law.k1, Config::default().law.k1);
+    assert_eq!(c.robot.camera.preset, omniservo::CameraPreset::Para);
+    assert_eq!(c.robot.premotion.distance, Some(1.0));
+    assert_eq!(c.robot.frontend.lk.levels, 4);
+    assert_eq!(c.robot.paper.k1, Config::default().robot.paper.k1);
+}
+
+/// The robot's node reads the same file as the simulator: its `[robot]` table is the one the
+/// simulator runs, and the `[sim]` beside it is not the robot's business.
+#[test]
+fn the_robot_reads_the_robot_table_of_a_simulator_file() {
+    let text = "[robot]\nlaw = \"robust\"\nestimator = \"msac\"\n[robot.limits]\nv_max = 0.3\n\
+                [sim]\nnoise_px = 1.0\npoints = 40\n";
+    let robot = omniservo_config::RobotConfig::from_toml(text).unwrap();
+    assert_eq!(robot, Config::from_toml(text).unwrap().robot);
+    let e = omniservo_config::RobotConfig::from_toml("[world]\nx = 1\n").unwrap_err();
+    assert!(e.to_string().contains("world"), "{e}");
+}
+
+/// A file written before the `[robot]` table fails in one line naming where its key went.
+#[test]
+fn old_keys_name_their_new_place() {
+    let cases = [
+        ("[law]\ntau = 60\n", "law: moved to robot.paper"),
+        (
+            "[law.saturation]\nv_max = 0.3\n",
+            "law.saturation: moved to robot.limits",
+        ),
+        ("[robust]\nv_max = 0.3\n", "robust: moved to robot.robust"),
+        (
+            "[failsafe]\nhold_s = 1\n",
+            "failsafe: moved to robot.failsafe",
+        ),
+        (
+            "[sim]\ncontroller = \"robust\"\n",
+            "sim.controller: moved to robot.law",
+        ),
+        (
+            "[sim]\nestimator = \"msac\"\n",
+            "sim.estimator: moved to robot.estimator",
+        ),
+        ("[sim.msac]\nseed = 1\n", "sim.msac: moved to robot.msac"),
+        (
+            "[sim.premotion]\ndistance = 1\n",
+            "sim.premotion: moved to robot.premotion",
+        ),
+        (
+            "[sim]\ncamera = \"para\"\n",
+            "sim.camera: moved to robot.camera.preset",
+        ),
+        (
+            "[sim.camera_model]\nxi = 1\n",
+            "sim.camera_model: moved to robot.camera.model",
+        ),
+        (
+            "[sim]\ncalibration = \"c.yml\"\n",
+            "sim.calibration: moved to robot.camera.calibration",
+        ),
+        (
+            "[sim]\nphi1 = \"estimated\"\n",
+            "robot.phi1 = \"estimated\"",
+        ),
+        (
+            "[robot.paper.saturation]\nv_max = 0.3\n",
+            "robot.paper.saturation: moved to robot.limits",
+        ),
+    ];
+    for (text, want) in cases {
+        for e in [
+            Config::from_toml(text).unwrap_err().to_string(),
+            omniservo_config::RobotConfig::from_toml(text)
+                .unwrap_err()
+                .to_string(),
+        ] {
+            assert!(e.contains(want), "{text:?} -> {e}");
+            assert!(e.contains("docs/configuration.md"), "{e}");
+            assert!(!e.contains('\n'), "{e}");
+        }
+    }
+    // Configurations shipped with the repository are of the new layout.
+    for file in ["robot.toml", "noise-1px.toml", "vmr-camera.toml"] {
+        let path = format!("{}/../../configs/{file}", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        Config::from_toml(&text).unwrap_or_else(|e| panic!("{file}: {e}"));
+    }
 }
 
 /// An unset pre-motion is the measurement's (0.1 m with points, 1 m with images); a set one
@@ -36,58 +118,103 @@ fn the_premotion_distance_is_unset_or_what_was_written() {
         (points, c.servo(0.0).premotion.distance)
     };
     assert_eq!(images(""), (0.1, 1.0));
-    assert_eq!(images("[sim.premotion]\ndistance = 0.1\n"), (0.1, 0.1));
-    assert_eq!(images("[sim.premotion]\ndistance = 2.5\n"), (2.5, 2.5));
-    assert_eq!(images("[sim.premotion]\nspeed = 0.2\n"), (0.1, 1.0));
+    assert_eq!(images("[robot.premotion]\ndistance = 0.1\n"), (0.1, 0.1));
+    assert_eq!(images("[robot.premotion]\ndistance = 2.5\n"), (2.5, 2.5));
+    assert_eq!(images("[robot.premotion]\nspeed = 0.2\n"), (0.1, 1.0));
 }
 
 #[test]
 fn bad_values_are_named() {
     let cases = [
-        ("[law]\ntau = -5\n", "tau"),
+        ("[robot.paper]\ntau = -5\n", "robot.paper.tau"),
         ("[sim]\ndt = 0\n", "dt"),
         ("[sim]\npoints = 3\n", "points"),
         ("[sim]\nnoise_px = nan\n", "noise_px"),
-        ("[sim]\ncamera = \"foo\"\n", "foo"),
+        ("[robot.camera]\npreset = \"foo\"\n", "foo"),
         ("[sim]\nbogus = 1\n", "bogus"),
-        ("[law\n", "line 1"),
-        ("[law]\ntau = 1e300\n", "law.tau = 1e300"),
+        ("[robot]\nbogus = 1\n", "bogus"),
+        ("[robot.paper\n", "line 1"),
+        ("[robot.paper]\ntau = 1e300\n", "robot.paper.tau = 1e300"),
         ("[sim]\ndt = 1e-9\n", "sim.dt = 1e-9"),
-        ("[robust]\nv_max = -0.3\n", "robust.v_max = -0.3"),
-        ("[robust]\nk_phi = nan\n", "robust.k_phi = NaN"),
-        ("[robust]\ndrive_deg = 50.0\n", "robust.drive_deg = 50"),
         (
-            "[robust]\nmax_seconds = 1e300\n",
-            "robust.max_seconds = 1e300",
+            "[robot.robust]\nv_max = -0.3\n",
+            "robot.robust.v_max = -0.3",
+        ),
+        ("[robot.robust]\nk_phi = nan\n", "robot.robust.k_phi = NaN"),
+        (
+            "[robot.robust]\ndrive_deg = 50.0\n",
+            "robot.robust.drive_deg = 50",
         ),
         (
-            "[robust.localizer]\ngain = 0\n",
-            "robust.localizer.gain = 0",
+            "[robot.robust]\nmax_seconds = 1e300\n",
+            "robot.robust.max_seconds = 1e300",
         ),
         (
-            "[robust.localizer]\ncauchy_rad = 0\n",
-            "robust.localizer.cauchy_rad = 0",
+            "[robot.robust.localizer]\ngain = 0\n",
+            "robot.robust.localizer.gain = 0",
         ),
         (
-            "[robust.localizer]\nresect_period_s = -0.1\n",
-            "robust.localizer.resect_period_s = -0.1",
+            "[robot.robust.localizer]\ncauchy_rad = 0\n",
+            "robot.robust.localizer.cauchy_rad = 0",
         ),
         (
-            "[failsafe]\narrival_view_deg = 0\n",
-            "failsafe.arrival_view_deg = 0",
+            "[robot.robust.localizer]\nresect_period_s = -0.1\n",
+            "robot.robust.localizer.resect_period_s = -0.1",
         ),
         (
-            "[failsafe]\narrival_belief_m = nan\n",
-            "failsafe.arrival_belief_m = NaN",
+            "[robot.failsafe]\narrival_view_deg = 0\n",
+            "robot.failsafe.arrival_view_deg = 0",
+        ),
+        (
+            "[robot.failsafe]\narrival_belief_m = nan\n",
+            "robot.failsafe.arrival_belief_m = NaN",
+        ),
+        (
+            "[robot.failsafe]\nhold_s = -1\n",
+            "robot.failsafe.hold_s = -1",
+        ),
+        ("[robot.limits]\nv_max = 0\n", "robot.limits.v_max = 0"),
+        (
+            "[robot.premotion]\nspeed = 0\n",
+            "robot.premotion.speed = 0",
+        ),
+        (
+            "[robot.premotion]\ndistance = -1\n",
+            "robot.premotion.distance = -1",
+        ),
+        ("[robot.msac]\nconfidence = 2\n", "robot.msac"),
+        (
+            "[robot.frontend.lk]\nlevels = 0\n",
+            "robot.frontend.lk.levels = 0",
+        ),
+        (
+            "[robot.frontend.lk]\naffine_levels = 5\n",
+            "robot.frontend.lk.affine_levels = 5",
+        ),
+        (
+            "[robot.frontend.corners]\nquality = 0\n",
+            "robot.frontend.corners.quality = 0",
+        ),
+        (
+            "[robot.frontend.descriptor]\nscales = []\n",
+            "robot.frontend.descriptor.scales = 0",
+        ),
+        (
+            "[robot.frontend]\nrefine_every = 0\n",
+            "robot.frontend.refine_every = 0",
+        ),
+        (
+            "[robot.frontend.matching]\nratio = nan\n",
+            "robot.frontend.matching.ratio = NaN",
+        ),
+        (
+            "[robot.camera]\nmount = { rotation = 0.0, mirrored = false }\n",
+            "robot.camera.mount",
         ),
     ];
     for (text, name) in cases {
         let e = Config::from_toml(text).unwrap_err().to_string();
         assert!(e.contains(name), "{text:?} -> {e}");
-        assert!(
-            !e.contains("sim.failsafe"),
-            "[failsafe] is no [sim] table: {e}"
-        );
         assert!(!e.contains('\n'), "{e}");
     }
 }
@@ -95,17 +222,17 @@ fn bad_values_are_named() {
 #[test]
 fn custom_camera_is_validated() {
     let e = Config::from_toml(
-        "[sim.camera_model]\nxi = 0.9\ngamma_u = -1\ngamma_v = 230\nu0 = 512\nv0 = 384\n\
+        "[robot.camera.model]\nxi = 0.9\ngamma_u = -1\ngamma_v = 230\nu0 = 512\nv0 = 384\n\
          width = 1024\nheight = 768\nmin_elevation = -0.4\nmax_elevation = 1.0\n",
     )
     .unwrap_err();
     assert!(
         matches!(
             e,
-            ConfigError::Sim {
-                name: "camera_model",
+            ConfigError::Robot(omniservo_config::RobotConfigError::Value {
+                name: "camera.model",
                 ..
-            }
+            })
         ),
         "{e}"
     );
@@ -121,7 +248,7 @@ proptest! {
     }
 
     #[test]
-    fn arbitrary_values_in_known_keys_never_panic(key in prop::sample::select(vec!["law.tau", "law.threshold", "law.boundary_layer", "sim.dt", "sim.points", "sim.noise_px", "sim.seed", "law.k_omega", "sim.premotion.speed", "robust.v_max", "robust.k_alpha", "robust.drive_deg", "robust.max_seconds", "robust.localizer.gain", "robust.localizer.cauchy_rad", "robust.localizer.resect_period_s"]), value in prop_oneof![any::<f64>().prop_map(|x| x.to_string()), any::<i64>().prop_map(|x| x.to_string()), Just("inf".to_string()), Just("-inf".to_string()), Just("nan".to_string())]) {
+    fn arbitrary_values_in_known_keys_never_panic(key in prop::sample::select(vec!["robot.paper.tau", "robot.paper.threshold", "robot.paper.boundary_layer", "sim.dt", "sim.points", "sim.noise_px", "sim.seed", "robot.paper.k_omega", "robot.premotion.speed", "robot.robust.v_max", "robot.robust.k_alpha", "robot.robust.drive_deg", "robot.robust.max_seconds", "robot.robust.localizer.gain", "robot.robust.localizer.cauchy_rad", "robot.robust.localizer.resect_period_s", "robot.limits.v_max", "robot.failsafe.hold_s", "robot.frontend.refine_gate", "robot.frontend.lk.epsilon", "robot.frontend.corners.max_corners"]), value in prop_oneof![any::<f64>().prop_map(|x| x.to_string()), any::<i64>().prop_map(|x| x.to_string()), Just("inf".to_string()), Just("-inf".to_string()), Just("nan".to_string())]) {
         let (table, field) = key.rsplit_once('.').unwrap();
         let text = format!("[{table}]\n{field} = {value}\n");
         if let Ok(c) = Config::from_toml(&text) {
@@ -159,7 +286,7 @@ fn the_documented_defaults_name_every_parameter() {
                 let path = format!("{prefix}{k}");
                 match v {
                     // Inline tables (the stop rule) and arrays are one value.
-                    toml::Value::Table(_) if path != "law.stop" => {
+                    toml::Value::Table(_) if path != "robot.paper.stop" => {
                         keys(&format!("{path}."), v, out)
                     }
                     _ => out.push(path),

@@ -9,7 +9,7 @@ fn step2_decays_sin_phi_at_k_omega() {
     let mut c = Config::default();
     c.sim.tensor = TensorSource::Oracle;
     let r = run(&c, Pose2::from_degrees(-5.0, -12.0, -30.0));
-    let tau = c.law.tau;
+    let tau = c.robot.paper.tau;
     let at = |t: f64| {
         r.samples
             .iter()
@@ -20,7 +20,7 @@ fn step2_decays_sin_phi_at_k_omega() {
     let (a, b) = (at(tau + 2.0), at(tau + 12.0));
     let rate = (a / b).ln() / 10.0;
     assert!(
-        (rate - c.law.k_omega).abs() < 0.02 * c.law.k_omega,
+        (rate - c.robot.paper.k_omega).abs() < 0.02 * c.robot.paper.k_omega,
         "decay rate {rate}"
     );
 }
@@ -45,8 +45,8 @@ fn premotion_drives_straight_ahead_by_its_distance() {
 fn runs_are_deterministic_for_a_seed() {
     let mut c = Config::default();
     c.sim.noise_px = 1.0;
-    c.sim.premotion.distance = Some(1.0);
-    c.law.tau = 60.0;
+    c.robot.premotion.distance = Some(1.0);
+    c.robot.paper.tau = 60.0;
     let start = Pose2::from_degrees(5.0, -10.0, 35.0);
     let (a, b) = (run(&c, start), run(&c, start));
     assert_eq!(a.final_pose, b.final_pose);
@@ -58,8 +58,8 @@ fn runs_are_deterministic_for_a_seed() {
 fn noisy_run_stays_bounded_and_reports() {
     let mut c = Config::default();
     c.sim.noise_px = 1.0;
-    c.sim.premotion.distance = Some(1.0);
-    c.law.tau = 60.0;
+    c.robot.premotion.distance = Some(1.0);
+    c.robot.paper.tau = 60.0;
     let r = run(&c, Pose2::from_degrees(5.0, -10.0, 35.0));
     assert!(r.final_pose.is_finite());
     assert!(r.position_error() < 1.0, "{:?}", r.final_pose);
@@ -79,23 +79,23 @@ fn target_abeam_is_reported_not_divided_by() {
 fn t122_stop_rule_ends_step2_early() {
     let mut c = Config::default();
     c.sim.tensor = TensorSource::Oracle;
-    c.law.stop = StopRule::T122Below {
+    c.robot.paper.stop = StopRule::T122Below {
         threshold: 1e-3,
         seconds: 20.0,
     };
     let r = run(&c, Pose2::from_degrees(-5.0, -12.0, -30.0));
     let last = r.samples.last().unwrap();
-    assert!(last.t < c.law.tau + 20.0, "stopped at {}", last.t);
-    assert!(last.tensor.t122().abs() < 1e-3);
+    assert!(last.t < c.robot.paper.tau + 20.0, "stopped at {}", last.t);
+    assert!(last.tensor.expect("a tensor").t122().abs() < 1e-3);
 }
 
 #[test]
 fn saturation_bounds_every_command() {
     let mut c = Config::default();
     c.sim.noise_px = 1.0;
-    c.sim.premotion.distance = Some(1.0);
-    c.law.saturation.v_max = Some(0.3);
-    c.law.saturation.omega_max = Some(0.5);
+    c.robot.premotion.distance = Some(1.0);
+    c.robot.limits.v_max = Some(0.3);
+    c.robot.limits.omega_max = Some(0.5);
     let r = run(&c, Pose2::from_degrees(5.0, -10.0, 35.0));
     for s in &r.samples {
         assert!(s.command.v.abs() <= 0.3 && s.command.omega.abs() <= 0.5);
@@ -106,7 +106,7 @@ fn saturation_bounds_every_command() {
 fn losing_the_image_stream_stops_the_robot_with_the_reason() {
     let mut c = Config::default();
     c.sim.faults.dropped_frames = 0.6;
-    c.failsafe.hold_s = 0.03;
+    c.robot.failsafe.hold_s = 0.03;
     let r = run(&c, Pose2::from_degrees(5.0, -5.0, 45.0));
     assert_eq!(r.outcome, Outcome::Failed);
     let reason = r.failure.clone().unwrap();
@@ -134,7 +134,7 @@ fn each_fault_alone_still_reaches_from_the_rectilinear_start() {
         ("xi", |c: &mut Config| c.sim.faults.xi_error = 0.1),
         ("outliers", |c: &mut Config| {
             c.sim.faults.outliers = 0.3;
-            c.sim.estimator = omniservo::Estimator::Msac;
+            c.robot.estimator = omniservo::Estimator::Msac;
         }),
     ];
     for (name, set) in faults {
@@ -195,13 +195,13 @@ fn accuracy_floor_matches_the_reference_room_figures() {
 fn the_smallest_accepted_robust_scales_run_to_a_result() {
     let start = Pose2::from_degrees(5.0, -5.0, 45.0);
     let mut robust = Config::default();
-    robust.sim.controller = omniservo_sim::LawKind::Robust;
-    robust.robust.localizer.cauchy_rad = 1e-5;
+    robust.robot.law = omniservo_sim::LawKind::Robust;
+    robust.robot.robust.localizer.cauchy_rad = 1e-5;
     robust.validate().unwrap();
     assert!(run(&robust, start).final_pose.is_finite());
     let mut msac = Config::default();
-    msac.sim.estimator = omniservo::Estimator::Msac;
-    msac.sim.msac.threshold_rad = 1e-10;
+    msac.robot.estimator = omniservo::Estimator::Msac;
+    msac.robot.msac.threshold_rad = 1e-10;
     msac.validate().unwrap();
     assert!(run(&msac, start).final_pose.is_finite());
 }
@@ -214,10 +214,10 @@ fn the_localizer_skips_every_other_frame_at_20_hz_and_none_at_10_hz() {
     let start = Pose2::from_degrees(5.0, -5.0, 45.0);
     let at = |dt: f64, period: f64| {
         let mut c = Config::default();
-        c.sim.controller = omniservo_sim::LawKind::Robust;
+        c.robot.law = omniservo_sim::LawKind::Robust;
         c.sim.dt = dt;
         c.sim.noise_px = 0.5;
-        c.robust.localizer.resect_period_s = period;
+        c.robot.robust.localizer.resect_period_s = period;
         c.validate().unwrap();
         run(&c, start)
     };
@@ -236,12 +236,12 @@ fn the_localizer_skips_every_other_frame_at_20_hz_and_none_at_10_hz() {
 /// The 1 px noise study's configuration (configs/noise-1px.toml), robust law.
 fn noise_study() -> Config {
     let mut c = Config::default();
-    c.sim.controller = omniservo_sim::LawKind::Robust;
-    c.sim.estimator = omniservo::Estimator::Msac;
+    c.robot.law = omniservo_sim::LawKind::Robust;
+    c.robot.estimator = omniservo::Estimator::Msac;
     c.sim.noise_px = 1.0;
     c.sim.points = 30;
-    c.law.tau = 60.0;
-    c.sim.premotion.distance = Some(1.0);
+    c.robot.paper.tau = 60.0;
+    c.robot.premotion.distance = Some(1.0);
     c
 }
 

@@ -14,7 +14,8 @@ fn check_table(config: &Config, max_cm: f64, max_deg: f64, max_mse: Option<f64>)
             r.heading_error_deg()
         );
         if let Some(m) = max_mse {
-            assert!(r.tracking_mse <= m, "{label}: MSE {:e}", r.tracking_mse);
+            let mse = r.tracking_mse.expect("step 1 controlled");
+            assert!(mse <= m, "{label}: MSE {mse:e}");
         }
         assert_eq!(r.outcome, Outcome::Reached, "{label}");
         if cell.start == (-5.0, -12.0, -30.0) {
@@ -39,7 +40,7 @@ fn table1_at_10_hz() {
 #[test]
 fn table1_with_the_linear_estimator() {
     let mut c = Config::default();
-    c.sim.estimator = omniservo::Estimator::Linear;
+    c.robot.estimator = omniservo::Estimator::Linear;
     check_table(&c, 1.0, 0.15, Some(1e-5));
 }
 
@@ -50,8 +51,8 @@ fn other_cameras_reach_the_target() {
         omniservo::CameraPreset::Fisheye,
     ] {
         let mut c = Config::default();
-        c.sim.camera = camera;
-        c.sim.phi1 = Phi1Mode::Zero;
+        c.robot.camera.preset = camera;
+        c.set_phi1_mode(Phi1Mode::Zero);
         let r = omniservo_sim::run(&c, omniservo::Pose2::from_degrees(1.0, -14.0, -6.0));
         assert_eq!(
             r.outcome,
@@ -79,15 +80,15 @@ fn total_variation(r: &omniservo_sim::RunResult) -> (f64, f64) {
 #[test]
 fn a_boundary_layer_ends_the_chattering_and_keeps_table1_within_2_cm() {
     let mut smooth = Config::default();
-    smooth.law.boundary_layer = Some(1e-3);
+    smooth.robot.paper.boundary_layer = Some(1e-3);
     for (start, phi1) in [
         ((5.0, -5.0, 45.0), Phi1Mode::Known),
         ((1.0, -14.0, -6.0), Phi1Mode::Zero),
     ] {
         let pose = omniservo::Pose2::from_degrees(start.0, start.1, start.2);
         let mut paper = Config::default();
-        paper.sim.phi1 = phi1;
-        smooth.sim.phi1 = phi1;
+        paper.set_phi1_mode(phi1);
+        smooth.set_phi1_mode(phi1);
         let (chattering, smoothed) = (
             omniservo_sim::run(&paper, pose),
             omniservo_sim::run(&smooth, pose),
@@ -122,7 +123,7 @@ fn a_boundary_layer_ends_the_chattering_and_keeps_table1_within_2_cm() {
 #[test]
 fn phi1_estimated_from_the_images_is_the_true_heading() {
     let mut c = Config::default();
-    c.sim.phi1 = Phi1Mode::Estimated;
+    c.set_phi1_mode(Phi1Mode::Estimated);
     for start in [
         (5.0, -5.0, 45.0),
         (-5.0, -12.0, -30.0),

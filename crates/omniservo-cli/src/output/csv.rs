@@ -31,23 +31,29 @@ fn row(s: &Sample) -> Vec<String> {
         s.pose.phi,
         s.command.v,
         s.command.omega,
-        s.outputs[0],
-        s.outputs[1],
-        s.references[0],
-        s.references[1],
-        s.det,
+        at(s.outputs, 0),
+        at(s.outputs, 1),
+        at(s.references, 0),
+        at(s.references, 1),
+        s.det.unwrap_or(f64::NAN),
     ]
     .iter()
     .map(|x| fmt(*x))
     .collect();
     r.push(s.phase.name().to_string());
-    r.extend(s.tensor.0.iter().map(|x| fmt(*x)));
+    let tensor = s.tensor.map_or([f64::NAN; 8], |t| t.0);
+    r.extend(tensor.iter().map(|x| fmt(*x)));
     r.push(s.triplets.to_string());
     r.push(s.safety.to_string());
     r.push(s.miss.clone().unwrap_or_default());
     let b = s.belief.map_or([f64::NAN; 3], |p| [p.x, p.y, p.phi]);
     r.extend(b.iter().map(|x| fmt(*x)));
     r
+}
+
+/// Element `k` of a pair, NaN (an empty cell) when there is none.
+fn at(pair: Option<[f64; 2]>, k: usize) -> f64 {
+    pair.map_or(f64::NAN, |p| p[k])
 }
 
 /// Empty for NaN (no value), shortest round-trip text otherwise.

@@ -2,24 +2,25 @@
 //! under `DIR/figures/`.
 
 use crate::error::CliError;
+use omniservo_config::RobotConfig;
+use omniservo_record::RunResult;
 use omniservo_report::{build, html::FIGURES, render_png, render_svg, Figure};
-use omniservo_sim::{Config, RunResult};
 use rayon::prelude::*;
 use std::path::Path;
 
 /// Writes every figure of the runs into `dir/figures/` as SVG and PNG.
-pub fn write_all(dir: &Path, runs: &[RunResult], config: &Config) -> Result<usize, CliError> {
-    let figures = build::all(runs, &context(config));
+pub fn write_all(dir: &Path, runs: &[RunResult], robot: &RobotConfig) -> Result<usize, CliError> {
+    let figures = build::all(runs, &context(robot));
     write_figures(dir, &figures)?;
     Ok(figures.len())
 }
 
-/// What the figures read of a configuration.
-pub fn context(c: &Config) -> build::Context {
+/// What the figures read of a robot's configuration.
+pub fn context(c: &RobotConfig) -> build::Context {
     build::Context {
-        law: c.sim.controller,
-        tau: c.law.tau,
-        threshold: c.law.threshold,
+        law: c.law,
+        tau: c.paper.tau,
+        threshold: c.paper.threshold,
     }
 }
 

@@ -3,12 +3,17 @@
 
 use crate::error::CliError;
 use crate::simulate::Job;
+use omniservo_record::RunResult;
 use omniservo_report::{RunSummary, Summary};
-use omniservo_sim::{Config, RunResult};
 use std::path::Path;
 
 /// The document of `--json` and `summary.json` (docs/cli.md, "The contract").
-pub fn document(config: &Config, jobs: &[Job], results: &[RunResult], csv: &[String]) -> Summary {
+pub fn document(
+    config: &impl serde::Serialize,
+    jobs: &[Job],
+    results: &[RunResult],
+    csv: &[String],
+) -> Summary {
     let runs = jobs
         .iter()
         .zip(results)

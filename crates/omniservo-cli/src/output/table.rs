@@ -10,15 +10,15 @@ const NOT_APPLICABLE: &str = "—";
 /// Prints one row per run; Table 1 runs carry the paper's final location beside ours.
 pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
     let s = &config.sim;
-    let paper_law = s.controller == LawKind::Paper;
+    let paper_law = config.robot.law == LawKind::Paper;
     crate::outln!(
         "omniservo simulate — camera {}, {} points, noise {} px, dt {} s, tau {} s, estimator {}, tensor {}",
-        camera_name(s),
+        camera_name(&config.robot.camera),
         s.points,
         s.noise_px,
         s.dt,
-        config.law.tau,
-        s.estimator.name(),
+        config.robot.paper.tau,
+        config.robot.estimator.name(),
         serde_name(&s.tensor),
     );
     let paper = jobs.iter().any(|j| j.paper.is_some());
@@ -56,7 +56,7 @@ pub fn print(config: &Config, jobs: &[Job], results: &[RunResult]) {
                     format!("{:.1}°", p.to_degrees())
                 }),
                 r.switch_time.map_or("-".into(), |t| format!("{t:.2}")),
-                format!("{:.1e}", r.tracking_mse),
+                r.tracking_mse.map_or("-".into(), |m| format!("{m:.1e}")),
             )
         } else {
             let na = || NOT_APPLICABLE.to_string();
@@ -98,14 +98,14 @@ fn serde_name<T: serde::Serialize>(v: &T) -> String {
 }
 
 /// The camera in a header: the calibration file's name and model, "custom", or the preset.
-fn camera_name(s: &omniservo_sim::SimParams) -> String {
-    match (&s.calibration, &s.calibrated, s.camera_model) {
+fn camera_name(s: &omniservo_config::CameraConfig) -> String {
+    match (&s.calibration, &s.calibrated, s.model) {
         (Some(file), Some(c), _) => format!(
             "{} ({})",
             file.file_name().unwrap_or_default().to_string_lossy(),
             c.model()
         ),
         (_, _, Some(_)) => "custom".into(),
-        _ => s.camera.name().into(),
+        _ => s.preset.name().into(),
     }
 }

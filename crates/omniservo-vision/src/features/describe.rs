@@ -3,6 +3,8 @@ use nalgebra::{Point2, Vector2};
 
 /// How patches are sampled.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct DescriptorParams {
     /// Samples per side of the patch.
     pub grid: usize,

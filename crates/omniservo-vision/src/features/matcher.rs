@@ -3,6 +3,8 @@ use nalgebra::Point2;
 
 /// The acceptance rules of a match.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct MatchParams {
     /// Largest ratio of the best to the second-best distance (Lowe's ratio test).
     pub ratio: f64,

@@ -8,72 +8,21 @@
 
 mod first_match;
 mod frame;
+mod params;
 mod redetect;
 
 pub use frame::{Correspondences, ImageFrame};
+pub use params::FrontendParams;
 
 use first_match::FirstMatch;
 
-use crate::features::{Descriptor, DescriptorParams, MatchParams};
-use crate::track::{
-    track_guided, CornerParams, Guess, Image32, LkParams, Pyramid, SequenceTracker, TrackStatus,
-};
+use crate::features::Descriptor;
+use crate::track::{track_guided, Guess, Image32, Pyramid, SequenceTracker, TrackStatus};
 use image::GrayImage;
 use nalgebra::{Matrix2, Point2};
 use omniservo::bearing::{CentreSensitivity, TripletSensitivity};
 use omniservo::{Bearing, BearingTriplet, Camera, CameraModel};
 use thiserror::Error;
-
-/// Everything the front end can be tuned by.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FrontendParams {
-    pub corners: CornerParams,
-    pub descriptor: DescriptorParams,
-    pub matching: MatchParams,
-    /// Largest |b · (t̂ × R a)| of a match kept by the two-view check (≈ radians).
-    pub epipolar_threshold: f64,
-    pub lk: LkParams,
-    /// Farthest a match's refined position may be from the matched corner, pixels.
-    pub match_radius: f64,
-    /// Farthest a refined target position may be from the matched one, pixels.
-    pub refine_radius: f64,
-    /// Target positions are refined only once the current view is this close to the target
-    /// view: the median distance, pixels, between the features' target positions and their
-    /// current ones turned by the median turn.
-    pub refine_gate: f64,
-    /// Try refining target positions every this many frames.
-    pub refine_every: usize,
-    /// Look for new features every this many frames while fewer than `redetect_below` are
-    /// tracked (0: never).
-    pub redetect_every: usize,
-    pub redetect_below: usize,
-    /// With fewer first matches than this, the first match is searched again with three
-    /// times `corners.max_corners` (0: never): from 16 m away, 5–7 of 300 corners match.
-    pub widen_below: usize,
-}
-
-impl Default for FrontendParams {
-    fn default() -> Self {
-        Self {
-            corners: CornerParams {
-                max_corners: 300,
-                min_distance: 8.0,
-                ..CornerParams::default()
-            },
-            descriptor: DescriptorParams::default(),
-            matching: MatchParams::default(),
-            epipolar_threshold: 0.01,
-            lk: LkParams::default(),
-            match_radius: 6.0,
-            refine_radius: 4.0,
-            refine_gate: 3.0,
-            refine_every: 5,
-            redetect_every: 10,
-            redetect_below: 40,
-            widen_below: 20,
-        }
-    }
-}
 
 #[derive(Debug, Error, PartialEq)]
 pub enum FrontendError {

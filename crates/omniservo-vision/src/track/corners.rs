@@ -3,6 +3,8 @@ use nalgebra::Point2;
 
 /// Parameters of the Shi–Tomasi detector.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct CornerParams {
     /// How many corners at most.
     pub max_corners: usize,

@@ -4,6 +4,8 @@ use nalgebra::{Matrix2, Matrix6, Point2, Vector2, Vector6};
 /// Parameters of the pyramidal tracker (the names of OpenCV's calcOpticalFlowPyrLK where
 /// they exist, so that comparisons use the same settings).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct LkParams {
     /// Window half-size: the window is (2h + 1)² pixels (h = 10: 21×21).
     pub half_window: usize,
@@ -484,7 +486,7 @@ fn track_point(from: &Pyramid, to: &Pyramid, g: Guess, p: &LkParams) -> Track {
 /// Tracks a prepared point of `from` into `to` from position `at` and warp `warp` (a guess, as
 /// in [`Guess`]), with the forward–backward check.
 #[cfg_attr(
-    not(feature = "scalar"),
+    not(omniservo_scalar),
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))
 )]
 pub fn track_from(

@@ -10,6 +10,7 @@ mod reapproach;
 mod reference;
 mod robust_law;
 mod servo;
+mod servo_config;
 
 pub use crate::localize::{Localizer, LocalizerParams};
 pub use crate::observation::{NoTensor, Observation};
@@ -21,7 +22,8 @@ pub use output::{ControlOutput, Diagnostics};
 pub use params::{compact, LawParams, ParamError, Saturation, StopRule};
 pub use reference::CosineReference;
 pub use robust_law::{RobustLaw, RobustLawParams};
-pub use servo::{LawConfig, Measurement, Premotion, Servo, ServoConfig, ServoStep};
+pub use servo::{LawConfig, Measurement, Premotion, Servo, ServoStep};
+pub use servo_config::{ServoConfig, ServoConfigError};
 
 use crate::geometry::Velocity;
 use crate::tensor::Tensor1D;

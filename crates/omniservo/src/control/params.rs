@@ -44,6 +44,34 @@ pub struct Saturation {
     pub alpha_max: Option<f64>,
 }
 
+impl Saturation {
+    /// Every set limit positive; the error names it (`v_max`, …).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let pos = |x: f64| x > 0.0;
+        for (name, limit, reason) in [
+            ("v_max", self.v_max, "must be > 0 m/s"),
+            ("omega_max", self.omega_max, "must be > 0 rad/s"),
+            ("accel_max", self.accel_max, "must be > 0 m/s^2"),
+            ("alpha_max", self.alpha_max, "must be > 0 rad/s^2"),
+        ] {
+            if let Some(v) = limit {
+                ParamError::check(name, v, pos, reason)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Each limit of `self`, or `fallback`'s where `self` sets none.
+    pub fn or(self, fallback: Saturation) -> Saturation {
+        Saturation {
+            v_max: self.v_max.or(fallback.v_max),
+            omega_max: self.omega_max.or(fallback.omega_max),
+            accel_max: self.accel_max.or(fallback.accel_max),
+            alpha_max: self.alpha_max.or(fallback.alpha_max),
+        }
+    }
+}
+
 /// Every parameter of the two-step law; `Default` is the paper's §5.1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -73,7 +101,6 @@ pub struct LawParams {
     #[cfg_attr(feature = "serde", serde(skip))]
     pub phi1: f64,
     pub stop: StopRule,
-    pub saturation: Saturation,
     /// Width ε of a boundary layer around the sliding surfaces: sign(s) in (15) and (16)
     /// becomes sat(s/ε), so the commands stop chattering. `None` (the default, the paper):
     /// sign itself, and Table 1 as printed.
@@ -96,7 +123,6 @@ impl Default for LawParams {
             target_distance: 10.0,
             phi1: 0.0,
             stop: StopRule::default(),
-            saturation: Saturation::default(),
             boundary_layer: None,
         }
     }
@@ -144,18 +170,6 @@ impl LawParams {
         }
         if let Some(e) = self.boundary_layer {
             ParamError::check("boundary_layer", e, pos, "must be > 0")?;
-        }
-        if let Some(v) = self.saturation.v_max {
-            ParamError::check("saturation.v_max", v, pos, "must be > 0 m/s")?;
-        }
-        if let Some(w) = self.saturation.omega_max {
-            ParamError::check("saturation.omega_max", w, pos, "must be > 0 rad/s")?;
-        }
-        if let Some(a) = self.saturation.accel_max {
-            ParamError::check("saturation.accel_max", a, pos, "must be > 0 m/s^2")?;
-        }
-        if let Some(a) = self.saturation.alpha_max {
-            ParamError::check("saturation.alpha_max", a, pos, "must be > 0 rad/s^2")?;
         }
         Ok(())
     }

@@ -4,8 +4,8 @@
 //! supply each frame's identified bearing triplets and apply the command it returns.
 
 use super::{
-    CommandLimiter, ControlError, ControlOutput, Controller, FailSafe, FailSafeParams, LawParams,
-    Miss, NoTensor, Observation, RobustLaw, RobustLawParams, SafetyState, Saturation, TwoStepLaw,
+    CommandLimiter, ControlError, ControlOutput, Controller, FailSafe, LawParams, Miss, NoTensor,
+    Observation, RobustLaw, RobustLawParams, SafetyState, ServoConfig, TwoStepLaw,
 };
 use crate::bearing::{geometry_from_drive, BearingTriplet, TripletSensitivity};
 use crate::geometry::{Pose2, Velocity};
@@ -72,19 +72,6 @@ impl Premotion {
     pub fn periods(&self, dt: f64) -> usize {
         (0..).find(|&k| self.is_over(k as f64 * dt)).unwrap_or(0)
     }
-}
-
-/// Everything the robot side of the loop is set up with.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ServoConfig {
-    pub law: LawConfig,
-    pub estimator: Estimator,
-    /// MSAC's parameters, when `estimator` is [`Estimator::Msac`].
-    pub msac: RobustParams,
-    pub failsafe: FailSafeParams,
-    /// The robot's command limits (none for the paper's tables).
-    pub limits: Saturation,
-    pub premotion: Premotion,
 }
 
 /// What the camera gave for one frame.

@@ -18,7 +18,9 @@ pub use period::{Period, RunStop};
 pub use phase::Phase;
 pub use source::{FrameSource, Given};
 
-use crate::control::{LawConfig, Measurement, SafetyState, Servo, ServoConfig, ServoStep};
+use crate::control::{
+    LawConfig, Measurement, SafetyState, Servo, ServoConfig, ServoConfigError, ServoStep,
+};
 use crate::geometry::Velocity;
 use crate::param::ParamError;
 
@@ -39,16 +41,20 @@ impl RunConfig {
     /// The default frame timeout, seconds: five periods of a 10 Hz camera.
     pub const FRAME_TIMEOUT_S: f64 = 0.5;
 
-    /// Both times finite and positive (the watchdog counts gaps in them).
-    pub fn validate(&self) -> Result<(), ParamError> {
+    /// The servo's configuration ([`ServoConfig::validate`]), then both times finite and
+    /// positive (the watchdog counts gaps in them).
+    pub fn validate(&self) -> Result<(), ServoConfigError> {
+        self.servo.validate()?;
         let positive = |x: f64| x > 0.0;
-        ParamError::check("period_s", self.period_s, positive, "must be > 0 s")?;
-        ParamError::check(
-            "frame_timeout_s",
-            self.frame_timeout_s,
-            positive,
-            "must be > 0 s",
-        )
+        let times = [
+            ("period_s", self.period_s),
+            ("frame_timeout_s", self.frame_timeout_s),
+        ];
+        for (name, value) in times {
+            ParamError::check(name, value, positive, "must be > 0 s")
+                .map_err(ServoConfigError::Clock)?;
+        }
+        Ok(())
     }
 }
 
