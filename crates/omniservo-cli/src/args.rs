@@ -124,7 +124,7 @@ pub struct ServoArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub phi1_deg: f64,
     /// A gap this long without an image while moving is a period without one: the
-    /// fail-safe holds the last command for `failsafe.hold_s`, then stops (one zero Twist).
+    /// fail-safe holds the last command for `robot.failsafe.hold_s`, then stops (one zero Twist).
     #[arg(long, default_value_t = 1.0)]
     pub image_timeout: f64,
 }
