@@ -465,3 +465,38 @@ fn both_laws_replay_the_recording_from_the_same_pre_motion() {
         "the laws differ once control begins"
     );
 }
+
+/// The replay reads a configuration's `[robot]` table alone: a `[sim]` beside it is not its
+/// business, and a key of the old layout is refused naming its new place before any bag is
+/// read.
+#[test]
+fn replay_reads_the_robot_table_and_names_moved_keys() {
+    let dir = std::env::temp_dir().join(format!("omniservo-bags-cfg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let old = dir.join("old.toml");
+    std::fs::write(&old, "[failsafe]\nhold_s = 2\n").unwrap();
+    let missing = dir.join("no-such-bag.mcap");
+    let o = replay(
+        &missing,
+        &dir.join("out"),
+        &["--config", old.to_str().unwrap()],
+    );
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("failsafe: moved to robot.failsafe"), "{e}");
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        "[robot.frontend.lk]\nlevels = 0\n[sim]\nbogus_world_key = 1\n",
+    )
+    .unwrap();
+    let o = replay(
+        &missing,
+        &dir.join("out"),
+        &["--config", bad.to_str().unwrap()],
+    );
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("robot.frontend.lk.levels = 0"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -151,6 +151,27 @@ fn out_writes_a_csv_per_run_and_a_summary() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A file of the layout before the `[robot]` table is refused in one line that names the
+/// key's new place, exit 2; the shipped configurations run.
+#[test]
+fn an_old_config_file_names_where_its_key_went() {
+    let path = std::env::temp_dir().join(format!("omniservo-cli-old-{}.toml", std::process::id()));
+    std::fs::write(&path, "[law]\ntau = 50\n[sim]\ncontroller = \"robust\"\n").unwrap();
+    let o = omniservo(&[
+        "simulate",
+        "--start",
+        "0,-8,0",
+        "--config",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("law: moved to robot.paper"), "{e}");
+    assert!(e.contains(path.to_str().unwrap()), "{e}");
+    assert_eq!(e.trim().lines().count(), 1, "{e}");
+    let _ = std::fs::remove_file(&path);
+}
+
 #[test]
 fn config_file_sets_parameters_and_flags_override_it() {
     let path = std::env::temp_dir().join(format!("omniservo-cli-cfg-{}.toml", std::process::id()));
