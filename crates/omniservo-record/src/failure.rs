@@ -124,7 +124,9 @@ mod tests {
         );
         let stop = |misses| {
             RunFailure::Stopped(StopReason::Misses {
-                miss: Miss::Control(ControlError::Localize("no pose fits this frame".into())),
+                miss: Miss::Control(ControlError::Localize(
+                    omniservo::control::LocalizeError::NoPose,
+                )),
                 misses,
             })
         };

@@ -130,7 +130,15 @@ fn a_frame_without_a_tensor_cannot_start_it() {
         &frame,
         Pose2::new(0.0, 1.0, 0.0),
     );
-    assert!(e.unwrap_err().contains("degenerate"));
+    let e = e.unwrap_err();
+    assert!(
+        matches!(
+            e,
+            omniservo::control::LocalizeError::NoInitialTensor(Some(_))
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("degenerate"), "{e}");
 }
 
 /// A correspondence left out while it was wrong (here: its feature mistracked for two

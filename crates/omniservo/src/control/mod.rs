@@ -12,7 +12,7 @@ mod robust_law;
 mod servo;
 mod servo_config;
 
-pub use crate::localize::{Localizer, LocalizerParams};
+pub use crate::localize::{LocalizeError, Localizer, LocalizerParams};
 pub use crate::observation::{NoTensor, Observation};
 pub use arrival::{false_arrival, view_mismatch, view_spread, FalseArrival};
 pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState, StopReason, ARRIVAL_VIEW_DEG};
@@ -98,7 +98,7 @@ pub enum ControlError {
     #[error("{0}")]
     Estimate(NoTensor),
     #[error("cannot localize: {0}")]
-    Localize(String),
+    Localize(LocalizeError),
     /// Refused by the fail-safe: no motor should ever be sent a NaN or an infinity.
     #[error("the law's command (v = {v}, omega = {omega}) is not finite")]
     NonFiniteCommand { v: f64, omega: f64 },

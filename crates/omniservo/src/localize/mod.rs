@@ -11,6 +11,7 @@
 //! the accuracy floor's best-fit pose when they are right, off from it by the noise times
 //! their relative errors — which is why the depths come from a bundle adjustment.
 
+mod error;
 mod map;
 pub(crate) mod motion_check;
 mod records;
@@ -22,6 +23,7 @@ use crate::observation::Observation;
 use crate::param::ParamError;
 use crate::robot::Unicycle;
 use crate::tensor::{score_cheirality, TensorGeometry};
+pub use error::LocalizeError;
 use map::Map;
 use nalgebra::{Matrix2, Point2, Vector2};
 use records::{per_frames, Records};
@@ -270,13 +272,12 @@ fn plausible(frame: &Observation<'_>) -> Vec<TensorGeometry> {
 /// the one whose current camera sits where the drive `odometry` (metres, in the initial
 /// camera's frame) put it, in units of the initial distance. `Err` when none fits, or when the
 /// best disagrees with the motion by more than `MOTION_GATE` (the tensor's wrong root).
-pub fn motion_geometry(frame: &Observation<'_>, odometry: Pose2) -> Result<TensorGeometry, String> {
+pub fn motion_geometry(
+    frame: &Observation<'_>,
+    odometry: Pose2,
+) -> Result<TensorGeometry, LocalizeError> {
     if frame.any_tensor().is_none() {
-        let e = frame
-            .tensor
-            .err()
-            .map_or("none".into(), ToString::to_string);
-        return Err(format!("no initial tensor: {e}"));
+        return Err(LocalizeError::NoInitialTensor(frame.tensor.err().cloned()));
     }
     let driven = odometry.position().coords;
     let prior = |g: &TensorGeometry| {
@@ -287,9 +288,9 @@ pub fn motion_geometry(frame: &Observation<'_>, odometry: Pose2) -> Result<Tenso
     let g = plausible(frame)
         .into_iter()
         .min_by(|a, b| prior(a).total_cmp(&prior(b)))
-        .ok_or("the initial tensor fits no geometry")?;
+        .ok_or(LocalizeError::NoGeometry)?;
     if prior(&g) > MOTION_GATE {
-        return Err("the initial tensor's geometry disagrees with the motion driven".into());
+        return Err(LocalizeError::WrongRoot);
     }
     Ok(g)
 }
@@ -323,7 +324,7 @@ impl Localizer {
         params: LocalizerParams,
         frame: &Observation<'_>,
         odometry: Pose2,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, LocalizeError> {
         let mut g = motion_geometry(frame, odometry)?;
         let driven = odometry.position().coords;
         let mut initial = InitialMean::new(&g.initial);
@@ -337,7 +338,7 @@ impl Localizer {
         let baseline = (g.current.position() - initial.mean().position()).norm();
         let premotion_m = driven.norm();
         if !(premotion_m > 0.0 && baseline > 0.0) {
-            return Err("no baseline between the initial and first images".into());
+            return Err(LocalizeError::NoBaseline);
         }
         let mut scale = ScalarMean::default();
         scale.add(premotion_m / baseline, premotion_m * premotion_m);
@@ -398,7 +399,7 @@ impl Localizer {
         frame: &Observation<'_>,
         sent: Velocity,
         dt: f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), LocalizeError> {
         self.since_resected.0 += dt;
         self.since_resected.1 = self.since_resected.1.saturating_add(1);
         if self.between_resections(frame, dt) {
@@ -431,7 +432,7 @@ impl Localizer {
         let measured = measured.filter(|m| pose_gap(m, &predicted) < GATE);
         let Some(measured) = measured else {
             self.split = split;
-            return Err("no pose fits this frame".into());
+            return Err(LocalizeError::NoPose);
         };
         self.review(&split.excluded, &measured, Records::smoothing(frames));
         self.split = split;

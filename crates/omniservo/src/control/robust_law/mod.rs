@@ -17,11 +17,11 @@ mod tests;
 pub use params::RobustLawParams;
 
 use super::{
-    false_arrival, view_spread, ControlError, ControlOutput, Controller, Diagnostics, Localizer,
-    Mode, Observation,
+    false_arrival, view_spread, ControlError, ControlOutput, Controller, Diagnostics,
+    LocalizeError, Localizer, Mode, Observation,
 };
 use crate::geometry::{Pose2, Velocity};
-use crate::localize::motion_check::{MotionCheck, OffMotion};
+use crate::localize::motion_check::MotionCheck;
 use approach::{Approach, PLANNED_REAPPROACH_M};
 use start::{Start, MAX_RELOCALIZATIONS};
 
@@ -99,20 +99,18 @@ impl RobustLaw {
         self.params.localizer.estimate_centre.then_some([c.x, c.y])
     }
 
-    /// Why an arrival is doubted, if it is: the spread of the bearing differences between the
-    /// current view and the target image ([`view_spread`]) past the limit. Less robust to
-    /// wrong matches than the median, it only tries a fresh start, once. Where the robot
+    /// Whether an arrival is doubted: the spread of the bearing differences between the
+    /// current view and the target image ([`view_spread`]) past the limit, while a fresh start
+    /// is left. Less robust to wrong matches than the median, it only tries a fresh start,
+    /// once. Where the robot
     /// really is at the target, the current and target views coincide, no geometry fits, and
     /// the arrival stands (for the fail-safe's median check, robust to wrong matches below
     /// half, to judge); metres away, the whole way driven is a wide baseline and the law
     /// starts again from there.
-    fn doubted_arrival(&self, frame: &Observation<'_>) -> Option<String> {
-        if self.relocalizations >= MAX_RELOCALIZATIONS {
-            return None;
-        }
+    fn arrival_doubted(&self, frame: &Observation<'_>) -> bool {
         let limit = self.params.arrival_view_deg;
-        false_arrival(view_spread(frame.triplets), frame.triplets.len(), limit)
-            .map(|a| a.to_string())
+        self.relocalizations < MAX_RELOCALIZATIONS
+            && false_arrival(view_spread(frame.triplets), frame.triplets.len(), limit).is_some()
     }
 
     /// This period's output.
@@ -135,7 +133,7 @@ impl RobustLaw {
     }
 
     /// A frame that fit no pose: ridden out near the target for a while, else the run's end.
-    fn blind(&mut self, dt: f64, pose: &Pose2, why: String) -> Result<(), ControlError> {
+    fn blind(&mut self, dt: f64, pose: &Pose2, why: LocalizeError) -> Result<(), ControlError> {
         self.blind_s += dt;
         let near = pose.distance_to_origin() < PLANNED_REAPPROACH_M;
         if near && self.blind_s <= MAX_BLIND_NEAR_S {
@@ -144,15 +142,6 @@ impl RobustLaw {
             Err(ControlError::Localize(why))
         }
     }
-}
-
-/// Why the motion check relocalizes.
-fn stalled_reason(stalled: OffMotion) -> String {
-    format!(
-        "the images stopped following the motion (the belief moved {:.2} m while the robot \
-         drove {:.2} m)",
-        stalled.believed_m, stalled.driven_m
-    )
 }
 
 /// The bearing of the target position from `pose`: 0 dead ahead, positive to the right.
@@ -193,8 +182,14 @@ impl Controller for RobustLaw {
             // The belief moved by the commands; near the target, it stands for a while.
             Err(why) => self.blind(dt, &pose, why)?,
         }
-        if let Err(stalled) = self.motion.observe(t, &pose) {
-            return self.relocalize(t, frame, stalled_reason(stalled), None);
+        if let Err(off) = self.motion.observe(t, &pose) {
+            if self.relocalizations >= MAX_RELOCALIZATIONS {
+                return Err(ControlError::Localize(LocalizeError::OffMotion {
+                    believed_m: off.believed_m,
+                    driven_m: off.driven_m,
+                }));
+            }
+            return self.relocalize(t, frame, None);
         }
         let alpha = target_bearing(&pose);
         if t > self.params.max_seconds {
@@ -207,9 +202,9 @@ impl Controller for RobustLaw {
             if self.blind_s > 0.0 {
                 // An arrival is judged on a frame that fits (the fail-safe checks its view).
                 self.approach.mode = was;
-            } else if let Some(why) = self.doubted_arrival(frame) {
+            } else if self.arrival_doubted(frame) {
                 let doubted = self.localizer().cloned().map(Box::new);
-                return self.relocalize(t, frame, why, doubted);
+                return self.relocalize(t, frame, doubted);
             }
         }
         let command = self.approach.command(&self.params, &pose, alpha);

@@ -4,7 +4,9 @@
 //! arrival is doubted).
 
 use super::{RobustLaw, Stage};
-use crate::control::{ControlError, ControlOutput, Controller, Localizer, Mode, Observation};
+use crate::control::{
+    ControlError, ControlOutput, Controller, LocalizeError, Localizer, Mode, Observation,
+};
 use crate::geometry::{Pose2, Velocity};
 
 /// When the first frame fits no geometry (too short a baseline, or the pre-motion ran along
@@ -29,7 +31,7 @@ pub(super) struct Start {
     pub(super) odometry: Pose2,
     /// Metres driven along the arc of [`EXTRA_PREMOTION`] so far.
     arc_m: f64,
-    /// The localizer of an arrival in doubt ([`RobustLaw::doubted_arrival`]), while the law
+    /// The localizer of an arrival in doubt ([`RobustLaw::arrival_doubted`]), while the law
     /// tries to start afresh: if the frame fits no geometry, the arrival stands.
     doubted: Option<Box<Localizer>>,
 }
@@ -89,7 +91,10 @@ impl RobustLaw {
         }
         let extra = (driven - self.params.premotion_m.max(MIN_BASELINE.1)).max(start.arc_m);
         let started = if driven < MIN_BASELINE.1 {
-            Err(String::new())
+            Err(LocalizeError::ShortDrive {
+                driven_m: driven,
+                needed_m: MIN_BASELINE.1,
+            })
         } else {
             Localizer::begin(self.params.localizer, frame, start.odometry)
         };
@@ -118,18 +123,14 @@ impl RobustLaw {
     /// The belief stalled while the robot drove, or raced off (the motion check), or its
     /// arrival is doubted (then `doubted` is its localizer): the first geometry was wrong.
     /// The robot stops, and the next frame (its tensor asked for) starts the localizer
-    /// afresh from the whole way driven, a far wider baseline than the first; a second time,
-    /// or a frame that fits no geometry, stops the run with the reason `why`.
+    /// afresh from the whole way driven, a far wider baseline than the first (the caller
+    /// checks that a fresh start is left, [`MAX_RELOCALIZATIONS`]).
     pub(super) fn relocalize(
         &mut self,
         t: f64,
         frame: &Observation<'_>,
-        why: String,
         doubted: Option<Box<Localizer>>,
     ) -> Result<ControlOutput, ControlError> {
-        if self.relocalizations >= MAX_RELOCALIZATIONS {
-            return Err(ControlError::Localize(why));
-        }
         let Stage::Localized(localizer) = &self.stage else {
             return Err(ControlError::NotStarted);
         };
