@@ -3,13 +3,14 @@
 
 use omniservo::control::{ControlError, StopReason};
 use omniservo::geometry::wrap_angle;
+use omniservo::observation::FrontendError;
 use omniservo::Pose2;
 
 /// Why the loop stopped before the law was done.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RunFailure {
     /// The rendered images could not be set up (the scene, the camera, the first match).
-    Images(String),
+    Images(FrontendError),
     /// The servo refused the first frame after the pre-motion.
     Begin(ControlError),
     /// The servo's fail-safe stopped the robot.
@@ -73,7 +74,7 @@ fn outside_tolerance(
 impl std::fmt::Display for RunFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::Images(e) => f.write_str(e),
+            Self::Images(e) => write!(f, "images: {e}"),
             Self::Begin(e) => write!(f, "initial tensor: {e}"),
             Self::Stopped(r) => r.fmt(f),
             Self::NonFiniteState => f.write_str("the robot state became non-finite"),

@@ -229,7 +229,7 @@ impl ServoNode {
                 self.frontend = Some(f);
                 Some(self.run.start(stamp))
             }
-            Err(e) => self.run.stop(stamp, RunStop::Start(e.to_string())),
+            Err(e) => self.run.stop(stamp, RunStop::Start(e)),
         }
     }
 

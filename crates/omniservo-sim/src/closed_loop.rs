@@ -15,6 +15,7 @@ use crate::scene::Scene;
 use nalgebra::Point2;
 use omniservo::bearing::{CentreSensitivity, TripletSensitivity};
 use omniservo::control::{Measurement, SafetyState};
+use omniservo::observation::FrontendError;
 use omniservo::run::{FrameSource, Period, Phase as RunPhase, Run, RunStop};
 use omniservo::{BearingTriplet, Pose2, Tensor1D, Unicycle, Velocity};
 use omniservo_record::{ImageRecord, Outcome, RunResult};
@@ -123,7 +124,7 @@ impl World {
         &mut self,
         pose: &Pose2,
         record: Option<(f64, &mut ImageRecord)>,
-    ) -> Result<(), String> {
+    ) -> Result<(), FrontendError> {
         if let Some(src) = &mut self.images {
             let (found, sensitivities, pixels) = src.observe(pose)?;
             if let Some((t, rec)) = record {
@@ -188,7 +189,7 @@ impl World {
                 Measurement::TripletsWithCentre(&self.buffers.found, &self.buffers.sensitivities)
             }
             Measured::Triplets => Measurement::Triplets(&self.buffers.found),
-            Measured::Failed(e) => Measurement::Failed(e),
+            Measured::Failed(e) => Measurement::Failed(*e),
         }
     }
 }
@@ -204,7 +205,7 @@ pub(crate) fn centre_sensitive(config: &Config) -> bool {
 enum Measured {
     Tensor(Tensor1D),
     Triplets,
-    Failed(String),
+    Failed(FrontendError),
 }
 
 /// One frame of the simulated camera at `pose`, measured only if the run asks.
@@ -217,7 +218,7 @@ struct SimFrame<'a> {
 }
 
 impl FrameSource for SimFrame<'_> {
-    fn track(&mut self) -> Result<(), String> {
+    fn track(&mut self) -> Result<(), FrontendError> {
         match &mut self.world.images {
             Some(src) => src.follow(&self.pose),
             // Projected points have nothing to follow.
@@ -348,7 +349,7 @@ fn drive(
 /// The simulator's name for why the robot's run stopped.
 fn failure(stop: Option<&RunStop>) -> RunFailure {
     match stop {
-        Some(RunStop::Start(why)) => RunFailure::Images(why.clone()),
+        Some(RunStop::Start(why)) => RunFailure::Images(*why),
         Some(RunStop::Begin(e)) => RunFailure::Begin(e.clone()),
         Some(RunStop::FailSafe(r)) => RunFailure::Stopped(r.clone()),
         Some(RunStop::Requested(why)) => RunFailure::Node {

@@ -7,7 +7,7 @@ use image::GrayImage;
 use nalgebra::Point2;
 use omniservo::bearing::TripletSensitivity;
 use omniservo::{BearingTriplet, Camera, Pose2};
-use omniservo_vision::frontend::{Correspondence, Correspondences, Frontend};
+use omniservo_vision::frontend::{Correspondence, Correspondences, Frontend, FrontendError};
 use omniservo_vision::render::Slab;
 use omniservo_vision::{RenderedScene, Renderer, Room3};
 use rand::SeedableRng;
@@ -90,7 +90,7 @@ pub fn room3(config: &Config) -> Room3 {
 
 impl ImageSource {
     /// Renders the target (at the origin) and initial images and matches them.
-    pub fn new(config: &Config, start: Pose2) -> Result<Self, String> {
+    pub fn new(config: &Config, start: Pose2) -> Result<Self, FrontendError> {
         let sim = &config.sim;
         let mut renderer = Renderer::new(RenderedScene {
             room: room3(config),
@@ -110,8 +110,7 @@ impl ImageSource {
             &initial,
             &extraction,
             config.robot.frontend.clone(),
-        )
-        .map_err(|e| format!("images: {e}"))?;
+        )?;
         let (initial, target) = frontend.matched_pixels();
         Ok(Self {
             renderer,
@@ -125,13 +124,13 @@ impl ImageSource {
     }
 
     /// Renders the view from `pose` and tracks into it, measuring nothing (the pre-motion).
-    pub fn follow(&mut self, pose: &Pose2) -> Result<(), String> {
+    pub fn follow(&mut self, pose: &Pose2) -> Result<(), FrontendError> {
         self.push(pose).map(|_| ())
     }
 
-    fn push(&mut self, pose: &Pose2) -> Result<Vec<Correspondence>, String> {
+    fn push(&mut self, pose: &Pose2) -> Result<Vec<Correspondence>, FrontendError> {
         let image = self.appearance.apply(self.renderer.render(pose));
-        let found = self.frontend.push(&image).map_err(|e| e.to_string())?;
+        let found = self.frontend.push(&image)?;
         if self.frontend.matched() != self.initial.len() {
             (self.initial, self.target) = self.frontend.matched_pixels();
         }
@@ -140,7 +139,7 @@ impl ImageSource {
 
     /// Renders the view from `pose` and returns its correspondences with their ids, and the
     /// current pixels by id (for the record).
-    pub fn observe(&mut self, pose: &Pose2) -> Result<Observed, String> {
+    pub fn observe(&mut self, pose: &Pose2) -> Result<Observed, FrontendError> {
         let found = self.push(pose)?;
         let mut pixels = vec![None; self.initial.len()];
         let mut out = Correspondences::default();

@@ -5,6 +5,22 @@ use crate::bearing::{BearingTriplet, TripletSensitivity};
 use crate::tensor::{Tensor1D, TensorError};
 use thiserror::Error;
 
+/// Why an image front end gave no correspondences (the vision crate's, here so that a run
+/// carries it as a value to its stop reason).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+pub enum FrontendError {
+    /// An image not of the camera's size, pixels.
+    #[error("the {which} image is {got:?}, the camera's is {want:?}")]
+    Size {
+        which: &'static str,
+        got: (u32, u32),
+        want: (u32, u32),
+    },
+    /// Too few features matched between the initial and target images to start.
+    #[error("only {0} features matched between the initial and target images (need 5)")]
+    TooFewMatches(usize),
+}
+
 /// Why a frame has no normalized tensor: typed, so that a lost track, a degenerate tensor and
 /// a law that did not ask count apart in a sweep and on the status topic.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -15,9 +31,9 @@ pub enum NoTensor {
     /// The law did not ask for one this frame (a localizing law needs it only to start).
     #[error("not estimated: the law did not ask for it")]
     NotAsked,
-    /// The front end gave no correspondences for the frame, in its words.
+    /// The front end gave no correspondences for the frame.
     #[error("the front end gave nothing: {0}")]
-    Frontend(String),
+    Frontend(FrontendError),
     /// The estimator or the normalization refused.
     #[error(transparent)]
     Tensor(#[from] TensorError),
@@ -96,7 +112,7 @@ mod tests {
         let kinds = [
             NoTensor::NoFrame.kind(),
             NoTensor::NotAsked.kind(),
-            NoTensor::Frontend("lost".into()).kind(),
+            NoTensor::Frontend(FrontendError::TooFewMatches(3)).kind(),
             degenerate.kind(),
         ];
         assert_eq!(kinds, ["no_frame", "not_estimated", "images", "degenerate"]);

@@ -5,6 +5,7 @@ use omniservo::control::NoTensor;
 use omniservo::control::{
     CommandLimiter, FailSafe, FailSafeParams, Miss, Observation, SafetyState, StopReason,
 };
+use omniservo::observation::FrontendError;
 use omniservo::{LawParams, Pose2, Saturation, Tensor1D, TwoStepLaw, Velocity};
 
 fn law() -> FailSafe<TwoStepLaw> {
@@ -47,7 +48,9 @@ fn holds_then_stops_and_stays_stopped() {
     }
     let (cmd, _, state) = f.update(
         0.51,
-        Err(Miss::Estimate(NoTensor::Frontend("too few".into()))),
+        Err(Miss::Estimate(NoTensor::Frontend(
+            FrontendError::TooFewMatches(3),
+        ))),
     );
     assert_eq!(cmd, Velocity::ZERO);
     let SafetyState::Stopped { reason } = state else {
@@ -56,7 +59,7 @@ fn holds_then_stops_and_stays_stopped() {
     assert_eq!(
         reason,
         StopReason::Misses {
-            miss: Miss::Estimate(NoTensor::Frontend("too few".into())),
+            miss: Miss::Estimate(NoTensor::Frontend(FrontendError::TooFewMatches(3))),
             misses: 51
         }
     );

@@ -3,7 +3,7 @@
 //! centre, when the robot fits it) when it measures. The simulator's rendered images and the
 //! robot's camera go through this one adapter.
 
-use super::{Correspondence, Frontend};
+use super::{Correspondence, Frontend, FrontendError};
 use image::GrayImage;
 use nalgebra::Point2;
 use omniservo::bearing::TripletSensitivity;
@@ -19,7 +19,7 @@ pub struct Correspondences {
     /// Parallel to `triplets` when the centre is fitted, else empty.
     pub sensitivities: Vec<TripletSensitivity>,
     /// Why the front end gave nothing for the last frame, if it did not.
-    pub error: Option<String>,
+    pub error: Option<FrontendError>,
 }
 
 impl Correspondences {
@@ -54,7 +54,7 @@ impl Correspondences {
     /// the front end's failure.
     pub fn measurement(&self) -> Measurement<'_> {
         match &self.error {
-            Some(e) => Measurement::Failed(e),
+            Some(e) => Measurement::Failed(*e),
             None if self.sensitivities.is_empty() => Measurement::Triplets(&self.triplets),
             None => Measurement::TripletsWithCentre(&self.triplets, &self.sensitivities),
         }
@@ -73,11 +73,8 @@ pub struct ImageFrame<'a> {
 }
 
 impl FrameSource for ImageFrame<'_> {
-    fn track(&mut self) -> Result<(), String> {
-        self.frontend
-            .push(self.image)
-            .map(|_| ())
-            .map_err(|e| e.to_string())
+    fn track(&mut self) -> Result<(), FrontendError> {
+        self.frontend.push(self.image).map(|_| ())
     }
 
     fn measure(&mut self) -> Measurement<'_> {
@@ -86,7 +83,7 @@ impl FrameSource for ImageFrame<'_> {
             Err(e) => {
                 self.found.triplets.clear();
                 self.found.sensitivities.clear();
-                self.found.error = Some(e.to_string());
+                self.found.error = Some(e);
             }
         }
         self.found.measurement()

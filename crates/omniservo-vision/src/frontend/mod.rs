@@ -22,19 +22,10 @@ use image::GrayImage;
 use nalgebra::{Matrix2, Point2};
 use omniservo::bearing::{CentreSensitivity, TripletSensitivity};
 use omniservo::{Bearing, BearingTriplet, Camera, CameraModel};
-use thiserror::Error;
 
-#[derive(Debug, Error, PartialEq)]
-pub enum FrontendError {
-    #[error("the {which} image is {got:?}, the camera's is {want:?}")]
-    Size {
-        which: &'static str,
-        got: (u32, u32),
-        want: (u32, u32),
-    },
-    #[error("only {0} features matched between the initial and target images (need 5)")]
-    TooFewMatches(usize),
-}
+/// The front end's failures are the method crate's type, so that they reach the stop
+/// reason as values.
+pub use omniservo::observation::FrontendError;
 
 /// One feature in the three images.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -10,6 +10,7 @@ use super::{
 use crate::bearing::{geometry_from_drive, BearingTriplet, TripletSensitivity};
 use crate::geometry::{Pose2, Velocity};
 use crate::localize::motion_geometry;
+use crate::observation::FrontendError;
 use crate::tensor::{msac_from, Estimator, InlierMemory, RobustParams, Tensor1D, WarmStart};
 
 /// Which law drives the robot, with its parameters.
@@ -85,8 +86,8 @@ pub enum Measurement<'a> {
     TripletsWithCentre(&'a [(usize, BearingTriplet)], &'a [TripletSensitivity]),
     /// The tensor itself, unnormalized (the simulator's oracle from the true poses, eq. (3)).
     Tensor(Tensor1D),
-    /// The frame came, but measuring it failed, for this reason.
-    Failed(&'a str),
+    /// The frame came, but the front end failed on it.
+    Failed(FrontendError),
     /// No frame arrived this period.
     Missing,
 }
@@ -330,7 +331,7 @@ impl Servo {
             }
             Measurement::Failed(why) => {
                 self.frames += 1;
-                let fault = NoTensor::Frontend(why.to_string());
+                let fault = NoTensor::Frontend(why);
                 return Some(Frame::without_triplets(Err(fault), None));
             }
             Measurement::Triplets(found) => (found, &[][..]),

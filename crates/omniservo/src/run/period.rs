@@ -4,12 +4,13 @@
 use super::Phase;
 use crate::control::{ControlError, Miss, SafetyState, ServoStep, StopReason};
 use crate::geometry::Velocity;
+use crate::observation::FrontendError;
 
 /// Why a run stopped for good.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RunStop {
     /// The front end could not start from the initial and target images (the first match).
-    Start(String),
+    Start(FrontendError),
     /// An order from outside (an operator's "stop"), with its words.
     Requested(String),
     /// The first frame after the pre-motion could not start the law.
@@ -66,7 +67,7 @@ pub struct Period {
     /// Whether a frame came this period.
     pub frame: bool,
     /// Why the front end could not follow a pre-motion frame (the law reads none).
-    pub tracking: Option<String>,
+    pub tracking: Option<FrontendError>,
     /// Pre-motion periods without a frame in a row, the drive held through them (the law's
     /// holds are its step's [`SafetyState::Holding`]).
     pub blind: Option<usize>,
@@ -111,7 +112,7 @@ impl Period {
             Some(SafetyState::Holding { reason, .. }) => Some((reason.to_string(), reason.kind())),
             Some(SafetyState::Stopped { reason }) => Some((reason.to_string(), reason.kind())),
             _ if self.blind.is_some() => Some((Miss::NoFrame.to_string(), Miss::NoFrame.kind())),
-            _ => self.tracking.clone().map(|t| (t, "images")),
+            _ => self.tracking.map(|t| (t.to_string(), "images")),
         }
     }
 }

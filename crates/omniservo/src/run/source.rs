@@ -2,12 +2,13 @@
 //! frame, but the law reads only those after the pre-motion.
 
 use crate::control::Measurement;
+use crate::observation::FrontendError;
 
 /// One frame as a shell hands it to [`super::Run::frame`].
 pub trait FrameSource {
     /// Follows the frame without measuring it (during the pre-motion): a tracker keeps its
     /// features; a source with nothing to follow does nothing. `Err`: why it could not.
-    fn track(&mut self) -> Result<(), String>;
+    fn track(&mut self) -> Result<(), FrontendError>;
 
     /// The frame's measurement for the law.
     fn measure(&mut self) -> Measurement<'_>;
@@ -18,7 +19,7 @@ pub trait FrameSource {
 pub struct Given<'a>(pub Measurement<'a>);
 
 impl FrameSource for Given<'_> {
-    fn track(&mut self) -> Result<(), String> {
+    fn track(&mut self) -> Result<(), FrontendError> {
         Ok(())
     }
 

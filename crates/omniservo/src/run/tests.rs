@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::control::{FailSafeParams, LawParams, Premotion, RobustLawParams, Saturation};
+use crate::observation::FrontendError;
 use crate::{BearingTriplet, Estimator, Pose2, RobustParams, Unicycle};
 use nalgebra::Point2;
 
@@ -43,7 +44,7 @@ impl Exact {
 }
 
 impl FrameSource for Exact {
-    fn track(&mut self) -> Result<(), String> {
+    fn track(&mut self) -> Result<(), FrontendError> {
         self.tracked += 1;
         Ok(())
     }
@@ -230,16 +231,22 @@ fn both_laws_reach_the_target_on_exact_bearings() {
     }
 }
 
-/// A source whose front end loses its track: every frame fails.
+/// A source whose camera sends images of another size: the front end fails on every frame.
 struct Lost;
 
+const WRONG_SIZE: FrontendError = FrontendError::Size {
+    which: "current",
+    got: (640, 480),
+    want: (1024, 768),
+};
+
 impl FrameSource for Lost {
-    fn track(&mut self) -> Result<(), String> {
-        Err("every feature lost".into())
+    fn track(&mut self) -> Result<(), FrontendError> {
+        Err(WRONG_SIZE)
     }
 
     fn measure(&mut self) -> Measurement<'_> {
-        Measurement::Failed("every feature lost")
+        Measurement::Failed(WRONG_SIZE)
     }
 }
 
@@ -271,7 +278,7 @@ fn every_period_says_what_the_fail_safe_did_and_why() {
         .expect("no stop after the hold");
     assert_eq!(stopped.safety(), "stopped");
     assert_eq!(run.stopped().unwrap().kind(), "images");
-    assert!(stopped.reason().unwrap().0.contains("every feature lost"));
+    assert!(stopped.reason().unwrap().0.contains("(640, 480)"));
 }
 
 /// A configuration whose watchdog would not move the clock on is refused, and a run built
