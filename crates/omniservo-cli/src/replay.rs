@@ -10,9 +10,9 @@ use crate::output::{figures, json};
 use crate::ros::{print_json, servo_params, target_image};
 use crate::simulate::Job;
 use omniservo::run::Phase as RunPhase;
-use omniservo::{Mode, Pose2, Tensor1D, Velocity};
+use omniservo::Pose2;
 use omniservo_config::RobotConfig;
-use omniservo_record::{ImageRecord, Outcome, Phase, Phi1Mode, RunFailure, RunResult, Sample};
+use omniservo_record::{ImageRecord, Outcome, Phi1Mode, RunFailure, RunResult, Sample};
 use omniservo_ros::replay::{replay, Replay, ReplayOptions, ReplayRow, TargetSource};
 use omniservo_ros::{Phase as NodePhase, ServoNode};
 use serde::Serialize;
@@ -153,8 +153,9 @@ fn write_status(path: &Path, rows: &[ReplayRow]) -> Result<(), CliError> {
     w.flush().map_err(err)
 }
 
-/// The replay as a run of the simulator's record, so that its figures and report apply: the
-/// "true" pose is the bag's odometry (NaN without one), never the node's belief.
+/// The replay as a run's record, so that its figures and report apply: each period through
+/// the one mapping the simulator uses (`Sample::of`), the "true" pose the bag's odometry
+/// (NaN without one), never the node's belief.
 fn run_result(r: &Replay) -> RunResult {
     let control_start = r
         .rows
@@ -165,12 +166,10 @@ fn run_result(r: &Replay) -> RunResult {
         .rows
         .iter()
         .filter(|row| row.command.is_some())
-        .map(|row| {
-            sample(
-                row,
-                row.stamp - control_start,
-                odometry_at(&r.odometry, row.stamp),
-            )
+        .filter_map(|row| {
+            let period = row.period.as_ref()?;
+            let pose = odometry_at(&r.odometry, row.stamp);
+            Some(Sample::of(period, row.stamp - control_start, pose))
         })
         .collect();
     let nan = Pose2 {
@@ -202,35 +201,6 @@ fn run_result(r: &Replay) -> RunResult {
         centre_offset_px: None,
         samples,
         image: ImageRecord::default(),
-    }
-}
-
-fn sample(row: &ReplayRow, t: f64, pose: Pose2) -> Sample {
-    let s = &row.status;
-    let mode = s.mode.and_then(Mode::from_name);
-    let phase = match (s.phase, mode) {
-        (NodePhase::Run(RunPhase::Premotion), _) => Phase::Premotion,
-        (NodePhase::Run(RunPhase::Stopped), _) => Phase::Stopped,
-        (_, Some(m)) => Phase::Control(m),
-        _ => Phase::Hold,
-    };
-    Sample {
-        t,
-        pose,
-        command: row.command.unwrap_or(Velocity::ZERO),
-        outputs: s.outputs,
-        references: s.references,
-        det: None,
-        phase,
-        tensor: s.tensor.map(Tensor1D),
-        triplets: s.triplets,
-        safety: match phase {
-            Phase::Hold => "hold",
-            Phase::Stopped => "stopped",
-            _ => "ok",
-        },
-        miss: s.reason.clone(),
-        belief: s.belief.map(|b| Pose2::from_degrees(b.x, b.y, b.phi_deg)),
     }
 }
 

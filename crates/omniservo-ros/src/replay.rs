@@ -8,6 +8,7 @@ use crate::convert::{compressed_to_gray, from_rep103, to_gray, ImageError};
 use crate::msgs::{CompressedImage, Image, Odometry};
 use crate::servo::{Phase, ServoNode, Status};
 use image::GrayImage;
+use omniservo::run::Period;
 use omniservo::{Pose2, Velocity};
 use std::collections::BTreeMap;
 use std::ops::ControlFlow;
@@ -45,6 +46,8 @@ pub struct ReplayRow {
     pub stamp: f64,
     pub command: Option<Velocity>,
     pub status: Status,
+    /// The run's period behind the row (none for an image before the target, or a resend).
+    pub period: Option<Period>,
 }
 
 /// A whole replay: its rows and whatever stopped it early.
@@ -159,12 +162,13 @@ impl Run<'_> {
         }
         self.out.images += 1;
         // A gap in the bag's stamps, as the live node's watchdog would have seen it.
-        for (due, command) in self.node.watchdog(stamp) {
-            self.push(due, Some(command));
+        for period in self.node.watchdog(stamp) {
+            self.push(period.stamp, period.command, Some(period));
         }
         self.last_stamp = Some(stamp);
         let command = self.node.on_image(&img, stamp);
-        self.push(stamp, command);
+        let period = self.node.take_period();
+        self.push(stamp, command, period);
         Ok(())
     }
 
@@ -174,19 +178,21 @@ impl Run<'_> {
             "stop" => {
                 let stamp = self.last_stamp.unwrap_or(0.0);
                 let command = self.node.stop(stamp, "stop requested");
+                let period = self.node.take_period();
                 if command.is_some() {
-                    self.push(stamp, command);
+                    self.push(stamp, command, period);
                 }
             }
             _ => {}
         }
     }
 
-    fn push(&mut self, stamp: f64, command: Option<Velocity>) {
+    fn push(&mut self, stamp: f64, command: Option<Velocity>, period: Option<Period>) {
         self.out.rows.push(ReplayRow {
             stamp,
             command,
             status: self.node.status().clone(),
+            period,
         });
     }
 

@@ -104,6 +104,8 @@ pub struct ServoNode {
     /// The last image and its stamp: the same image again (a resend) is answered once only —
     /// a second answer would be taken for the answer to the next image.
     last_frame: Option<(f64, GrayImage)>,
+    /// The run's last period, until taken ([`ServoNode::take_period`]).
+    period: Option<Period>,
 }
 
 impl ServoNode {
@@ -132,7 +134,14 @@ impl ServoNode {
                 omega: 0.0,
             },
             last_frame: None,
+            period: None,
         }
+    }
+
+    /// The period the last image or stop produced, if it produced one (a replay records it
+    /// as the simulator does: `omniservo_record::Sample::of`).
+    pub fn take_period(&mut self) -> Option<Period> {
+        self.period.take()
     }
 
     /// The image size the camera model expects.
@@ -164,6 +173,7 @@ impl ServoNode {
 
     /// Stops for good on a user's request at `stamp`: one zero command, then silence.
     pub fn stop(&mut self, stamp: f64, reason: &str) -> Option<Velocity> {
+        self.period = None;
         let period = self
             .run
             .stop(stamp, RunStop::Requested(reason.to_string()))?;
@@ -171,18 +181,22 @@ impl ServoNode {
     }
 
     /// The watchdog at `now` (stamp time: the last image's stamp plus the wall time since
-    /// it came, live; the next image's stamp, replayed): the commands for the periods a gap
-    /// in the images left without one, each with the stamp it was due at.
-    pub fn watchdog(&mut self, now: f64) -> Vec<(f64, Velocity)> {
-        let mut commands = Vec::new();
+    /// it came, live; the next image's stamp, replayed): the periods a gap in the images left
+    /// without one that command something, each stamped when it was due.
+    pub fn watchdog(&mut self, now: f64) -> Vec<Period> {
+        let mut due = Vec::new();
         while let Some(period) = self.run.watchdog(now) {
-            commands.extend(self.report(&period).map(|c| (period.stamp, c)));
+            if self.report(&period).is_some() {
+                due.push(period);
+            }
         }
-        commands
+        self.period = None;
+        due
     }
 
     /// One camera image taken at `stamp` seconds: the command to send, if any.
     pub fn on_image(&mut self, img: &GrayImage, stamp: f64) -> Option<Velocity> {
+        self.period = None;
         if let Some((last, previous)) = &self.last_frame {
             if *last == stamp && previous == img && !self.teach {
                 return None;
@@ -233,8 +247,9 @@ impl ServoNode {
         }
     }
 
-    /// The status after a period, and its command.
+    /// The status after a period, and its command; the period is kept until taken.
     fn report(&mut self, period: &Period) -> Option<Velocity> {
+        self.period = Some(period.clone());
         self.status.phase = self.phase();
         let step = period.step.as_ref();
         if period.frame {

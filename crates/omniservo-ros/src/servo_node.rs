@@ -186,7 +186,7 @@ pub fn run_servo(
             }
             None if moving => {
                 let due = now(last_stamp, last_image).map_or(Vec::new(), |t| servo.watchdog(t));
-                for (_, v) in &due {
+                for v in due.iter().filter_map(|p| p.command) {
                     send(Twist::planar(v.v, v.omega), &mut recorder);
                     report.commands += 1;
                 }

@@ -9,14 +9,14 @@ use crate::images::ImageSource;
 use crate::measure::{
     identified_triplets_into, spurious_triplets, triplet_sensitivities, Eye, MeasurementModel, View,
 };
-use crate::record::{Phase, Sample};
+use crate::record::Sample;
 use crate::recorder::{Keep, Recorder};
 use crate::scene::Scene;
 use nalgebra::Point2;
 use omniservo::bearing::{CentreSensitivity, TripletSensitivity};
-use omniservo::control::{Measurement, SafetyState};
+use omniservo::control::Measurement;
 use omniservo::observation::FrontendError;
-use omniservo::run::{FrameSource, Period, Phase as RunPhase, Run, RunStop};
+use omniservo::run::{FrameSource, Phase as RunPhase, Run, RunStop};
 use omniservo::{BearingTriplet, Pose2, Tensor1D, Unicycle, Velocity};
 use omniservo_record::{ImageRecord, Outcome, RunResult};
 use rand::Rng;
@@ -303,7 +303,7 @@ fn drive(
     history.push_back(*pose);
     let mut period = run.start(stamp(0));
     for k in 1..=premotion + control {
-        samples.push(sample(&period, *pose));
+        samples.push(Sample::of(&period, period.stamp, *pose));
         *pose = Unicycle::step(pose, period.command.unwrap_or(Velocity::ZERO), dt);
         if !pose.is_finite() {
             return Err(RunFailure::NonFiniteState);
@@ -332,17 +332,17 @@ fn drive(
         };
         match run.phase() {
             RunPhase::Done => {
-                samples.push(sample(&period, *pose));
+                samples.push(Sample::of(&period, period.stamp, *pose));
                 return Ok(());
             }
             RunPhase::Stopped => {
-                samples.push(sample(&period, *pose));
+                samples.push(Sample::of(&period, period.stamp, *pose));
                 return Err(failure(run.stopped()));
             }
             _ => {}
         }
     }
-    samples.push(sample(&period, *pose));
+    samples.push(Sample::of(&period, period.stamp, *pose));
     Err(RunFailure::NeverDone)
 }
 
@@ -357,39 +357,6 @@ fn failure(stop: Option<&RunStop>) -> RunFailure {
             reason: why.clone(),
         },
         None => RunFailure::NeverDone,
-    }
-}
-
-/// The record of one period: what the run commanded, from which tensor, in which state,
-/// with the pose only the simulator knows.
-fn sample(period: &Period, pose: Pose2) -> Sample {
-    let step = period.step.as_ref();
-    let out = step.and_then(|s| s.output);
-    let state = step.map(|s| &s.state);
-    let phase = match (period.phase, out, state) {
-        (RunPhase::Premotion, _, _) => Phase::Premotion,
-        (_, Some(o), _) => Phase::Control(o.mode),
-        (_, None, Some(SafetyState::Holding { .. })) => Phase::Hold,
-        _ => Phase::Stopped,
-    };
-    // A lost track in the pre-motion is no miss of the law's: the drive goes on.
-    let miss = match period.reason() {
-        Some((_, "images")) if period.stop.is_none() => None,
-        r => r.map(|(why, _)| why),
-    };
-    Sample {
-        t: period.stamp,
-        pose,
-        command: period.command.unwrap_or(Velocity::ZERO),
-        outputs: out.and_then(|o| o.outputs()),
-        references: out.and_then(|o| o.references()),
-        det: out.and_then(|o| o.det()),
-        phase,
-        tensor: step.and_then(|s| s.tensor),
-        triplets: step.map_or(0, |s| s.triplets),
-        safety: period.safety(),
-        miss,
-        belief: out.and_then(|o| o.belief()),
     }
 }
 
