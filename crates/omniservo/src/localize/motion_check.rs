@@ -44,6 +44,13 @@ const JUMP_M: f64 = 0.2;
 /// few frames, its scale gone, drifted 3.6 km off while the robot wandered out of the room.
 const FARTHEST: (f64, f64) = (1.5, 2.0);
 
+/// A belief that gets farther from the target by more than this (metres) plus the metres
+/// driven, within one window, whatever it jumped through, is off: jumps restart the window
+/// of the fractions above, and a belief that leapt 8 m away from a target it believed 0.6 m
+/// off while the robot turned in place then drove the robot out of the room (seed 8892 of
+/// the 10 000-seed 1 px study; docs/decisions/2026-12-24-receding-belief.md).
+const RECEDE_M: f64 = 3.0;
+
 /// The last window of dead reckoning and belief, marked once a second.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct MotionCheck {
@@ -56,6 +63,9 @@ pub(crate) struct MotionCheck {
     /// distance to the target then (see [`FARTHEST`]).
     path_m: f64,
     first_distance: Option<f64>,
+    /// (time, metres driven, the belief's distance to the target), once a second over the
+    /// last window, never restarted by a jump (see [`RECEDE_M`]).
+    distances: VecDeque<(f64, f64, f64)>,
 }
 
 /// What the check found wrong: metres driven and metres the belief moved over the window.
@@ -69,9 +79,32 @@ impl MotionCheck {
     /// Starts over (a new belief).
     pub(crate) fn reset(&mut self) {
         self.marks.clear();
+        self.distances.clear();
         self.last = None;
         self.path_m = 0.0;
         self.first_distance = None;
+    }
+
+    /// `Err` when, within the last window, the belief got farther from the target than it
+    /// was by more than [`RECEDE_M`] plus the metres driven since.
+    fn check_receding(&mut self, t: f64, distance: f64) -> Result<(), OffMotion> {
+        if self.distances.back().is_none_or(|m| t - m.0 >= 1.0) {
+            self.distances.push_back((t, self.path_m, distance));
+        }
+        while self.distances.front().is_some_and(|m| t - m.0 > WINDOW_S) {
+            self.distances.pop_front();
+        }
+        let receded = self
+            .distances
+            .iter()
+            .find(|&&(_, path, then)| distance - then > RECEDE_M + (self.path_m - path));
+        match receded {
+            Some(&(_, path, then)) => Err(OffMotion {
+                driven_m: self.path_m - path,
+                believed_m: distance - then,
+            }),
+            None => Ok(()),
+        }
     }
 
     /// The robot moved by `command` for `dt` seconds.
@@ -96,6 +129,7 @@ impl MotionCheck {
                 believed_m: distance - first,
             });
         }
+        self.check_receding(t, distance)?;
         if let Some((odometry, then)) = self.last {
             let driven = (self.odometry.position() - odometry.position()).norm();
             if (belief.position() - then.position()).norm() > JUMP_M + driven {
@@ -188,10 +222,10 @@ mod tests {
         }
     }
 
-    /// A belief that jumps at every frame restarts the window each time, so only the bound on
-    /// its distance ([`FARTHEST`]) catches one walking away (1 m a frame from 20 m out: past
-    /// 1.5 × (20 m + the metres driven) + 2 m after 13 frames); one jumping about on its way
-    /// to the target never fails.
+    /// A belief that jumps at every frame restarts the window each time; one walking away
+    /// (1 m a frame from 20 m out) is caught once 3 m farther than the metres driven
+    /// ([`RECEDE_M`], after 4 frames; the bound on its distance, [`FARTHEST`], would after
+    /// 13); one jumping about on its way to the target never fails.
     #[test]
     fn a_jumping_belief_is_caught_once_farther_than_any_motion_allows() {
         let run = |belief: &dyn Fn(f64) -> f64| {
@@ -204,7 +238,7 @@ mod tests {
             })
         };
         let k = run(&|k| 20.0 + k).expect("a belief walking away must fail");
-        assert!((12..=14).contains(&k), "{k}");
+        assert_eq!(k, 4);
         let zigzag = |k: f64| (20.0 - 0.03 * k).max(0.0) + if k % 2.0 == 0.0 { 0.5 } else { -0.5 };
         assert_eq!(run(&zigzag), None);
     }
