@@ -152,7 +152,7 @@ fn out_writes_a_csv_per_run_and_a_summary() {
 }
 
 /// A file of the layout before the `[robot]` table is refused in one line that names the
-/// key's new place, exit 2; the shipped configurations run.
+/// key's new place, exit 2 (the shipped configurations: crates/omniservo-sim/tests/config.rs).
 #[test]
 fn an_old_config_file_names_where_its_key_went() {
     let path = std::env::temp_dir().join(format!("omniservo-cli-old-{}.toml", std::process::id()));
