@@ -2,7 +2,6 @@
 //! to the file), the robot's limits, and what the servo and the run get from it.
 
 use omniservo::control::LawConfig;
-use omniservo::CameraModel;
 use omniservo_config::{Phi1Source, RobotConfig, RobotConfigError, ROBOT_LIMITS};
 use std::path::{Path, PathBuf};
 
