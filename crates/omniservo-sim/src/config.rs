@@ -244,20 +244,21 @@ impl Config {
         let table: toml::Table = toml::from_str(text).map_err(|e| parse(&e))?;
         check_moved(&table)?;
         let config: Config = toml::from_str(text).map_err(|e| parse(&e))?;
-        config.validate_values()?;
+        // A file may name a calibration that is not read yet: its robot is checked but for that.
+        config.robot.validate_values()?;
+        config.validate_sim()?;
         Ok(config)
     }
 
     /// Checks every value a user may set; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.robot.validate()?;
-        self.validate_values()
+        self.validate_sim()
     }
 
-    /// [`Config::validate`] but for an unread `robot.camera.calibration`: what a file may say
-    /// before the calibration it names is loaded.
-    fn validate_values(&self) -> Result<(), ConfigError> {
-        self.robot.validate_values()?;
+    /// The simulator's own values, and how they fit the robot's (the period within τ, the
+    /// points at least the estimator's minimum, ξ faults only where the camera has a ξ).
+    fn validate_sim(&self) -> Result<(), ConfigError> {
         let s = &self.sim;
         let law = &self.robot.paper;
         let pos = |x: f64| x.is_finite() && x > 0.0;
