@@ -271,6 +271,9 @@ pub struct RenderArgs {
     /// Folder for frame_0000.png, frame_0001.png, … and poses.csv.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// A world file (docs/worlds.md, e.g. worlds/office.toml) instead of the reference room.
+    #[arg(long, value_name = "FILE")]
+    pub world: Option<PathBuf>,
     /// CSV of points in the first frame (columns id,u,v): writes DIR/truth.csv with their
     /// exact positions in every frame (frame,id,u,v; absent when hidden or out of view).
     #[arg(long, value_name = "CSV")]

@@ -2,7 +2,7 @@ use crate::args::{RenderArgs, StartArg};
 use crate::error::CliError;
 use nalgebra::Point2;
 use omniservo::Pose2;
-use omniservo_vision::{RenderedScene, Renderer, Room3};
+use omniservo_vision::{RenderedScene, Renderer};
 use std::io::Write;
 
 fn pose(s: &StartArg) -> Pose2 {
@@ -50,13 +50,14 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             args.samples
         )));
     }
-    let room = Room3::default();
+    let room = omniservo_sim::World::load_or_reference(args.world.as_deref())
+        .map_err(|e| CliError::bad(e.to_string()))?
+        .room;
     let poses = poses(args)?;
     for p in &poses {
-        let inside = p.x > room.x.0 && p.x < room.x.1 && p.y > room.y.0 && p.y < room.y.1;
-        if !inside {
+        if !room.is_free(p.x, p.y, 0.0) {
             return Err(CliError::bad(format!(
-                "pose ({}, {}) is outside the room",
+                "pose ({}, {}) is outside the room or inside a box",
                 p.x, p.y
             )));
         }

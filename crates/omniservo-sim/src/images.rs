@@ -85,6 +85,7 @@ pub fn room3(config: &Config) -> Room3 {
         y: (r.y_min, r.y_max),
         height: (r.z_max + 0.5).max(4.0),
         boxes: reference.boxes.into_iter().filter(inside).collect(),
+        texture_seed: 0,
     }
 }
 

@@ -27,6 +27,7 @@ pub use omniservo_record as record;
 pub mod recorder;
 pub mod scene;
 pub mod study;
+pub mod world;
 
 pub use closed_loop::{accuracy_floor, run, run_keeping};
 pub use config::{Config, ConfigError, LawKind, Measure, Phi1Mode, SimParams, TensorSource};
@@ -38,3 +39,4 @@ pub use record::{Phase, Sample};
 pub use recorder::Keep;
 pub use scene::{Room, Scene};
 pub use study::{paper_study, PaperCell, TABLE1};
+pub use world::{World, WorldFileError};

@@ -349,7 +349,7 @@ mod tests {
             ] {
                 let centre = Point3::new(pose.x, pose.y, 1.0);
                 let caster = Caster::new(&room, &pose, centre);
-                let mut grays = Grays::new();
+                let mut grays = Grays::new(room.texture_seed);
                 let (mut seen, mut same) = (0, 0);
                 for v in 0..cam.height {
                     for u in 0..cam.width {

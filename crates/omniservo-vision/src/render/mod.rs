@@ -7,12 +7,14 @@ mod lanes;
 mod rays;
 mod room;
 mod texture;
+mod world;
 
 use cast::Caster;
 use rays::RayTable;
 pub use room::{Hit, Room3, Slab};
 pub use texture::texture;
 use texture::Grays;
+pub use world::{Bounds, BoxSpec, Door, Wall, WorldError, WorldSpec, MAX_BOXES, WORLD_VERSION};
 
 use image::GrayImage;
 use nalgebra::{Point2, Point3, Vector3};
@@ -167,7 +169,7 @@ impl Renderer {
         let coarse: Vec<Option<(f64, u64)>> = (0..=bh)
             .into_par_iter()
             .flat_map_iter(|j| {
-                let mut grays = Grays::new();
+                let mut grays = Grays::new(self.scene.room.texture_seed);
                 let mut row = vec![None; (bw + 1) as usize];
                 let v = (j * BLOCK).min(h);
                 let ray = |i: usize| table.ray((i as u32 * BLOCK).min(w), v);
@@ -183,7 +185,7 @@ impl Renderer {
             .map(|j| {
                 let v0 = j * BLOCK;
                 let mut band = vec![0u8; (BLOCK.min(h - v0) * w) as usize];
-                let mut grays = Grays::new();
+                let mut grays = Grays::new(self.scene.room.texture_seed);
                 for i in 0..bw {
                     let k = j as usize * stride + i as usize;
                     let quad = [

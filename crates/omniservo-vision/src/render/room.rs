@@ -14,6 +14,8 @@ pub struct Room3 {
     pub y: (f64, f64),
     pub height: f64,
     pub boxes: Vec<Slab>,
+    /// Which textures cover the surfaces (0: the reference room's).
+    pub texture_seed: u64,
 }
 
 /// Where a ray meets the scene: the point, which surface, and texture coordinates on it.
@@ -25,6 +27,8 @@ pub struct Hit {
     pub surface: u32,
     /// Coordinates on the surface, metres.
     pub uv: (f64, f64),
+    /// The room's texture seed.
+    pub seed: u64,
 }
 
 impl Default for Room3 {
@@ -46,6 +50,7 @@ impl Default for Room3 {
                 b([2.0, -20.0, 0.5], [6.0, -19.8, 2.5]),
                 b([-11.5, -6.0, 0.0], [-10.5, -2.0, 3.0]),
             ],
+            texture_seed: 0,
         }
     }
 }
@@ -108,6 +113,7 @@ impl Room3 {
             t,
             surface,
             uv: face_uv(&point, axis),
+            seed: self.texture_seed,
         })
     }
 

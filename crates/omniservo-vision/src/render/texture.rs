@@ -27,13 +27,8 @@ pub(crate) const CELL: f64 = 0.4;
 /// have equal gray): each cell a random gray (corners everywhere, for trackers), modulated
 /// by 1.6 m cells so that no two patches look alike.
 pub fn shade(h: &Hit) -> (f64, u64) {
-    shade_at(h.surface, h.uv)
-}
-
-/// [`shade`] of the point at `uv` on `surface`.
-pub(crate) fn shade_at(surface: u32, uv: (f64, f64)) -> (f64, u64) {
-    let (i, j, cell) = cell_at(surface, uv);
-    (gray(surface, i, j), cell)
+    let (i, j, cell) = cell_at(h.surface, h.uv);
+    (gray(h.seed, h.surface, i, j), cell)
 }
 
 /// The texture cell of the point at `uv` on `surface`: its indices and its key.
@@ -57,9 +52,10 @@ pub(crate) fn cell(surface: u32, (i, j): (i64, i64)) -> (i64, i64, u64) {
     (i, j, key)
 }
 
-/// The gray level of cell (i, j) of `surface`.
-pub(crate) fn gray(surface: u32, i: i64, j: i64) -> f64 {
-    let s = u64::from(surface);
+/// The gray level of cell (i, j) of `surface` in the textures of `seed` (a world's
+/// `texture_seed`; 0 is the reference room's).
+pub(crate) fn gray(seed: u64, surface: u32, i: i64, j: i64) -> f64 {
+    let s = u64::from(surface) ^ seed.wrapping_mul(0xD6E8_FEB8_6659_FD93);
     let fine = hash(s, i, j);
     let coarse = hash(s + 1000, i.div_euclid(4), j.div_euclid(4));
     0.1 + 0.8 * (0.7 * fine + 0.3 * coarse)
@@ -68,14 +64,17 @@ pub(crate) fn gray(surface: u32, i: i64, j: i64) -> f64 {
 /// The grays of cells seen lately, direct-mapped by cell: neighbouring rays see the same few
 /// cells, and a gray costs two hashes. Exactly [`gray`]'s values.
 pub(crate) struct Grays {
+    seed: u64,
     slots: [(u64, f64); GRAY_SLOTS],
 }
 
 const GRAY_SLOTS: usize = 64;
 
 impl Grays {
-    pub(crate) fn new() -> Self {
+    /// An empty cache of the textures of `seed` ([`gray`]).
+    pub(crate) fn new(seed: u64) -> Self {
         Self {
+            seed,
             slots: [(u64::MAX, 0.0); GRAY_SLOTS],
         }
     }
@@ -88,12 +87,12 @@ impl Grays {
         if slot.0 == key && key != u64::MAX {
             return slot.1;
         }
-        let g = gray(surface, i, j);
+        let g = gray(self.seed, surface, i, j);
         *slot = (key, g);
         g
     }
 
-    /// [`shade_at`] through the cache.
+    /// [`shade`] of the point at `uv` on `surface`, through the cache.
     pub(crate) fn shade_at(&mut self, surface: u32, uv: (f64, f64)) -> (f64, u64) {
         let cell = cell_at(surface, uv);
         (self.gray(surface, cell), cell.2)
