@@ -57,6 +57,7 @@ pub mod localize;
 pub mod observation;
 pub mod param;
 pub mod robot;
+pub mod route;
 pub mod run;
 pub mod tensor;
 
