@@ -33,11 +33,16 @@ pub struct Appearance {
 impl Appearance {
     /// The camera of a configuration's run: `sim.image_noise`, with `gain` for its views.
     pub fn new(config: &Config, gain: f64) -> Self {
-        let sigma = config.sim.image_noise;
+        Self::with(config.sim.image_noise, config.sim.seed, gain)
+    }
+
+    /// A camera of sensor noise `sigma` (gray levels), its stream seeded by `seed`, with
+    /// brightness `gain`.
+    pub fn with(sigma: f64, seed: u64, gain: f64) -> Self {
         Self {
             gain,
-            noise: (sigma > 0.0).then(|| Normal::new(0.0, sigma).expect("validated σ")),
-            rng: ChaCha8Rng::seed_from_u64(config.sim.seed ^ 0x6170_7065_6172_616e),
+            noise: (sigma > 0.0).then(|| Normal::new(0.0, sigma).expect("σ > 0 and finite")),
+            rng: ChaCha8Rng::seed_from_u64(seed ^ 0x6170_7065_6172_616e),
         }
     }
 

@@ -25,8 +25,10 @@ pub mod measure;
 /// The record of a run (its own crate, `omniservo-record`).
 pub use omniservo_record as record;
 pub mod recorder;
+pub mod repeat;
 pub mod scene;
 pub mod study;
+pub mod teach;
 pub mod world;
 
 pub use closed_loop::{accuracy_floor, run, run_keeping};

@@ -90,6 +90,7 @@ pub enum WorldError {
 }
 
 impl Wall {
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     fn default_thickness() -> f64 {
         0.15
     }

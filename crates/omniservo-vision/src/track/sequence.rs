@@ -105,6 +105,18 @@ impl SequenceTracker {
         self.prepare_key();
     }
 
+    /// Where the next frame is expected to show each feature: its shift from the latest
+    /// position and the warp of its window (a view known to be turned from the first, as a
+    /// robot that drives a route backwards sees a key image turned by π). Features without an
+    /// entry keep their own guess.
+    pub fn expect(&mut self, motion: &[Option<(Vector2<f64>, Matrix2<f64>)>]) {
+        for (m, e) in self.motion.iter_mut().zip(motion) {
+            if let Some(e) = e {
+                *m = *e;
+            }
+        }
+    }
+
     /// Tracks every live feature into the next frame; returns the new positions.
     pub fn push(&mut self, frame: &GrayImage) -> &[Option<Point2<f64>>] {
         let next = Pyramid::new(frame, self.params.levels);

@@ -20,6 +20,9 @@ pub struct FollowerParams {
     pub settle_m: f64,
     /// Turn-rate limit, rad/s.
     pub omega_max: f64,
+    /// The turn rate of a turn in place, rad/s: slow enough for the tracker to follow the
+    /// image's rotation from one frame to the next (0.4 rad/s is 2.3° a frame at 10 Hz).
+    pub turn_omega: f64,
     /// Headings off the path by more than this turn in place first, radians, until they are
     /// within [`TURNED_RAD`] of it.
     pub turn_in_place_rad: f64,
@@ -35,6 +38,7 @@ impl Default for FollowerParams {
             speed: 0.5,
             settle_m: 0.4,
             omega_max: 1.0,
+            turn_omega: 0.4,
             turn_in_place_rad: 45f64.to_radians(),
             slow_m: 0.8,
             creep: 0.02,
@@ -50,6 +54,7 @@ impl FollowerParams {
             ("follower.speed", self.speed),
             ("follower.settle_m", self.settle_m),
             ("follower.omega_max", self.omega_max),
+            ("follower.turn_omega", self.turn_omega),
             ("follower.slow_m", self.slow_m),
             ("follower.creep", self.creep),
         ];
@@ -98,7 +103,7 @@ impl Follower {
 impl Follower {
     /// A turn in place toward the path's heading.
     pub fn turn(&self, at: &PathPoint) -> Velocity {
-        let w_max = self.params.omega_max;
+        let w_max = self.params.turn_omega.min(self.params.omega_max);
         Velocity::new(0.0, (-2.0 * at.heading_error).clamp(-w_max, w_max))
     }
 }

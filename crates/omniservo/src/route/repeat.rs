@@ -254,6 +254,11 @@ impl Repeat {
         matches!(self.phase, RepeatPhase::Done | RepeatPhase::Stopped)
     }
 
+    /// Where the robot believes it is, the route's frame.
+    pub fn belief(&self) -> Pose2 {
+        self.belief
+    }
+
     /// The path in the order of travel.
     pub fn path(&self) -> &TaughtPath {
         &self.path
@@ -393,7 +398,8 @@ impl Repeat {
             self.phase = RepeatPhase::Done;
             return Velocity::ZERO;
         }
-        let w_max = self.params.follower.omega_max;
+        let f = &self.params.follower;
+        let w_max = f.turn_omega.min(f.omega_max);
         let omega = (1.5 * err).clamp(-w_max, w_max);
         Velocity::new(0.0, omega.signum() * omega.abs().max(0.01))
     }
