@@ -29,6 +29,14 @@ pub enum Command {
     /// The projection centre of a catadioptric camera from its images: the centre of the
     /// mirror's rim, with its uncertainty.
     Centre(CentreArgs),
+    /// Teach a route in the simulator: an operator drives along waypoints, key images and
+    /// each leg's features go to ROUTE/ (docs/teach-repeat.md).
+    Teach(Box<TeachArgs>),
+    /// Repeat a taught route in the simulator through its key images, forwards or backwards,
+    /// and home on its last one.
+    Repeat(Box<RepeatArgs>),
+    /// A route's summary (key images, length, turns, legs), and its plan with --plot.
+    Route(RouteArgs),
     /// The servo node on ROS 2: images in, geometry_msgs/Twist out (feature `ros2`).
     #[cfg(feature = "ros2")]
     Ros(Box<RosArgs>),
@@ -640,4 +648,85 @@ pub struct SimulateArgs {
     /// report.html into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+}
+
+/// `omniservo teach`.
+#[derive(Debug, Args)]
+pub struct TeachArgs {
+    /// CSV of waypoints with columns x,y (metres, the world frame): the robot starts on the
+    /// first facing the second and stops on the last.
+    #[arg(long, value_name = "CSV")]
+    pub path: PathBuf,
+    /// The route directory to write.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The world (docs/worlds.md); default: the reference room.
+    #[arg(long, value_name = "FILE")]
+    pub world: Option<PathBuf>,
+    /// The operator's cruise speed, m/s.
+    #[arg(long, default_value_t = 0.5)]
+    pub speed: f64,
+    /// Camera preset.
+    #[arg(long, default_value = "hyper")]
+    pub camera: CameraArg,
+    /// A key image at least every this many metres.
+    #[arg(long, default_value_t = 1.0)]
+    pub key_distance: f64,
+    /// ... and every this many degrees of turn.
+    #[arg(long, default_value_t = 25.0)]
+    pub key_turn_deg: f64,
+    /// Antialiasing rays per pixel and axis.
+    #[arg(long, default_value_t = 3)]
+    pub samples: u32,
+}
+
+/// `omniservo repeat`.
+#[derive(Debug, Args)]
+pub struct RepeatArgs {
+    /// The route directory (`omniservo teach --out`).
+    pub route: PathBuf,
+    /// The true start X,Y,PHI_DEG (the world frame); default: the route's start.
+    #[arg(long, value_name = "X,Y,PHI_DEG", value_parser = parse_start, allow_hyphen_values = true)]
+    pub start: Option<StartArg>,
+    /// Drive the route from its end back to its start.
+    #[arg(long)]
+    pub reverse: bool,
+    /// The world to repeat in; default: the one the route was taught in (route.json's
+    /// source).
+    #[arg(long, value_name = "FILE")]
+    pub world: Option<PathBuf>,
+    /// Gaussian sensor noise of the repeat's images, gray levels.
+    #[arg(long, default_value_t = 0.0)]
+    pub image_noise: f64,
+    /// Brightness of the repeat's images against the taught ones.
+    #[arg(long, default_value_t = 1.0)]
+    pub illumination: f64,
+    /// Cruise speed, m/s.
+    #[arg(long, default_value_t = 0.5)]
+    pub speed: f64,
+    /// Seed of the image noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Antialiasing rays per pixel and axis.
+    #[arg(long, default_value_t = 3)]
+    pub samples: u32,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write repeat.csv, result.json and the figures (plan.png, cross_track.png) to DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// `omniservo route`.
+#[derive(Debug, Args)]
+pub struct RouteArgs {
+    /// The route directory.
+    pub route: PathBuf,
+    /// Draw the route's plan (over its world when the world file is found) to this PNG.
+    #[arg(long, value_name = "PNG")]
+    pub plot: Option<PathBuf>,
+    /// The world to draw under the plan; default: route.json's source.
+    #[arg(long, value_name = "FILE")]
+    pub world: Option<PathBuf>,
 }

@@ -12,6 +12,7 @@ mod render;
 mod replay;
 #[cfg(feature = "ros2")]
 mod ros;
+mod route;
 mod shard;
 mod simulate;
 mod sweep;
@@ -36,6 +37,9 @@ fn main() -> ExitCode {
         args::Command::Track(a) => track::run(&a),
         args::Command::Camera(a) => camera::run(&a),
         args::Command::Centre(a) => centre::run(&a),
+        args::Command::Teach(a) => route::teach(&a),
+        args::Command::Repeat(a) => route::repeat(&a),
+        args::Command::Route(a) => route::summary(&a),
         #[cfg(feature = "ros2")]
         args::Command::Ros(a) => ros::run_servo(&a),
         #[cfg(feature = "ros2")]

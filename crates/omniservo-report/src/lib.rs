@@ -30,6 +30,7 @@ mod figure;
 mod font;
 pub mod html;
 mod render;
+pub mod route;
 pub mod summary;
 pub mod sweep;
 

@@ -14,13 +14,14 @@
 mod error;
 mod file;
 mod io;
+mod join;
 mod mask;
 mod run;
 mod teach;
 
 pub use error::RouteFileError;
 pub use file::{KeyImage, Leg, LegFeature, RouteFile, ROUTE_VERSION};
-pub use run::RouteRun;
+pub use run::{JoinError, Joined, RouteRun};
 pub use teach::{turns, TeachError, TeachParams, Teacher};
 
 use image::GrayImage;

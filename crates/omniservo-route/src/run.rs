@@ -2,12 +2,14 @@
 //! route's front end (each leg's features tracked from the key image it starts at) and the
 //! method crate's [`Repeat`]. The simulator, the node and a replay run this one object.
 
-use crate::mask::{bearing, check_size, turned};
+use crate::join::{LegFit, Signature, View, CANDIDATES, MIN_INLIERS};
+use crate::mask::{bearing, check_size, turned, Mask};
 use crate::Route;
 use image::GrayImage;
 use omniservo::observation::FrontendError;
 use omniservo::route::{Direction, Repeat, RepeatParams, RepeatStep, RouteError};
 use omniservo::{Bearing, Camera, Pose2};
+use omniservo_vision::frontend::{brightness_gain, with_gain};
 use omniservo_vision::track::{LkParams, SequenceTracker};
 
 /// The tracker of the leg being driven: which key image it started from.
@@ -15,6 +17,11 @@ use omniservo_vision::track::{LkParams, SequenceTracker};
 struct LegTrack {
     entry_key: usize,
     tracker: SequenceTracker,
+    /// The leg's feature id of each tracked point.
+    ids: Vec<usize>,
+    /// The gain that brings this leg's frames to its key image's brightness (the light may
+    /// have changed since teaching; tracking assumes it did not).
+    gain: Option<f64>,
 }
 
 /// A repeat of a route through images; see the module documentation.
@@ -27,6 +34,36 @@ pub struct RouteRun {
     repeat: Repeat,
     track: Option<LegTrack>,
     seen: Vec<(usize, Bearing)>,
+    /// Each leg's map (route order), for joining.
+    maps: Vec<omniservo::route::LegMap>,
+    /// Where corners are looked for, and the key images' signatures, once a join asks.
+    mask: Option<Mask>,
+    signatures: Vec<Signature>,
+}
+
+/// How a robot off the route found where it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Joined {
+    /// The key image whose leg explained the view, and that leg (route order).
+    pub key: usize,
+    pub route_leg: usize,
+    /// The pose resected from the leg's map, the route's frame.
+    pub pose: Pose2,
+    /// Features of the leg the view explained.
+    pub inliers: usize,
+}
+
+/// Why a robot could not join the route.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum JoinError {
+    #[error(transparent)]
+    Frame(#[from] FrontendError),
+    #[error("not near the route: no key image's leg explains the view (the best, key image {key}, {inliers} features; {min} needed)")]
+    NotFound {
+        key: usize,
+        inliers: usize,
+        min: usize,
+    },
 }
 
 impl RouteRun {
@@ -42,6 +79,9 @@ impl RouteRun {
         let geometry = route.geometry(&camera)?;
         let repeat = Repeat::new(&geometry, direction, start, params)?;
         Ok(Self {
+            maps: geometry.maps,
+            mask: None,
+            signatures: Vec::new(),
             route,
             direction,
             camera,
@@ -99,20 +139,105 @@ impl RouteRun {
                 .map(|p| turned(&self.camera, p, dphi))
                 .collect();
             tracker.expect(&guesses);
+            let reference = self.route.key_images[key]
+                .pixels()
+                .map(|p| f64::from(p.0[0]));
             self.track = Some(LegTrack {
                 entry_key: key,
                 tracker,
+                ids: (0..pixels.len()).collect(),
+                gain: brightness_gain(image, reference),
             });
         }
         let track = self.track.as_mut().expect("started above");
-        let current = track.tracker.push(image);
+        let current = match track.gain {
+            Some(gain) => track.tracker.push(&with_gain(image, gain)),
+            None => track.tracker.push(image),
+        };
         self.seen.clear();
-        for (id, p) in current.iter().enumerate() {
+        for (id, p) in track.ids.iter().zip(current) {
             if let Some(b) = p.and_then(|p| bearing(&self.camera, &p)) {
-                self.seen.push((id, b));
+                self.seen.push((*id, b));
             }
         }
         Ok(self.repeat.frame(t, &self.seen))
+    }
+
+    /// Finds where on the route the robot is from `image` alone, and joins it there: the
+    /// leg's features found in the image are tracked from it on. Then [`RouteRun::frame`]
+    /// with the same image gives the first command.
+    pub fn join(&mut self, image: &GrayImage) -> Result<Joined, JoinError> {
+        check_size(&self.camera, image)?;
+        let mask = self
+            .mask
+            .get_or_insert_with(|| Mask::new(&self.camera, self.lk.half_window as f64 + 4.0));
+        if self.signatures.is_empty() {
+            self.signatures = (self.route.key_images.iter())
+                .map(|k| Signature::of(k, &self.camera, mask))
+                .collect();
+        }
+        let here = Signature::of(image, &self.camera, mask);
+        let mut order: Vec<usize> = (0..self.signatures.len()).collect();
+        order.sort_by(|a, b| {
+            let d = |k: &usize| here.distance(&self.signatures[*k]);
+            d(a).total_cmp(&d(b))
+        });
+        let view = View::new(image, &self.camera, mask);
+        let n = self.route.key_images.len();
+        let mut fits: Vec<LegFit> = Vec::new();
+        for &key in order.iter().take(CANDIDATES) {
+            // The legs either side of the key image, through their pixels in it.
+            let sides = [
+                (key.checked_sub(1), true),
+                ((key + 1 < n).then_some(key), false),
+            ];
+            for (leg, to_side) in sides {
+                let Some(leg) = leg else { continue };
+                let pixels: Vec<_> = (self.route.legs[leg].iter())
+                    .map(|f| if to_side { f.to } else { f.from })
+                    .collect();
+                let pose = self.route.file.key_images[key].pose;
+                let image = &self.route.key_images[key];
+                let map = &self.maps[leg].points;
+                fits.extend(view.fit(&self.camera, image, key, pose, leg, &pixels, map));
+            }
+        }
+        // The leg whose stretch of the path holds the pose found, if one does; else the fit
+        // that explains most.
+        let best = (fits.iter())
+            .filter(|f| self.repeat.leg_of(&f.pose) == f.route_leg)
+            .max_by_key(|f| f.inliers)
+            .or_else(|| fits.iter().max_by_key(|f| f.inliers))
+            .cloned();
+        let Some(fit) = best else {
+            return Err(JoinError::NotFound {
+                key: order[0],
+                inliers: 0,
+                min: MIN_INLIERS,
+            });
+        };
+        let pixels: Vec<_> = fit.seen.iter().map(|s| s.1).collect();
+        self.track = Some(LegTrack {
+            entry_key: self.repeat_entry(fit.route_leg),
+            tracker: SequenceTracker::new(image, &pixels, self.lk),
+            ids: fit.seen.iter().map(|s| s.0).collect(),
+            gain: None,
+        });
+        self.repeat.join(fit.pose, fit.route_leg);
+        Ok(Joined {
+            key: fit.key,
+            route_leg: fit.route_leg,
+            pose: fit.pose,
+            inliers: fit.inliers,
+        })
+    }
+
+    /// The key image a route leg starts from in this run's direction.
+    fn repeat_entry(&self, route_leg: usize) -> usize {
+        match self.direction {
+            Direction::Forward => route_leg,
+            Direction::Reverse => route_leg + 1,
+        }
     }
 
     /// A period at `t` without a frame.

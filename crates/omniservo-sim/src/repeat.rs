@@ -75,6 +75,11 @@ pub struct RepeatResult {
     pub final_position_error_m: f64,
     pub final_heading_error_deg: f64,
     pub key_images_passed: usize,
+    /// Where a start off the route joined it: the key image found, the features explained,
+    /// and the true distance from the joined pose's belief, m.
+    pub joined_key: Option<usize>,
+    pub joined_features: Option<usize>,
+    pub join_error_m: Option<f64>,
     pub distance_m: f64,
     pub duration_s: f64,
     #[serde(skip)]
@@ -126,6 +131,7 @@ pub fn repeat(
     let mut appearance = Appearance::with(setup.image_noise, setup.seed, setup.illumination);
     let believed = RouteRun::start_of(route, setup.direction);
     let mut pose = setup.start.unwrap_or(believed);
+    let start = pose;
     if !world.room.is_free(pose.x, pose.y, 0.0) {
         return Err(RepeatRunError::Start {
             x: pose.x,
@@ -148,11 +154,27 @@ pub fn repeat(
     let max_t = 2.0 * route.file.length_m / setup.params.follower.speed + 60.0;
     let (mut rows, mut s, mut distance) = (Vec::new(), 0.0, 0.0);
     let (mut sq, mut worst, mut counted) = (0.0, 0.0f64, 0usize);
-    let (mut passed, mut last_key) = (0usize, None::<usize>);
+    // Key images passed: legs advanced (two close key images may pass in one period).
+    let (mut passed, mut last_leg) = (0usize, None::<usize>);
+    // Key images passed once a joining robot is on the route.
+    let mut on_route_passed = 0usize;
     let mut failure: Option<(&'static str, String)> = None;
     let mut t = 0.0;
+    // A start off the route joins it from the first image; its errors count from the first
+    // key image it passes once on the route (within 5 cm of it, as it believes).
+    let joining = setup.start.is_some();
+    let mut joined = None;
     while t <= max_t {
         let image = appearance.apply(renderer.render(&pose));
+        if joining && joined.is_none() {
+            match run.join(&image) {
+                Ok(j) => joined = Some(j),
+                Err(e) => {
+                    failure = Some(("not_found", e.to_string()));
+                    break;
+                }
+            }
+        }
         let step = match run.frame(t, &image) {
             Ok(step) => step,
             Err(e) => {
@@ -160,15 +182,24 @@ pub fn repeat(
                 break;
             }
         };
-        if last_key.is_some_and(|k| k != step.entry_key) {
-            passed += 1;
+        if let Some(before) = last_leg.filter(|l| *l != step.leg) {
+            passed += step.leg - before;
+            on_route_passed += usize::from(!run.repeat().is_joining());
         }
-        last_key = Some(step.entry_key);
-        let truth = truth_path.locate(&pose, s, 1.5);
+        last_leg = Some(step.leg);
+        let truth = if t == 0.0 {
+            // Anywhere on the route: a start off it may be beside any stretch.
+            let length = truth_path.length();
+            truth_path.locate(&pose, length / 2.0, length)
+        } else {
+            truth_path.locate(&pose, s, 1.5)
+        };
         s = truth.s;
-        sq += truth.cross_track.powi(2);
-        worst = worst.max(truth.cross_track.abs());
-        counted += 1;
+        if !joining || on_route_passed > 0 {
+            sq += truth.cross_track.powi(2);
+            worst = worst.max(truth.cross_track.abs());
+            counted += 1;
+        }
         rows.push(RepeatRow {
             t,
             x: pose.x,
@@ -216,6 +247,9 @@ pub fn repeat(
         final_position_error_m: (pose.position() - goal.position()).norm(),
         final_heading_error_deg: wrap_angle(pose.phi - goal.phi).to_degrees(),
         key_images_passed: passed + usize::from(done),
+        joined_key: joined.map(|j| j.key),
+        joined_features: joined.map(|j| j.inliers),
+        join_error_m: joined.map(|j| (j.pose.position() - start.position()).norm()),
         distance_m: distance,
         duration_s: t,
         rows,

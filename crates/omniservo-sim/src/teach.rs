@@ -158,9 +158,11 @@ pub fn teach(
         taught.push((t, pose));
         s = line.project(&pose.position(), s);
         let end = line.points[line.points.len() - 1];
+        // Past the last waypoint, once on the last stretch.
         let past = {
-            let last = line.points[line.points.len() - 2];
-            (pose.position() - end).dot(&(end - last)) >= 0.0
+            let n = line.points.len();
+            let last = line.points[n - 2];
+            s >= line.s[n - 2] && (pose.position() - end).dot(&(end - last)) >= 0.0
         };
         if line.length() - s < 0.005 || past {
             break;

@@ -276,10 +276,19 @@ const BRIGHTNESS_TOLERANCE: f64 = 0.01;
 /// `image` scaled to the brightness of `reference` (the ratio of their mean gray levels over
 /// the pixels lit in both), or `None` when they differ by less than `BRIGHTNESS_TOLERANCE`.
 fn match_brightness(image: &GrayImage, reference: &Image32) -> Option<GrayImage> {
+    let reference = reference.data.iter().map(|&r| f64::from(r));
+    brightness_gain(image, reference).map(|gain| with_gain(image, gain))
+}
+
+/// The gain that brings `image` to the brightness of `reference` (its gray levels, row by
+/// row): the ratio of their mean gray levels over the pixels lit in both; `None` when it is
+/// within 1 % of one or nothing is lit. Two views of one scene from about one place differ
+/// by the change of illumination.
+pub fn brightness_gain(image: &GrayImage, reference: impl Iterator<Item = f64>) -> Option<f64> {
     const LIT: f64 = 16.0;
     let (mut sum, mut sum_ref) = (0.0, 0.0);
-    for (p, &r) in image.pixels().zip(&reference.data) {
-        let (v, r) = (f64::from(p.0[0]), f64::from(r));
+    for (p, r) in image.pixels().zip(reference) {
+        let v = f64::from(p.0[0]);
         if v > LIT && r > LIT {
             sum += v;
             sum_ref += r;
@@ -289,14 +298,16 @@ fn match_brightness(image: &GrayImage, reference: &Image32) -> Option<GrayImage>
         return None;
     }
     let gain = sum_ref / sum;
-    if (gain - 1.0).abs() < BRIGHTNESS_TOLERANCE {
-        return None;
-    }
+    ((gain - 1.0).abs() >= BRIGHTNESS_TOLERANCE).then_some(gain)
+}
+
+/// `image` with every gray level times `gain`, rounded and clamped.
+pub fn with_gain(image: &GrayImage, gain: f64) -> GrayImage {
     let mut out = image.clone();
     for p in out.pixels_mut() {
         p.0[0] = (gain * f64::from(p.0[0])).round().clamp(0.0, 255.0) as u8;
     }
-    Some(out)
+    out
 }
 
 /// [`window_inside`] of every pixel, computed once: a corner search asks it of every pixel,

@@ -181,7 +181,9 @@ impl WorldSpec {
         }
     }
 
-    /// The renderer's room: boxes in the file's order, then the walls' pieces.
+    /// The renderer's room: the walls' pieces, then the boxes in the file's order. Each
+    /// surface's texture follows its index, so a box added at the end, or one moved, leaves
+    /// every other surface's texture as it was (a world changed since teaching).
     pub fn room(&self) -> Result<Room3, WorldError> {
         if self.version != WORLD_VERSION {
             return Err(WorldError::Version(self.version));
@@ -201,6 +203,9 @@ impl WorldSpec {
             return Err(bad("height", "must be in (0.5, 50) m"));
         }
         let mut boxes = Vec::new();
+        for (k, w) in self.walls.iter().enumerate() {
+            boxes.extend(w.slabs(self.height, k)?);
+        }
         for (k, b) in self.boxes.iter().enumerate() {
             let ok = (0..3).all(|i| b.min[i].is_finite() && b.max[i].is_finite())
                 && (0..3).all(|i| b.max[i] > b.min[i]);
@@ -211,9 +216,6 @@ impl WorldSpec {
                 ));
             }
             boxes.push(slab(b.min, b.max));
-        }
-        for (k, w) in self.walls.iter().enumerate() {
-            boxes.extend(w.slabs(self.height, k)?);
         }
         if boxes.len() > MAX_BOXES {
             return Err(WorldError::TooManyBoxes(boxes.len()));
@@ -266,7 +268,7 @@ mod tests {
             }],
         });
         let room = w.room().unwrap();
-        let pieces = &room.boxes[5..];
+        let pieces = &room.boxes[..6];
         // 11.5 m each side of the door: three pieces each.
         assert_eq!(pieces.len(), 6);
         assert!(room.is_free(0.0, 0.0, 0.3), "the door is open");

@@ -130,6 +130,12 @@ impl RepeatStop {
     }
 }
 
+/// A robot that joined the route may stray this much farther from it than where it joined
+/// before it reaches it, m.
+const JOIN_MARGIN_M: f64 = 0.3;
+/// Closer than this to the path, a joining robot is on it, m.
+const ON_ROUTE_M: f64 = 0.05;
+
 /// One leg in the order of travel: the key image it starts from (whose features the
 /// front end tracks), the one it ends at, its map, and where on the path it ends.
 #[derive(Debug, Clone, PartialEq)]
@@ -159,6 +165,7 @@ pub struct RepeatStep {
 #[derive(Debug, Clone)]
 pub struct Repeat {
     params: RepeatParams,
+    direction: Direction,
     follower: Follower,
     path: TaughtPath,
     legs: Vec<Leg>,
@@ -172,6 +179,9 @@ pub struct Repeat {
     last_t: Option<f64>,
     /// Turning in place toward the path ([`super::FollowerParams::turn_in_place_rad`]).
     turning: bool,
+    /// Joined from off the route and not yet on it: the off-route limit is the join's
+    /// distance (and a margin) until the robot is within [`ON_ROUTE_M`].
+    joining: Option<f64>,
     blind_s: f64,
     stop: Option<RepeatStop>,
     resector: Resector,
@@ -223,6 +233,7 @@ impl Repeat {
                 params: params.follower,
             },
             params,
+            direction,
             path,
             legs,
             end,
@@ -233,6 +244,7 @@ impl Repeat {
             sent: Velocity::ZERO,
             last_t: None,
             turning: false,
+            joining: None,
             blind_s: 0.0,
             stop: None,
             resector: Resector::default(),
@@ -252,6 +264,40 @@ impl Repeat {
 
     pub fn is_finished(&self) -> bool {
         matches!(self.phase, RepeatPhase::Done | RepeatPhase::Stopped)
+    }
+
+    /// Joins the route from off it: the robot believed at `belief` (found from the key
+    /// images), on leg `leg` in the order of travel, the route's leg `route_leg`.
+    pub fn join(&mut self, belief: Pose2, route_leg: usize) {
+        let n = self.legs.len();
+        self.leg = match self.direction {
+            Direction::Forward => route_leg.min(n - 1),
+            Direction::Reverse => (n - 1).saturating_sub(route_leg),
+        };
+        let exit = self.legs[self.leg].s_exit;
+        self.belief = belief;
+        self.s = self.path.locate(&belief, exit, exit + 2.0).s;
+        let off = self.path.locate(&belief, self.s, 1.0).cross_track.abs();
+        self.joining = Some(off + JOIN_MARGIN_M);
+        self.blind_s = 0.0;
+        self.turning = false;
+    }
+
+    /// Joined from off the route and not yet on it.
+    pub fn is_joining(&self) -> bool {
+        self.joining.is_some()
+    }
+
+    /// The route's leg (route order) whose key images' stretch of the path holds `pose`,
+    /// searched over the whole path.
+    pub fn leg_of(&self, pose: &Pose2) -> usize {
+        let length = self.path.length();
+        let s = self.path.locate(pose, length / 2.0, length).s;
+        let j = (self.legs.iter().position(|l| s < l.s_exit)).unwrap_or(self.legs.len() - 1);
+        match self.direction {
+            Direction::Forward => j,
+            Direction::Reverse => self.legs.len() - 1 - j,
+        }
     }
 
     /// Where the robot believes it is, the route's frame.
@@ -348,6 +394,9 @@ impl Repeat {
     /// The fail-safe: stops a robot that has had no pose for too long, or believes itself
     /// too far off the path.
     fn check(&mut self, at: &PathPoint, points: usize) {
+        if at.cross_track.abs() < ON_ROUTE_M {
+            self.joining = None;
+        }
         let p = &self.params;
         let stop = if self.blind_s > p.lost_after_s {
             Some(RepeatStop::Lost {
@@ -355,10 +404,10 @@ impl Repeat {
                 points,
                 min: p.min_points,
             })
-        } else if at.cross_track.abs() > p.max_cross_track_m {
+        } else if at.cross_track.abs() > self.joining.unwrap_or(0.0).max(p.max_cross_track_m) {
             Some(RepeatStop::OffRoute {
                 metres: at.cross_track.abs(),
-                max: p.max_cross_track_m,
+                max: self.joining.unwrap_or(0.0).max(p.max_cross_track_m),
             })
         } else {
             None

@@ -1,0 +1,369 @@
+//! `omniservo teach`, `repeat` and `route`: routes in the simulator (docs/teach-repeat.md).
+
+use crate::args::{RepeatArgs, RouteArgs, TeachArgs};
+use crate::error::CliError;
+use omniservo::route::Direction;
+use omniservo::Pose2;
+use omniservo_calib::CameraConfig;
+use omniservo_report::route::{cross_track, plan, Footprint};
+use omniservo_route::{Route, TeachParams};
+use omniservo_sim::repeat::{repeat as run_repeat, RepeatResult, RepeatSetup};
+use omniservo_sim::teach::{teach as run_teach, TeachSetup};
+use omniservo_sim::World;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// What route.json's `source` says of the reference room.
+const REFERENCE: &str = "reference";
+
+fn positive(name: &str, value: f64, max: f64) -> Result<(), CliError> {
+    if value.is_finite() && value > 0.0 && value <= max {
+        return Ok(());
+    }
+    Err(CliError::bad(format!(
+        "{name} {value}: must be in (0, {max}]"
+    )))
+}
+
+fn samples(n: u32) -> Result<u32, CliError> {
+    if (1..=8).contains(&n) {
+        return Ok(n);
+    }
+    Err(CliError::bad(format!("--samples {n}: must be 1 ..= 8")))
+}
+
+/// Reads `x,y` waypoints.
+fn waypoints(path: &Path) -> Result<Vec<(f64, f64)>, CliError> {
+    let bad = |m: String| CliError::bad(format!("waypoints '{}': {m}", path.display()));
+    let mut r = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
+    let h = r.headers().map_err(|e| bad(e.to_string()))?.clone();
+    let col = |n: &str| {
+        h.iter()
+            .position(|x| x == n)
+            .ok_or_else(|| bad(format!("needs a column '{n}'")))
+    };
+    let (cx, cy) = (col("x")?, col("y")?);
+    let mut out = Vec::new();
+    for (line, rec) in r.records().enumerate() {
+        let rec = rec.map_err(|e| bad(e.to_string()))?;
+        let num = |c: usize| {
+            rec.get(c)
+                .and_then(|v| v.trim().parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+        };
+        match (num(cx), num(cy)) {
+            (Some(x), Some(y)) => out.push((x, y)),
+            _ => {
+                return Err(bad(format!(
+                    "line {}: x and y must be finite numbers",
+                    line + 2
+                )))
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// `omniservo teach`.
+pub fn teach(args: &TeachArgs) -> Result<(), CliError> {
+    positive("--speed", args.speed, 2.0)?;
+    positive("--key-distance", args.key_distance, 20.0)?;
+    positive("--key-turn-deg", args.key_turn_deg, 180.0)?;
+    let world = World::load_or_reference(args.world.as_deref())
+        .map_err(|e| CliError::bad(e.to_string()))?;
+    let points = waypoints(&args.path)?;
+    for &(x, y) in &points {
+        if !world.room.is_free(x, y, 0.2) {
+            return Err(CliError::bad(format!(
+                "waypoint ({x}, {y}) is outside the world or within 0.2 m of a wall or box"
+            )));
+        }
+    }
+    let setup = TeachSetup {
+        camera: CameraConfig::preset(args.camera.preset()),
+        speed: args.speed,
+        samples: samples(args.samples)?,
+        params: TeachParams {
+            key_distance_m: args.key_distance,
+            key_turn_rad: args.key_turn_deg.to_radians(),
+            ..TeachParams::default()
+        },
+        ..TeachSetup::default()
+    };
+    let mut route = run_teach(&world, &points, &setup).map_err(|e| {
+        use omniservo_route::TeachError;
+        use omniservo_sim::teach::TeachRunError as E;
+        match e {
+            // What the waypoints asked for.
+            E::Waypoints(_) | E::Collision { .. } | E::Teach(TeachError::TooShort(_)) => {
+                CliError::bad(e.to_string())
+            }
+            E::Teach(_) => CliError::Failed(e.to_string()),
+        }
+    })?;
+    route.file.source = match &args.world {
+        Some(p) => std::fs::canonicalize(p)
+            .unwrap_or_else(|_| p.clone())
+            .display()
+            .to_string(),
+        None => REFERENCE.into(),
+    };
+    route
+        .save(&args.out)
+        .map_err(|e| CliError::Failed(e.to_string()))?;
+    crate::outln!(
+        "{}: {} key images, {:.1} m, {} turns",
+        args.out.display(),
+        route.file.key_images.len(),
+        route.file.length_m,
+        route.file.turns
+    );
+    Ok(())
+}
+
+fn load_route(dir: &Path) -> Result<Route, CliError> {
+    Route::load(dir).map_err(|e| CliError::bad(e.to_string()))
+}
+
+/// The world a route is repeated or drawn in: `--world`, else route.json's source.
+fn route_world(route: &Route, given: Option<&Path>) -> Result<World, CliError> {
+    let source = route.file.source.as_str();
+    let path: Option<PathBuf> = match given {
+        Some(p) => Some(p.into()),
+        None if source.is_empty() || source == REFERENCE => None,
+        None => Some(source.into()),
+    };
+    if let (None, Some(p)) = (given, &path) {
+        if !p.exists() {
+            return Err(CliError::bad(format!(
+                "the route's world '{}' is not there: give --world FILE",
+                p.display()
+            )));
+        }
+    }
+    World::load_or_reference(path.as_deref()).map_err(|e| CliError::bad(e.to_string()))
+}
+
+/// `omniservo repeat`.
+pub fn repeat(args: &RepeatArgs) -> Result<(), CliError> {
+    positive("--speed", args.speed, 2.0)?;
+    positive("--illumination", args.illumination, 4.0)?;
+    if !(args.image_noise.is_finite() && (0.0..=50.0).contains(&args.image_noise)) {
+        return Err(CliError::bad(format!(
+            "--image-noise {}: must be in [0, 50]",
+            args.image_noise
+        )));
+    }
+    let route = load_route(&args.route)?;
+    let world = route_world(&route, args.world.as_deref())?;
+    let mut setup = RepeatSetup {
+        direction: if args.reverse {
+            Direction::Reverse
+        } else {
+            Direction::Forward
+        },
+        start: args.start.map(|s| Pose2::from_degrees(s.x, s.y, s.phi_deg)),
+        image_noise: args.image_noise,
+        illumination: args.illumination,
+        seed: args.seed,
+        samples: samples(args.samples)?,
+        ..RepeatSetup::default()
+    };
+    setup.params.follower.speed = args.speed;
+    let result = run_repeat(&route, &world, &setup).map_err(|e| CliError::bad(e.to_string()))?;
+    if let Some(dir) = &args.out {
+        write_out(dir, &route, &world, &result)?;
+    }
+    if args.json {
+        let text =
+            serde_json::to_string_pretty(&result).map_err(|e| CliError::Failed(e.to_string()))?;
+        crate::outln!("{text}");
+    } else {
+        print_result(&result);
+    }
+    if result.outcome != "reached" {
+        return Err(CliError::Failed(format!(
+            "the repeat failed ({}): {}",
+            result.failure_kind.unwrap_or("?"),
+            result.reason.as_deref().unwrap_or("")
+        )));
+    }
+    Ok(())
+}
+
+fn print_result(r: &RepeatResult) {
+    crate::outln!(
+        "{} ({:?}): cross-track RMSE {:.2} cm, max {:.2} cm; final {:.2} cm, {:.3}°; {} key images, {:.1} m in {:.1} s",
+        r.outcome,
+        r.direction,
+        100.0 * r.cross_track_rmse_m,
+        100.0 * r.cross_track_max_m,
+        100.0 * r.final_position_error_m,
+        r.final_heading_error_deg,
+        r.key_images_passed,
+        r.distance_m,
+        r.duration_s
+    );
+    if let Some(reason) = &r.reason {
+        crate::outln!("stopped: {reason}");
+    }
+}
+
+fn footprints(world: &World) -> Vec<Footprint> {
+    let r = &world.room;
+    let mut v: Vec<Footprint> = vec![(r.x, r.y)];
+    v.extend(
+        r.boxes
+            .iter()
+            .map(|b| ((b.min.x, b.max.x), (b.min.y, b.max.y))),
+    );
+    v
+}
+
+fn key_glyphs(route: &Route) -> Vec<(f64, f64, f64)> {
+    (route.file.key_images.iter())
+        .map(|k| (k.pose.x, k.pose.y, k.pose.phi))
+        .collect()
+}
+
+fn taught_xy(route: &Route) -> Vec<(f64, f64)> {
+    let poses = route.taught.as_ref().unwrap_or(&route.odometry);
+    poses.iter().map(|(_, p)| (p.x, p.y)).collect()
+}
+
+fn png(fig: &omniservo_report::Figure, path: &Path) -> Result<(), CliError> {
+    omniservo_report::render_png(fig, path)
+        .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))
+}
+
+/// repeat.csv, result.json, plan.png and cross_track.png.
+fn write_out(dir: &Path, route: &Route, world: &World, r: &RepeatResult) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::io(&format!("cannot create '{}'", dir.display()), e))?;
+    let path = dir.join("repeat.csv");
+    let mut out = String::from(
+        "t,x,y,phi,v,omega,key_image,phase,cross_track_m,believed_cross_track_m,tracked,resected\n",
+    );
+    for row in &r.rows {
+        out += &format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            row.t,
+            row.x,
+            row.y,
+            row.phi,
+            row.v,
+            row.omega,
+            row.key_image,
+            row.phase,
+            row.cross_track_m,
+            row.believed_cross_track_m,
+            row.tracked,
+            row.resected.map_or(String::new(), |n| n.to_string())
+        );
+    }
+    std::fs::write(&path, out)
+        .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))?;
+    let json = dir.join("result.json");
+    let mut f = std::fs::File::create(&json)
+        .map_err(|e| CliError::io(&format!("cannot write '{}'", json.display()), e))?;
+    let text = serde_json::to_string_pretty(r).map_err(|e| CliError::Failed(e.to_string()))?;
+    let _ = writeln!(f, "{text}");
+    let repeated: Vec<(f64, f64)> = r.rows.iter().map(|row| (row.x, row.y)).collect();
+    let title = format!("{} — {:?}", world.spec.name, r.direction);
+    png(
+        &plan(
+            &title,
+            &footprints(world),
+            &taught_xy(route),
+            Some(&repeated),
+            &key_glyphs(route),
+        ),
+        &dir.join("plan.png"),
+    )?;
+    let (mut d, mut last, mut series, mut switches) =
+        (0.0, None::<(f64, f64)>, Vec::new(), Vec::new());
+    let mut key = None;
+    for row in &r.rows {
+        if let Some((x, y)) = last {
+            d += ((row.x - x).powi(2) + (row.y - y).powi(2)).sqrt();
+        }
+        last = Some((row.x, row.y));
+        series.push((d, 100.0 * row.cross_track_m));
+        if key.is_some_and(|k| k != row.key_image) {
+            switches.push(d);
+        }
+        key = Some(row.key_image);
+    }
+    png(
+        &cross_track(&series, &switches),
+        &dir.join("cross_track.png"),
+    )
+}
+
+/// `omniservo route`.
+pub fn summary(args: &RouteArgs) -> Result<(), CliError> {
+    let route = load_route(&args.route)?;
+    let f = &route.file;
+    crate::outln!(
+        "route {} (version {}), taught in {}",
+        args.route.display(),
+        f.version,
+        if f.source.is_empty() { "?" } else { &f.source }
+    );
+    crate::outln!(
+        "{} key images, {:.1} m, {} turns, {:.2} m/s, {} frames",
+        f.key_images.len(),
+        f.length_m,
+        f.turns,
+        f.speed,
+        route.odometry.len()
+    );
+    crate::outln!("key rule: {}", f.key_rule);
+    let scales: Vec<f64> = f.legs.iter().map(|l| l.scale_m).collect();
+    let features: Vec<usize> = f.legs.iter().map(|l| l.features).collect();
+    let (smin, smax) = scales
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), s| (a.min(*s), b.max(*s)));
+    let (fmin, fmax) = features
+        .iter()
+        .fold((usize::MAX, 0), |(a, b), s| (a.min(*s), b.max(*s)));
+    crate::outln!(
+        "legs: {} m to {} m apart, {fmin} to {fmax} features each",
+        round(smin),
+        round(smax)
+    );
+    crate::outln!("key,x,y,phi_deg,distance_m,features_to_next");
+    for (k, key) in f.key_images.iter().enumerate() {
+        let next = features.get(k).map_or(String::new(), |n| n.to_string());
+        crate::outln!(
+            "{k},{:.3},{:.3},{:.2},{:.2},{next}",
+            key.pose.x,
+            key.pose.y,
+            key.pose.phi.to_degrees(),
+            key.distance_m
+        );
+    }
+    if let Some(path) = &args.plot {
+        let footprints = match route_world(&route, args.world.as_deref()) {
+            Ok(w) => footprints(&w),
+            Err(_) if args.world.is_none() => Vec::new(),
+            Err(e) => return Err(e),
+        };
+        png(
+            &plan(
+                &format!("route {}", args.route.display()),
+                &footprints,
+                &taught_xy(&route),
+                None,
+                &key_glyphs(&route),
+            ),
+            path,
+        )?;
+        crate::outln!("plan: {}", path.display());
+    }
+    Ok(())
+}
+
+fn round(x: f64) -> String {
+    format!("{x:.2}")
+}
