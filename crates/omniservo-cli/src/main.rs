@@ -3,6 +3,7 @@
 mod args;
 mod camera;
 mod centre;
+mod columns;
 mod config;
 mod error;
 mod estimate;

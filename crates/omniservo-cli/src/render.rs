@@ -100,32 +100,19 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
 
 /// Reads `id,u,v` points of the first frame.
 fn read_points(path: &std::path::Path) -> Result<Vec<(String, Point2<f64>)>, CliError> {
-    let bad = |m: String| CliError::bad(format!("'{}': {m}", path.display()));
-    let mut r = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
-    let h = r.headers().map_err(|e| bad(e.to_string()))?.clone();
-    let col = |n: &str| {
-        h.iter()
-            .position(|x| x == n)
-            .ok_or_else(|| bad(format!("needs a column '{n}'")))
-    };
-    let (ci, cu, cv) = (col("id")?, col("u")?, col("v")?);
-    let mut out = Vec::new();
-    for rec in r.records() {
-        let rec = rec.map_err(|e| bad(e.to_string()))?;
-        let num = |c: usize| {
-            rec.get(c)
-                .and_then(|x| x.parse::<f64>().ok())
-                .filter(|x| x.is_finite())
-        };
-        let (Some(u), Some(v)) = (num(cu), num(cv)) else {
-            return Err(bad(format!(
-                "line {}: u, v must be numbers",
-                rec.position().map_or(0, |p| p.line())
-            )));
-        };
-        out.push((rec.get(ci).unwrap_or("").to_string(), Point2::new(u, v)));
-    }
-    Ok(out)
+    let rows = crate::columns::columns(path, ["id", "u", "v"])?;
+    rows.into_iter()
+        .map(|(line, [id, u, v])| {
+            use crate::columns::number;
+            match (number(&u), number(&v)) {
+                (Some(u), Some(v)) => Ok((id, Point2::new(u, v))),
+                _ => Err(CliError::bad(format!(
+                    "'{}': line {line}: u, v must be numbers",
+                    path.display()
+                ))),
+            }
+        })
+        .collect()
 }
 
 /// The exact image motion of the points from the first frame to every frame.

@@ -34,34 +34,17 @@ fn samples(n: u32) -> Result<u32, CliError> {
 
 /// Reads `x,y` waypoints.
 fn waypoints(path: &Path) -> Result<Vec<(f64, f64)>, CliError> {
-    let bad = |m: String| CliError::bad(format!("waypoints '{}': {m}", path.display()));
-    let mut r = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
-    let h = r.headers().map_err(|e| bad(e.to_string()))?.clone();
-    let col = |n: &str| {
-        h.iter()
-            .position(|x| x == n)
-            .ok_or_else(|| bad(format!("needs a column '{n}'")))
-    };
-    let (cx, cy) = (col("x")?, col("y")?);
-    let mut out = Vec::new();
-    for (line, rec) in r.records().enumerate() {
-        let rec = rec.map_err(|e| bad(e.to_string()))?;
-        let num = |c: usize| {
-            rec.get(c)
-                .and_then(|v| v.trim().parse::<f64>().ok())
-                .filter(|v| v.is_finite())
-        };
-        match (num(cx), num(cy)) {
-            (Some(x), Some(y)) => out.push((x, y)),
-            _ => {
-                return Err(bad(format!(
-                    "line {}: x and y must be finite numbers",
-                    line + 2
-                )))
-            }
-        }
-    }
-    Ok(out)
+    use crate::columns::{columns, number};
+    let rows = columns(path, ["x", "y"]).map_err(|e| CliError::bad(format!("waypoints {e}")))?;
+    rows.into_iter()
+        .map(|(line, [x, y])| match (number(&x), number(&y)) {
+            (Some(x), Some(y)) => Ok((x, y)),
+            _ => Err(CliError::bad(format!(
+                "waypoints '{}': line {line}: x and y must be finite numbers",
+                path.display()
+            ))),
+        })
+        .collect()
 }
 
 /// `omniservo teach`.
