@@ -111,6 +111,16 @@ pub struct RosArgs {
     /// Record every N-th image only (a decimated bag no longer replays to the same commands).
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub record_images_every: usize,
+    /// Repeat this taught route (`omniservo teach --out`, docs/teach-repeat.md) instead of
+    /// homing on a target; the robot starts on the route's first key image.
+    #[arg(long, value_name = "DIR", conflicts_with = "target")]
+    pub route: Option<PathBuf>,
+    /// With --route: drive it from its end back to its start.
+    #[arg(long, requires = "route")]
+    pub reverse: bool,
+    /// With --route: the robot is anywhere near the route; find where from the first image.
+    #[arg(long, requires = "route")]
+    pub join: bool,
 }
 
 /// The servo's law and its watchdog, the same for `ros` and `replay`.
@@ -188,6 +198,9 @@ pub struct RosSimArgs {
     /// Start pose X,Y,PHI_DEG in the target frame.
     #[arg(long, value_name = "X,Y,PHI_DEG", value_parser = parse_start, allow_hyphen_values = true)]
     pub start: StartArg,
+    /// The world to render (docs/worlds.md) instead of the configuration's room.
+    #[arg(long, value_name = "FILE")]
+    pub world: Option<PathBuf>,
     /// Images per simulated second.
     #[arg(long, default_value_t = 10.0)]
     pub camera_hz: f64,

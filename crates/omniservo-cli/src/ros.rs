@@ -114,6 +114,9 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
         a.net.calibration.as_deref(),
     )?;
     let params = servo_params(&mut robot, &a.servo)?;
+    if let Some(dir) = &a.route {
+        return run_route(a, dir, &robot, &params);
+    }
     let size = params.camera.size();
     let target = match &a.target {
         Some(path) => Some(target_image(path, size)?),
@@ -122,7 +125,15 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
     if a.record_images_every == 0 {
         return Err(CliError::bad("--record-images-every 0: must be at least 1"));
     }
-    let opt = ServoOptions {
+    let opt = servo_options(a)?;
+    let report =
+        omniservo_ros::run_servo(ServoNode::new(params), target, &opt).map_err(ros_error)?;
+    print_json(&report)
+}
+
+/// The node's topics and recording, from its flags.
+fn servo_options(a: &RosArgs) -> Result<ServoOptions, CliError> {
+    Ok(ServoOptions {
         network: network(&a.net),
         image_topic: a.net.image_topic.clone(),
         cmd_vel_topic: a.net.cmd_vel_topic.clone(),
@@ -134,9 +145,46 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
             path: path.clone(),
             image_every: a.record_images_every,
         }),
+    })
+}
+
+/// `omniservo ros --route DIR`: the node repeats a taught route (the robot's limits cap the
+/// route's speed and turn rate).
+fn run_route(
+    a: &RosArgs,
+    dir: &Path,
+    robot: &RobotConfig,
+    params: &ServoParams,
+) -> Result<(), CliError> {
+    use omniservo::route::{Direction, RepeatParams};
+    let route = omniservo_route::Route::load(dir).map_err(|e| CliError::bad(e.to_string()))?;
+    let want = params.camera.size();
+    if let Some(k) = route.key_images.iter().position(|k| k.dimensions() != want) {
+        return Err(CliError::bad(format!(
+            "route '{}': key image {k} is {:?}, the robot's camera takes {want:?}",
+            dir.display(),
+            route.key_images[k].dimensions()
+        )));
+    }
+    let direction = if a.reverse {
+        Direction::Reverse
+    } else {
+        Direction::Forward
     };
-    let report =
-        omniservo_ros::run_servo(ServoNode::new(params), target, &opt).map_err(ros_error)?;
+    let mut repeat = RepeatParams::default();
+    let limits = robot.limits.or(omniservo_config::ROBOT_LIMITS);
+    let f = &mut repeat.follower;
+    f.speed = limits.v_max.map_or(f.speed, |v| f.speed.min(v));
+    f.omega_max = limits.omega_max.map_or(f.omega_max, |w| f.omega_max.min(w));
+    let start = omniservo_route::RouteRun::start_of(&route, direction);
+    let run =
+        omniservo_route::RouteRun::new(route, direction, params.camera.clone(), start, repeat)
+            .map_err(|e| CliError::bad(format!("route '{}': {e}", dir.display())))?;
+    if a.record_images_every == 0 {
+        return Err(CliError::bad("--record-images-every 0: must be at least 1"));
+    }
+    let node = omniservo_ros::RouteNode::new(run, a.join, CAMERA_PERIOD_S, a.servo.image_timeout);
+    let report = omniservo_ros::run_node(node, None, &servo_options(a)?).map_err(ros_error)?;
     print_json(&report)
 }
 
@@ -152,8 +200,16 @@ pub fn run_sim(a: &RosSimArgs) -> Result<(), CliError> {
         a.net.calibration.as_deref(),
     )?;
     c.validate()?;
+    let room = match &a.world {
+        Some(path) => {
+            omniservo_sim::World::load(path)
+                .map_err(|e| CliError::bad(e.to_string()))?
+                .room
+        }
+        None => omniservo_sim::images::room3(&c),
+    };
     let mut renderer = Renderer::new(RenderedScene {
-        room: omniservo_sim::images::room3(&c),
+        room,
         camera: c.camera(),
         camera_height: c.sim.camera_height,
     });

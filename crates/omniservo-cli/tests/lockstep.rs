@@ -242,3 +242,97 @@ fn the_paper_law_runs_the_same_in_the_simulator_and_on_the_robot() {
 fn the_robust_law_runs_the_same_in_the_simulator_and_on_the_robot() {
     same_run("robust", "52", "4,-7,150", &["--law", "robust"]);
 }
+
+/// A taught route repeated by `omniservo repeat` (the simulator) and by `omniservo ros
+/// --route` driving `ros-sim` in lockstep: every period's command equal, the same final pose.
+#[test]
+fn a_route_repeats_the_same_in_the_simulator_and_on_the_robot() {
+    let d = dir("route");
+    let config = d.join("robot.toml");
+    // ros-sim renders as `teach` and `repeat` do (3×3 antialiasing).
+    std::fs::write(&config, format!("{CONFIG}\n[sim]\nrender_samples = 3\n")).unwrap();
+    let config = config.to_str().unwrap();
+    let path = d.join("path.csv");
+    std::fs::write(&path, "x,y\n0,-12\n0,-10\n2,-10\n").unwrap();
+    let route = d.join("route");
+    let o = bin()
+        .args(["teach", "--path", path.to_str().unwrap(), "--out"])
+        .arg(&route)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let route = route.to_str().unwrap();
+    let sim_out = d.join("sim");
+    let simulated_run = run(&[
+        "repeat",
+        route,
+        "--json",
+        "--out",
+        sim_out.to_str().unwrap(),
+    ]);
+    assert_eq!(simulated_run["outcome"], "reached", "{simulated_run}");
+    let mut r = csv::Reader::from_path(sim_out.join("repeat.csv")).unwrap();
+    let sim_rows: Vec<(Row, f64, f64)> = r
+        .records()
+        .map(|rec| {
+            let rec = rec.unwrap();
+            let row = Row {
+                phase: rec[7].to_string(),
+                v: rec[4].parse().unwrap(),
+                omega: rec[5].parse().unwrap(),
+            };
+            (row, rec[1].parse().unwrap(), rec[2].parse().unwrap())
+        })
+        .collect();
+    let bag_path = d.join("robot.mcap");
+    let net = ["--localhost", "--domain", "53", "--config", config];
+    let mut sim_args = vec![
+        "ros-sim",
+        "--start",
+        "0,-12,0",
+        "--rate-hz",
+        "10",
+        "--quit-after",
+        "3",
+    ];
+    sim_args.extend(net);
+    let robot = spawn(&sim_args);
+    let mut node_args = vec!["ros", "--route", route, "--exit-when-finished"];
+    node_args.extend(["--record", bag_path.to_str().unwrap()]);
+    node_args.extend(net);
+    let (report, err) = finish(spawn(&node_args), Duration::from_secs(600));
+    let report = report.unwrap_or_else(|| panic!("the node gave no report: {err}"));
+    let (robot, err) = finish(robot, Duration::from_secs(30));
+    let robot = robot.unwrap_or_else(|| panic!("ros-sim gave no report: {err}"));
+    eprintln!("node: {report}\nros-sim: {robot}");
+    assert_eq!(report["phase"], "done", "{report}");
+    // The node's commands, with the phase of the status after each.
+    let mut node_rows: Vec<Row> = Vec::new();
+    let mut pending: Option<Twist> = None;
+    bag::visit(&bag_path, &mut |m: BagMessage<'_>| {
+        match m.topic {
+            "/cmd_vel" => pending = Some(bag::decode(m.data).unwrap()),
+            "/omniservo/status" => {
+                let text: String = bag::decode(m.data).unwrap();
+                let status: Value = serde_json::from_str(&text).unwrap();
+                if let Some(t) = pending.take() {
+                    node_rows.push(Row {
+                        phase: status["phase"].as_str().unwrap().to_string(),
+                        v: t.linear.x,
+                        omega: t.angular.z,
+                    });
+                }
+            }
+            _ => {}
+        }
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    let sim_commands: Vec<Row> = sim_rows.iter().map(|r| r.0.clone()).collect();
+    assert_eq!(sequence(&sim_commands), sequence(&node_rows));
+    assert_same_commands(&sim_commands, &node_rows, "repeat against node");
+    let (x, y) = (sim_rows.last().unwrap().1, sim_rows.last().unwrap().2);
+    let gap =
+        (x - robot["final_x"].as_f64().unwrap()).hypot(y - robot["final_y"].as_f64().unwrap());
+    assert!(gap <= 1e-3, "final poses {:.3} mm apart", gap * 1e3);
+}

@@ -29,14 +29,18 @@
 
 pub mod bag;
 pub mod convert;
+pub mod logic;
 pub mod msgs;
 pub mod replay;
+pub mod route_node;
 pub mod servo;
 pub mod servo_node;
 pub mod sim_node;
 pub mod transport;
 
+pub use logic::NodeLogic;
+pub use route_node::{RouteNode, RouteStatus};
 pub use servo::{Belief, Phase, ServoNode, ServoParams, Status};
-pub use servo_node::{run_servo, RecordOptions, ServoOptions, ServoReport};
+pub use servo_node::{run_node, run_servo, RecordOptions, ServoOptions, ServoReport};
 pub use sim_node::{run_sim, SimOptions, SimReport};
 pub use transport::{Network, RosError};

@@ -6,8 +6,9 @@
 
 use crate::bag::record::{RecordCounts, RecordTopics, Recorder};
 use crate::convert::{to_gray, ImageError};
+use crate::logic::NodeLogic;
 use crate::msgs::{Image, Odometry, Twist};
-use crate::servo::{Phase, ServoNode};
+use crate::servo::ServoNode;
 use crate::transport::{reliable, sensor, Network, RosError, RosNode};
 use image::GrayImage;
 use serde::Serialize;
@@ -41,7 +42,7 @@ pub struct RecordOptions {
 /// What the node measured of itself, printed when it leaves.
 #[derive(Debug, Clone, Serialize)]
 pub struct ServoReport {
-    pub phase: Phase,
+    pub phase: &'static str,
     pub reason: Option<String>,
     pub images: usize,
     pub rejected: usize,
@@ -62,10 +63,23 @@ fn quantile(v: &mut [f64], q: f64) -> Option<f64> {
     (!v.is_empty()).then(|| v[((v.len() - 1) as f64 * q).round() as usize])
 }
 
-/// Runs the node until it finishes (with `exit_when_finished`) or forever.
+/// Runs the homing node until it finishes (with `exit_when_finished`) or forever.
 pub fn run_servo(
     mut servo: ServoNode,
     target: Option<GrayImage>,
+    opt: &ServoOptions,
+) -> Result<ServoReport, RosError> {
+    if let Some(t) = &target {
+        servo.set_target(t.clone());
+    }
+    run_node(servo, target.as_ref(), opt)
+}
+
+/// Runs a node's logic (homing, or a route) until it finishes (with `exit_when_finished`)
+/// or forever; `target`, a target image given up front, goes into the recording.
+pub fn run_node<N: NodeLogic>(
+    mut servo: N,
+    target: Option<&GrayImage>,
     opt: &ServoOptions,
 ) -> Result<ServoReport, RosError> {
     let mut ros = RosNode::new("omniservo", &opt.network)?;
@@ -86,14 +100,11 @@ pub fn run_servo(
     let cmd_vel =
         ros.publisher::<Twist>(&opt.cmd_vel_topic, "geometry_msgs", "Twist", &reliable())?;
     let status = ros.publisher::<String>(&opt.status_topic, "std_msgs", "String", &reliable())?;
-    if let Some(t) = target {
-        if let Some(rec) = recorder.as_mut() {
-            rec.target(&t);
-        }
-        servo.set_target(t);
+    if let (Some(t), Some(rec)) = (target, recorder.as_mut()) {
+        rec.target(t);
     }
     let mut report = ServoReport {
-        phase: servo.phase(),
+        phase: servo.phase_name(),
         reason: None,
         images: 0,
         rejected: 0,
@@ -129,14 +140,17 @@ pub fn run_servo(
                 r.order(&cmd);
             }
             match cmd.trim() {
-                "teach" => servo.teach(),
                 "stop" => {
                     let stamp = now(last_stamp, last_image).unwrap_or(0.0);
                     if let Some(v) = servo.stop(stamp, "stop requested") {
                         send(Twist::planar(v.v, v.omega), &mut recorder);
                     }
                 }
-                other => log(&format!("unknown command '{other}' (teach, stop)")),
+                other => {
+                    if let Err(known) = servo.order(other) {
+                        log(&format!("unknown command '{other}' ({known})"));
+                    }
+                }
             }
         }
         if let Some(o) = &odom {
@@ -153,7 +167,7 @@ pub fn run_servo(
         while let Ok(Some((m, _))) = images.take() {
             newest = Some((m, Instant::now()));
         }
-        let moving = servo.phase().is_moving();
+        let moving = servo.is_moving();
         match newest {
             Some((msg, received)) => {
                 report.images += 1;
@@ -176,8 +190,7 @@ pub fn run_servo(
                             report.commands += 1;
                             first_command.get_or_insert_with(Instant::now);
                         }
-                        let text = serde_json::to_string(servo.status()).unwrap_or_default();
-                        publish_status(text, &mut recorder);
+                        publish_status(servo.status_json(), &mut recorder);
                     }
                 }
                 // The watchdog counts from when the node is ready for the next image: a long
@@ -186,20 +199,19 @@ pub fn run_servo(
             }
             None if moving => {
                 let due = now(last_stamp, last_image).map_or(Vec::new(), |t| servo.watchdog(t));
-                for v in due.iter().filter_map(|p| p.command) {
+                for v in &due {
                     send(Twist::planar(v.v, v.omega), &mut recorder);
                     report.commands += 1;
                 }
                 if !due.is_empty() {
-                    log(servo.status().reason.as_deref().unwrap_or("no image"));
-                    let text = serde_json::to_string(servo.status()).unwrap_or_default();
-                    publish_status(text, &mut recorder);
+                    log(servo.reason().as_deref().unwrap_or("no image"));
+                    publish_status(servo.status_json(), &mut recorder);
                 }
                 std::thread::sleep(Duration::from_millis(1));
             }
             None => std::thread::sleep(Duration::from_millis(1)),
         }
-        if opt.exit_when_finished && servo.phase().is_finished() {
+        if opt.exit_when_finished && servo.is_finished() {
             // Let the last messages reach their readers.
             std::thread::sleep(Duration::from_millis(500));
             break;
@@ -208,8 +220,8 @@ pub fn run_servo(
     if let Some(r) = recorder {
         report.recorded = Some(r.finish().map_err(RosError::Input)?);
     }
-    report.phase = servo.phase();
-    report.reason = servo.status().reason.clone();
+    report.phase = servo.phase_name();
+    report.reason = servo.reason();
     report.latency_ms_median = quantile(&mut latencies, 0.5);
     report.latency_ms_p90 = quantile(&mut latencies, 0.9);
     report.control_rate_hz = first_command.map(|t: Instant| {
@@ -219,7 +231,7 @@ pub fn run_servo(
 }
 
 /// The picture, if it has the camera model's size.
-fn check_size(img: GrayImage, servo: &ServoNode) -> Result<GrayImage, ImageError> {
+fn check_size(img: GrayImage, servo: &impl NodeLogic) -> Result<GrayImage, ImageError> {
     let want = servo.image_size();
     if img.dimensions() != want {
         return Err(ImageError::Dimensions {

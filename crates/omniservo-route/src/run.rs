@@ -102,6 +102,11 @@ impl RouteRun {
         }
     }
 
+    /// The camera the run reads bearings through.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
     pub fn repeat(&self) -> &Repeat {
         &self.repeat
     }
