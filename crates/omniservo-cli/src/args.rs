@@ -121,6 +121,11 @@ pub struct RosArgs {
     /// With --route: the robot is anywhere near the route; find where from the first image.
     #[arg(long, requires = "route")]
     pub join: bool,
+    /// Record a route to this directory while someone else drives (the camera topic and
+    /// nav_msgs/Odometry on --odom-topic); "stop" on the order topic ends the drive and
+    /// writes it. The node sends no command.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["target", "route"])]
+    pub teach: Option<PathBuf>,
 }
 
 /// The servo's law and its watchdog, the same for `ros` and `replay`.

@@ -117,6 +117,19 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
     if let Some(dir) = &a.route {
         return run_route(a, dir, &robot, &params);
     }
+    if let Some(dir) = &a.teach {
+        let teacher = omniservo_route::Teacher::new(robot.camera.clone(), Default::default());
+        let node = omniservo_ros::TeachNode::new(
+            teacher,
+            params.camera.size(),
+            CAMERA_PERIOD_S,
+            dir.clone(),
+        );
+        let mut opt = servo_options(a)?;
+        opt.odom_topic = Some(a.net.odom_topic.clone());
+        let report = omniservo_ros::run_node(node, None, &opt).map_err(ros_error)?;
+        return print_json(&report);
+    }
     let size = params.camera.size();
     let target = match &a.target {
         Some(path) => Some(target_image(path, size)?),

@@ -336,3 +336,107 @@ fn a_route_repeats_the_same_in_the_simulator_and_on_the_robot() {
         (x - robot["final_x"].as_f64().unwrap()).hypot(y - robot["final_y"].as_f64().unwrap());
     assert!(gap <= 1e-3, "final poses {:.3} mm apart", gap * 1e3);
 }
+
+/// A route taught on the robot: `omniservo ros --teach` records the camera and odometry of
+/// `ros-sim` while `omniservo ros --route` drives it along a route taught in the simulator;
+/// "stop" on the order topic writes the route, which `omniservo repeat` then drives to its
+/// end, on the drive's own odometry.
+#[test]
+fn a_route_taught_on_the_robot_repeats_in_the_simulator() {
+    use omniservo_ros::transport::{reliable, Network, RosNode};
+    use std::time::Instant;
+    let d = dir("teach");
+    let config = d.join("robot.toml");
+    std::fs::write(&config, format!("{CONFIG}\n[sim]\nrender_samples = 3\n")).unwrap();
+    let config = config.to_str().unwrap();
+    let path = d.join("path.csv");
+    std::fs::write(&path, "x,y\n0,-12\n0,-9.5\n").unwrap();
+    let (driven, taught) = (d.join("driven"), d.join("taught"));
+    let o = bin()
+        .args(["teach", "--path", path.to_str().unwrap(), "--out"])
+        .arg(&driven)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let net = ["--localhost", "--domain", "54", "--config", config];
+    let mut teach_args = vec![
+        "ros",
+        "--teach",
+        taught.to_str().unwrap(),
+        "--exit-when-finished",
+    ];
+    teach_args.extend(["--status-topic", "/omniservo/teach_status"]);
+    teach_args.extend(net);
+    let teacher = spawn(&teach_args);
+    let mut orders = RosNode::new(
+        "orders",
+        &Network {
+            domain: 54,
+            only: vec![std::net::Ipv4Addr::LOCALHOST.into()],
+        },
+    )
+    .unwrap();
+    let order = orders
+        .publisher::<String>("/omniservo/command", "std_msgs", "String", &reliable())
+        .unwrap();
+    let up = Instant::now();
+    while up.elapsed() < Duration::from_secs(60) && order.get_subscription_count(&orders.node) == 0
+    {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let mut sim_args = vec![
+        "ros-sim",
+        "--start",
+        "0,-12,0",
+        "--rate-hz",
+        "10",
+        "--quit-after",
+        "3",
+    ];
+    sim_args.extend(net);
+    let robot = spawn(&sim_args);
+    let mut node_args = vec![
+        "ros",
+        "--route",
+        driven.to_str().unwrap(),
+        "--exit-when-finished",
+    ];
+    node_args.extend(net);
+    let (report, err) = finish(spawn(&node_args), Duration::from_secs(600));
+    let report = report.unwrap_or_else(|| panic!("the driving node gave no report: {err}"));
+    assert_eq!(report["phase"], "done", "{report}");
+    let _ = finish(robot, Duration::from_secs(30));
+    let _ = order.publish("stop".to_string());
+    let (taught_report, err) = finish(teacher, Duration::from_secs(60));
+    let taught_report =
+        taught_report.unwrap_or_else(|| panic!("the teaching node gave no report: {err}"));
+    eprintln!("teach node: {taught_report}");
+    assert_eq!(taught_report["phase"], "done", "{taught_report}\n{err}");
+    let summary = bin().args(["route"]).arg(&taught).output().unwrap();
+    assert!(
+        summary.status.success(),
+        "{}",
+        String::from_utf8_lossy(&summary.stderr)
+    );
+    eprintln!("{}", String::from_utf8_lossy(&summary.stdout));
+    // A route taught on a robot names no world: the one ros-sim rendered.
+    let world = concat!(env!("CARGO_MANIFEST_DIR"), "/../../worlds/reference.toml");
+    let repeated = run(&[
+        "repeat",
+        taught.to_str().unwrap(),
+        "--world",
+        world,
+        "--json",
+    ]);
+    eprintln!("{repeated}");
+    assert_eq!(repeated["outcome"], "reached", "{repeated}");
+    assert_eq!(repeated["scored_against"], "odometry");
+    assert!(
+        repeated["cross_track_rmse_m"].as_f64().unwrap() < 0.005,
+        "{repeated}"
+    );
+    assert!(
+        repeated["final_position_error_m"].as_f64().unwrap() < 0.01,
+        "{repeated}"
+    );
+}

@@ -36,6 +36,7 @@ pub mod route_node;
 pub mod servo;
 pub mod servo_node;
 pub mod sim_node;
+pub mod teach_node;
 pub mod transport;
 
 pub use logic::NodeLogic;
@@ -43,4 +44,5 @@ pub use route_node::{RouteNode, RouteStatus};
 pub use servo::{Belief, Phase, ServoNode, ServoParams, Status};
 pub use servo_node::{run_node, run_servo, RecordOptions, ServoOptions, ServoReport};
 pub use sim_node::{run_sim, SimOptions, SimReport};
+pub use teach_node::{TeachNode, TeachStatus};
 pub use transport::{Network, RosError};

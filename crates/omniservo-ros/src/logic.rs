@@ -27,6 +27,8 @@ pub trait NodeLogic {
     fn stop(&mut self, stamp: f64, reason: &str) -> Option<Velocity>;
     /// An order from the order topic other than "stop"; `Err`: the orders it knows.
     fn order(&mut self, order: &str) -> Result<(), &'static str>;
+    /// An odometry message: its stamp and pose, our axes (a node that teaches records it).
+    fn odometry(&mut self, _stamp: f64, _pose: omniservo::Pose2) {}
 }
 
 impl NodeLogic for crate::ServoNode {

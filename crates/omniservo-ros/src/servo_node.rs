@@ -160,6 +160,7 @@ pub fn run_node<N: NodeLogic>(
                 }
                 let p = m.pose.pose;
                 report.last_odometry = Some([p.position.x, p.position.y, p.orientation.to_yaw()]);
+                servo.odometry(m.header.stamp.seconds(), crate::convert::from_rep103(&p));
             }
         }
         // The newest image only: a late one is worth nothing to a controller.

@@ -70,6 +70,9 @@ pub struct RepeatResult {
     pub failure_kind: Option<&'static str>,
     pub reason: Option<String>,
     pub direction: Direction,
+    /// What the errors are measured against: `taught` (the true taught trajectory,
+    /// taught.csv) or `odometry` (a route taught on a robot, which has none).
+    pub scored_against: &'static str,
     pub cross_track_rmse_m: f64,
     pub cross_track_max_m: f64,
     pub final_position_error_m: f64,
@@ -89,8 +92,6 @@ pub struct RepeatResult {
 /// Why a repeat could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum RepeatRunError {
-    #[error("the route has no taught.csv: the simulator scores a repeat against the true taught trajectory")]
-    NoTruth,
     #[error(transparent)]
     Route(#[from] omniservo::route::RouteError),
     #[error("the start ({x:.2}, {y:.2}) is inside a wall or box, or outside the world")]
@@ -112,7 +113,12 @@ pub fn repeat(
     world: &World,
     setup: &RepeatSetup,
 ) -> Result<RepeatResult, RepeatRunError> {
-    let taught = route.taught.clone().ok_or(RepeatRunError::NoTruth)?;
+    // A route taught on a robot has no true trajectory: its odometry stands in (a simulated
+    // robot's odometry is exact).
+    let (taught, scored_against) = match &route.taught {
+        Some(t) => (t.clone(), "taught"),
+        None => (route.odometry.clone(), "odometry"),
+    };
     let truth_path = {
         let poses: Vec<Pose2> = taught.iter().map(|(_, p)| *p).collect();
         let p = TaughtPath::new(&poses)?;
@@ -242,6 +248,7 @@ pub fn repeat(
         failure_kind: failure.as_ref().map(|f| f.0),
         reason: failure.map(|f| f.1),
         direction: setup.direction,
+        scored_against,
         cross_track_rmse_m: (sq / counted.max(1) as f64).sqrt(),
         cross_track_max_m: worst,
         final_position_error_m: (pose.position() - goal.position()).norm(),
