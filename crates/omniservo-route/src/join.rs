@@ -1,7 +1,8 @@
 //! Joining a route from anywhere near it, with no pose given (docs/teach-repeat.md,
-//! "Joining"): the key images whose rotation-invariant ring signature is nearest the current
-//! view's, their legs' features matched to the current view's corners by descriptor, the
-//! pose resected from each leg's map, and the leg that best explains the view kept.
+//! "Joining"): the key images that most of the current view's corners vote for (one-scale
+//! patches, rotation-invariant: on the tangential and radial axes), their legs' features
+//! matched to the current view's corners by the full descriptor, the pose resected from each
+//! leg's map, and the leg that best explains the view kept.
 
 use crate::mask::Mask;
 use image::GrayImage;
@@ -11,66 +12,75 @@ use omniservo::{Bearing, Camera, Pose2};
 use omniservo_vision::features::{describe, match_features, DescriptorParams, MatchParams};
 use omniservo_vision::track::{shi_tomasi, CornerParams, Pyramid};
 
-/// Ring width of a signature, pixels.
-const RING_PX: f64 = 6.0;
-/// Key images whose signatures are nearest that are tried.
-pub(crate) const CANDIDATES: usize = 4;
+/// Key images tried: those that most of the current view's corners vote for.
+pub(crate) const CANDIDATES: usize = 8;
+/// Features of each key image that take part in the vote.
+const VOTERS: usize = 80;
+/// A vote: a corner whose one-scale patch is this close to a key image's feature
+/// (distance² = 2 − 2·NCC).
+const VOTE_DISTANCE: f32 = 0.6;
 /// Fewest features a join's resection must explain.
 pub(crate) const MIN_INLIERS: usize = 12;
 /// A bearing within this of its point's predicted bearing is explained, radians.
 const INLIER_RAD: f64 = 0.01;
 
-/// An omnidirectional image's mean gray and its spread on rings about the principal point:
-/// the same whatever the robot's heading, which turns the image about that point. Normalized
-/// to zero mean and unit norm, so that the light's level does not count.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Signature(Vec<f64>);
-
-impl Signature {
-    pub(crate) fn of(image: &GrayImage, camera: &Camera, mask: &Mask) -> Self {
-        let c = camera.principal_point();
-        let (w, h) = image.dimensions();
-        let rings = ((f64::from(w).hypot(f64::from(h))) / RING_PX) as usize + 1;
-        let mut acc = vec![(0.0f64, 0.0f64, 0usize); rings];
-        for (x, y, p) in image.enumerate_pixels() {
-            let (fx, fy) = (f64::from(x), f64::from(y));
-            if !mask.get(fx, fy) {
-                continue;
-            }
-            let r = ((fx - c.x).hypot(fy - c.y) / RING_PX) as usize;
-            let g = f64::from(p.0[0]);
-            let a = &mut acc[r.min(rings - 1)];
-            *a = (a.0 + g, a.1 + g * g, a.2 + 1);
-        }
-        let mut v: Vec<f64> = Vec::with_capacity(2 * rings);
-        for (sum, sq, n) in acc.into_iter().filter(|a| a.2 > 20) {
-            let mean = sum / n as f64;
-            v.push(mean);
-            v.push((sq / n as f64 - mean * mean).max(0.0).sqrt());
-        }
-        let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
-        v.iter_mut().for_each(|x| *x -= mean);
-        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
-        v.iter_mut().for_each(|x| *x /= norm);
-        Self(v)
-    }
-
-    pub(crate) fn distance(&self, other: &Self) -> f64 {
-        if self.0.len() != other.0.len() {
-            return f64::INFINITY;
-        }
-        self.0
-            .iter()
-            .zip(&other.0)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    }
-}
-
-/// The current view described once for every candidate leg.
+/// The current view described once for every candidate leg, and at one scale for the vote.
 pub(crate) struct View {
     descriptors: Vec<omniservo_vision::features::Descriptor>,
+    patches: Vec<Vec<f32>>,
+}
+
+/// Every key image's voters: one-scale patches of some of its features, built once.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Voters(Vec<Vec<Vec<f32>>>);
+
+/// One-scale patches (the descriptor's middle scale) of `pixels`, flat ones left out.
+fn patches(pyramid: &Pyramid, camera: &Camera, pixels: &[Point2<f64>]) -> Vec<Vec<f32>> {
+    let one = DescriptorParams {
+        scales: vec![1.0],
+        ..DescriptorParams::default()
+    };
+    describe(pyramid, camera.principal_point(), pixels, &one)
+        .into_iter()
+        .filter_map(|d| d.patches.into_iter().next().flatten())
+        .collect()
+}
+
+impl Voters {
+    /// `pixels[k]`: features of key image k (its legs' pixels in it), of which the first
+    /// [`VOTERS`] vote.
+    pub(crate) fn new(camera: &Camera, images: &[GrayImage], pixels: &[Vec<Point2<f64>>]) -> Self {
+        Self(
+            images
+                .iter()
+                .zip(pixels)
+                .map(|(img, px)| {
+                    let step = (px.len() / VOTERS).max(1);
+                    let some: Vec<_> = px.iter().step_by(step).take(VOTERS).copied().collect();
+                    patches(&Pyramid::new(img, 4), camera, &some)
+                })
+                .collect(),
+        )
+    }
+
+    /// Key images by the votes of the view's corners, most first.
+    pub(crate) fn ranked(&self, view: &View) -> Vec<usize> {
+        let votes: Vec<usize> = (self.0.iter())
+            .map(|key| {
+                (view.patches.iter())
+                    .filter(|p| {
+                        key.iter().any(|q| {
+                            let ncc: f32 = p.iter().zip(q).map(|(a, b)| a * b).sum();
+                            2.0 - 2.0 * ncc < VOTE_DISTANCE
+                        })
+                    })
+                    .count()
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..votes.len()).collect();
+        order.sort_by_key(|k| std::cmp::Reverse(votes[*k]));
+        order
+    }
 }
 
 /// A leg that explains the current view: the pose resected from its map, and which of its
@@ -105,7 +115,10 @@ impl View {
             &pixels,
             &descriptor_params(),
         );
-        Self { descriptors }
+        Self {
+            descriptors,
+            patches: patches(&pyramid, camera, &pixels),
+        }
     }
 
     /// How well leg `route_leg`'s features, whose pixels in key image `key` (at `key_pose`)

@@ -2,7 +2,7 @@
 //! route's front end (each leg's features tracked from the key image it starts at) and the
 //! method crate's [`Repeat`]. The simulator, the node and a replay run this one object.
 
-use crate::join::{LegFit, Signature, View, CANDIDATES, MIN_INLIERS};
+use crate::join::{LegFit, View, Voters, CANDIDATES, MIN_INLIERS};
 use crate::mask::{bearing, check_size, turned, Mask};
 use crate::Route;
 use image::GrayImage;
@@ -36,9 +36,9 @@ pub struct RouteRun {
     seen: Vec<(usize, Bearing)>,
     /// Each leg's map (route order), for joining.
     maps: Vec<omniservo::route::LegMap>,
-    /// Where corners are looked for, and the key images' signatures, once a join asks.
+    /// Where corners are looked for, and the key images' voters, once a join asks.
     mask: Option<Mask>,
-    signatures: Vec<Signature>,
+    voters: Option<Voters>,
 }
 
 /// How a robot off the route found where it is.
@@ -81,7 +81,7 @@ impl RouteRun {
         Ok(Self {
             maps: geometry.maps,
             mask: None,
-            signatures: Vec::new(),
+            voters: None,
             route,
             direction,
             camera,
@@ -176,19 +176,21 @@ impl RouteRun {
         let mask = self
             .mask
             .get_or_insert_with(|| Mask::new(&self.camera, self.lk.half_window as f64 + 4.0));
-        if self.signatures.is_empty() {
-            self.signatures = (self.route.key_images.iter())
-                .map(|k| Signature::of(k, &self.camera, mask))
+        let n = self.route.key_images.len();
+        let route = &self.route;
+        let camera = &self.camera;
+        let voters = self.voters.get_or_insert_with(|| {
+            // Each key image's features: those of the leg it starts, else of the one it ends.
+            let pixels: Vec<Vec<_>> = (0..n)
+                .map(|k| match route.legs.get(k) {
+                    Some(leg) => leg.iter().map(|f| f.from).collect(),
+                    None => route.legs[k - 1].iter().map(|f| f.to).collect(),
+                })
                 .collect();
-        }
-        let here = Signature::of(image, &self.camera, mask);
-        let mut order: Vec<usize> = (0..self.signatures.len()).collect();
-        order.sort_by(|a, b| {
-            let d = |k: &usize| here.distance(&self.signatures[*k]);
-            d(a).total_cmp(&d(b))
+            Voters::new(camera, &route.key_images, &pixels)
         });
         let view = View::new(image, &self.camera, mask);
-        let n = self.route.key_images.len();
+        let order = voters.ranked(&view);
         let mut fits: Vec<LegFit> = Vec::new();
         for &key in order.iter().take(CANDIDATES) {
             // The legs either side of the key image, through their pixels in it.

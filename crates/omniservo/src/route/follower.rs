@@ -24,7 +24,7 @@ pub struct FollowerParams {
     /// image's rotation from one frame to the next (0.4 rad/s is 2.3° a frame at 10 Hz).
     pub turn_omega: f64,
     /// Headings off the path by more than this turn in place first, radians, until they are
-    /// within [`TURNED_RAD`] of it.
+    /// within `TURNED_RAD` (0.03 rad) of it.
     pub turn_in_place_rad: f64,
     /// The speed falls linearly to the end of the route over this distance, m.
     pub slow_m: f64,
