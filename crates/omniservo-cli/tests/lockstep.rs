@@ -73,6 +73,14 @@ fn simulated(csv_path: &Path) -> Vec<Row> {
 /// The node's periods from its recording: each Twist it sent, with the mode of the status
 /// it published after it (`premotion` before control).
 fn recorded(bag_path: &Path) -> Vec<Row> {
+    recorded_as(bag_path, |status| match status["phase"].as_str().unwrap() {
+        "premotion" => "premotion".to_string(),
+        _ => status["mode"].as_str().unwrap_or("none").to_string(),
+    })
+}
+
+/// Each Twist the node sent, with `phase` of the status it published after it.
+fn recorded_as(bag_path: &Path, phase: impl Fn(&Value) -> String) -> Vec<Row> {
     let mut rows: Vec<Row> = Vec::new();
     let mut pending: Option<Twist> = None;
     bag::visit(bag_path, &mut |m: BagMessage<'_>| {
@@ -82,12 +90,8 @@ fn recorded(bag_path: &Path) -> Vec<Row> {
                 let text: String = bag::decode(m.data).unwrap();
                 let status: Value = serde_json::from_str(&text).unwrap();
                 if let Some(t) = pending.take() {
-                    let phase = match status["phase"].as_str().unwrap() {
-                        "premotion" => "premotion".to_string(),
-                        _ => status["mode"].as_str().unwrap_or("none").to_string(),
-                    };
                     rows.push(Row {
-                        phase,
+                        phase: phase(&status),
                         v: t.linear.x,
                         omega: t.angular.z,
                     });
@@ -307,27 +311,9 @@ fn a_route_repeats_the_same_in_the_simulator_and_on_the_robot() {
     eprintln!("node: {report}\nros-sim: {robot}");
     assert_eq!(report["phase"], "done", "{report}");
     // The node's commands, with the phase of the status after each.
-    let mut node_rows: Vec<Row> = Vec::new();
-    let mut pending: Option<Twist> = None;
-    bag::visit(&bag_path, &mut |m: BagMessage<'_>| {
-        match m.topic {
-            "/cmd_vel" => pending = Some(bag::decode(m.data).unwrap()),
-            "/omniservo/status" => {
-                let text: String = bag::decode(m.data).unwrap();
-                let status: Value = serde_json::from_str(&text).unwrap();
-                if let Some(t) = pending.take() {
-                    node_rows.push(Row {
-                        phase: status["phase"].as_str().unwrap().to_string(),
-                        v: t.linear.x,
-                        omega: t.angular.z,
-                    });
-                }
-            }
-            _ => {}
-        }
-        ControlFlow::Continue(())
-    })
-    .unwrap();
+    let node_rows = recorded_as(&bag_path, |status| {
+        status["phase"].as_str().unwrap().to_string()
+    });
     let sim_commands: Vec<Row> = sim_rows.iter().map(|r| r.0.clone()).collect();
     assert_eq!(sequence(&sim_commands), sequence(&node_rows));
     assert_same_commands(&sim_commands, &node_rows, "repeat against node");
