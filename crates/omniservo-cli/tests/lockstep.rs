@@ -44,6 +44,21 @@ fn run(args: &[&str]) -> Value {
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
+/// `ros-sim` from `start` in lockstep at 10 Hz on the network and configuration `net`.
+fn ros_sim(start: &str, net: &[&str]) -> std::process::Child {
+    let mut args = vec![
+        "ros-sim",
+        "--start",
+        start,
+        "--rate-hz",
+        "10",
+        "--quit-after",
+        "3",
+    ];
+    args.extend(net);
+    spawn(&args)
+}
+
 /// One period as a shell saw it: the phase's name and the command.
 #[derive(Debug, Clone, PartialEq)]
 struct Row {
@@ -178,17 +193,7 @@ fn same_run(tag: &str, domain: &str, start: &str, law: &[&str]) {
     let png = target.join("frame_0000.png");
     let bag_path = d.join("robot.mcap");
     let net = ["--localhost", "--domain", domain, "--config", config];
-    let mut sim_args = vec![
-        "ros-sim",
-        "--start",
-        start,
-        "--rate-hz",
-        "10",
-        "--quit-after",
-        "3",
-    ];
-    sim_args.extend(net);
-    let robot = spawn(&sim_args);
+    let robot = ros_sim(start, &net);
     let mut node_args = vec![
         "ros",
         "--target",
@@ -290,17 +295,7 @@ fn a_route_repeats_the_same_in_the_simulator_and_on_the_robot() {
         .collect();
     let bag_path = d.join("robot.mcap");
     let net = ["--localhost", "--domain", "53", "--config", config];
-    let mut sim_args = vec![
-        "ros-sim",
-        "--start",
-        "0,-12,0",
-        "--rate-hz",
-        "10",
-        "--quit-after",
-        "3",
-    ];
-    sim_args.extend(net);
-    let robot = spawn(&sim_args);
+    let robot = ros_sim("0,-12,0", &net);
     let mut node_args = vec!["ros", "--route", route, "--exit-when-finished"];
     node_args.extend(["--record", bag_path.to_str().unwrap()]);
     node_args.extend(net);
@@ -370,17 +365,7 @@ fn a_route_taught_on_the_robot_repeats_in_the_simulator() {
     {
         std::thread::sleep(Duration::from_millis(10));
     }
-    let mut sim_args = vec![
-        "ros-sim",
-        "--start",
-        "0,-12,0",
-        "--rate-hz",
-        "10",
-        "--quit-after",
-        "3",
-    ];
-    sim_args.extend(net);
-    let robot = spawn(&sim_args);
+    let robot = ros_sim("0,-12,0", &net);
     let mut node_args = vec![
         "ros",
         "--route",

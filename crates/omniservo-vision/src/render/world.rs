@@ -255,19 +255,21 @@ mod tests {
         assert_eq!(WorldSpec::reference().room().unwrap(), Room3::default());
     }
 
-    #[test]
-    fn a_door_leaves_a_gap_and_long_walls_come_in_pieces() {
+    /// The reference room with a wall across it at y = 0 and a 1 m door `at` from its end.
+    fn across_with_door(at: f64) -> WorldSpec {
         let mut w = WorldSpec::reference();
         w.walls.push(Wall {
             from: [-12.0, 0.0],
             to: [12.0, 0.0],
             thickness: 0.2,
-            doors: vec![Door {
-                at: 12.0,
-                width: 1.0,
-            }],
+            doors: vec![Door { at, width: 1.0 }],
         });
-        let room = w.room().unwrap();
+        w
+    }
+
+    #[test]
+    fn a_door_leaves_a_gap_and_long_walls_come_in_pieces() {
+        let room = across_with_door(12.0).room().unwrap();
         let pieces = &room.boxes[..6];
         // 11.5 m each side of the door: three pieces each.
         assert_eq!(pieces.len(), 6);
@@ -294,16 +296,9 @@ mod tests {
         let mut w = WorldSpec::reference();
         w.version = 7;
         assert_eq!(w.room().unwrap_err(), WorldError::Version(7));
-        let mut w = WorldSpec::reference();
-        w.walls.push(Wall {
-            from: [-12.0, 0.0],
-            to: [12.0, 0.0],
-            thickness: 0.2,
-            doors: vec![Door {
-                at: 30.0,
-                width: 1.0,
-            }],
-        });
-        assert!(w.room().is_err(), "a door outside its wall");
+        assert!(
+            across_with_door(30.0).room().is_err(),
+            "a door outside its wall"
+        );
     }
 }
