@@ -343,6 +343,54 @@ pub enum SweepCommand {
     /// Combine the --out folders of `sweep --shard K/N` into what the whole study writes
     /// (sweep.csv in the study's order, sweep.json, figures).
     Merge(MergeArgs),
+    /// Repeats of a route (`omniservo teach --out`) over starts within 1 m of it at any
+    /// heading, directions, speeds, image noise and light: sweep.csv, sweep.json and a table
+    /// per condition (docs/teach-repeat.md, "Studies").
+    Repeat(SweepRepeatArgs),
+}
+
+/// A direction of travel along a route.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DirectionArg {
+    Forward,
+    Reverse,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepRepeatArgs {
+    /// The route directory.
+    pub route: PathBuf,
+    /// The world to repeat in; default: the one the route was taught in.
+    #[arg(long, value_name = "FILE")]
+    pub world: Option<PathBuf>,
+    /// Starts drawn within 1 m of the route at any heading, clear of walls and boxes by
+    /// 0.3 m, per direction; 0: the route's own start alone.
+    #[arg(long, default_value_t = 0)]
+    pub starts: usize,
+    /// Directions of travel.
+    #[arg(long, value_delimiter = ',', default_value = "forward")]
+    pub directions: Vec<DirectionArg>,
+    /// Cruise speeds, m/s.
+    #[arg(long, value_delimiter = ',', default_value = "0.5")]
+    pub speeds: Vec<f64>,
+    /// Gaussian sensor noise of the repeat's images, gray levels.
+    #[arg(long, value_delimiter = ',', default_value = "0")]
+    pub image_noise: Vec<f64>,
+    /// Brightness of the repeat's images against the taught ones.
+    #[arg(long, value_delimiter = ',', default_value = "1")]
+    pub illumination: Vec<f64>,
+    /// Seed of the starts' draw and of the image noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Antialiasing rays per pixel and axis.
+    #[arg(long, default_value_t = 3)]
+    pub samples: u32,
+    /// Print exactly one JSON document (summary, tables and runs) on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write sweep.csv (streamed, a row per repeat) and sweep.json to DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

@@ -17,6 +17,7 @@ mod route;
 mod shard;
 mod simulate;
 mod sweep;
+mod sweep_repeat;
 mod track;
 mod triplet_csv;
 

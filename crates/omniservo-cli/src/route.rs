@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 /// What route.json's `source` says of the reference room.
 const REFERENCE: &str = "reference";
 
-fn positive(name: &str, value: f64, max: f64) -> Result<(), CliError> {
+pub(crate) fn positive(name: &str, value: f64, max: f64) -> Result<(), CliError> {
     if value.is_finite() && value > 0.0 && value <= max {
         return Ok(());
     }
@@ -25,11 +25,21 @@ fn positive(name: &str, value: f64, max: f64) -> Result<(), CliError> {
     )))
 }
 
-fn samples(n: u32) -> Result<u32, CliError> {
+pub(crate) fn samples(n: u32) -> Result<u32, CliError> {
     if (1..=8).contains(&n) {
         return Ok(n);
     }
     Err(CliError::bad(format!("--samples {n}: must be 1 ..= 8")))
+}
+
+/// Gaussian image noise, gray levels.
+pub(crate) fn image_noise(sigma: f64) -> Result<(), CliError> {
+    if sigma.is_finite() && (0.0..=50.0).contains(&sigma) {
+        return Ok(());
+    }
+    Err(CliError::bad(format!(
+        "--image-noise {sigma}: must be in [0, 50]"
+    )))
 }
 
 /// Reads `x,y` waypoints.
@@ -104,12 +114,12 @@ pub fn teach(args: &TeachArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-fn load_route(dir: &Path) -> Result<Route, CliError> {
+pub(crate) fn load_route(dir: &Path) -> Result<Route, CliError> {
     Route::load(dir).map_err(|e| CliError::bad(e.to_string()))
 }
 
 /// The world a route is repeated or drawn in: `--world`, else route.json's source.
-fn route_world(route: &Route, given: Option<&Path>) -> Result<World, CliError> {
+pub(crate) fn route_world(route: &Route, given: Option<&Path>) -> Result<World, CliError> {
     let source = route.file.source.as_str();
     let path: Option<PathBuf> = match given {
         Some(p) => Some(p.into()),
@@ -131,12 +141,7 @@ fn route_world(route: &Route, given: Option<&Path>) -> Result<World, CliError> {
 pub fn repeat(args: &RepeatArgs) -> Result<(), CliError> {
     positive("--speed", args.speed, 2.0)?;
     positive("--illumination", args.illumination, 4.0)?;
-    if !(args.image_noise.is_finite() && (0.0..=50.0).contains(&args.image_noise)) {
-        return Err(CliError::bad(format!(
-            "--image-noise {}: must be in [0, 50]",
-            args.image_noise
-        )));
-    }
+    image_noise(args.image_noise)?;
     let route = load_route(&args.route)?;
     let world = route_world(&route, args.world.as_deref())?;
     let mut setup = RepeatSetup {

@@ -180,7 +180,7 @@ fn reason_key(reason: &str) -> String {
     key.join(" ")
 }
 
-fn percentile(v: &mut [f64], q: f64) -> f64 {
+pub(crate) fn percentile(v: &mut [f64], q: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
@@ -218,8 +218,10 @@ pub fn summarize(rows: &[SweepRow]) -> SweepSummary {
 
 /// `omniservo sweep` (and `sweep merge`).
 pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
-    if let Some(SweepCommand::Merge(m)) = &args.merge {
-        return crate::shard::merge(m);
+    match &args.merge {
+        Some(SweepCommand::Merge(m)) => return crate::shard::merge(m),
+        Some(SweepCommand::Repeat(r)) => return crate::sweep_repeat::run(r),
+        None => {}
     }
     if args.sim.phi1.len() > 1 {
         return Err(CliError::bad(format!(

@@ -26,6 +26,7 @@ pub mod measure;
 pub use omniservo_record as record;
 pub mod recorder;
 pub mod repeat;
+pub mod repeat_starts;
 pub mod scene;
 pub mod study;
 pub mod teach;

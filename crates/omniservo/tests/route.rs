@@ -146,3 +146,35 @@ fn a_robot_that_sees_nothing_stops_within_the_hold() {
     // Two seconds at 0.5 m/s, then the one-second hold: about 1.5 m, never the route.
     assert!(end.y < 1.7, "{end:?}");
 }
+
+/// Joined 12 cm beside the path 0.3 m before the end, the robot arrives beside it, backs up
+/// along the path and approaches again: it ends on the last key image, not 12 cm off.
+#[test]
+fn arriving_beside_the_end_it_backs_up_and_approaches_again() {
+    let route = route();
+    let pts = walls();
+    let goal = *taught().last().unwrap();
+    let mut pose = Pose2::new(goal.x + 0.3, goal.y + 0.12, goal.phi);
+    let mut rep = Repeat::new(&route, Direction::Forward, pose, RepeatParams::default()).unwrap();
+    rep.join(pose, rep.leg_of(&pose));
+    let mut phases = Vec::new();
+    for k in 0..3000 {
+        let seen: Vec<(usize, Bearing)> = (pts.iter().enumerate())
+            .map(|(i, p)| (i, Bearing::of_point(&pose, p)))
+            .collect();
+        let step = rep.frame(0.1 * k as f64, &seen);
+        if phases.last() != Some(&step.phase) {
+            phases.push(step.phase);
+        }
+        if rep.is_finished() {
+            break;
+        }
+        pose = Unicycle::step(&pose, step.command, 0.1);
+    }
+    assert_eq!(rep.phase(), RepeatPhase::Done, "{phases:?}");
+    assert!(phases.contains(&RepeatPhase::Reapproaching), "{phases:?}");
+    assert!(
+        (pose.position() - goal.position()).norm() < 0.01,
+        "{pose:?}"
+    );
+}

@@ -40,6 +40,15 @@ pub struct RepeatParams {
     pub end_tolerance_m: f64,
     /// The final turn to the key image's heading ends within this, radians.
     pub align_tolerance_rad: f64,
+    /// Arrived at the end farther than this beside the path, the robot backs up and
+    /// approaches again, m: a robot that joined close to the end has had too little path to
+    /// settle onto it.
+    pub end_offset_m: f64,
+    /// How far before the end a new approach starts, m: the follower's errors decay as
+    /// (1 + s/L)·e^(−s/L) over arc length s (L its settling distance), 0.04 at 2 m.
+    pub reapproach_m: f64,
+    /// New approaches at most; then the robot aligns where it is.
+    pub max_reapproaches: usize,
 }
 
 impl Default for RepeatParams {
@@ -53,6 +62,9 @@ impl Default for RepeatParams {
             max_cross_track_m: 0.5,
             end_tolerance_m: 0.002,
             align_tolerance_rad: 0.0005,
+            end_offset_m: 0.01,
+            reapproach_m: 2.0,
+            max_reapproaches: 3,
         }
     }
 }
@@ -75,6 +87,8 @@ impl RepeatParams {
             ("max_cross_track_m", self.max_cross_track_m),
             ("end_tolerance_m", self.end_tolerance_m),
             ("align_tolerance_rad", self.align_tolerance_rad),
+            ("end_offset_m", self.end_offset_m),
+            ("reapproach_m", self.reapproach_m),
         ];
         for (name, value) in checks {
             ParamError::check(name, value, positive, "must be finite and > 0")?;
@@ -90,6 +104,8 @@ impl RepeatParams {
 pub enum RepeatPhase {
     /// Along the taught path, leg after leg.
     Following,
+    /// Arrived beside the end: backing up along the path for a new approach.
+    Reapproaching,
     /// Stopped on the last key image's position, turning to its heading.
     Aligning,
     Done,
@@ -100,6 +116,7 @@ impl RepeatPhase {
     pub fn name(self) -> &'static str {
         match self {
             Self::Following => "following",
+            Self::Reapproaching => "reapproaching",
             Self::Aligning => "aligning",
             Self::Done => "done",
             Self::Stopped => "stopped",
@@ -179,6 +196,8 @@ pub struct Repeat {
     last_t: Option<f64>,
     /// Turning in place toward the path ([`super::FollowerParams::turn_in_place_rad`]).
     turning: bool,
+    /// New approaches to the end so far ([`RepeatParams::end_offset_m`]).
+    reapproaches: usize,
     /// Joined from off the route and not yet on it: the off-route limit is the join's
     /// distance (and a margin) until the robot is within [`ON_ROUTE_M`].
     joining: Option<f64>,
@@ -244,6 +263,7 @@ impl Repeat {
             sent: Velocity::ZERO,
             last_t: None,
             turning: false,
+            reapproaches: 0,
             joining: None,
             blind_s: 0.0,
             stop: None,
@@ -375,6 +395,7 @@ impl Repeat {
         }
         let command = match self.phase {
             RepeatPhase::Following => self.follow(&at),
+            RepeatPhase::Reapproaching => self.back_up(&at),
             RepeatPhase::Aligning => self.align(),
             RepeatPhase::Done | RepeatPhase::Stopped => Velocity::ZERO,
         };
@@ -430,14 +451,40 @@ impl Repeat {
         if !last {
             return self.follower.command(at, f64::INFINITY);
         }
-        // The end as the path arrives at it: the last pose in the order of travel.
-        let arrival = *self.path.poses().last().unwrap_or(&self.end);
-        let to_end = -arrival.to_local(&self.belief.position()).y;
+        let to_end = self.to_end();
         if to_end <= self.params.end_tolerance_m {
+            let p = &self.params;
+            if at.cross_track.abs() > p.end_offset_m && self.reapproaches < p.max_reapproaches {
+                self.reapproaches += 1;
+                self.phase = RepeatPhase::Reapproaching;
+                return self.back_up(at);
+            }
             self.phase = RepeatPhase::Aligning;
             return self.align();
         }
         self.follower.command(at, to_end)
+    }
+
+    /// Distance left to the end as the path arrives at it (its last pose in the order of
+    /// travel), along that pose's heading, m.
+    fn to_end(&self) -> f64 {
+        let arrival = *self.path.poses().last().unwrap_or(&self.end);
+        -arrival.to_local(&self.belief.position()).y
+    }
+
+    /// Backwards at half the cruise speed, heading kept along the path, until the end is
+    /// [`RepeatParams::reapproach_m`] ahead; then a new approach.
+    fn back_up(&mut self, at: &PathPoint) -> Velocity {
+        if self.to_end() >= self.params.reapproach_m {
+            self.phase = RepeatPhase::Following;
+            return self.follow(at);
+        }
+        let f = &self.params.follower;
+        let w_max = f.turn_omega.min(f.omega_max);
+        Velocity::new(
+            -0.5 * f.speed,
+            (-2.0 * at.heading_error).clamp(-w_max, w_max),
+        )
     }
 
     /// Turns in place to the last key image's heading.
