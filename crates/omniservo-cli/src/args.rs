@@ -187,10 +187,24 @@ pub struct ReplayArgs {
     /// Topic of the odometry, drawn beside the node's belief (never used for control).
     #[arg(long, default_value = "/odom")]
     pub odom_topic: String,
+    /// Repeat this route (`omniservo teach --out`, `ros --teach`) against the bag's images,
+    /// as `omniservo ros --route` would have, instead of homing.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["target", "target_stamp", "teach"])]
+    pub route: Option<PathBuf>,
+    /// With --route: drive it from its end back to its start.
+    #[arg(long, requires = "route")]
+    pub reverse: bool,
+    /// With --route: join it from the first image (the bag starts anywhere near it).
+    #[arg(long, requires = "route")]
+    pub join: bool,
+    /// Build a route from the bag's drive (its images and odometry), as `omniservo ros
+    /// --teach` would have, into this directory; the bag's end (or its "stop") ends it.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["target", "target_stamp"])]
+    pub teach: Option<PathBuf>,
     #[command(flatten)]
     pub servo: ServoArgs,
-    /// Write DIR/commands.csv, DIR/status.jsonl, and the figures, summary and report of
-    /// `simulate --out`.
+    /// Write DIR/commands.csv, DIR/status.jsonl, and (homing) the figures, summary and
+    /// report of `simulate --out`.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
@@ -779,7 +793,8 @@ pub struct RepeatArgs {
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write repeat.csv, result.json and the figures (plan.png, cross_track.png) to DIR.
+    /// Write repeat.csv, result.json, the figures (plan, cross_track, features; PNG and
+    /// SVG) and report.html to DIR.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }

@@ -9,8 +9,11 @@ mod error;
 mod estimate;
 mod output;
 mod render;
+mod repeat_out;
 #[cfg(feature = "ros2")]
 mod replay;
+#[cfg(feature = "ros2")]
+mod replay_node;
 #[cfg(feature = "ros2")]
 mod ros;
 mod route;

@@ -36,6 +36,9 @@ struct ReplayReport {
 
 /// `omniservo replay`.
 pub fn run(a: &ReplayArgs) -> Result<(), CliError> {
+    if crate::replay_node::run(a)? {
+        return Ok(());
+    }
     let mut robot = robot_config(a.config.as_deref(), a.camera, a.calibration.as_deref())?;
     let params = servo_params(&mut robot, &a.servo)?;
     let size = params.camera.size();

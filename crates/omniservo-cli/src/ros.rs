@@ -16,7 +16,7 @@ use std::time::Duration;
 
 /// A robot camera's nominal frame period (10 Hz), seconds: the first command's period, and
 /// that of an image whose stamp repeats.
-const CAMERA_PERIOD_S: f64 = 0.1;
+pub(crate) const CAMERA_PERIOD_S: f64 = 0.1;
 
 fn network(net: &RosNetworkArgs) -> Network {
     let env = std::env::var("ROS_DOMAIN_ID")
@@ -118,13 +118,7 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
         return run_route(a, dir, &robot, &params);
     }
     if let Some(dir) = &a.teach {
-        let teacher = omniservo_route::Teacher::new(robot.camera.clone(), Default::default());
-        let node = omniservo_ros::TeachNode::new(
-            teacher,
-            params.camera.size(),
-            CAMERA_PERIOD_S,
-            dir.clone(),
-        );
+        let node = teach_node(dir, &robot, &params);
         let mut opt = servo_options(a)?;
         opt.odom_topic = Some(a.net.odom_topic.clone());
         let report = omniservo_ros::run_node(node, None, &opt).map_err(ros_error)?;
@@ -161,14 +155,30 @@ fn servo_options(a: &RosArgs) -> Result<ServoOptions, CliError> {
     })
 }
 
-/// `omniservo ros --route DIR`: the node repeats a taught route (the robot's limits cap the
-/// route's speed and turn rate).
+/// `omniservo ros --route DIR`: the node repeats a taught route.
 fn run_route(
     a: &RosArgs,
     dir: &Path,
     robot: &RobotConfig,
     params: &ServoParams,
 ) -> Result<(), CliError> {
+    let run = route_run(dir, robot, params, a.reverse)?;
+    if a.record_images_every == 0 {
+        return Err(CliError::bad("--record-images-every 0: must be at least 1"));
+    }
+    let node = omniservo_ros::RouteNode::new(run, a.join, CAMERA_PERIOD_S, a.servo.image_timeout);
+    let report = omniservo_ros::run_node(node, None, &servo_options(a)?).map_err(ros_error)?;
+    print_json(&report)
+}
+
+/// The run of a route on the robot (`ros --route`, `replay --route`): its key images checked
+/// against the camera, the robot's limits capping the route's speed and turn rate.
+pub(crate) fn route_run(
+    dir: &Path,
+    robot: &RobotConfig,
+    params: &ServoParams,
+    reverse: bool,
+) -> Result<omniservo_route::RouteRun, CliError> {
     use omniservo::route::{Direction, RepeatParams};
     let route = omniservo_route::Route::load(dir).map_err(|e| CliError::bad(e.to_string()))?;
     let want = params.camera.size();
@@ -179,7 +189,7 @@ fn run_route(
             route.key_images[k].dimensions()
         )));
     }
-    let direction = if a.reverse {
+    let direction = if reverse {
         Direction::Reverse
     } else {
         Direction::Forward
@@ -190,15 +200,23 @@ fn run_route(
     f.speed = limits.v_max.map_or(f.speed, |v| f.speed.min(v));
     f.omega_max = limits.omega_max.map_or(f.omega_max, |w| f.omega_max.min(w));
     let start = omniservo_route::RouteRun::start_of(&route, direction);
-    let run =
-        omniservo_route::RouteRun::new(route, direction, params.camera.clone(), start, repeat)
-            .map_err(|e| CliError::bad(format!("route '{}': {e}", dir.display())))?;
-    if a.record_images_every == 0 {
-        return Err(CliError::bad("--record-images-every 0: must be at least 1"));
-    }
-    let node = omniservo_ros::RouteNode::new(run, a.join, CAMERA_PERIOD_S, a.servo.image_timeout);
-    let report = omniservo_ros::run_node(node, None, &servo_options(a)?).map_err(ros_error)?;
-    print_json(&report)
+    omniservo_route::RouteRun::new(route, direction, params.camera.clone(), start, repeat)
+        .map_err(|e| CliError::bad(format!("route '{}': {e}", dir.display())))
+}
+
+/// The node that teaches a route into `dir` (`ros --teach`, `replay --teach`).
+pub(crate) fn teach_node(
+    dir: &Path,
+    robot: &RobotConfig,
+    params: &ServoParams,
+) -> omniservo_ros::TeachNode {
+    let teacher = omniservo_route::Teacher::new(robot.camera.clone(), Default::default());
+    omniservo_ros::TeachNode::new(
+        teacher,
+        params.camera.size(),
+        CAMERA_PERIOD_S,
+        dir.to_path_buf(),
+    )
 }
 
 /// `omniservo ros-sim`.

@@ -2,15 +2,15 @@
 
 use crate::args::{RepeatArgs, RouteArgs, TeachArgs};
 use crate::error::CliError;
+use crate::repeat_out::{footprints, key_glyphs, png, taught_xy};
 use omniservo::route::Direction;
 use omniservo::Pose2;
 use omniservo_calib::CameraConfig;
-use omniservo_report::route::{cross_track, plan, Footprint};
+use omniservo_report::route::plan;
 use omniservo_route::{Route, TeachParams};
 use omniservo_sim::repeat::{repeat as run_repeat, RepeatResult, RepeatSetup};
 use omniservo_sim::teach::{teach as run_teach, TeachSetup};
 use omniservo_sim::World;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// What route.json's `source` says of the reference room.
@@ -160,7 +160,7 @@ pub fn repeat(args: &RepeatArgs) -> Result<(), CliError> {
     setup.params.follower.speed = args.speed;
     let result = run_repeat(&route, &world, &setup).map_err(|e| CliError::bad(e.to_string()))?;
     if let Some(dir) = &args.out {
-        write_out(dir, &route, &world, &result)?;
+        crate::repeat_out::write_out(dir, &route, &world, &result)?;
     }
     if args.json {
         let text =
@@ -195,97 +195,6 @@ fn print_result(r: &RepeatResult) {
     if let Some(reason) = &r.reason {
         crate::outln!("stopped: {reason}");
     }
-}
-
-fn footprints(world: &World) -> Vec<Footprint> {
-    let r = &world.room;
-    let mut v: Vec<Footprint> = vec![(r.x, r.y)];
-    v.extend(
-        r.boxes
-            .iter()
-            .map(|b| ((b.min.x, b.max.x), (b.min.y, b.max.y))),
-    );
-    v
-}
-
-fn key_glyphs(route: &Route) -> Vec<(f64, f64, f64)> {
-    (route.file.key_images.iter())
-        .map(|k| (k.pose.x, k.pose.y, k.pose.phi))
-        .collect()
-}
-
-fn taught_xy(route: &Route) -> Vec<(f64, f64)> {
-    let poses = route.taught.as_ref().unwrap_or(&route.odometry);
-    poses.iter().map(|(_, p)| (p.x, p.y)).collect()
-}
-
-fn png(fig: &omniservo_report::Figure, path: &Path) -> Result<(), CliError> {
-    omniservo_report::render_png(fig, path)
-        .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))
-}
-
-/// repeat.csv, result.json, plan.png and cross_track.png.
-fn write_out(dir: &Path, route: &Route, world: &World, r: &RepeatResult) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::io(&format!("cannot create '{}'", dir.display()), e))?;
-    let path = dir.join("repeat.csv");
-    let mut out = String::from(
-        "t,x,y,phi,v,omega,key_image,phase,cross_track_m,believed_cross_track_m,tracked,resected\n",
-    );
-    for row in &r.rows {
-        out += &format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            row.t,
-            row.x,
-            row.y,
-            row.phi,
-            row.v,
-            row.omega,
-            row.key_image,
-            row.phase,
-            row.cross_track_m,
-            row.believed_cross_track_m,
-            row.tracked,
-            row.resected.map_or(String::new(), |n| n.to_string())
-        );
-    }
-    std::fs::write(&path, out)
-        .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))?;
-    let json = dir.join("result.json");
-    let mut f = std::fs::File::create(&json)
-        .map_err(|e| CliError::io(&format!("cannot write '{}'", json.display()), e))?;
-    let text = serde_json::to_string_pretty(r).map_err(|e| CliError::Failed(e.to_string()))?;
-    let _ = writeln!(f, "{text}");
-    let repeated: Vec<(f64, f64)> = r.rows.iter().map(|row| (row.x, row.y)).collect();
-    let title = format!("{} — {:?}", world.spec.name, r.direction);
-    png(
-        &plan(
-            &title,
-            &footprints(world),
-            &taught_xy(route),
-            Some(&repeated),
-            &key_glyphs(route),
-        ),
-        &dir.join("plan.png"),
-    )?;
-    let (mut d, mut last, mut series, mut switches) =
-        (0.0, None::<(f64, f64)>, Vec::new(), Vec::new());
-    let mut key = None;
-    for row in &r.rows {
-        if let Some((x, y)) = last {
-            d += ((row.x - x).powi(2) + (row.y - y).powi(2)).sqrt();
-        }
-        last = Some((row.x, row.y));
-        series.push((d, 100.0 * row.cross_track_m));
-        if key.is_some_and(|k| k != row.key_image) {
-            switches.push(d);
-        }
-        key = Some(row.key_image);
-    }
-    png(
-        &cross_track(&series, &switches),
-        &dir.join("cross_track.png"),
-    )
 }
 
 /// `omniservo route`.

@@ -3,7 +3,9 @@
 //! loopback (stamps = simulated time, one exact unicycle step a period, the same rendered
 //! pictures). The same phases in the same order, every period's command equal to 1e-6, the
 //! final poses within 1 mm; and `omniservo replay` of the node's recording commands the same
-//! again. One start of each law. Each test has its own ROS domain.
+//! again. One start of each law; a route repeated (and its recording replayed with
+//! `replay --route`), and a route taught on the robot (its recording replayed with `replay
+//! --teach` builds the same route). Each test has its own ROS domain.
 
 use omniservo_ros::bag::{self, BagMessage};
 use omniservo_ros::msgs::Twist;
@@ -316,6 +318,27 @@ fn a_route_repeats_the_same_in_the_simulator_and_on_the_robot() {
     let gap =
         (x - robot["final_x"].as_f64().unwrap()).hypot(y - robot["final_y"].as_f64().unwrap());
     assert!(gap <= 1e-3, "final poses {:.3} mm apart", gap * 1e3);
+    // The replay of the node's recording against the route: the same commands again.
+    let replay_out = d.join("replay");
+    let bag_arg = bag_path.to_str().unwrap();
+    let mut replay_args = vec!["replay", bag_arg, "--route", route, "--config", config];
+    replay_args.extend(["--out", replay_out.to_str().unwrap()]);
+    let replayed_report = run(&replay_args);
+    assert_eq!(replayed_report["phase"], "done", "{replayed_report}");
+    let mut r = csv::Reader::from_path(replay_out.join("commands.csv")).unwrap();
+    let replayed: Vec<Row> = r
+        .records()
+        .map(|rec| {
+            let rec = rec.unwrap();
+            Row {
+                phase: rec[3].to_string(),
+                v: rec[1].parse().unwrap(),
+                omega: rec[2].parse().unwrap(),
+            }
+        })
+        .collect();
+    assert_eq!(sequence(&node_rows), sequence(&replayed));
+    assert_same_commands(&node_rows, &replayed, "node against its replay");
 }
 
 /// A route taught on the robot: `omniservo ros --teach` records the camera and odometry of
@@ -347,6 +370,8 @@ fn a_route_taught_on_the_robot_repeats_in_the_simulator() {
         "--exit-when-finished",
     ];
     teach_args.extend(["--status-topic", "/omniservo/teach_status"]);
+    let teach_bag = d.join("teach.mcap");
+    teach_args.extend(["--record", teach_bag.to_str().unwrap()]);
     teach_args.extend(net);
     let teacher = spawn(&teach_args);
     let mut orders = RosNode::new(
@@ -383,6 +408,29 @@ fn a_route_taught_on_the_robot_repeats_in_the_simulator() {
         taught_report.unwrap_or_else(|| panic!("the teaching node gave no report: {err}"));
     eprintln!("teach node: {taught_report}");
     assert_eq!(taught_report["phase"], "done", "{taught_report}\n{err}");
+    // The teaching node's recording, replayed: the same route.
+    let replayed = d.join("replayed");
+    let report = run(&[
+        "replay",
+        teach_bag.to_str().unwrap(),
+        "--teach",
+        replayed.to_str().unwrap(),
+        "--config",
+        config,
+    ]);
+    assert_eq!(report["phase"], "done", "{report}");
+    let route_json = |dir: &Path| -> Value {
+        serde_json::from_slice(&std::fs::read(dir.join("route.json")).unwrap()).unwrap()
+    };
+    let (live, again) = (route_json(&taught), route_json(&replayed));
+    assert_eq!(live["key_images"], again["key_images"]);
+    assert_eq!(live["legs"], again["legs"]);
+    for k in 0..live["key_images"].as_array().unwrap().len() {
+        let png = format!("key_{k:03}.png");
+        let same = std::fs::read(taught.join(&png)).unwrap()
+            == std::fs::read(replayed.join(&png)).unwrap();
+        assert!(same, "{png} differs between the live node and its replay");
+    }
     let summary = bin().args(["route"]).arg(&taught).output().unwrap();
     assert!(
         summary.status.success(),

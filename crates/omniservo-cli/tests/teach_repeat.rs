@@ -84,9 +84,50 @@ fn a_route_is_taught_summed_up_drawn_and_repeated() {
         "{csv}"
     );
     assert!(csv.lines().count() > 50);
-    for f in ["plan.png", "cross_track.png", "result.json"] {
-        assert!(Path::new(&out).join(f).exists(), "{f}");
+    for f in ["plan", "cross_track", "features"] {
+        assert!(image::open(Path::new(&out).join(format!("{f}.png"))).is_ok(), "{f}");
+        assert!(Path::new(&out).join(format!("{f}.svg")).exists(), "{f}");
     }
+    let result: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(Path::new(&out).join("result.json")).unwrap())
+            .unwrap();
+    assert_eq!(result, doc);
+    // The report: the result's figures and the three figures inline, nothing fetched.
+    let page = std::fs::read_to_string(Path::new(&out).join("report.html")).unwrap();
+    for id in ["plan", "cross_track", "features"] {
+        assert!(page.contains(&format!("<figure id=\"{id}\"><svg")), "{id}");
+    }
+    assert!(page.contains("cross_track_rmse_m") && page.contains("reached"));
+    assert!(!page.contains("<script") && !page.contains("src=") && !page.contains("<link"));
+    // A study over one start off the route each way: both join and finish.
+    let study = dir.join("study").display().to_string();
+    let args = [
+        "sweep", "repeat", &route, "--starts", "1", "--json", "--out", &study,
+    ];
+    let o = omniservo(&[&args[..], &["--directions", "forward,reverse"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(doc["summary"]["runs"], 2, "{doc}");
+    assert_eq!(doc["summary"]["reached"], 2, "{doc}");
+    assert_eq!(doc["conditions"].as_array().unwrap().len(), 2, "{doc}");
+    for run in doc["runs"].as_array().unwrap() {
+        assert_eq!(run["joined"], true, "{run}");
+        assert!(
+            run["final_position_error_m"].as_f64().unwrap() < 0.01,
+            "{run}"
+        );
+        assert!(run["cross_track_rmse_m"].as_f64().unwrap() < 0.03, "{run}");
+    }
+    let rows = std::fs::read_to_string(Path::new(&study).join("sweep.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 3, "{rows}");
+    refused(
+        &omniservo(&["sweep", "repeat", &route, "--speeds", "0.5,0"]),
+        "--speeds 0",
+    );
+    refused(
+        &omniservo(&["sweep", "repeat", &route, "--starts", "20000"]),
+        "--starts 20000",
+    );
     // A route of another version is refused, naming it.
     let json = Path::new(&route).join("route.json");
     let text = std::fs::read_to_string(&json).unwrap();

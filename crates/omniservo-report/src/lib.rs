@@ -31,6 +31,7 @@ mod font;
 pub mod html;
 mod render;
 pub mod route;
+pub mod route_html;
 pub mod summary;
 pub mod sweep;
 

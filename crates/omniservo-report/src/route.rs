@@ -117,3 +117,45 @@ pub fn cross_track(distance_error: &[(f64, f64)], switches: &[f64]) -> Figure {
         size: (1200, 500),
     }
 }
+
+/// Features against distance driven (m): tracked from the leg's key image into each frame,
+/// and used by the frame's resection (none when it gave no pose), key-image switches marked.
+pub fn matched_features(tracked: &[(f64, f64)], used: &[(f64, f64)], switches: &[f64]) -> Figure {
+    let marks = switches
+        .iter()
+        .map(|&d| {
+            let near = tracked
+                .iter()
+                .min_by(|a, b| (a.0 - d).abs().total_cmp(&(b.0 - d).abs()));
+            (d, near.map_or(0.0, |p| p.1))
+        })
+        .collect();
+    let series = |name: &str, points: &[(f64, f64)], color, style| Series {
+        name: name.into(),
+        points: points.to_vec(),
+        color,
+        style,
+    };
+    Figure {
+        name: "features".into(),
+        title: "Matched features".into(),
+        panels: vec![Panel {
+            title: "markers: key images passed".into(),
+            x_label: "distance driven (m)".into(),
+            y_label: "features".into(),
+            series: vec![
+                series("tracked from the key image", tracked, 0, Style::Line),
+                series("used by the resection", used, 3, Style::Dashed),
+                Series {
+                    name: "key image".into(),
+                    points: marks,
+                    color: 1,
+                    style: Style::Markers,
+                },
+            ],
+            ..Panel::default()
+        }],
+        columns: 1,
+        size: (1200, 500),
+    }
+}

@@ -32,6 +32,7 @@ pub mod convert;
 pub mod logic;
 pub mod msgs;
 pub mod replay;
+pub mod replay_node;
 pub mod route_node;
 pub mod servo;
 pub mod servo_node;

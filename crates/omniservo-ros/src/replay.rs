@@ -236,18 +236,23 @@ impl Run<'_> {
     }
 
     fn listing(&self) -> String {
-        if self.topics.is_empty() {
-            return "none".into();
-        }
-        self.topics
-            .iter()
-            .map(|(t, (kind, n))| format!("{t} [{kind}, {n}]"))
-            .collect::<Vec<_>>()
-            .join(", ")
+        listing(&self.topics)
     }
 }
 
-fn bad(bag: &Path, topic: &str, index: usize, reason: &str) -> BagError {
+/// The topics a pass saw, with their types and counts, for an error.
+pub(crate) fn listing(topics: &BTreeMap<String, (String, usize)>) -> String {
+    if topics.is_empty() {
+        return "none".into();
+    }
+    topics
+        .iter()
+        .map(|(t, (kind, n))| format!("{t} [{kind}, {n}]"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+pub(crate) fn bad(bag: &Path, topic: &str, index: usize, reason: &str) -> BagError {
     BagError::Topic {
         bag: bag.to_path_buf(),
         topic: topic.to_string(),
@@ -256,7 +261,7 @@ fn bad(bag: &Path, topic: &str, index: usize, reason: &str) -> BagError {
 }
 
 /// The picture and stamp of an image message of either type, checked against the camera.
-fn decode_image(
+pub(crate) fn decode_image(
     bag: &Path,
     topic: &str,
     size: (u32, u32),
