@@ -60,7 +60,7 @@ pub fn near_starts(
     seed: u64,
 ) -> Result<Vec<NearStart>, NearStartError> {
     let span = path.length() - how.end_margin_m;
-    if !(span > 0.0) {
+    if span.is_nan() || span <= 0.0 {
         return Err(NearStartError::TooShort {
             length: path.length(),
             margin: how.end_margin_m,
