@@ -85,7 +85,10 @@ fn a_route_is_taught_summed_up_drawn_and_repeated() {
     );
     assert!(csv.lines().count() > 50);
     for f in ["plan", "cross_track", "features"] {
-        assert!(image::open(Path::new(&out).join(format!("{f}.png"))).is_ok(), "{f}");
+        assert!(
+            image::open(Path::new(&out).join(format!("{f}.png"))).is_ok(),
+            "{f}"
+        );
         assert!(Path::new(&out).join(format!("{f}.svg")).exists(), "{f}");
     }
     let result: serde_json::Value =

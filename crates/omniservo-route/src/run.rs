@@ -22,7 +22,30 @@ struct LegTrack {
     /// The gain that brings this leg's frames to its key image's brightness (the light may
     /// have changed since teaching; tracking assumes it did not).
     gain: Option<f64>,
+    /// Frames pushed, and whether the tracker started from one of this run's frames (a
+    /// join) rather than from a key image with a turned guess.
+    pushed: usize,
+    from_view: bool,
 }
+
+/// The turn rates commanded over the last two frame intervals: a tracker predicts each
+/// feature's next motion from its last, which a change of the commanded turn rate makes
+/// wrong by the change (a turn in place reversed onto the path moved features 30 px the
+/// other way, and a join 0.8 m off the route lost most of them).
+#[derive(Debug, Clone, Copy, Default)]
+struct Turns {
+    /// The last frame's stamp and the interval before it, s.
+    t_last: Option<f64>,
+    dt_before: f64,
+    /// Turn rate sent at the last frame (over the coming interval), and the one over the
+    /// interval before it, rad/s.
+    sent: f64,
+    before: f64,
+}
+
+/// A change of the turn between frames below this is left to the tracker's own prediction,
+/// rad.
+const TURN_CHANGE_RAD: f64 = 0.01;
 
 /// A repeat of a route through images; see the module documentation.
 #[derive(Debug, Clone)]
@@ -39,6 +62,7 @@ pub struct RouteRun {
     /// Where corners are looked for, and the key images' voters, once a join asks.
     mask: Option<Mask>,
     voters: Option<Voters>,
+    turns: Turns,
 }
 
 /// How a robot off the route found where it is.
@@ -89,6 +113,7 @@ impl RouteRun {
             repeat,
             track: None,
             seen: Vec::new(),
+            turns: Turns::default(),
         })
     }
 
@@ -152,9 +177,13 @@ impl RouteRun {
                 tracker,
                 ids: (0..pixels.len()).collect(),
                 gain: brightness_gain(image, reference),
+                pushed: 0,
+                from_view: false,
             });
         }
+        self.expect_turn(t);
         let track = self.track.as_mut().expect("started above");
+        track.pushed += 1;
         let current = match track.gain {
             Some(gain) => track.tracker.push(&with_gain(image, gain)),
             None => track.tracker.push(image),
@@ -165,7 +194,46 @@ impl RouteRun {
                 self.seen.push((*id, b));
             }
         }
-        Ok(self.repeat.frame(t, &self.seen))
+        let step = self.repeat.frame(t, &self.seen);
+        self.turned(t, step.command.omega);
+        Ok(step)
+    }
+
+    /// Replaces the rotation in each tracked feature's predicted motion by the one the
+    /// commanded turn rate makes over this interval, when the two differ.
+    fn expect_turn(&mut self, t: f64) {
+        let (Some(track), Some(t_last)) = (self.track.as_mut(), self.turns.t_last) else {
+            return;
+        };
+        // A tracker started on a key image holds the key-to-view shift as its first motion.
+        if track.pushed < 2 && !(track.from_view && track.pushed == 1) {
+            return;
+        }
+        let now = self.turns.sent * (t - t_last).max(0.0);
+        let before = self.turns.before * self.turns.dt_before;
+        if (now - before).abs() < TURN_CHANGE_RAD {
+            return;
+        }
+        let motion = track.tracker.motion();
+        let guesses: Vec<_> = (track.tracker.current.iter().zip(motion))
+            .map(|(p, &(shift, warp))| {
+                let p = p.as_ref()?;
+                let (s_now, w_now) = turned(&self.camera, p, now)?;
+                let (s_before, w_before) = turned(&self.camera, p, before)?;
+                let undo = w_before.try_inverse()?;
+                Some((shift - s_before + s_now, w_now * undo * warp))
+            })
+            .collect();
+        track.tracker.expect(&guesses);
+    }
+
+    /// Records the turn rate sent at the frame stamped `t`.
+    fn turned(&mut self, t: f64, omega: f64) {
+        let turns = &mut self.turns;
+        turns.dt_before = turns.t_last.map_or(0.0, |last| (t - last).max(0.0));
+        turns.before = turns.sent;
+        turns.sent = omega;
+        turns.t_last = Some(t);
     }
 
     /// Finds where on the route the robot is from `image` alone, and joins it there: the
@@ -229,6 +297,8 @@ impl RouteRun {
             tracker: SequenceTracker::new(image, &pixels, self.lk),
             ids: fit.seen.iter().map(|s| s.0).collect(),
             gain: None,
+            pushed: 0,
+            from_view: true,
         });
         self.repeat.join(fit.pose, fit.route_leg);
         Ok(Joined {
@@ -250,6 +320,10 @@ impl RouteRun {
     /// A period at `t` without a frame.
     pub fn missed(&mut self, t: f64) -> RepeatStep {
         self.seen.clear();
-        self.repeat.missed(t)
+        let step = self.repeat.missed(t);
+        // No frame: the features' last motion spans both intervals now; the prediction is
+        // left to the tracker.
+        self.turns = Turns::default();
+        step
     }
 }

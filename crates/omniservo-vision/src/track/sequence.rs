@@ -117,6 +117,12 @@ impl SequenceTracker {
         }
     }
 
+    /// The motion (shift, warp) each feature is expected to make into the next frame: its
+    /// last frame-to-frame motion, or what [`SequenceTracker::expect`] set.
+    pub fn motion(&self) -> &[(Vector2<f64>, Matrix2<f64>)] {
+        &self.motion
+    }
+
     /// Tracks every live feature into the next frame; returns the new positions.
     pub fn push(&mut self, frame: &GrayImage) -> &[Option<Point2<f64>>] {
         let next = Pyramid::new(frame, self.params.levels);
