@@ -122,6 +122,22 @@ fn recorded_as(bag_path: &Path, phase: impl Fn(&Value) -> String) -> Vec<Row> {
     rows
 }
 
+/// The commands of a replay's `commands.csv` (`stamp,v,omega,phase`), the phase as `phase`
+/// names it.
+fn replayed(out: &Path, phase: impl Fn(&str) -> String) -> Vec<Row> {
+    let mut r = csv::Reader::from_path(out.join("commands.csv")).unwrap();
+    r.records()
+        .map(|rec| {
+            let rec = rec.unwrap();
+            Row {
+                phase: phase(&rec[3]),
+                v: rec[1].parse().unwrap(),
+                omega: rec[2].parse().unwrap(),
+            }
+        })
+        .collect()
+}
+
 /// The phases in the order they came, each once.
 fn sequence(rows: &[Row]) -> Vec<&str> {
     let mut out: Vec<&str> = rows.iter().map(|r| r.phase.as_str()).collect();
@@ -229,18 +245,7 @@ fn same_run(tag: &str, domain: &str, start: &str, law: &[&str]) {
     replay_args.extend(["--out", replay_out.to_str().unwrap()]);
     replay_args.extend(law);
     run(&replay_args);
-    let mut r = csv::Reader::from_path(replay_out.join("commands.csv")).unwrap();
-    let replayed: Vec<Row> = r
-        .records()
-        .map(|rec| {
-            let rec = rec.unwrap();
-            Row {
-                phase: String::new(),
-                v: rec[1].parse().unwrap(),
-                omega: rec[2].parse().unwrap(),
-            }
-        })
-        .collect();
+    let replayed = replayed(&replay_out, |_| String::new());
     assert_same_commands(&node_rows, &replayed, "node against its replay");
 }
 
@@ -325,18 +330,7 @@ fn a_route_repeats_the_same_in_the_simulator_and_on_the_robot() {
     replay_args.extend(["--out", replay_out.to_str().unwrap()]);
     let replayed_report = run(&replay_args);
     assert_eq!(replayed_report["phase"], "done", "{replayed_report}");
-    let mut r = csv::Reader::from_path(replay_out.join("commands.csv")).unwrap();
-    let replayed: Vec<Row> = r
-        .records()
-        .map(|rec| {
-            let rec = rec.unwrap();
-            Row {
-                phase: rec[3].to_string(),
-                v: rec[1].parse().unwrap(),
-                omega: rec[2].parse().unwrap(),
-            }
-        })
-        .collect();
+    let replayed = replayed(&replay_out, |phase| phase.to_string());
     assert_eq!(sequence(&node_rows), sequence(&replayed));
     assert_same_commands(&node_rows, &replayed, "node against its replay");
 }
@@ -408,13 +402,13 @@ fn a_route_taught_on_the_robot_repeats_in_the_simulator() {
         taught_report.unwrap_or_else(|| panic!("the teaching node gave no report: {err}"));
     eprintln!("teach node: {taught_report}");
     assert_eq!(taught_report["phase"], "done", "{taught_report}\n{err}");
-    // The teaching node's recording, replayed: the same route.
-    let replayed = d.join("replayed");
+    // The teaching node's recording, replayed: the same route, rebuilt.
+    let rebuilt = d.join("rebuilt");
     let report = run(&[
         "replay",
         teach_bag.to_str().unwrap(),
         "--teach",
-        replayed.to_str().unwrap(),
+        rebuilt.to_str().unwrap(),
         "--config",
         config,
     ]);
@@ -422,13 +416,13 @@ fn a_route_taught_on_the_robot_repeats_in_the_simulator() {
     let route_json = |dir: &Path| -> Value {
         serde_json::from_slice(&std::fs::read(dir.join("route.json")).unwrap()).unwrap()
     };
-    let (live, again) = (route_json(&taught), route_json(&replayed));
+    let (live, again) = (route_json(&taught), route_json(&rebuilt));
     assert_eq!(live["key_images"], again["key_images"]);
     assert_eq!(live["legs"], again["legs"]);
     for k in 0..live["key_images"].as_array().unwrap().len() {
         let png = format!("key_{k:03}.png");
-        let same = std::fs::read(taught.join(&png)).unwrap()
-            == std::fs::read(replayed.join(&png)).unwrap();
+        let same =
+            std::fs::read(taught.join(&png)).unwrap() == std::fs::read(rebuilt.join(&png)).unwrap();
         assert!(same, "{png} differs between the live node and its replay");
     }
     let summary = bin().args(["route"]).arg(&taught).output().unwrap();

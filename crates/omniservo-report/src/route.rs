@@ -79,38 +79,36 @@ pub fn plan(
     }
 }
 
-/// Cross-track error (cm) against distance driven (m), with the key-image switches marked.
-pub fn cross_track(distance_error: &[(f64, f64)], switches: &[f64]) -> Figure {
-    let marks = switches
+/// The key-image switches as markers on `series` (each at the nearest point's value).
+fn switch_marks(series: &[(f64, f64)], switches: &[f64]) -> Series {
+    let points = switches
         .iter()
         .map(|&d| {
-            let near = distance_error
+            let near = series
                 .iter()
                 .min_by(|a, b| (a.0 - d).abs().total_cmp(&(b.0 - d).abs()));
             (d, near.map_or(0.0, |p| p.1))
         })
         .collect();
+    Series {
+        name: "key image".into(),
+        points,
+        color: 1,
+        style: Style::Markers,
+    }
+}
+
+/// A figure of one panel against distance driven, the key-image switches marked.
+fn along(name: &str, title: &str, y_label: &str, mut series: Vec<Series>, marks: Series) -> Figure {
+    series.push(marks);
     Figure {
-        name: "cross_track".into(),
-        title: "Distance from the taught path".into(),
+        name: name.into(),
+        title: title.into(),
         panels: vec![Panel {
             title: "markers: key images passed".into(),
             x_label: "distance driven (m)".into(),
-            y_label: "cross-track error (cm)".into(),
-            series: vec![
-                Series {
-                    name: "cross-track".into(),
-                    points: distance_error.to_vec(),
-                    color: 0,
-                    style: Style::Line,
-                },
-                Series {
-                    name: "key image".into(),
-                    points: marks,
-                    color: 1,
-                    style: Style::Markers,
-                },
-            ],
+            y_label: y_label.into(),
+            series,
             ..Panel::default()
         }],
         columns: 1,
@@ -118,44 +116,37 @@ pub fn cross_track(distance_error: &[(f64, f64)], switches: &[f64]) -> Figure {
     }
 }
 
-/// Features against distance driven (m): tracked from the leg's key image into each frame,
-/// and used by the frame's resection (none when it gave no pose), key-image switches marked.
-pub fn matched_features(tracked: &[(f64, f64)], used: &[(f64, f64)], switches: &[f64]) -> Figure {
-    let marks = switches
-        .iter()
-        .map(|&d| {
-            let near = tracked
-                .iter()
-                .min_by(|a, b| (a.0 - d).abs().total_cmp(&(b.0 - d).abs()));
-            (d, near.map_or(0.0, |p| p.1))
-        })
-        .collect();
-    let series = |name: &str, points: &[(f64, f64)], color, style| Series {
+fn line(name: &str, points: &[(f64, f64)], color: usize, style: Style) -> Series {
+    Series {
         name: name.into(),
         points: points.to_vec(),
         color,
         style,
-    };
-    Figure {
-        name: "features".into(),
-        title: "Matched features".into(),
-        panels: vec![Panel {
-            title: "markers: key images passed".into(),
-            x_label: "distance driven (m)".into(),
-            y_label: "features".into(),
-            series: vec![
-                series("tracked from the key image", tracked, 0, Style::Line),
-                series("used by the resection", used, 3, Style::Dashed),
-                Series {
-                    name: "key image".into(),
-                    points: marks,
-                    color: 1,
-                    style: Style::Markers,
-                },
-            ],
-            ..Panel::default()
-        }],
-        columns: 1,
-        size: (1200, 500),
     }
+}
+
+/// Cross-track error (cm) against distance driven (m), with the key-image switches marked.
+pub fn cross_track(distance_error: &[(f64, f64)], switches: &[f64]) -> Figure {
+    along(
+        "cross_track",
+        "Distance from the taught path",
+        "cross-track error (cm)",
+        vec![line("cross-track", distance_error, 0, Style::Line)],
+        switch_marks(distance_error, switches),
+    )
+}
+
+/// Features against distance driven (m): tracked from the leg's key image into each frame,
+/// and used by the frame's resection (none when it gave no pose), key-image switches marked.
+pub fn matched_features(tracked: &[(f64, f64)], used: &[(f64, f64)], switches: &[f64]) -> Figure {
+    along(
+        "features",
+        "Matched features",
+        "features",
+        vec![
+            line("tracked from the key image", tracked, 0, Style::Line),
+            line("used by the resection", used, 3, Style::Dashed),
+        ],
+        switch_marks(tracked, switches),
+    )
 }

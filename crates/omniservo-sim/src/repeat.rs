@@ -107,6 +107,16 @@ fn true_key_pose(route: &Route, taught: &[(f64, Pose2)], k: usize) -> Pose2 {
     taught[i].1
 }
 
+/// The stamp a camera driver gives the frame taken at `t`: whole nanoseconds, read back as
+/// seconds plus nanoseconds (ROS's `builtin_interfaces/Time`, `omniservo_ros::msgs::Time`).
+/// `ros-sim` stamps its frames so; with the same stamps the simulator and the node compute
+/// the same commands to the last bit (tests/lockstep.rs), where a sum of periods (4.699…9
+/// against 4.7) sent the tracker's guesses a bit apart.
+fn camera_stamp(t: f64) -> f64 {
+    let ns = (t * 1e9).round() as i64;
+    ns.div_euclid(1_000_000_000) as f64 + ns.rem_euclid(1_000_000_000) as f64 * 1e-9
+}
+
 /// Runs a repeat of `route` in `world`.
 pub fn repeat(
     route: &Route,
@@ -181,7 +191,7 @@ pub fn repeat(
                 }
             }
         }
-        let step = match run.frame(t, &image) {
+        let step = match run.frame(camera_stamp(t), &image) {
             Ok(step) => step,
             Err(e) => {
                 failure = Some(("frontend", e.to_string()));
@@ -207,7 +217,7 @@ pub fn repeat(
             counted += 1;
         }
         rows.push(RepeatRow {
-            t,
+            t: camera_stamp(t),
             x: pose.x,
             y: pose.y,
             phi: pose.phi,
