@@ -88,10 +88,24 @@ fn report_clap(e: clap::Error) -> ExitCode {
         return ExitCode::from(2);
     }
     let text = e.render().to_string();
-    let line = text
-        .lines()
-        .find(|l| l.starts_with("error:"))
-        .unwrap_or("error: invalid command line");
-    eprintln!("{line}");
+    eprintln!("{}", one_line(&text));
     ExitCode::from(CliError::BAD_INPUT)
+}
+
+/// clap's error as one line: its `error:` line, and when that ends in a colon (a list
+/// follows: "the following required arguments were not provided:"), the indented lines
+/// after it.
+fn one_line(text: &str) -> String {
+    let mut lines = text.lines().skip_while(|l| !l.starts_with("error:"));
+    let Some(first) = lines.next() else {
+        return "error: invalid command line".into();
+    };
+    if !first.ends_with(':') {
+        return first.to_string();
+    }
+    let items: Vec<&str> = lines
+        .take_while(|l| l.starts_with(' '))
+        .map(str::trim)
+        .collect();
+    format!("{first} {}", items.join(", "))
 }

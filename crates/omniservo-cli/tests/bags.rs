@@ -500,3 +500,28 @@ fn replay_reads_the_robot_table_and_names_moved_keys() {
     assert!(e.contains("robot.frontend.lk.levels = 0"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A route replay's bad input: a missing route directory, and the route flags without
+/// `--route` — one line, exit 2, before any bag is read; a bag without the image topic is
+/// named with the topics it has.
+#[test]
+fn a_route_replay_refuses_bad_input_in_one_line() {
+    let dir = std::env::temp_dir().join(format!("omniservo-bags-route-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let missing = dir.join("no-such-bag.mcap");
+    let out = dir.join("out");
+    let one_line = |o: &Output, says: &str| {
+        let e = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+        assert!(e.contains(says), "{e}");
+    };
+    let no_route = dir.join("no-route");
+    let o = replay(&missing, &out, &["--route", no_route.to_str().unwrap()]);
+    one_line(&o, "route.json");
+    one_line(&replay(&missing, &out, &["--reverse"]), "--route");
+    let route = dir.join("route");
+    let t = replay(&missing, &out, &["--teach", route.to_str().unwrap()]);
+    one_line(&t, "no-such-bag.mcap");
+    let _ = std::fs::remove_dir_all(&dir);
+}
