@@ -13,8 +13,8 @@ use serde::Serialize;
 /// What the node publishes after every image.
 #[derive(Debug, Clone, Serialize)]
 pub struct RouteStatus {
-    /// `starting` before the first image, then the repeat's: `following`, `aligning`,
-    /// `done`, `stopped`.
+    /// `starting` before the first image, then the repeat's: `following`, `reapproaching`,
+    /// `aligning`, `done`, `stopped`.
     pub phase: &'static str,
     pub reason: Option<String>,
     /// `lost`, `off_route`, `not_found`, `requested`, `images`.
