@@ -402,7 +402,8 @@ pub struct SweepRepeatArgs {
     /// Print exactly one JSON document (summary, tables and runs) on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Write sweep.csv (streamed, a row per repeat) and sweep.json to DIR.
+    /// Write sweep.csv (streamed, a row per repeat), sweep.json and, with --starts, the
+    /// starts over the plan (starts.png, .svg) to DIR.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }

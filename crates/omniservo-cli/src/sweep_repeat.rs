@@ -4,6 +4,7 @@
 
 use crate::args::{DirectionArg, SweepRepeatArgs};
 use crate::error::CliError;
+use crate::repeat_out::{footprints, png, taught_xy};
 use crate::route::{image_noise, load_route, positive, route_world, samples};
 use crate::sweep::{open_csv, percentile};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -18,6 +19,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::Write;
+use std::path::Path;
 use std::sync::Mutex;
 
 /// Starts per direction at most: a study, not a denial of service.
@@ -160,7 +162,7 @@ pub fn run(a: &SweepRepeatArgs) -> Result<(), CliError> {
         })
         .collect::<Result<_, _>>()?;
     bar.finish_and_clear();
-    finish(a, &world, &jobs, &rows)
+    finish(a, &route, &world, &jobs, &rows)
 }
 
 /// Every condition times every start, the conditions in the order given.
@@ -302,7 +304,13 @@ fn summarize<'a>(rows: impl Iterator<Item = &'a Row>) -> Summary {
     }
 }
 
-fn finish(a: &SweepRepeatArgs, world: &World, jobs: &[Job], rows: &[Row]) -> Result<(), CliError> {
+fn finish(
+    a: &SweepRepeatArgs,
+    route: &Route,
+    world: &World,
+    jobs: &[Job],
+    rows: &[Row],
+) -> Result<(), CliError> {
     let mut conditions: Vec<Condition> = Vec::new();
     for j in jobs {
         if !conditions.contains(&j.condition) {
@@ -334,6 +342,9 @@ fn finish(a: &SweepRepeatArgs, world: &World, jobs: &[Job], rows: &[Row]) -> Res
     let text =
         serde_json::to_string_pretty(&doc).map_err(|e| CliError::io("cannot encode JSON", e))?;
     if let Some(dir) = &a.out {
+        if a.starts > 0 {
+            write_starts(dir, route, world, rows)?;
+        }
         let path = dir.join("sweep.json");
         std::fs::write(&path, &text)
             .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))?;
@@ -343,6 +354,28 @@ fn finish(a: &SweepRepeatArgs, world: &World, jobs: &[Job], rows: &[Row]) -> Res
     }
     print_tables(&doc);
     Ok(())
+}
+
+/// `starts.png` and `.svg`: the starts over the plan, coloured by outcome.
+fn write_starts(dir: &Path, route: &Route, world: &World, rows: &[Row]) -> Result<(), CliError> {
+    let at = |ok: bool| -> Vec<(f64, f64)> {
+        (rows.iter())
+            .filter(|r| r.joined && (r.outcome == "reached") == ok)
+            .map(|r| (r.start_x, r.start_y))
+            .collect()
+    };
+    let fig = omniservo_report::route::starts(
+        &format!("{}: starts within 1 m of the route", world.spec.name),
+        &footprints(world),
+        &taught_xy(route),
+        &at(true),
+        &at(false),
+    );
+    png(&fig, &dir.join("starts.png"))?;
+    let svg = omniservo_report::render_svg(&fig).map_err(|e| CliError::Failed(e.to_string()))?;
+    let path = dir.join("starts.svg");
+    std::fs::write(&path, svg)
+        .map_err(|e| CliError::io(&format!("cannot write '{}'", path.display()), e))
 }
 
 /// One line per condition (and the whole study when there are several), then each failure.

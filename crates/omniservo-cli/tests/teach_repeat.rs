@@ -123,6 +123,7 @@ fn a_route_is_taught_summed_up_drawn_and_repeated() {
     }
     let rows = std::fs::read_to_string(Path::new(&study).join("sweep.csv")).unwrap();
     assert_eq!(rows.lines().count(), 3, "{rows}");
+    assert!(image::open(Path::new(&study).join("starts.png")).is_ok());
     refused(
         &omniservo(&["sweep", "repeat", &route, "--speeds", "0.5,0"]),
         "--speeds 0",

@@ -79,6 +79,32 @@ pub fn plan(
     }
 }
 
+/// A study's starts over the plan (`omniservo sweep repeat --starts N`): the footprints,
+/// the taught path, and each start a marker, green where the repeat joined and finished,
+/// vermilion where it failed.
+pub fn starts(
+    title: &str,
+    footprints: &[Footprint],
+    taught: &[(f64, f64)],
+    reached: &[(f64, f64)],
+    failed: &[(f64, f64)],
+) -> Figure {
+    let mut fig = plan(title, footprints, taught, None, &[]);
+    fig.name = "starts".into();
+    let panel = &mut fig.panels[0];
+    panel.title = format!(
+        "{} starts: {} finished",
+        reached.len() + failed.len(),
+        reached.len()
+    );
+    panel.series.retain(|s| s.name != "key images");
+    panel
+        .series
+        .push(line("joined and finished", reached, 2, Style::Markers));
+    panel.series.push(line("failed", failed, 1, Style::Markers));
+    fig
+}
+
 /// The key-image switches as markers on `series` (each at the nearest point's value).
 fn switch_marks(series: &[(f64, f64)], switches: &[f64]) -> Series {
     let points = switches
