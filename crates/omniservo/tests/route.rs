@@ -178,3 +178,34 @@ fn arriving_beside_the_end_it_backs_up_and_approaches_again() {
         "{pose:?}"
     );
 }
+
+/// Aligning on the last key image, a turn that carried the heading across it ends there: the
+/// least turn rate (1 mrad a period) cannot step back and forth over the ±0.5 mrad tolerance
+/// for ever.
+#[test]
+fn a_turn_across_the_last_heading_ends_the_alignment() {
+    let route = route();
+    let pts = walls();
+    let goal = *taught().last().unwrap();
+    let at = |dphi: f64| Pose2::new(goal.x, goal.y, goal.phi + dphi);
+    let mut rep = Repeat::new(
+        &route,
+        Direction::Forward,
+        at(0.0008),
+        RepeatParams::default(),
+    )
+    .unwrap();
+    rep.join(at(0.0008), rep.leg_of(&at(0.0008)));
+    let see = |pose: &Pose2| -> Vec<(usize, Bearing)> {
+        (pts.iter().enumerate())
+            .map(|(i, p)| (i, Bearing::of_point(pose, p)))
+            .collect()
+    };
+    let first = rep.frame(0.0, &see(&at(0.0008)));
+    assert_eq!(first.phase, RepeatPhase::Aligning, "{first:?}");
+    assert!(first.command.omega < 0.0, "{first:?}");
+    // The base overshot to the other side, outside the tolerance: done, not back again.
+    let second = rep.frame(0.1, &see(&at(-0.0008)));
+    assert_eq!(second.phase, RepeatPhase::Done, "{second:?}");
+    assert_eq!(second.command, omniservo::Velocity::ZERO);
+}

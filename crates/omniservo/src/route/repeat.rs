@@ -198,6 +198,9 @@ pub struct Repeat {
     turning: bool,
     /// New approaches to the end so far ([`RepeatParams::end_offset_m`]).
     reapproaches: usize,
+    /// The heading error of the last aligning period: a turn that crossed the key image's
+    /// heading ends there.
+    align_error: Option<f64>,
     /// Joined from off the route and not yet on it: the off-route limit is the join's
     /// distance (and a margin) until the robot is within [`ON_ROUTE_M`].
     joining: Option<f64>,
@@ -264,6 +267,7 @@ impl Repeat {
             last_t: None,
             turning: false,
             reapproaches: 0,
+            align_error: None,
             joining: None,
             blind_s: 0.0,
             stop: None,
@@ -487,10 +491,15 @@ impl Repeat {
         )
     }
 
-    /// Turns in place to the last key image's heading.
+    /// Turns in place to the last key image's heading, at least 0.01 rad/s (a base turns no
+    /// slower): within the tolerance, or across the heading since the last period (then at
+    /// most one such step off), it is done. Without the second rule the least turn, 1 mrad a
+    /// period at 10 Hz, stepped over a tolerance of ±0.5 mrad back and forth for a minute.
     fn align(&mut self) -> Velocity {
         let err = wrap_angle(self.end.phi - self.belief.phi);
-        if err.abs() < self.params.align_tolerance_rad {
+        let crossed = self.align_error.is_some_and(|last| last * err < 0.0);
+        self.align_error = Some(err);
+        if err.abs() < self.params.align_tolerance_rad || crossed {
             self.phase = RepeatPhase::Done;
             return Velocity::ZERO;
         }
