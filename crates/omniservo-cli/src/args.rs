@@ -533,6 +533,8 @@ pub enum LawArg {
     Paper,
     /// Localize from the images, align, drive, rotate: any heading, floor-level accuracy.
     Robust,
+    /// A peer: position-based, the posture law of Aicardi et al. on the same localizer's pose.
+    Pbvs,
 }
 
 impl LawArg {
@@ -541,6 +543,7 @@ impl LawArg {
         match self {
             Self::Paper => omniservo_sim::LawKind::Paper,
             Self::Robust => omniservo_sim::LawKind::Robust,
+            Self::Pbvs => omniservo_sim::LawKind::Pbvs,
         }
     }
 }
@@ -656,8 +659,8 @@ pub struct SimulateArgs {
     /// `sweep` takes one.
     #[arg(long, value_delimiter = ',', num_args = 1)]
     pub phi1: Vec<Phi1Arg>,
-    /// Control law: the paper's, or ours (docs/robust-law.md). With `robust` the estimator
-    /// defaults to msac.
+    /// Control law: the paper's, ours (docs/robust-law.md), or a peer (docs/peers.md). With
+    /// `robust` or `pbvs` the estimator defaults to msac.
     #[arg(long)]
     pub law: Option<LawArg>,
     /// Tensor estimator.

@@ -1,4 +1,4 @@
-use crate::args::{LawArg, MeasureArg, Phi1Arg, SimulateArgs, StartArg, TensorArg};
+use crate::args::{MeasureArg, Phi1Arg, SimulateArgs, StartArg, TensorArg};
 use crate::error::CliError;
 use crate::output::{csv, figures, json, table};
 use omniservo::control::compact;
@@ -96,7 +96,7 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     }
     if let Some(law) = args.law {
         c.robot.law = law.kind();
-        if law == LawArg::Robust && args.estimator.is_none() {
+        if law.kind().localizes() && args.estimator.is_none() {
             c.robot.estimator = Estimator::Msac;
         }
     }

@@ -259,6 +259,12 @@ fn the_robust_law_runs_the_same_in_the_simulator_and_on_the_robot() {
     same_run("robust", "52", "4,-7,150", &["--law", "robust"]);
 }
 
+/// The `pbvs` peer (docs/peers.md) through the same run object: simulator, node, replay.
+#[test]
+fn the_pbvs_peer_runs_the_same_in_the_simulator_and_on_the_robot() {
+    same_run("pbvs", "56", "4,-7,150", &["--law", "pbvs"]);
+}
+
 /// A taught route repeated by `omniservo repeat` (the simulator) and by `omniservo ros
 /// --route` driving `ros-sim` in lockstep: every period's command equal, the same final pose.
 #[test]

@@ -3,7 +3,8 @@
 
 use crate::{CameraConfig, PremotionConfig, RobotConfigError};
 use omniservo::control::{
-    FailSafeParams, LawConfig, RobustLawParams, Saturation, ServoConfig, ServoConfigError,
+    FailSafeParams, LawConfig, PostureParams, RobustLawParams, Saturation, ServoConfig,
+    ServoConfigError,
 };
 use omniservo::run::RunConfig;
 use omniservo::{Camera, Estimator, LawParams, RobustParams};
@@ -35,7 +36,8 @@ pub const ROBOT_LIMITS: Saturation = Saturation {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RobotConfig {
-    /// The control law; its parameters are `paper` or `robust`.
+    /// The control law; its parameters are `paper`, `robust`, or `pbvs` (with `robust`'s
+    /// localizer, start and limits).
     pub law: LawKind,
     pub estimator: Estimator,
     /// The paper law's φ1.
@@ -44,6 +46,8 @@ pub struct RobotConfig {
     pub paper: LawParams,
     /// Our law (docs/robust-law.md).
     pub robust: RobustLawParams,
+    /// The `pbvs` peer's posture law (docs/peers.md).
+    pub pbvs: PostureParams,
     /// The robust estimator's parameters (`estimator = "msac"`).
     pub msac: RobustParams,
     /// Command limits; none set: none in the simulator, [`ROBOT_LIMITS`] on a robot.
@@ -65,6 +69,10 @@ impl RobotConfig {
                 LawConfig::Paper(LawParams { phi1, ..self.paper })
             }
             (LawKind::Robust, _) => LawConfig::Robust(self.robust),
+            (LawKind::Pbvs, _) => LawConfig::Robust(RobustLawParams {
+                posture: Some(self.pbvs),
+                ..self.robust
+            }),
         }
     }
 
@@ -124,6 +132,7 @@ impl RobotConfig {
     pub fn validate_values(&self) -> Result<(), RobotConfigError> {
         self.paper.validate().map_err(ServoConfigError::Paper)?;
         self.robust.validate().map_err(ServoConfigError::Robust)?;
+        self.pbvs.validate().map_err(ServoConfigError::Pbvs)?;
         // Both drives the premotion can resolve to, and the rest of the servo.
         for images in [false, true] {
             let mut servo = self.servo(self.paper.phi1, images);

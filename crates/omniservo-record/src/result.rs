@@ -17,6 +17,9 @@ pub enum LawKind {
     Paper,
     /// Ours: localize from the images, align, drive, rotate (docs/robust-law.md).
     Robust,
+    /// A peer: position-based control, the posture law on our localizer's pose
+    /// (docs/peers.md).
+    Pbvs,
 }
 
 impl LawKind {
@@ -24,7 +27,13 @@ impl LawKind {
         match self {
             Self::Paper => "paper",
             Self::Robust => "robust",
+            Self::Pbvs => "pbvs",
         }
+    }
+
+    /// Whether the law steers on a pose it localizes from the images (so it needs no φ1).
+    pub fn localizes(self) -> bool {
+        matches!(self, Self::Robust | Self::Pbvs)
     }
 }
 

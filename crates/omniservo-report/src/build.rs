@@ -28,7 +28,7 @@ pub fn run_label(r: &RunResult, config: &Context) -> String {
     );
     match config.law {
         LawKind::Paper => format!("{start} φ1 {}", r.phi1.name()),
-        LawKind::Robust => start,
+        LawKind::Robust | LawKind::Pbvs => start,
     }
 }
 
@@ -37,6 +37,7 @@ fn title(config: &Context, what: String, paper_figure: &str) -> String {
     match config.law {
         LawKind::Paper => format!("{what} (cf. Fig. {paper_figure})"),
         LawKind::Robust => what,
+        LawKind::Pbvs => format!("{what}, pbvs peer"),
     }
 }
 

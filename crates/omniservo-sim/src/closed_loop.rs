@@ -197,8 +197,7 @@ impl World {
 /// Whether the robot of `config` fits the projection centre, so the camera gives it each
 /// bearing's sensitivity to it.
 pub(crate) fn centre_sensitive(config: &Config) -> bool {
-    config.robot.law == crate::config::LawKind::Robust
-        && config.robot.robust.localizer.estimate_centre
+    config.robot.law.localizes() && config.robot.robust.localizer.estimate_centre
 }
 
 /// What one frame measured; the triplets stay in the world's buffer.

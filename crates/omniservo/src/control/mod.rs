@@ -6,6 +6,7 @@ mod law;
 mod limiter;
 mod output;
 mod params;
+mod posture;
 mod reapproach;
 mod reference;
 mod robust_law;
@@ -20,6 +21,7 @@ pub use law::TwoStepLaw;
 pub use limiter::CommandLimiter;
 pub use output::{ControlOutput, Diagnostics};
 pub use params::{compact, LawParams, ParamError, Saturation, StopRule};
+pub use posture::PostureParams;
 pub use reference::CosineReference;
 pub use robust_law::{RobustLaw, RobustLawParams};
 pub use servo::{LawConfig, Measurement, Premotion, Servo, ServoStep};
@@ -49,13 +51,15 @@ pub enum Mode {
     /// Robust law: after the final rotation, straight along the target heading onto the
     /// target position (back after an overshoot, on if short), the heading kept.
     Straight,
+    /// The `pbvs` peer: position and heading at once by the posture law on the belief.
+    Posture,
     /// The stop rule fired: zero command from now on.
     Done,
 }
 
 impl Mode {
     /// Every mode, in the order above.
-    pub const ALL: [Mode; 8] = [
+    pub const ALL: [Mode; 9] = [
         Self::Decoupling,
         Self::Bounded,
         Self::Orientation,
@@ -63,6 +67,7 @@ impl Mode {
         Self::Drive,
         Self::Rotate,
         Self::Straight,
+        Self::Posture,
         Self::Done,
     ];
 
@@ -80,6 +85,7 @@ impl Mode {
             Self::Drive => "drive",
             Self::Rotate => "rotate",
             Self::Straight => "straight",
+            Self::Posture => "posture",
             Self::Done => "done",
         }
     }

@@ -26,6 +26,8 @@ pub enum ServoConfigError {
     Paper(ParamError),
     #[error("robust.{0}")]
     Robust(ParamError),
+    #[error("pbvs.{0}")]
+    Pbvs(ParamError),
     #[error("limits.{0}")]
     Limits(ParamError),
     #[error("failsafe.{0}")]
@@ -46,7 +48,12 @@ impl ServoConfig {
             LawConfig::Paper(p) | LawConfig::PaperEstimatedPhi1(p) => {
                 p.validate().map_err(ServoConfigError::Paper)?
             }
-            LawConfig::Robust(r) => r.validate().map_err(ServoConfigError::Robust)?,
+            LawConfig::Robust(r) => {
+                r.validate().map_err(ServoConfigError::Robust)?;
+                if let Some(posture) = &r.posture {
+                    posture.validate().map_err(ServoConfigError::Pbvs)?;
+                }
+            }
         }
         self.limits.validate().map_err(ServoConfigError::Limits)?;
         self.failsafe

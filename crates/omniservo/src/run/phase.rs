@@ -53,7 +53,7 @@ impl Phase {
             Mode::Done => Self::Done,
             _ if out.belief().is_none() => Self::Localize,
             Mode::Align => Self::Align,
-            Mode::Drive | Mode::Straight => Self::Drive,
+            Mode::Drive | Mode::Straight | Mode::Posture => Self::Drive,
             Mode::Rotate => Self::Rotate,
         }
     }

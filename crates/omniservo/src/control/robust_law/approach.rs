@@ -51,10 +51,10 @@ pub(super) struct Approach {
 }
 
 impl Approach {
-    /// The start of an approach: align.
-    pub(super) fn new() -> Self {
+    /// The start of an approach: align, or the posture law when the law steers by it.
+    pub(super) fn new(p: &RobustLawParams) -> Self {
         Self {
-            mode: Mode::Align,
+            mode: Self::first_mode(p),
             approaches: 0,
             turned: 0.0,
             near_since: None,
@@ -91,10 +91,18 @@ impl Approach {
         was
     }
 
-    /// A fresh start of the localizer: align again, no plan.
-    pub(super) fn restart(&mut self) {
+    /// The mode an approach starts in.
+    fn first_mode(p: &RobustLawParams) -> Mode {
+        match p.posture {
+            Some(_) => Mode::Posture,
+            None => Mode::Align,
+        }
+    }
+
+    /// A fresh start of the localizer: the first mode again, no plan.
+    pub(super) fn restart(&mut self, p: &RobustLawParams) {
         self.plan = None;
-        self.mode = Mode::Align;
+        self.mode = Self::first_mode(p);
     }
 
     /// A doubted arrival that stands: back in the final rotation, its dwell over, the
@@ -112,6 +120,9 @@ impl Approach {
                 self.plan = None;
                 Mode::Rotate
             });
+        }
+        if let Some(posture) = &p.posture {
+            return posture.next_mode(self.mode, pose);
         }
         let rho = pose.distance_to_origin();
         let heading_ok = wrap_angle(pose.phi).abs() < p.heading_tolerance_deg.to_radians();
@@ -192,6 +203,10 @@ impl Approach {
                 Velocity::new(p.v_max * (ahead / p.slow_radius_m).clamp(-1.0, 1.0), 0.0)
             }
             Mode::Rotate => Velocity::new(0.0, turn(-p.k_phi * wrap_angle(pose.phi))),
+            Mode::Posture => match &p.posture {
+                Some(posture) => posture.command(pose, (p.v_max, p.omega_max)),
+                None => Velocity::ZERO,
+            },
             _ => Velocity::ZERO,
         }
     }

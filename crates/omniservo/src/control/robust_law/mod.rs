@@ -71,7 +71,7 @@ impl RobustLaw {
         Self {
             params,
             stage: Stage::Starting(Start::at(Pose2::ORIGIN, None)),
-            approach: Approach::new(),
+            approach: Approach::new(&params),
             motion: MotionCheck::default(),
             blind_s: 0.0,
             relocalizations: 0,
@@ -152,7 +152,7 @@ fn target_bearing(pose: &Pose2) -> f64 {
 
 impl Controller for RobustLaw {
     fn begin(&mut self, initial: &Observation<'_>) -> Result<(), ControlError> {
-        self.approach = Approach::new();
+        self.approach = Approach::new(&self.params);
         self.motion = MotionCheck::default();
         self.blind_s = 0.0;
         self.relocalizations = 0;

@@ -1,6 +1,6 @@
 //! The robust law's parameters, as `[robot.robust]` sets them.
 
-use crate::control::{LocalizerParams, ParamError};
+use crate::control::{LocalizerParams, ParamError, PostureParams};
 
 /// Every parameter of the robust law.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,6 +41,10 @@ pub struct RobustLawParams {
     #[cfg_attr(feature = "serde", serde(skip))]
     pub arrival_view_deg: f64,
     pub localizer: LocalizerParams,
+    /// Steer by the posture law on the same belief instead of align, drive, rotate: the
+    /// `pbvs` peer (docs/peers.md). The configuration sets it from `law = "pbvs"`.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub posture: Option<PostureParams>,
 }
 
 impl Default for RobustLawParams {
@@ -60,6 +64,7 @@ impl Default for RobustLawParams {
             premotion_m: 0.1,
             arrival_view_deg: crate::control::ARRIVAL_VIEW_DEG,
             localizer: LocalizerParams::default(),
+            posture: None,
         }
     }
 }
@@ -69,7 +74,8 @@ impl RobustLawParams {
     pub const MAX_SECONDS: f64 = 86_400.0;
 
     /// Rejects values the law cannot run with (a speed, gain or tolerance that is not
-    /// positive, hysteresis the wrong way round, …); the error names the parameter.
+    /// positive, hysteresis the wrong way round, …); the error names the parameter. The
+    /// posture law's are checked apart ([`PostureParams::validate`]): they are `[robot.pbvs]`.
     pub fn validate(&self) -> Result<(), ParamError> {
         let pos = |x: f64| x > 0.0;
         ParamError::check("v_max", self.v_max, pos, "must be > 0 m/s")?;

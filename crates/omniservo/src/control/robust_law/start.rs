@@ -137,7 +137,7 @@ impl RobustLaw {
         self.stage = Stage::Starting(Start::at(localizer.odometry_m(), doubted));
         self.relocalizations += 1;
         self.motion.reset();
-        self.approach.restart();
+        self.approach.restart(&self.params);
         self.last = Some((t, Velocity::ZERO));
         Ok(self.output(Velocity::ZERO, Mode::Align, None, frame))
     }

@@ -1,0 +1,61 @@
+//! The peer laws (docs/peers.md) against cases with a known answer: from Table 1's starts,
+//! through bearings without noise, each reaches the target within the 5 cm.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn omniservo(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_omniservo"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// The one run of `simulate --law LAW --start START` through exact bearings.
+fn run(law: &str, start: &str) -> Value {
+    let o = omniservo(&[
+        "simulate",
+        "--law",
+        law,
+        "--measure",
+        "points",
+        "--start",
+        start,
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    doc["runs"][0].clone()
+}
+
+/// The posture law on the resected pose ends on the target posture from Table 1's
+/// (0, −8, 0°) and (5, −5, 45°), and from behind the target at 150°.
+#[test]
+fn pbvs_reaches_table_1_starts() {
+    for start in ["0,-8,0", "5,-5,45", "4,-7,150"] {
+        let r = run("pbvs", start);
+        let err = r["position_error_m"].as_f64().unwrap();
+        let heading = r["heading_error_deg"].as_f64().unwrap();
+        assert_eq!(r["outcome"], "reached", "from {start}: {r}");
+        assert!(err < 0.05, "from {start}: {err} m");
+        assert!(heading.abs() < 0.2, "from {start}: {heading}°");
+    }
+}
+
+/// A gain that is not positive is refused in one line naming its key, exit 2.
+#[test]
+fn pbvs_gains_are_validated() {
+    let dir = std::env::temp_dir().join(format!("omniservo-peers-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("bad.toml");
+    std::fs::write(
+        &file,
+        "[robot]\nlaw = \"pbvs\"\n[robot.pbvs]\nk_delta = -1\n",
+    )
+    .unwrap();
+    let o = omniservo(&["simulate", "--config", file.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("robot.pbvs.k_delta = -1"), "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+}
