@@ -535,6 +535,8 @@ pub enum LawArg {
     Robust,
     /// A peer: position-based, the posture law of Aicardi et al. on the same localizer's pose.
     Pbvs,
+    /// A peer: epipole-based, the epipoles onto the target's axis, then the features along it.
+    Epipolar,
 }
 
 impl LawArg {
@@ -544,6 +546,7 @@ impl LawArg {
             Self::Paper => omniservo_sim::LawKind::Paper,
             Self::Robust => omniservo_sim::LawKind::Robust,
             Self::Pbvs => omniservo_sim::LawKind::Pbvs,
+            Self::Epipolar => omniservo_sim::LawKind::Epipolar,
         }
     }
 }
@@ -660,7 +663,7 @@ pub struct SimulateArgs {
     #[arg(long, value_delimiter = ',', num_args = 1)]
     pub phi1: Vec<Phi1Arg>,
     /// Control law: the paper's, ours (docs/robust-law.md), or a peer (docs/peers.md). With
-    /// `robust` or `pbvs` the estimator defaults to msac.
+    /// any law but `paper` the estimator defaults to msac.
     #[arg(long)]
     pub law: Option<LawArg>,
     /// Tensor estimator.

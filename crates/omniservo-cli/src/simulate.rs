@@ -96,7 +96,7 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     }
     if let Some(law) = args.law {
         c.robot.law = law.kind();
-        if law.kind().localizes() && args.estimator.is_none() {
+        if law.kind().prefers_msac() && args.estimator.is_none() {
             c.robot.estimator = Estimator::Msac;
         }
     }

@@ -42,20 +42,37 @@ fn pbvs_reaches_table_1_starts() {
     }
 }
 
-/// A gain that is not positive is refused in one line naming its key, exit 2.
+/// The epipolar law ends within 5 cm from Table 1's (0, −8, 0°), on the target's axis
+/// already, and (5, −5, 45°), which it must first align; and from in front of the target,
+/// translating backwards.
 #[test]
-fn pbvs_gains_are_validated() {
+fn epipolar_reaches_table_1_starts() {
+    for start in ["0,-8,0", "5,-5,45", "2,4,160"] {
+        let r = run("epipolar", start);
+        let err = r["position_error_m"].as_f64().unwrap();
+        let heading = r["heading_error_deg"].as_f64().unwrap();
+        assert_eq!(r["outcome"], "reached", "from {start}: {r}");
+        assert!(err < 0.05, "from {start}: {err} m");
+        assert!(heading.abs() < 0.2, "from {start}: {heading}°");
+    }
+}
+
+/// A gain out of range is refused in one line naming its key, exit 2.
+#[test]
+fn peer_gains_are_validated() {
     let dir = std::env::temp_dir().join(format!("omniservo-peers-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("bad.toml");
-    std::fs::write(
-        &file,
-        "[robot]\nlaw = \"pbvs\"\n[robot.pbvs]\nk_delta = -1\n",
-    )
-    .unwrap();
-    let o = omniservo(&["simulate", "--config", file.to_str().unwrap()]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("robot.pbvs.k_delta = -1"), "{stderr}");
-    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    for (law, key, value) in [("pbvs", "k_delta", "-1"), ("epipolar", "k_axis", "0.5")] {
+        let file = dir.join(format!("bad-{law}.toml"));
+        let toml = format!("[robot]\nlaw = \"{law}\"\n[robot.{law}]\n{key} = {value}\n");
+        std::fs::write(&file, toml).unwrap();
+        let o = omniservo(&["simulate", "--config", file.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(&format!("robot.{law}.{key} = {value}")),
+            "{stderr}"
+        );
+        assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    }
 }

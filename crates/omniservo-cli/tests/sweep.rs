@@ -261,7 +261,7 @@ fn four_shards_merged_equal_the_unsharded_study() {
 }
 
 /// The failure kinds docs/cli.md lists: a run that does not reach carries one of them.
-const DOCUMENTED_KINDS: [&str; 18] = [
+const DOCUMENTED_KINDS: [&str; 20] = [
     "images",
     "begin",
     "no_frame",
@@ -273,6 +273,8 @@ const DOCUMENTED_KINDS: [&str; 18] = [
     "localize",
     "near_zero_t112",
     "non_finite_command",
+    "no_epipoles",
+    "no_axis_fit",
     "false_arrival",
     "short_of_target",
     "left_room",

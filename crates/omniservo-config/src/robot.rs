@@ -3,8 +3,8 @@
 
 use crate::{CameraConfig, PremotionConfig, RobotConfigError};
 use omniservo::control::{
-    FailSafeParams, LawConfig, PostureParams, RobustLawParams, Saturation, ServoConfig,
-    ServoConfigError,
+    EpipolarParams, FailSafeParams, LawConfig, PostureParams, RobustLawParams, Saturation,
+    ServoConfig, ServoConfigError,
 };
 use omniservo::run::RunConfig;
 use omniservo::{Camera, Estimator, LawParams, RobustParams};
@@ -36,8 +36,8 @@ pub const ROBOT_LIMITS: Saturation = Saturation {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RobotConfig {
-    /// The control law; its parameters are `paper`, `robust`, or `pbvs` (with `robust`'s
-    /// localizer, start and limits).
+    /// The control law; its parameters are `paper`, `robust`, `pbvs` (with `robust`'s
+    /// localizer, start and limits) or `epipolar`.
     pub law: LawKind,
     pub estimator: Estimator,
     /// The paper law's φ1.
@@ -48,6 +48,8 @@ pub struct RobotConfig {
     pub robust: RobustLawParams,
     /// The `pbvs` peer's posture law (docs/peers.md).
     pub pbvs: PostureParams,
+    /// The `epipolar` peer's gains, limits and switches (docs/peers.md).
+    pub epipolar: EpipolarParams,
     /// The robust estimator's parameters (`estimator = "msac"`).
     pub msac: RobustParams,
     /// Command limits; none set: none in the simulator, [`ROBOT_LIMITS`] on a robot.
@@ -73,6 +75,7 @@ impl RobotConfig {
                 posture: Some(self.pbvs),
                 ..self.robust
             }),
+            (LawKind::Epipolar, _) => LawConfig::Epipolar(self.epipolar),
         }
     }
 
@@ -133,6 +136,9 @@ impl RobotConfig {
         self.paper.validate().map_err(ServoConfigError::Paper)?;
         self.robust.validate().map_err(ServoConfigError::Robust)?;
         self.pbvs.validate().map_err(ServoConfigError::Pbvs)?;
+        self.epipolar
+            .validate()
+            .map_err(ServoConfigError::Epipolar)?;
         // Both drives the premotion can resolve to, and the rest of the servo.
         for images in [false, true] {
             let mut servo = self.servo(self.paper.phi1, images);

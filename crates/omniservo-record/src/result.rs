@@ -20,6 +20,9 @@ pub enum LawKind {
     /// A peer: position-based control, the posture law on our localizer's pose
     /// (docs/peers.md).
     Pbvs,
+    /// A peer: epipole-based, alignment on the target's axis then translation by the
+    /// feature points (docs/peers.md).
+    Epipolar,
 }
 
 impl LawKind {
@@ -28,12 +31,19 @@ impl LawKind {
             Self::Paper => "paper",
             Self::Robust => "robust",
             Self::Pbvs => "pbvs",
+            Self::Epipolar => "epipolar",
         }
     }
 
     /// Whether the law steers on a pose it localizes from the images (so it needs no φ1).
     pub fn localizes(self) -> bool {
         matches!(self, Self::Robust | Self::Pbvs)
+    }
+
+    /// Whether the law is one of ours or a peer that reads the tensor robustly: the
+    /// estimator defaults to MSAC for it (the paper's law keeps the paper's).
+    pub fn prefers_msac(self) -> bool {
+        self != Self::Paper
     }
 }
 

@@ -28,7 +28,7 @@ pub fn run_label(r: &RunResult, config: &Context) -> String {
     );
     match config.law {
         LawKind::Paper => format!("{start} φ1 {}", r.phi1.name()),
-        LawKind::Robust | LawKind::Pbvs => start,
+        LawKind::Robust | LawKind::Pbvs | LawKind::Epipolar => start,
     }
 }
 
@@ -38,6 +38,7 @@ fn title(config: &Context, what: String, paper_figure: &str) -> String {
         LawKind::Paper => format!("{what} (cf. Fig. {paper_figure})"),
         LawKind::Robust => what,
         LawKind::Pbvs => format!("{what}, pbvs peer"),
+        LawKind::Epipolar => format!("{what}, epipolar peer"),
     }
 }
 

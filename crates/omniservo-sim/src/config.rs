@@ -271,6 +271,7 @@ impl Config {
         let horizon = match self.robot.law {
             LawKind::Paper => law.tau + law.stop.max_seconds(),
             LawKind::Robust | LawKind::Pbvs => self.robot.robust.max_seconds,
+            LawKind::Epipolar => self.robot.epipolar.max_seconds,
         };
         if horizon / s.dt > MAX_PERIODS {
             return Err(ConfigError::Sim {

@@ -1,6 +1,7 @@
 //! Controllers: from the normalized tensor to a unicycle command (§3).
 
 mod arrival;
+mod epipolar;
 mod failsafe;
 mod law;
 mod limiter;
@@ -16,6 +17,7 @@ mod servo_config;
 pub use crate::localize::{LocalizeError, Localizer, LocalizerParams};
 pub use crate::observation::{NoTensor, Observation};
 pub use arrival::{false_arrival, view_mismatch, view_spread, FalseArrival};
+pub use epipolar::{AxisFit, EpipolarLaw, EpipolarParams, EpipoleSource, EpipoleTracker, Epipoles};
 pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState, StopReason, ARRIVAL_VIEW_DEG};
 pub use law::TwoStepLaw;
 pub use limiter::CommandLimiter;
@@ -53,13 +55,17 @@ pub enum Mode {
     Straight,
     /// The `pbvs` peer: position and heading at once by the posture law on the belief.
     Posture,
+    /// The `epipolar` peer's first step: the epipoles onto the target's axis.
+    Alignment,
+    /// The `epipolar` peer's second step: along the axis by the feature points.
+    Translation,
     /// The stop rule fired: zero command from now on.
     Done,
 }
 
 impl Mode {
     /// Every mode, in the order above.
-    pub const ALL: [Mode; 9] = [
+    pub const ALL: [Mode; 11] = [
         Self::Decoupling,
         Self::Bounded,
         Self::Orientation,
@@ -68,6 +74,8 @@ impl Mode {
         Self::Rotate,
         Self::Straight,
         Self::Posture,
+        Self::Alignment,
+        Self::Translation,
         Self::Done,
     ];
 
@@ -86,6 +94,8 @@ impl Mode {
             Self::Rotate => "rotate",
             Self::Straight => "straight",
             Self::Posture => "posture",
+            Self::Alignment => "alignment",
+            Self::Translation => "translation",
             Self::Done => "done",
         }
     }
@@ -105,6 +115,15 @@ pub enum ControlError {
     Estimate(NoTensor),
     #[error("cannot localize: {0}")]
     Localize(LocalizeError),
+    /// The `epipolar` peer found no epipoles in the frame: neither the tensor's
+    /// decomposition nor the resection located the current view.
+    #[error("no epipoles: neither the tensor's decomposition nor the resection locates the current view")]
+    NoEpipoles,
+    /// The `epipolar` peer's translation step found no fit of the features on the axis.
+    #[error(
+        "no fit on the target's axis: fewer than 3 features triangulate, or the fit explains none"
+    )]
+    NoAxisFit,
     /// Refused by the fail-safe: no motor should ever be sent a NaN or an infinity.
     #[error("the law's command (v = {v}, omega = {omega}) is not finite")]
     NonFiniteCommand { v: f64, omega: f64 },
@@ -119,6 +138,8 @@ impl ControlError {
             Self::NearZeroT112 { .. } => "near_zero_t112",
             Self::Estimate(e) => e.kind(),
             Self::Localize(_) => "localize",
+            Self::NoEpipoles => "no_epipoles",
+            Self::NoAxisFit => "no_axis_fit",
             Self::NonFiniteCommand { .. } => "non_finite_command",
         }
     }

@@ -30,6 +30,13 @@ pub enum Diagnostics {
         outputs: Option<[f64; 2]>,
         centre_offset_px: Option<[f64; 2]>,
     },
+    /// The `epipolar` peer: the frame's epipoles (current, target; radians, the law's
+    /// frame) in its alignment step, and the features' fit on the axis (heading, radians;
+    /// distance to go, units of the initial distance) in its translation step.
+    Epipolar {
+        epipoles: Option<[f64; 2]>,
+        axis: Option<[f64; 2]>,
+    },
 }
 
 impl ControlOutput {
@@ -38,6 +45,7 @@ impl ControlOutput {
         match self.diagnostics {
             Diagnostics::Paper { outputs, .. } => Some(outputs),
             Diagnostics::Robust { outputs, .. } => outputs,
+            Diagnostics::Epipolar { .. } => None,
         }
     }
 
@@ -45,7 +53,7 @@ impl ControlOutput {
     pub fn references(&self) -> Option<[f64; 2]> {
         match self.diagnostics {
             Diagnostics::Paper { references, .. } => Some(references),
-            Diagnostics::Robust { .. } => None,
+            Diagnostics::Robust { .. } | Diagnostics::Epipolar { .. } => None,
         }
     }
 
@@ -53,14 +61,14 @@ impl ControlOutput {
     pub fn det(&self) -> Option<f64> {
         match self.diagnostics {
             Diagnostics::Paper { det, .. } => Some(det),
-            Diagnostics::Robust { .. } => None,
+            Diagnostics::Robust { .. } | Diagnostics::Epipolar { .. } => None,
         }
     }
 
     /// Where a law that localizes believes the robot is, metres, target frame.
     pub fn belief(&self) -> Option<crate::geometry::Pose2> {
         match self.diagnostics {
-            Diagnostics::Paper { .. } => None,
+            Diagnostics::Paper { .. } | Diagnostics::Epipolar { .. } => None,
             Diagnostics::Robust { belief, .. } => belief,
         }
     }
@@ -68,7 +76,7 @@ impl ControlOutput {
     /// The projection centre's offset the robust law reads bearings with, pixels.
     pub fn centre_offset_px(&self) -> Option<[f64; 2]> {
         match self.diagnostics {
-            Diagnostics::Paper { .. } => None,
+            Diagnostics::Paper { .. } | Diagnostics::Epipolar { .. } => None,
             Diagnostics::Robust {
                 centre_offset_px, ..
             } => centre_offset_px,

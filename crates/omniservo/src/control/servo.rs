@@ -4,8 +4,9 @@
 //! supply each frame's identified bearing triplets and apply the command it returns.
 
 use super::{
-    CommandLimiter, ControlError, ControlOutput, Controller, FailSafe, LawParams, Miss, NoTensor,
-    Observation, RobustLaw, RobustLawParams, SafetyState, ServoConfig, TwoStepLaw,
+    CommandLimiter, ControlError, ControlOutput, Controller, EpipolarLaw, EpipolarParams, FailSafe,
+    LawParams, Miss, NoTensor, Observation, RobustLaw, RobustLawParams, SafetyState, ServoConfig,
+    TwoStepLaw,
 };
 use crate::bearing::{geometry_from_drive, BearingTriplet, TripletSensitivity};
 use crate::geometry::{Pose2, Velocity};
@@ -24,6 +25,8 @@ pub enum LawConfig {
     PaperEstimatedPhi1(LawParams),
     /// Ours: localize from the images, align, drive, rotate (docs/robust-law.md).
     Robust(RobustLawParams),
+    /// The `epipolar` peer (docs/peers.md).
+    Epipolar(EpipolarParams),
 }
 
 /// The straight drive before control (docs/method.md, "Pre-motion"): identical initial and
@@ -111,6 +114,7 @@ pub struct ServoStep {
 enum Law {
     Paper(Box<TwoStepLaw>),
     Robust(Box<RobustLaw>),
+    Epipolar(Box<EpipolarLaw>),
 }
 
 impl Controller for Law {
@@ -118,6 +122,7 @@ impl Controller for Law {
         match self {
             Self::Paper(l) => l.begin(initial),
             Self::Robust(l) => l.begin(initial),
+            Self::Epipolar(l) => l.begin(initial),
         }
     }
 
@@ -125,6 +130,7 @@ impl Controller for Law {
         match self {
             Self::Paper(l) => l.update(t, frame),
             Self::Robust(l) => l.update(t, frame),
+            Self::Epipolar(l) => l.update(t, frame),
         }
     }
 
@@ -132,6 +138,7 @@ impl Controller for Law {
         match self {
             Self::Paper(l) => l.horizon_s(),
             Self::Robust(l) => l.horizon_s(),
+            Self::Epipolar(l) => l.horizon_s(),
         }
     }
 
@@ -139,6 +146,7 @@ impl Controller for Law {
         match self {
             Self::Paper(l) => l.wants_tensor(),
             Self::Robust(l) => l.wants_tensor(),
+            Self::Epipolar(l) => l.wants_tensor(),
         }
     }
 
@@ -146,6 +154,7 @@ impl Controller for Law {
         match self {
             Self::Paper(l) => l.applied(command),
             Self::Robust(l) => l.applied(command),
+            Self::Epipolar(l) => l.applied(command),
         }
     }
 }
@@ -215,6 +224,7 @@ impl Servo {
                 p.arrival_view_deg = config.failsafe.arrival_view_deg;
                 Law::Robust(Box::new(RobustLaw::new(p)))
             }
+            LawConfig::Epipolar(p) => Law::Epipolar(Box::new(EpipolarLaw::new(p))),
         };
         Self {
             law: FailSafe::new(law, config.failsafe),
@@ -255,7 +265,7 @@ impl Servo {
     pub fn centre_offset_px(&self) -> Option<[f64; 2]> {
         match self.law.inner() {
             Law::Robust(law) => law.centre_offset_px(),
-            Law::Paper(_) => None,
+            Law::Paper(_) | Law::Epipolar(_) => None,
         }
     }
 
@@ -266,8 +276,10 @@ impl Servo {
     }
 
     fn start(&mut self, first: &Observation<'_>, driven_m: f64) -> Result<(), ControlError> {
-        if let Law::Robust(law) = self.law.inner_mut() {
-            law.set_premotion_m(driven_m);
+        match self.law.inner_mut() {
+            Law::Robust(law) => law.set_premotion_m(driven_m),
+            Law::Epipolar(law) => law.set_premotion_m(driven_m),
+            Law::Paper(_) => {}
         }
         if let LawConfig::PaperEstimatedPhi1(p) = self.config.law {
             let drive = Pose2::new(0.0, driven_m, 0.0);

@@ -28,6 +28,8 @@ pub enum ServoConfigError {
     Robust(ParamError),
     #[error("pbvs.{0}")]
     Pbvs(ParamError),
+    #[error("epipolar.{0}")]
+    Epipolar(ParamError),
     #[error("limits.{0}")]
     Limits(ParamError),
     #[error("failsafe.{0}")]
@@ -54,6 +56,7 @@ impl ServoConfig {
                     posture.validate().map_err(ServoConfigError::Pbvs)?;
                 }
             }
+            LawConfig::Epipolar(e) => e.validate().map_err(ServoConfigError::Epipolar)?,
         }
         self.limits.validate().map_err(ServoConfigError::Limits)?;
         self.failsafe

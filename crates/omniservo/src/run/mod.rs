@@ -244,6 +244,7 @@ impl Run {
         self.clock.control = Some(stamp);
         self.phase = match self.config.servo.law {
             LawConfig::Robust(_) => Phase::Localize,
+            LawConfig::Epipolar(_) => Phase::Align,
             LawConfig::Paper(_) | LawConfig::PaperEstimatedPhi1(_) => Phase::Step1,
         };
         self.control_step(stamp, dt, measurement, true)

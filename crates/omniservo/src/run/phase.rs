@@ -51,6 +51,8 @@ impl Phase {
             Mode::Decoupling | Mode::Bounded => Self::Step1,
             Mode::Orientation => Self::Step2,
             Mode::Done => Self::Done,
+            Mode::Alignment => Self::Align,
+            Mode::Translation => Self::Drive,
             _ if out.belief().is_none() => Self::Localize,
             Mode::Align => Self::Align,
             Mode::Drive | Mode::Straight | Mode::Posture => Self::Drive,
