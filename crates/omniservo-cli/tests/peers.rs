@@ -28,18 +28,23 @@ fn run(law: &str, start: &str) -> Value {
     doc["runs"][0].clone()
 }
 
+/// `law` from each of `starts` reaches the target within the 5 cm and 0.2°.
+fn reaches(law: &str, starts: &[&str]) {
+    for start in starts {
+        let r = run(law, start);
+        let err = r["position_error_m"].as_f64().unwrap();
+        let heading = r["heading_error_deg"].as_f64().unwrap();
+        assert_eq!(r["outcome"], "reached", "{law} from {start}: {r}");
+        assert!(err < 0.05, "{law} from {start}: {err} m");
+        assert!(heading.abs() < 0.2, "{law} from {start}: {heading}°");
+    }
+}
+
 /// The posture law on the resected pose ends on the target posture from Table 1's
 /// (0, −8, 0°) and (5, −5, 45°), and from behind the target at 150°.
 #[test]
 fn pbvs_reaches_table_1_starts() {
-    for start in ["0,-8,0", "5,-5,45", "4,-7,150"] {
-        let r = run("pbvs", start);
-        let err = r["position_error_m"].as_f64().unwrap();
-        let heading = r["heading_error_deg"].as_f64().unwrap();
-        assert_eq!(r["outcome"], "reached", "from {start}: {r}");
-        assert!(err < 0.05, "from {start}: {err} m");
-        assert!(heading.abs() < 0.2, "from {start}: {heading}°");
-    }
+    reaches("pbvs", &["0,-8,0", "5,-5,45", "4,-7,150"]);
 }
 
 /// The epipolar law ends within 5 cm from Table 1's (0, −8, 0°), on the target's axis
@@ -47,14 +52,7 @@ fn pbvs_reaches_table_1_starts() {
 /// translating backwards.
 #[test]
 fn epipolar_reaches_table_1_starts() {
-    for start in ["0,-8,0", "5,-5,45", "2,4,160"] {
-        let r = run("epipolar", start);
-        let err = r["position_error_m"].as_f64().unwrap();
-        let heading = r["heading_error_deg"].as_f64().unwrap();
-        assert_eq!(r["outcome"], "reached", "from {start}: {r}");
-        assert!(err < 0.05, "from {start}: {err} m");
-        assert!(heading.abs() < 0.2, "from {start}: {heading}°");
-    }
+    reaches("epipolar", &["0,-8,0", "5,-5,45", "2,4,160"]);
 }
 
 /// A gain out of range is refused in one line naming its key, exit 2.
