@@ -14,6 +14,7 @@ pub use epipoles::{EpipoleSource, EpipoleTracker, Epipoles};
 pub use params::EpipolarParams;
 pub use translation::AxisFit;
 
+use super::robust_law::MIN_BASELINE;
 use super::{
     ControlError, ControlOutput, Controller, Diagnostics, LocalizeError, Mode, Observation,
 };
@@ -76,6 +77,11 @@ pub struct EpipolarLaw {
     axis: AxisFit,
     /// Consecutive frames that found the robot aligned (or the baseline short).
     aligned_frames: usize,
+    /// While the straight start drives on: where the robot went (initial camera's frame,
+    /// metres), and the stamp of the last update.
+    start: Option<(Pose2, Option<f64>)>,
+    /// The command the robot was last sent (through its limits).
+    sent: Velocity,
 }
 
 /// Frames in a row that must find the robot aligned before it translates: one noisy
@@ -92,6 +98,8 @@ impl EpipolarLaw {
             mode: Mode::Alignment,
             axis: AxisFit::ZERO,
             aligned_frames: 0,
+            start: None,
+            sent: Velocity::ZERO,
         }
     }
 
@@ -209,33 +217,77 @@ impl EpipolarLaw {
     }
 }
 
-impl Controller for EpipolarLaw {
-    /// The start's geometry as the paper's law estimates φ1 (docs/method.md): the tensor's
-    /// root that the straight drive explains, or the scene that drive triangulates where the
-    /// centres are collinear; then the nearer end of the target's axis.
-    fn begin(&mut self, initial: &Observation<'_>) -> Result<(), ControlError> {
-        let drive = Pose2::new(0.0, self.premotion_m, 0.0);
-        let (start, current) = match motion_geometry(initial, drive) {
+impl EpipolarLaw {
+    /// The start's geometry after the straight `drive` (metres, initial camera's frame), as
+    /// the paper's law estimates φ1 (docs/method.md): the tensor's root that the drive
+    /// explains, or the scene it triangulates where the centres are collinear; then the
+    /// nearer end of the target's axis.
+    fn start_on(&mut self, frame: &Observation<'_>, drive: Pose2) -> Result<(), ControlError> {
+        let (start, current) = match motion_geometry(frame, drive) {
             Ok(g) => (g.initial, g.current),
             Err(e) => {
-                geometry_from_drive(initial.triplets, drive).ok_or(ControlError::Localize(e))?
+                geometry_from_drive(frame.triplets, drive).ok_or(ControlError::Localize(e))?
             }
         };
         let tracker = EpipoleTracker::new(start, current)
             .ok_or(ControlError::Localize(LocalizeError::NoGeometry))?;
         self.side = Side::nearer(&Epipoles::of_pose(&current));
         self.tracker = Some(tracker);
-        self.mode = Mode::Alignment;
-        self.aligned_frames = 0;
+        self.start = None;
         Ok(())
     }
 
-    fn update(&mut self, _t: f64, frame: &Observation<'_>) -> Result<ControlOutput, ControlError> {
+    /// The straight start, dead-reckoned from the commands sent: on at the robust law's
+    /// speed to the robust law's baseline, then the start's geometry on that frame.
+    fn drive_on(
+        &mut self,
+        t: f64,
+        frame: &Observation<'_>,
+    ) -> Result<Option<ControlOutput>, ControlError> {
+        let Some((odometry, last)) = self.start else {
+            return Ok(None);
+        };
+        let dt = last.map_or(0.0, |l| (t - l).max(0.0));
+        let odometry = crate::robot::Unicycle::step(&odometry, self.sent, dt);
+        if odometry.distance_to_origin() >= MIN_BASELINE.1 {
+            self.start_on(frame, odometry)?;
+            return Ok(None);
+        }
+        self.start = Some((odometry, Some(t)));
+        let command = Velocity::new(MIN_BASELINE.0, 0.0);
+        Ok(Some(Self::output(command, Mode::Alignment, None, None)))
+    }
+}
+
+impl Controller for EpipolarLaw {
+    /// On the first frame after the pre-motion when it was as long as the robust law's
+    /// start, else after driving on straight to it: under 1 px of noise the initial camera
+    /// that a 10 cm drive gives, which every later frame is matched against, is far off.
+    fn begin(&mut self, initial: &Observation<'_>) -> Result<(), ControlError> {
+        self.mode = Mode::Alignment;
+        self.aligned_frames = 0;
+        self.tracker = None;
+        let drive = Pose2::new(0.0, self.premotion_m, 0.0);
+        if self.premotion_m >= MIN_BASELINE.1 {
+            return self.start_on(initial, drive);
+        }
+        self.start = Some((drive, None));
+        Ok(())
+    }
+
+    fn update(&mut self, t: f64, frame: &Observation<'_>) -> Result<ControlOutput, ControlError> {
+        if let Some(out) = self.drive_on(t, frame)? {
+            return Ok(out);
+        }
         match self.mode {
             Mode::Done => Ok(Self::output(Velocity::ZERO, Mode::Done, None, None)),
             Mode::Translation => self.translation(frame, None),
             _ => self.alignment(frame),
         }
+    }
+
+    fn applied(&mut self, command: Velocity) {
+        self.sent = command;
     }
 
     fn horizon_s(&self) -> f64 {

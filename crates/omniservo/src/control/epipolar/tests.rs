@@ -58,6 +58,7 @@ fn run(start: Pose2) -> (Pose2, Vec<Mode>) {
         if out.mode == Mode::Done {
             break;
         }
+        law.applied(out.command);
         pose = Unicycle::step(&pose, out.command, dt);
     }
     (pose, modes)

@@ -15,6 +15,7 @@ mod start;
 mod tests;
 
 pub use params::RobustLawParams;
+pub(crate) use start::MIN_BASELINE;
 
 use super::{
     false_arrival, view_spread, ControlError, ControlOutput, Controller, Diagnostics,

@@ -18,7 +18,7 @@ pub(super) const EXTRA_PREMOTION: (f64, f64, f64) = (0.1, 0.15, 1.5);
 /// The law starts only once the robot has driven straight this far (m), at this speed
 /// (m/s) past a shorter pre-motion: under 1 px of noise the first tensor from a 10 cm
 /// baseline can put the belief metres off (docs/method.md asks ≥ 1 m for the same reason).
-pub(super) const MIN_BASELINE: (f64, f64) = (0.2, 1.0);
+pub(crate) const MIN_BASELINE: (f64, f64) = (0.2, 1.0);
 
 /// Fresh starts from a later frame (see [`RobustLaw::relocalize`]) before the law gives up.
 pub(super) const MAX_RELOCALIZATIONS: usize = 1;
