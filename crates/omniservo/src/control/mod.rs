@@ -17,7 +17,7 @@ mod servo_config;
 pub use crate::localize::{LocalizeError, Localizer, LocalizerParams};
 pub use crate::observation::{NoTensor, Observation};
 pub use arrival::{false_arrival, view_mismatch, view_spread, FalseArrival};
-pub use epipolar::{AxisFit, EpipolarLaw, EpipolarParams, EpipoleSource, EpipoleTracker, Epipoles};
+pub use epipolar::{AxisFit, EpipolarLaw, EpipolarParams, EpipoleTracker, Epipoles};
 pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState, StopReason, ARRIVAL_VIEW_DEG};
 pub use law::TwoStepLaw;
 pub use limiter::CommandLimiter;

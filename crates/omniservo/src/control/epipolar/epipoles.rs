@@ -42,15 +42,6 @@ const SAME_ROOT: f64 = 0.5;
 /// Cauchy scale of the fallback resection, radians.
 const RESECT_SCALE: f64 = 0.01;
 
-/// Which source gave a frame's epipoles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum EpipoleSource {
-    /// The tensor's decomposition.
-    Tensor,
-    /// The resection against the initial–target triangulation.
-    Resection,
-}
-
 /// Epipoles frame after frame, in units of the initial camera's distance to the target.
 #[derive(Debug, Clone)]
 pub struct EpipoleTracker {
@@ -79,18 +70,18 @@ impl EpipoleTracker {
         &self.initial
     }
 
-    /// The current camera (target frame, unit scale) and where it came from, or `None`. A
+    /// The current camera (target frame, unit scale), or `None`. A
     /// decomposition also moves the initial camera to its root's: the baseline to the
     /// initial view grows as the robot drives, and with it the tensor's certainty.
-    pub fn locate(&mut self, frame: &Observation<'_>) -> Option<(Pose2, EpipoleSource)> {
+    pub fn locate(&mut self, frame: &Observation<'_>) -> Option<Pose2> {
         let found = match self.by_tensor(frame) {
             Some(g) => {
                 self.initial = g.initial;
-                (g.current, EpipoleSource::Tensor)
+                g.current
             }
-            None => (self.by_resection(frame.triplets)?, EpipoleSource::Resection),
+            None => self.by_resection(frame.triplets)?,
         };
-        self.last = found.0;
+        self.last = found;
         Some(found)
     }
 

@@ -10,7 +10,7 @@ mod epipoles;
 mod params;
 mod translation;
 
-pub use epipoles::{EpipoleSource, EpipoleTracker, Epipoles};
+pub use epipoles::{EpipoleTracker, Epipoles};
 pub use params::EpipolarParams;
 pub use translation::AxisFit;
 
@@ -166,7 +166,7 @@ impl EpipolarLaw {
 
     fn alignment(&mut self, frame: &Observation<'_>) -> Result<ControlOutput, ControlError> {
         let tracker = self.tracker.as_mut().ok_or(ControlError::NotStarted)?;
-        let (pose, _) = tracker.locate(frame).ok_or(ControlError::NoEpipoles)?;
+        let pose = tracker.locate(frame).ok_or(ControlError::NoEpipoles)?;
         let e = Epipoles::of_pose(&pose);
         let (a, c) = self.side.errors(&e);
         self.aligned_frames = match self.aligned(a, c, pose.distance_to_origin()) {
