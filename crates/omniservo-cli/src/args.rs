@@ -527,6 +527,27 @@ pub enum MeasureArg {
     Images,
 }
 
+/// Where a points run's features lie.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SceneArg {
+    /// On the reference room's four walls.
+    Walls,
+    /// All on the far wall: a planar scene.
+    Wall,
+    /// Anywhere over the floor plan: no dominant plane.
+    Scattered,
+}
+
+impl SceneArg {
+    pub fn kind(self) -> omniservo_sim::SceneKind {
+        match self {
+            Self::Walls => omniservo_sim::SceneKind::Walls,
+            Self::Wall => omniservo_sim::SceneKind::Wall,
+            Self::Scattered => omniservo_sim::SceneKind::Scattered,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum LawArg {
     /// The paper's two-step sliding-mode law (Table 1).
@@ -537,6 +558,9 @@ pub enum LawArg {
     Pbvs,
     /// A peer: epipole-based, the epipoles onto the target's axis, then the features along it.
     Epipolar,
+    /// A peer: homography-based, the dominant plane's homography gives the pose; turn,
+    /// straight, turn.
+    Homography,
 }
 
 impl LawArg {
@@ -547,6 +571,7 @@ impl LawArg {
             Self::Robust => omniservo_sim::LawKind::Robust,
             Self::Pbvs => omniservo_sim::LawKind::Pbvs,
             Self::Epipolar => omniservo_sim::LawKind::Epipolar,
+            Self::Homography => omniservo_sim::LawKind::Homography,
         }
     }
 }
@@ -648,6 +673,9 @@ pub struct SimulateArgs {
     /// Number of scene points.
     #[arg(long, value_name = "N")]
     pub points: Option<usize>,
+    /// Where the scene points lie (with --measure points; rendered images keep the room).
+    #[arg(long)]
+    pub scene: Option<SceneArg>,
     /// Seed of the scene and of the noise.
     #[arg(long)]
     pub seed: Option<u64>,

@@ -73,6 +73,9 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     if let Some(n) = args.points {
         c.sim.points = n;
     }
+    if let Some(s) = args.scene {
+        c.sim.scene = s.kind();
+    }
     if let Some(s) = args.seed {
         c.sim.seed = s;
     }

@@ -271,6 +271,13 @@ fn the_epipolar_peer_runs_the_same_in_the_simulator_and_on_the_robot() {
     same_run("epipolar", "57", "5,-5,45", &["--law", "epipolar"]);
 }
 
+/// The `homography` peer (docs/peers.md) through the same run object: simulator, node,
+/// replay.
+#[test]
+fn the_homography_peer_runs_the_same_in_the_simulator_and_on_the_robot() {
+    same_run("homography", "58", "5,-5,45", &["--law", "homography"]);
+}
+
 /// A taught route repeated by `omniservo repeat` (the simulator) and by `omniservo ros
 /// --route` driving `ros-sim` in lockstep: every period's command equal, the same final pose.
 #[test]

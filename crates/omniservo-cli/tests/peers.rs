@@ -55,12 +55,46 @@ fn epipolar_reaches_table_1_starts() {
     reaches("epipolar", &["0,-8,0", "5,-5,45", "2,4,160"]);
 }
 
+/// The homography law, on the dominant wall of the reference room, ends within 5 cm from
+/// Table 1's (0, −8, 0°) and (5, −5, 45°), and from behind the target facing away.
+#[test]
+fn homography_reaches_table_1_starts() {
+    reaches("homography", &["0,-8,0", "5,-5,45", "2,4,160"]);
+}
+
+/// Without a dominant plane the homography law refuses to start, and says why: of the
+/// grid's first starts in a scattered scene, each fails with `no_plane` (docs/peers.md).
+#[test]
+fn homography_needs_a_plane() {
+    let o = omniservo(&[
+        "simulate",
+        "--law",
+        "homography",
+        "--measure",
+        "points",
+        "--scene",
+        "scattered",
+        "--start",
+        "0,-8,0",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let r = &doc["runs"][0];
+    assert_eq!(r["outcome"], "failed", "{r}");
+    assert_eq!(r["failure_kind"], "no_plane", "{r}");
+}
+
 /// A gain out of range is refused in one line naming its key, exit 2.
 #[test]
 fn peer_gains_are_validated() {
     let dir = std::env::temp_dir().join(format!("omniservo-peers-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    for (law, key, value) in [("pbvs", "k_delta", "-1"), ("epipolar", "k_axis", "0.5")] {
+    for (law, key, value) in [
+        ("pbvs", "k_delta", "-1"),
+        ("epipolar", "k_axis", "0.5"),
+        ("homography", "gate_rad", "2"),
+    ] {
         let file = dir.join(format!("bad-{law}.toml"));
         let toml = format!("[robot]\nlaw = \"{law}\"\n[robot.{law}]\n{key} = {value}\n");
         std::fs::write(&file, toml).unwrap();

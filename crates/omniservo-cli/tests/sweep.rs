@@ -261,7 +261,7 @@ fn four_shards_merged_equal_the_unsharded_study() {
 }
 
 /// The failure kinds docs/cli.md lists: a run that does not reach carries one of them.
-const DOCUMENTED_KINDS: [&str; 20] = [
+const DOCUMENTED_KINDS: [&str; 22] = [
     "images",
     "begin",
     "no_frame",
@@ -275,6 +275,8 @@ const DOCUMENTED_KINDS: [&str; 20] = [
     "non_finite_command",
     "no_epipoles",
     "no_axis_fit",
+    "no_plane",
+    "no_homography",
     "false_arrival",
     "short_of_target",
     "left_room",

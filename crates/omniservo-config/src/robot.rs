@@ -3,8 +3,8 @@
 
 use crate::{CameraConfig, PremotionConfig, RobotConfigError};
 use omniservo::control::{
-    EpipolarParams, FailSafeParams, LawConfig, PostureParams, RobustLawParams, Saturation,
-    ServoConfig, ServoConfigError,
+    EpipolarParams, FailSafeParams, HomographyParams, LawConfig, PostureParams, RobustLawParams,
+    Saturation, ServoConfig, ServoConfigError,
 };
 use omniservo::run::RunConfig;
 use omniservo::{Camera, Estimator, LawParams, RobustParams};
@@ -37,7 +37,7 @@ pub const ROBOT_LIMITS: Saturation = Saturation {
 #[serde(deny_unknown_fields, default)]
 pub struct RobotConfig {
     /// The control law; its parameters are `paper`, `robust`, `pbvs` (with `robust`'s
-    /// localizer, start and limits) or `epipolar`.
+    /// localizer, start and limits), `epipolar` or `homography`.
     pub law: LawKind,
     pub estimator: Estimator,
     /// The paper law's φ1.
@@ -50,6 +50,8 @@ pub struct RobotConfig {
     pub pbvs: PostureParams,
     /// The `epipolar` peer's gains, limits and switches (docs/peers.md).
     pub epipolar: EpipolarParams,
+    /// The `homography` peer's plane gates, gains and tolerances (docs/peers.md).
+    pub homography: HomographyParams,
     /// The robust estimator's parameters (`estimator = "msac"`).
     pub msac: RobustParams,
     /// Command limits; none set: none in the simulator, [`ROBOT_LIMITS`] on a robot.
@@ -76,6 +78,7 @@ impl RobotConfig {
                 ..self.robust
             }),
             (LawKind::Epipolar, _) => LawConfig::Epipolar(self.epipolar),
+            (LawKind::Homography, _) => LawConfig::Homography(self.homography),
         }
     }
 
@@ -139,6 +142,9 @@ impl RobotConfig {
         self.epipolar
             .validate()
             .map_err(ServoConfigError::Epipolar)?;
+        self.homography
+            .validate()
+            .map_err(ServoConfigError::Homography)?;
         // Both drives the premotion can resolve to, and the rest of the servo.
         for images in [false, true] {
             let mut servo = self.servo(self.paper.phi1, images);

@@ -23,6 +23,9 @@ pub enum LawKind {
     /// A peer: epipole-based, alignment on the target's axis then translation by the
     /// feature points (docs/peers.md).
     Epipolar,
+    /// A peer: homography-based, the pose each frame's homography of the dominant plane
+    /// gives, turn, straight, turn (docs/peers.md).
+    Homography,
 }
 
 impl LawKind {
@@ -32,6 +35,7 @@ impl LawKind {
             Self::Robust => "robust",
             Self::Pbvs => "pbvs",
             Self::Epipolar => "epipolar",
+            Self::Homography => "homography",
         }
     }
 

@@ -28,7 +28,7 @@ pub fn run_label(r: &RunResult, config: &Context) -> String {
     );
     match config.law {
         LawKind::Paper => format!("{start} φ1 {}", r.phi1.name()),
-        LawKind::Robust | LawKind::Pbvs | LawKind::Epipolar => start,
+        LawKind::Robust | LawKind::Pbvs | LawKind::Epipolar | LawKind::Homography => start,
     }
 }
 
@@ -39,6 +39,7 @@ fn title(config: &Context, what: String, paper_figure: &str) -> String {
         LawKind::Robust => what,
         LawKind::Pbvs => format!("{what}, pbvs peer"),
         LawKind::Epipolar => format!("{what}, epipolar peer"),
+        LawKind::Homography => format!("{what}, homography peer"),
     }
 }
 

@@ -59,7 +59,7 @@ impl World {
     fn new(config: &Config, start: Pose2) -> Self {
         let sim = &config.sim;
         let mut rng = ChaCha8Rng::seed_from_u64(sim.seed);
-        let scene = Scene::on_walls(&sim.room, sim.points, &mut rng);
+        let scene = Scene::of_kind(sim.scene, &sim.room, sim.points, &mut rng);
         let camera = config.camera();
         let mut model = MeasurementModel {
             extraction: sim.faults.believed_camera(&camera),

@@ -4,7 +4,7 @@
 //! are in docs/configuration.md, tested against `Config::default()`.
 
 use crate::faults::Faults;
-use crate::scene::Room;
+use crate::scene::{Room, SceneKind};
 use omniservo::control::{compact, ServoConfig};
 use omniservo::run::RunConfig;
 use omniservo::{Camera, Pose2};
@@ -93,6 +93,9 @@ pub struct SimParams {
     /// "estimated"` has it estimate it instead).
     pub phi1: Phi1Mode,
     pub room: Room,
+    /// Where a points run's features lie: `walls` (the reference room), `wall` (the far
+    /// wall only: a planar scene) or `scattered` (no dominant plane).
+    pub scene: SceneKind,
     pub success: Success,
     /// Measurement faults (all off by default).
     pub faults: Faults,
@@ -113,6 +116,7 @@ impl Default for SimParams {
             illumination: 1.0,
             phi1: Phi1Mode::Known,
             room: Room::default(),
+            scene: SceneKind::Walls,
             success: Success::default(),
             faults: Faults::default(),
         }
@@ -272,6 +276,7 @@ impl Config {
             LawKind::Paper => law.tau + law.stop.max_seconds(),
             LawKind::Robust | LawKind::Pbvs => self.robot.robust.max_seconds,
             LawKind::Epipolar => self.robot.epipolar.max_seconds,
+            LawKind::Homography => self.robot.homography.max_seconds,
         };
         if horizon / s.dt > MAX_PERIODS {
             return Err(ConfigError::Sim {
@@ -331,6 +336,10 @@ impl Config {
         }
         if !(s.illumination.is_finite() && s.illumination > 0.0 && s.illumination <= 4.0) {
             return Err(sim_err("illumination", s.illumination, "must be in (0, 4]"));
+        }
+        if s.measure == Measure::Images && s.scene != SceneKind::Walls {
+            let rule = "must be \"walls\" with measure = \"images\" (the renderer draws the room)";
+            return Err(sim_err("scene", s.scene.name(), rule));
         }
         if s.measure == Measure::Images {
             self.validate_images()?;

@@ -40,6 +40,6 @@ pub use measure::{Eye, MeasurementModel, View};
 pub use omniservo_record::{ImageRecord, Outcome, RunResult};
 pub use record::{Phase, Sample};
 pub use recorder::Keep;
-pub use scene::{Room, Scene};
+pub use scene::{Room, Scene, SceneKind};
 pub use study::{paper_study, PaperCell, TABLE1};
 pub use world::{World, WorldFileError};

@@ -53,6 +53,35 @@ impl Room {
     }
 }
 
+/// Where the feature points of a points run lie (rendered images keep the room's textured
+/// walls): the peers' conditions — a homography needs a plane, epipoles none (docs/peers.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SceneKind {
+    /// On the room's four walls (the reference room; a quarter of the points on each plane).
+    #[default]
+    Walls,
+    /// All on the far wall, ahead of the target (a planar scene).
+    Wall,
+    /// Anywhere over the room's floor plan, none within 1.5 m of the target: no dominant
+    /// plane.
+    Scattered,
+}
+
+impl SceneKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Walls => "walls",
+            Self::Wall => "wall",
+            Self::Scattered => "scattered",
+        }
+    }
+}
+
+/// Scattered points keep this far from the target position, metres: a point the robot
+/// drives through has a bearing that swings at will.
+const SCATTER_CLEARANCE_M: f64 = 1.5;
+
 /// 3D feature points in the target frame (z above the floor), metres.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
@@ -60,6 +89,42 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// `n` points of the `kind` in `room`.
+    pub fn of_kind<R: Rng>(kind: SceneKind, room: &Room, n: usize, rng: &mut R) -> Self {
+        match kind {
+            SceneKind::Walls => Self::on_walls(room, n, rng),
+            SceneKind::Wall => Self::on_far_wall(room, n, rng),
+            SceneKind::Scattered => Self::scattered(room, n, rng),
+        }
+    }
+
+    /// `n` points on the far wall (y = y_max), uniform along it and in height.
+    pub fn on_far_wall<R: Rng>(room: &Room, n: usize, rng: &mut R) -> Self {
+        let points = (0..n)
+            .map(|_| {
+                let x = room.x_min + (room.x_max - room.x_min) * rng.random::<f64>();
+                let z = room.z_min + (room.z_max - room.z_min) * rng.random::<f64>();
+                Point3::new(x, room.y_max, z)
+            })
+            .collect();
+        Self { points }
+    }
+
+    /// `n` points uniform over the floor plan and in height, none within
+    /// [`SCATTER_CLEARANCE_M`] of the target position.
+    pub fn scattered<R: Rng>(room: &Room, n: usize, rng: &mut R) -> Self {
+        let mut points = Vec::with_capacity(n);
+        while points.len() < n {
+            let x = room.x_min + (room.x_max - room.x_min) * rng.random::<f64>();
+            let y = room.y_min + (room.y_max - room.y_min) * rng.random::<f64>();
+            let z = room.z_min + (room.z_max - room.z_min) * rng.random::<f64>();
+            if x.hypot(y) >= SCATTER_CLEARANCE_M {
+                points.push(Point3::new(x, y, z));
+            }
+        }
+        Self { points }
+    }
+
     /// `n` points on the room's walls: a wall chosen uniformly, then a position along it.
     pub fn on_walls<R: Rng>(room: &Room, n: usize, rng: &mut R) -> Self {
         let points = (0..n)

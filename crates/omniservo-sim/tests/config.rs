@@ -211,6 +211,15 @@ fn bad_values_are_named() {
             "[robot.camera]\nmount = { rotation = 0.0, mirrored = false }\n",
             "robot.camera.mount",
         ),
+        (
+            "[robot.homography]\nmin_plane_points = 3\n",
+            "robot.homography.min_plane_points = 3",
+        ),
+        ("[sim]\nscene = \"plane\"\n", "plane"),
+        (
+            "[sim]\nscene = \"wall\"\nmeasure = \"images\"\n",
+            "sim.scene = wall",
+        ),
     ];
     for (text, name) in cases {
         let e = Config::from_toml(text).unwrap_err().to_string();

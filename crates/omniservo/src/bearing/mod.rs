@@ -4,6 +4,7 @@ mod batch;
 mod bundle;
 mod centre;
 mod frame;
+mod homography;
 mod resect;
 mod resect_linear;
 mod three_view;
@@ -12,6 +13,7 @@ mod triplet;
 
 pub use bundle::{Bundle, View};
 pub use centre::{CentreSensitivity, TripletSensitivity};
+pub use homography::{BearingPair, Homography1D, Plane, PlaneInThreeViews};
 pub use resect::{resect, Loss, Resection, Resector};
 pub use resect_linear::{geometry_from_drive, resect_linear};
 pub use three_view::{refine_three_view, ThreeView};

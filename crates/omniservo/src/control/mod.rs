@@ -3,6 +3,7 @@
 mod arrival;
 mod epipolar;
 mod failsafe;
+mod homography;
 mod law;
 mod limiter;
 mod output;
@@ -13,12 +14,14 @@ mod reference;
 mod robust_law;
 mod servo;
 mod servo_config;
+mod straight_start;
 
 pub use crate::localize::{LocalizeError, Localizer, LocalizerParams};
 pub use crate::observation::{NoTensor, Observation};
 pub use arrival::{false_arrival, view_mismatch, view_spread, FalseArrival};
 pub use epipolar::{AxisFit, EpipolarLaw, EpipolarParams, EpipoleTracker, Epipoles};
 pub use failsafe::{FailSafe, FailSafeParams, Miss, SafetyState, StopReason, ARRIVAL_VIEW_DEG};
+pub use homography::{HomographyLaw, HomographyParams};
 pub use law::TwoStepLaw;
 pub use limiter::CommandLimiter;
 pub use output::{ControlOutput, Diagnostics};
@@ -124,6 +127,14 @@ pub enum ControlError {
         "no fit on the target's axis: fewer than 3 features triangulate, or the fit explains none"
     )]
     NoAxisFit,
+    /// The `homography` peer found no dominant plane at its start: too few of the points
+    /// lie on one plane of the floor plan (a wall), or the plane locates no target.
+    #[error("no dominant plane: {found} points lie on one plane (need {need})")]
+    NoPlane { found: usize, need: usize },
+    /// The `homography` peer's frame kept too few of the plane's points, or their
+    /// homography explains too few to give a pose.
+    #[error("no homography: {found} of the plane's points explained (need 4)")]
+    NoHomography { found: usize },
     /// Refused by the fail-safe: no motor should ever be sent a NaN or an infinity.
     #[error("the law's command (v = {v}, omega = {omega}) is not finite")]
     NonFiniteCommand { v: f64, omega: f64 },
@@ -140,6 +151,8 @@ impl ControlError {
             Self::Localize(_) => "localize",
             Self::NoEpipoles => "no_epipoles",
             Self::NoAxisFit => "no_axis_fit",
+            Self::NoPlane { .. } => "no_plane",
+            Self::NoHomography { .. } => "no_homography",
             Self::NonFiniteCommand { .. } => "non_finite_command",
         }
     }

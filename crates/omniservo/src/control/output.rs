@@ -37,6 +37,12 @@ pub enum Diagnostics {
         epipoles: Option<[f64; 2]>,
         axis: Option<[f64; 2]>,
     },
+    /// The `homography` peer: the pose this frame's homography gives (metres, target
+    /// frame; none while it starts), and how many of the plane's points it explains.
+    Homography {
+        belief: Option<crate::geometry::Pose2>,
+        plane_points: usize,
+    },
 }
 
 impl ControlOutput {
@@ -45,7 +51,7 @@ impl ControlOutput {
         match self.diagnostics {
             Diagnostics::Paper { outputs, .. } => Some(outputs),
             Diagnostics::Robust { outputs, .. } => outputs,
-            Diagnostics::Epipolar { .. } => None,
+            Diagnostics::Epipolar { .. } | Diagnostics::Homography { .. } => None,
         }
     }
 
@@ -53,7 +59,9 @@ impl ControlOutput {
     pub fn references(&self) -> Option<[f64; 2]> {
         match self.diagnostics {
             Diagnostics::Paper { references, .. } => Some(references),
-            Diagnostics::Robust { .. } | Diagnostics::Epipolar { .. } => None,
+            Diagnostics::Robust { .. }
+            | Diagnostics::Epipolar { .. }
+            | Diagnostics::Homography { .. } => None,
         }
     }
 
@@ -61,7 +69,9 @@ impl ControlOutput {
     pub fn det(&self) -> Option<f64> {
         match self.diagnostics {
             Diagnostics::Paper { det, .. } => Some(det),
-            Diagnostics::Robust { .. } | Diagnostics::Epipolar { .. } => None,
+            Diagnostics::Robust { .. }
+            | Diagnostics::Epipolar { .. }
+            | Diagnostics::Homography { .. } => None,
         }
     }
 
@@ -69,14 +79,16 @@ impl ControlOutput {
     pub fn belief(&self) -> Option<crate::geometry::Pose2> {
         match self.diagnostics {
             Diagnostics::Paper { .. } | Diagnostics::Epipolar { .. } => None,
-            Diagnostics::Robust { belief, .. } => belief,
+            Diagnostics::Robust { belief, .. } | Diagnostics::Homography { belief, .. } => belief,
         }
     }
 
     /// The projection centre's offset the robust law reads bearings with, pixels.
     pub fn centre_offset_px(&self) -> Option<[f64; 2]> {
         match self.diagnostics {
-            Diagnostics::Paper { .. } | Diagnostics::Epipolar { .. } => None,
+            Diagnostics::Paper { .. }
+            | Diagnostics::Epipolar { .. }
+            | Diagnostics::Homography { .. } => None,
             Diagnostics::Robust {
                 centre_offset_px, ..
             } => centre_offset_px,

@@ -5,8 +5,8 @@
 
 use super::{
     CommandLimiter, ControlError, ControlOutput, Controller, EpipolarLaw, EpipolarParams, FailSafe,
-    LawParams, Miss, NoTensor, Observation, RobustLaw, RobustLawParams, SafetyState, ServoConfig,
-    TwoStepLaw,
+    HomographyLaw, HomographyParams, LawParams, Miss, NoTensor, Observation, RobustLaw,
+    RobustLawParams, SafetyState, ServoConfig, TwoStepLaw,
 };
 use crate::bearing::{geometry_from_drive, BearingTriplet, TripletSensitivity};
 use crate::geometry::{Pose2, Velocity};
@@ -27,6 +27,8 @@ pub enum LawConfig {
     Robust(RobustLawParams),
     /// The `epipolar` peer (docs/peers.md).
     Epipolar(EpipolarParams),
+    /// The `homography` peer (docs/peers.md).
+    Homography(HomographyParams),
 }
 
 /// The straight drive before control (docs/method.md, "Pre-motion"): identical initial and
@@ -115,6 +117,7 @@ enum Law {
     Paper(Box<TwoStepLaw>),
     Robust(Box<RobustLaw>),
     Epipolar(Box<EpipolarLaw>),
+    Homography(Box<HomographyLaw>),
 }
 
 impl Controller for Law {
@@ -123,6 +126,7 @@ impl Controller for Law {
             Self::Paper(l) => l.begin(initial),
             Self::Robust(l) => l.begin(initial),
             Self::Epipolar(l) => l.begin(initial),
+            Self::Homography(l) => l.begin(initial),
         }
     }
 
@@ -131,6 +135,7 @@ impl Controller for Law {
             Self::Paper(l) => l.update(t, frame),
             Self::Robust(l) => l.update(t, frame),
             Self::Epipolar(l) => l.update(t, frame),
+            Self::Homography(l) => l.update(t, frame),
         }
     }
 
@@ -139,6 +144,7 @@ impl Controller for Law {
             Self::Paper(l) => l.horizon_s(),
             Self::Robust(l) => l.horizon_s(),
             Self::Epipolar(l) => l.horizon_s(),
+            Self::Homography(l) => l.horizon_s(),
         }
     }
 
@@ -147,6 +153,7 @@ impl Controller for Law {
             Self::Paper(l) => l.wants_tensor(),
             Self::Robust(l) => l.wants_tensor(),
             Self::Epipolar(l) => l.wants_tensor(),
+            Self::Homography(l) => l.wants_tensor(),
         }
     }
 
@@ -155,6 +162,7 @@ impl Controller for Law {
             Self::Paper(l) => l.applied(command),
             Self::Robust(l) => l.applied(command),
             Self::Epipolar(l) => l.applied(command),
+            Self::Homography(l) => l.applied(command),
         }
     }
 }
@@ -225,6 +233,7 @@ impl Servo {
                 Law::Robust(Box::new(RobustLaw::new(p)))
             }
             LawConfig::Epipolar(p) => Law::Epipolar(Box::new(EpipolarLaw::new(p))),
+            LawConfig::Homography(p) => Law::Homography(Box::new(HomographyLaw::new(p))),
         };
         Self {
             law: FailSafe::new(law, config.failsafe),
@@ -265,7 +274,7 @@ impl Servo {
     pub fn centre_offset_px(&self) -> Option<[f64; 2]> {
         match self.law.inner() {
             Law::Robust(law) => law.centre_offset_px(),
-            Law::Paper(_) | Law::Epipolar(_) => None,
+            Law::Paper(_) | Law::Epipolar(_) | Law::Homography(_) => None,
         }
     }
 
@@ -279,6 +288,7 @@ impl Servo {
         match self.law.inner_mut() {
             Law::Robust(law) => law.set_premotion_m(driven_m),
             Law::Epipolar(law) => law.set_premotion_m(driven_m),
+            Law::Homography(law) => law.set_premotion_m(driven_m),
             Law::Paper(_) => {}
         }
         if let LawConfig::PaperEstimatedPhi1(p) = self.config.law {

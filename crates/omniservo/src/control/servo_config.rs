@@ -30,6 +30,8 @@ pub enum ServoConfigError {
     Pbvs(ParamError),
     #[error("epipolar.{0}")]
     Epipolar(ParamError),
+    #[error("homography.{0}")]
+    Homography(ParamError),
     #[error("limits.{0}")]
     Limits(ParamError),
     #[error("failsafe.{0}")]
@@ -57,6 +59,7 @@ impl ServoConfig {
                 }
             }
             LawConfig::Epipolar(e) => e.validate().map_err(ServoConfigError::Epipolar)?,
+            LawConfig::Homography(h) => h.validate().map_err(ServoConfigError::Homography)?,
         }
         self.limits.validate().map_err(ServoConfigError::Limits)?;
         self.failsafe

@@ -15,12 +15,12 @@ use rustc_hash::FxHashMap;
 /// refine a feature's target pixel on the way), else its initial and target bearings, which
 /// must then stay as they are for its whole life.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub(super) enum Key {
+pub(crate) enum Key {
     Feature(usize),
     Bearings([u64; 2], [u64; 2]),
 }
 
-pub(super) fn key(feature: Option<usize>, t: &BearingTriplet) -> Key {
+pub(crate) fn key(feature: Option<usize>, t: &BearingTriplet) -> Key {
     match feature {
         Some(id) => Key::Feature(id),
         None => Key::Bearings(t.initial.to_bits(), t.target.to_bits()),

@@ -25,6 +25,7 @@ use crate::robot::Unicycle;
 use crate::tensor::{score_cheirality, TensorGeometry};
 pub use error::LocalizeError;
 use map::Map;
+pub(crate) use map::{key, Key};
 use nalgebra::{Matrix2, Point2, Vector2};
 use records::{per_frames, Records};
 

@@ -243,7 +243,7 @@ impl Run {
         }
         self.clock.control = Some(stamp);
         self.phase = match self.config.servo.law {
-            LawConfig::Robust(_) => Phase::Localize,
+            LawConfig::Robust(_) | LawConfig::Homography(_) => Phase::Localize,
             LawConfig::Epipolar(_) => Phase::Align,
             LawConfig::Paper(_) | LawConfig::PaperEstimatedPhi1(_) => Phase::Step1,
         };

@@ -14,7 +14,7 @@ pub use epipoles::{EpipoleTracker, Epipoles};
 pub use params::EpipolarParams;
 pub use translation::AxisFit;
 
-use super::robust_law::MIN_BASELINE;
+use super::straight_start::{StartStep, StraightStart};
 use super::{
     ControlError, ControlOutput, Controller, Diagnostics, LocalizeError, Mode, Observation,
 };
@@ -77,9 +77,8 @@ pub struct EpipolarLaw {
     axis: AxisFit,
     /// Consecutive frames that found the robot aligned (or the baseline short).
     aligned_frames: usize,
-    /// While the straight start drives on: where the robot went (initial camera's frame,
-    /// metres), and the stamp of the last update.
-    start: Option<(Pose2, Option<f64>)>,
+    /// While the straight start drives on.
+    start: Option<StraightStart>,
     /// The command the robot was last sent (through its limits).
     sent: Velocity,
 }
@@ -244,18 +243,18 @@ impl EpipolarLaw {
         t: f64,
         frame: &Observation<'_>,
     ) -> Result<Option<ControlOutput>, ControlError> {
-        let Some((odometry, last)) = self.start else {
+        let Some(start) = &mut self.start else {
             return Ok(None);
         };
-        let dt = last.map_or(0.0, |l| (t - l).max(0.0));
-        let odometry = crate::robot::Unicycle::step(&odometry, self.sent, dt);
-        if odometry.distance_to_origin() >= MIN_BASELINE.1 {
-            self.start_on(frame, odometry)?;
-            return Ok(None);
+        match start.step(t, self.sent) {
+            StartStep::Reached(drive) => {
+                self.start_on(frame, drive)?;
+                Ok(None)
+            }
+            StartStep::Driving(command) => {
+                Ok(Some(Self::output(command, Mode::Alignment, None, None)))
+            }
         }
-        self.start = Some((odometry, Some(t)));
-        let command = Velocity::new(MIN_BASELINE.0, 0.0);
-        Ok(Some(Self::output(command, Mode::Alignment, None, None)))
     }
 }
 
@@ -267,12 +266,11 @@ impl Controller for EpipolarLaw {
         self.mode = Mode::Alignment;
         self.aligned_frames = 0;
         self.tracker = None;
-        let drive = Pose2::new(0.0, self.premotion_m, 0.0);
-        if self.premotion_m >= MIN_BASELINE.1 {
-            return self.start_on(initial, drive);
+        self.start = StraightStart::after(self.premotion_m);
+        match self.start {
+            Some(_) => Ok(()),
+            None => self.start_on(initial, StraightStart::premotion(self.premotion_m)),
         }
-        self.start = Some((drive, None));
-        Ok(())
     }
 
     fn update(&mut self, t: f64, frame: &Observation<'_>) -> Result<ControlOutput, ControlError> {

@@ -20,7 +20,7 @@ use super::{Tensor1D, TensorError};
 use crate::bearing::BearingTriplet;
 use lanes::Lanes;
 use minimal::{refit_normal, refit_weighted, solve_minimal};
-use sampler::SplitMix64;
+pub(crate) use sampler::SplitMix64;
 
 /// Parameters of [`msac`].
 #[derive(Debug, Clone, Copy, PartialEq)]

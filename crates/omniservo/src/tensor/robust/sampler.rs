@@ -1,13 +1,13 @@
 /// SplitMix64 (Steele, Lea & Flood 2014): a tiny seeded generator, enough to draw sample
 /// indices deterministically without giving the method crate a dependency.
-pub(super) struct SplitMix64(u64);
+pub(crate) struct SplitMix64(u64);
 
 impl SplitMix64 {
     pub fn new(seed: u64) -> Self {
         Self(seed)
     }
 
-    fn next(&mut self) -> u64 {
+    pub(crate) fn next(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -22,9 +22,14 @@ impl SplitMix64 {
 
     /// Five distinct indices below `n` (n ≥ 5).
     pub fn sample5(&mut self, n: usize) -> [usize; 5] {
-        let mut s = [usize::MAX; 5];
+        self.sample::<5>(n)
+    }
+
+    /// `K` distinct indices below `n` (n ≥ K).
+    pub fn sample<const K: usize>(&mut self, n: usize) -> [usize; K] {
+        let mut s = [usize::MAX; K];
         let mut k = 0;
-        while k < 5 {
+        while k < K {
             let i = self.below(n);
             if !s[..k].contains(&i) {
                 s[k] = i;
