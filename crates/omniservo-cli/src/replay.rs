@@ -202,6 +202,7 @@ fn run_result(r: &Replay) -> RunResult {
             .filter(|_| !done),
         phi1_estimated: None,
         centre_offset_px: None,
+        motion: omniservo_record::MotionScore::of(&samples),
         samples,
         image: ImageRecord::default(),
     }

@@ -7,7 +7,7 @@ use crate::shard::Shard;
 use crate::simulate::{build_config, start_pose};
 use indicatif::{ProgressBar, ProgressStyle};
 use omniservo::Pose2;
-use omniservo_sim::{accuracy_floor, run_keeping, Config, Keep, Outcome};
+use omniservo_sim::{accuracy_floor, run_keeping, Config, Keep, Outcome, RunResult};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -39,6 +39,13 @@ pub struct SweepRow {
     /// outputs without it (older shards) still read.
     #[serde(default)]
     pub failure_kind: String,
+    /// Metres the robot drove, pre-motion included (after the older columns, so that
+    /// outputs without it still read).
+    #[serde(default)]
+    pub path_m: f64,
+    /// The control effort ∫ (v² + ω²) dt.
+    #[serde(default)]
+    pub effort: f64,
 }
 
 /// The kind of a run that ended of itself, outside the success tolerance.
@@ -118,7 +125,16 @@ fn wide(config: &Config) -> Vec<Pose2> {
 }
 
 fn row(config: &Config, start: Pose2, seed: u64) -> SweepRow {
-    let r = run_keeping(config, start, Keep::Scores);
+    row_of(
+        config,
+        start,
+        seed,
+        &run_keeping(config, start, Keep::Scores),
+    )
+}
+
+/// The row of run `r` of `config` from `start` with `seed`.
+pub(crate) fn row_of(config: &Config, start: Pose2, seed: u64, r: &RunResult) -> SweepRow {
     let f = r.final_pose;
     SweepRow {
         start_x: start.x,
@@ -144,6 +160,8 @@ fn row(config: &Config, start: Pose2, seed: u64) -> SweepRow {
             (None, Outcome::Failed) => OUTSIDE_TOLERANCE.into(),
             (None, Outcome::Reached) => String::new(),
         },
+        path_m: r.motion.path_m,
+        effort: r.motion.effort,
     }
 }
 

@@ -3,9 +3,11 @@
 //! the report, the CSV and the replay read it.
 
 pub mod failure;
+mod motion;
 mod result;
 mod sample;
 
 pub use failure::RunFailure;
+pub use motion::MotionScore;
 pub use result::{ImageRecord, LawKind, Outcome, PaperCell, Phi1Mode, RunResult};
 pub use sample::{Phase, Sample};

@@ -114,6 +114,8 @@ pub struct RunResult {
     /// The projection centre's offset (u, v, pixels) the robust law had fitted at the end.
     pub centre_offset_px: Option<[f64; 2]>,
     pub samples: Vec<Sample>,
+    /// How far the robot drove and how hard, over every sample (kept or not).
+    pub motion: crate::MotionScore,
     /// Feature pixels of the three images over the run (empty tracks with the oracle).
     pub image: ImageRecord,
 }

@@ -378,6 +378,7 @@ fn score(
         phi1_estimated: None,
         centre_offset_px: None,
         samples: record.samples,
+        motion: record.motion,
         image: ImageRecord::default(),
     };
     let ok = config.sim.success;

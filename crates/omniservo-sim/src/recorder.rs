@@ -2,7 +2,7 @@
 //! report), or for a sweep, which scores thousands of runs and writes one row each, only
 //! the scores — kept as the samples go by, so the record is never built.
 
-use crate::record::{Phase, Sample};
+use crate::record::{MotionScore, Phase, Sample};
 use omniservo::{Mode, Pose2};
 
 /// Every sample, or the last one alone.
@@ -25,6 +25,9 @@ pub(crate) struct Recorder {
     step2: Option<Pose2>,
     /// Sum and count of (e1² + e2²)/2 over step 1.
     tracking: (f64, usize),
+    motion: MotionScore,
+    /// The sample before the last pushed, for the motion's steps.
+    last: Option<Sample>,
 }
 
 /// What [`Recorder::finish`] hands back.
@@ -35,6 +38,7 @@ pub(crate) struct Record {
     pub step2: Option<Pose2>,
     /// Mean over step 1 of (e1² + e2²)/2; NaN with no step-1 output.
     pub tracking_mse: Option<f64>,
+    pub motion: MotionScore,
 }
 
 impl Recorder {
@@ -47,6 +51,8 @@ impl Recorder {
             switch_time: None,
             step2: None,
             tracking: (0.0, 0),
+            motion: MotionScore::default(),
+            last: None,
         }
     }
 
@@ -64,6 +70,10 @@ impl Recorder {
                 self.tracking.1 += 1;
             }
         }
+        if let Some(last) = &self.last {
+            self.motion.add(last, &s);
+        }
+        self.last = Some(s.clone());
         if self.keep == Keep::Scores {
             self.samples.clear();
         }
@@ -82,6 +92,7 @@ impl Recorder {
             switch_time: self.switch_time,
             step2: self.step2,
             tracking_mse: (n > 0).then(|| sum / n as f64),
+            motion: self.motion,
         }
     }
 }
