@@ -73,8 +73,8 @@ fn project_then_unproject_returns_the_ray() {
 fn unproject_then_project_returns_the_pixel() {
     for (name, cam) in models() {
         let mut n = 0;
-        for u in (0..1024).step_by(16) {
-            for v in (0..768).step_by(16) {
+        for u in (0..cam.width).step_by(16) {
+            for v in (0..cam.height).step_by(16) {
                 let px = Point2::new(u as f64 + 0.25, v as f64 + 0.5);
                 let Some(ray) = cam.unproject(&px) else {
                     continue;
