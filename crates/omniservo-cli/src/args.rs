@@ -19,6 +19,9 @@ pub enum Command {
     Estimate(EstimateArgs),
     /// Many closed-loop runs over starts and seeds, in parallel; CSV streamed with --out DIR.
     Sweep(Box<SweepArgs>),
+    /// Every law over the same scenarios (TOML): compare.json, a table per scenario, "which
+    /// law, when", the paper's claims weighed, figures and report.html (docs/peers.md).
+    Compare(CompareArgs),
     /// Render omnidirectional PNG frames of the textured room at poses or along a trajectory.
     Render(RenderArgs),
     /// Track features through a folder of images and estimate the tensor per frame (§5.2).
@@ -352,6 +355,27 @@ pub struct SweepArgs {
     pub sim: SimulateArgs,
 }
 
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// Where compare.json, compare.md, figures/ and report.html go.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// The laws compared, in the tables' order (default: paper, robust, pbvs, epipolar,
+    /// homography).
+    #[arg(long, value_delimiter = ',')]
+    pub laws: Vec<LawArg>,
+    /// The scenarios and claims, as TOML (default: the built-in list; see
+    /// --print-scenarios).
+    #[arg(long, value_name = "FILE")]
+    pub scenarios: Option<PathBuf>,
+    /// Only the scenarios of these names.
+    #[arg(long, value_delimiter = ',', value_name = "NAME")]
+    pub only: Vec<String>,
+    /// Print the built-in scenario file (a start for one's own) and exit.
+    #[arg(long)]
+    pub print_scenarios: bool,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum SweepCommand {
     /// Combine the --out folders of `sweep --shard K/N` into what the whole study writes
@@ -487,6 +511,8 @@ pub enum CameraArg {
     Hyper,
     Para,
     Fisheye,
+    /// The paper's robot camera (§5.3): hypercatadioptric, 800×600, centre (404, 316).
+    Robot,
 }
 
 impl CameraArg {
@@ -497,6 +523,7 @@ impl CameraArg {
             Self::Hyper => CameraPreset::Hyper,
             Self::Para => CameraPreset::Para,
             Self::Fisheye => CameraPreset::Fisheye,
+            Self::Robot => CameraPreset::Robot,
         }
     }
 }

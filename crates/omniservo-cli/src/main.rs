@@ -4,6 +4,7 @@ mod args;
 mod camera;
 mod centre;
 mod columns;
+mod compare;
 mod config;
 mod error;
 mod estimate;
@@ -38,6 +39,7 @@ fn main() -> ExitCode {
         args::Command::Report(a) => report(&a),
         args::Command::Estimate(a) => estimate::run(&a),
         args::Command::Sweep(a) => sweep::run_sweep(&a),
+        args::Command::Compare(a) => compare::run(&a),
         args::Command::Render(a) => render::run(&a),
         args::Command::Track(a) => track::run(&a),
         args::Command::Camera(a) => camera::run(&a),

@@ -26,6 +26,7 @@
 //! ```
 
 pub mod build;
+pub mod compare;
 mod figure;
 mod font;
 pub mod html;
