@@ -697,6 +697,10 @@ pub struct SimulateArgs {
     /// Image noise, standard deviation in pixels per coordinate.
     #[arg(long, value_name = "PX", allow_negative_numbers = true)]
     pub noise_px: Option<f64>,
+    /// The noise's correlation time: each feature's error drifts as a tracker's does
+    /// (0: white, drawn afresh each period).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub noise_correlation: Option<f64>,
     /// Number of scene points.
     #[arg(long, value_name = "N")]
     pub points: Option<usize>,

@@ -70,6 +70,9 @@ fn apply_flags(args: &SimulateArgs, c: &mut Config) {
     if let Some(n) = args.noise_px {
         c.sim.noise_px = n;
     }
+    if let Some(t) = args.noise_correlation {
+        c.sim.noise_correlation_s = t;
+    }
     if let Some(n) = args.points {
         c.sim.points = n;
     }

@@ -49,6 +49,7 @@ fn measure_30_points(bencher: divan::Bencher, noise_px: f64) {
         dropout: 0.0,
         camera_height: c.sim.camera_height,
         noise_px,
+        noise_memory: 0.0,
     };
     let pose = Pose2::from_degrees(-2.0, -6.0, -20.0);
     let (mut eye, mut view) = (model.eye(), model.observe(&pose, &scene, &mut rng));

@@ -67,6 +67,7 @@ impl World {
             dropout: 0.0,
             camera_height: sim.camera_height,
             noise_px: sim.noise_px,
+            noise_memory: sim.noise_memory(),
         };
         // Image noise is drawn once for the target and initial images and then frozen.
         let target = model.observe(&Pose2::ORIGIN, &scene, &mut rng);

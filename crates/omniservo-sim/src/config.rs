@@ -75,6 +75,10 @@ pub struct SimParams {
     pub camera_height: f64,
     /// Pixel noise σ per coordinate.
     pub noise_px: f64,
+    /// The noise's correlation time, seconds: 0 draws it afresh each period (white); τ > 0
+    /// lets each feature's error drift as a tracker's does (first-order Gauss–Markov, the
+    /// same σ; docs/peers.md, "Tracking noise").
+    pub noise_correlation_s: f64,
     /// Number of scene points.
     pub points: usize,
     pub seed: u64,
@@ -107,6 +111,7 @@ impl Default for SimParams {
             dt: 0.01,
             camera_height: 1.0,
             noise_px: 0.0,
+            noise_correlation_s: 0.0,
             points: 30,
             seed: 1,
             tensor: TensorSource::Images,
@@ -119,6 +124,17 @@ impl Default for SimParams {
             scene: SceneKind::Walls,
             success: Success::default(),
             faults: Faults::default(),
+        }
+    }
+}
+
+impl SimParams {
+    /// The share of a feature's noise kept from one period to the next, exp(−dt/τ), for
+    /// [`crate::MeasurementModel::noise_memory`] (0: white).
+    pub fn noise_memory(&self) -> f64 {
+        match self.noise_correlation_s > 0.0 {
+            true => (-self.dt / self.noise_correlation_s).exp(),
+            false => 0.0,
         }
     }
 }
@@ -287,6 +303,10 @@ impl Config {
         }
         if !(s.noise_px.is_finite() && s.noise_px >= 0.0) {
             return Err(sim_err("noise_px", s.noise_px, "must be >= 0 px"));
+        }
+        let tau = s.noise_correlation_s;
+        if !(tau.is_finite() && (0.0..=3600.0).contains(&tau)) {
+            return Err(sim_err("noise_correlation_s", tau, "must be 0 to 3600 s"));
         }
         if !s.camera_height.is_finite() {
             return Err(sim_err("camera_height", s.camera_height, "must be finite"));

@@ -37,6 +37,10 @@ pub struct MeasurementModel {
     pub camera_height: f64,
     /// Standard deviation of the pixel noise, per coordinate.
     pub noise_px: f64,
+    /// How much of each feature's noise stays from one view of an [`Eye`] to the next: 0 is
+    /// white noise, a = exp(−dt/τ) a tracker's error that drifts with correlation time τ
+    /// (a first-order Gauss–Markov process of the same spread, docs/peers.md).
+    pub noise_memory: f64,
 }
 
 impl MeasurementModel {
@@ -73,6 +77,7 @@ impl MeasurementModel {
             extraction: self.extraction.projector(),
             local: Vec::new(),
             shifted: Vec::new(),
+            drift: Vec::new(),
         }
     }
 
@@ -117,7 +122,25 @@ impl MeasurementModel {
         let View { pixels, bearings } = view;
         camera.project_all(local, pixels);
         // A projected pixel is on the image; a noisy one may have left it.
-        if let Some(n) = noise.filter(|_| self.noise_px > 0.0) {
+        if let Some(n) = noise.filter(|_| self.noise_px > 0.0 && self.noise_memory > 0.0) {
+            let a = self.noise_memory;
+            let fresh = (1.0 - a * a).max(0.0).sqrt();
+            let drift = &mut eye.drift;
+            if drift.len() != pixels.len() {
+                drift.clear();
+                drift.extend((0..pixels.len()).map(|_| Vector2::new(n.sample(rng), n.sample(rng))));
+            } else {
+                for d in drift.iter_mut() {
+                    *d = *d * a + Vector2::new(n.sample(rng), n.sample(rng)) * fresh;
+                }
+            }
+            for (pixel, d) in pixels.iter_mut().zip(drift.iter()) {
+                *pixel = pixel.and_then(|px| {
+                    let px = px + d;
+                    self.camera.in_image(&px).then_some(px)
+                });
+            }
+        } else if let Some(n) = noise.filter(|_| self.noise_px > 0.0) {
             for pixel in pixels.iter_mut() {
                 *pixel = pixel.and_then(|px| {
                     let px = Point2::new(px.x + n.sample(rng), px.y + n.sample(rng));
@@ -145,6 +168,9 @@ pub struct Eye {
     extraction: Projector,
     local: Vec<Vector3<f64>>,
     shifted: Vec<Option<Point2<f64>>>,
+    /// Each feature's noise in the last view, when it drifts (see
+    /// [`MeasurementModel::noise_memory`]).
+    drift: Vec<Vector2<f64>>,
 }
 
 /// The sensitivities to the centre of each correspondence of `found` (ids index the views'
@@ -260,6 +286,7 @@ mod tests {
             dropout,
             camera_height: 1.0,
             noise_px: 0.0,
+            noise_memory: 0.0,
         }
     }
 
@@ -291,5 +318,46 @@ mod tests {
         let rate = 1.0 - f64::from(kept) / seen as f64;
         // Binomial over ~17 000 features: σ ≈ 0.0033.
         assert!((rate - p).abs() < 0.015, "dropout rate {rate}");
+    }
+
+    /// Drifting noise keeps its spread and has the memory asked of it from one view to the
+    /// next, per feature (lag-1 autocorrelation a); white noise has none.
+    #[test]
+    fn drifting_noise_has_its_spread_and_memory() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let scene = Scene::on_walls(&Room::default(), 40, &mut rng);
+        let pose = Pose2::new(1.0, -6.0, 0.3);
+        let exact = model(0.0).observe(&pose, &scene, &mut rng);
+        for memory in [0.0, 0.9] {
+            let m = MeasurementModel {
+                noise_px: 0.5,
+                noise_memory: memory,
+                ..model(0.0)
+            };
+            let (mut eye, mut view) = (m.eye(), m.observe(&pose, &scene, &mut rng));
+            let mut last: Vec<Option<f64>> = vec![None; scene.points.len()];
+            let (mut sq, mut lag, mut n) = (0.0, 0.0, 0usize);
+            for _ in 0..2000 {
+                m.observe_into(&mut eye, &pose, &scene, &mut rng, &mut view);
+                for (i, (p, e)) in view.pixels.iter().zip(&exact.pixels).enumerate() {
+                    let (Some(p), Some(e)) = (p, e) else { continue };
+                    let du = p.x - e.x;
+                    if let Some(prev) = last[i] {
+                        sq += du * du;
+                        lag += du * prev;
+                        n += 1;
+                    }
+                    last[i] = Some(du);
+                }
+            }
+            let var = sq / n as f64;
+            let rho = lag / sq;
+            assert!(
+                (var.sqrt() - 0.5).abs() < 0.03,
+                "memory {memory}: σ {}",
+                var.sqrt()
+            );
+            assert!((rho - memory).abs() < 0.03, "memory {memory}: lag-1 {rho}");
+        }
     }
 }
