@@ -111,7 +111,7 @@ impl Scene {
     }
 
     /// `n` points uniform over the floor plan and in height, none within
-    /// [`SCATTER_CLEARANCE_M`] of the target position.
+    /// `SCATTER_CLEARANCE_M` (1.5 m) of the target position.
     pub fn scattered<R: Rng>(room: &Room, n: usize, rng: &mut R) -> Self {
         let mut points = Vec::with_capacity(n);
         while points.len() < n {
