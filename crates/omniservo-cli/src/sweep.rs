@@ -234,13 +234,10 @@ pub fn summarize(rows: &[SweepRow]) -> SweepSummary {
     }
 }
 
-/// `omniservo sweep` (and `sweep merge`).
-pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
-    match &args.merge {
-        Some(SweepCommand::Merge(m)) => return crate::shard::merge(m),
-        Some(SweepCommand::Repeat(r)) => return crate::sweep_repeat::run(r),
-        None => {}
-    }
+/// A sweep's configuration and starts from its flags, each checked: one `--phi1`, a seed
+/// count in range, `--start` inside the room (added to `--starts`' set, or alone, or Table 1
+/// when neither is given).
+pub fn study(args: &SweepArgs) -> Result<(Config, Vec<Pose2>), CliError> {
     if args.sim.phi1.len() > 1 {
         return Err(CliError::bad(format!(
             "--phi1 takes one value in sweep, got {}",
@@ -265,6 +262,17 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
         (None, None) => starts(StartSet::Table1, &config),
     };
     start_list.extend(extra);
+    Ok((config, start_list))
+}
+
+/// `omniservo sweep` (and `sweep merge`).
+pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
+    match &args.merge {
+        Some(SweepCommand::Merge(m)) => return crate::shard::merge(m),
+        Some(SweepCommand::Repeat(r)) => return crate::sweep_repeat::run(r),
+        None => {}
+    }
+    let (config, start_list) = study(args)?;
     let first = config.sim.seed;
     let mut jobs: Vec<(Pose2, u64)> = start_list
         .iter()

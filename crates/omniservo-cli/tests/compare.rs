@@ -149,10 +149,27 @@ fn the_built_in_scenarios_print_and_read_back() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A scenario that sets what compare owns, and a missing --out, are refused in one line.
+/// A scenario that sets what compare owns, one that sweep would refuse (no seeds), and a
+/// missing --out, are refused in one line.
 #[test]
 fn bad_input_is_refused_in_one_line() {
     let dir = temp("bad");
+    let seeds = dir.join("seeds.toml");
+    std::fs::write(
+        &seeds,
+        "[[scenario]]\nname = \"none\"\ntitle = \"t\"\nsweep = [\"--seeds\", \"0\"]\n",
+    )
+    .unwrap();
+    let o = omniservo(&[
+        "compare",
+        "--scenarios",
+        seeds.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("scenario 'none': --seeds 0"), "{err}");
     let file = dir.join("bad.toml");
     std::fs::write(
         &file,

@@ -2,7 +2,7 @@
 //! the outcome against a scenario parameter (noise), and the tables as one HTML file.
 
 use crate::figure::{Figure, Glyph, Panel, Series, Style};
-use crate::html::{esc, STYLE};
+use crate::html::{esc, figure, STYLE};
 use omniservo::Pose2;
 use std::fmt::Write as _;
 
@@ -156,12 +156,7 @@ pub fn page(title: &str, sections: &[Section]) -> String {
             h.push_str("</table>\n");
         }
         for (name, svg) in &s.figures {
-            let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
-            let name = esc(name);
-            let _ = writeln!(
-                h,
-                "<figure id=\"{name}\">{body}<figcaption>{name}.svg (and .png)</figcaption></figure>"
-            );
+            figure(&mut h, "", name, svg);
         }
     }
     h.push_str("</body></html>\n");

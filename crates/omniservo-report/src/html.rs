@@ -92,6 +92,17 @@ pub(crate) fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// A figure inline: the SVG text without its XML prolog, captioned with the file it came
+/// from (`folder` before its name, if any).
+pub(crate) fn figure(h: &mut String, folder: &str, name: &str, svg: &str) {
+    let body = svg.find("<svg").map_or(svg, |i| &svg[i..]);
+    let name = esc(name);
+    let _ = writeln!(
+        h,
+        "<figure id=\"{name}\">{body}<figcaption>{folder}{name}.svg (and .png)</figcaption></figure>"
+    );
+}
+
 pub(crate) const STYLE: &str = "body{font-family:'DejaVu Sans',Verdana,sans-serif;margin:2em auto;max-width:1100px;color:#222}\
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}\
 th{background:#eee}td.l{text-align:left;white-space:nowrap}.failed{color:#b00}.reached{color:#070}\
@@ -111,12 +122,7 @@ pub fn render(summary: &Summary, figures: &[(String, String)]) -> String {
     h.push_str(&table(&summary.runs));
     h.push_str("<h2>Figures</h2>\n");
     for (stem, svg) in figures {
-        let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
-        let stem = esc(stem);
-        let _ = writeln!(
-            h,
-            "<figure id=\"{stem}\">{body}<figcaption>{FIGURES}/{stem}.svg (and .png)</figcaption></figure>"
-        );
+        figure(&mut h, &format!("{FIGURES}/"), stem, svg);
     }
     let params = toml::to_string(&without_nulls(&summary.config)).unwrap_or_else(|e| e.to_string());
     let _ = write!(

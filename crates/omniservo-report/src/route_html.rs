@@ -30,12 +30,7 @@ pub fn render(title: &str, fields: &[(String, String)], figures: &[(String, Stri
     }
     h.push_str("</table>\n");
     for (name, svg) in figures {
-        let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
-        let name = esc(name);
-        let _ = writeln!(
-            h,
-            "<figure id=\"{name}\">{body}<figcaption>{name}.svg (and .png)</figcaption></figure>"
-        );
+        crate::html::figure(&mut h, "", name, svg);
     }
     h.push_str("</body></html>\n");
     h

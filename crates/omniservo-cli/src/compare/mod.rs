@@ -9,8 +9,7 @@ mod verdicts;
 
 use crate::args::{CompareArgs, LawArg};
 use crate::error::CliError;
-use crate::simulate::{build_config, start_pose};
-use crate::sweep::{row_of, starts, summarize, SweepRow, SweepSummary};
+use crate::sweep::{row_of, study, summarize, SweepRow, SweepSummary};
 use indicatif::{ProgressBar, ProgressStyle};
 use omniservo::Pose2;
 use omniservo_sim::{run_keeping, Config, Keep, RunResult};
@@ -121,19 +120,8 @@ fn plan(
         let mut first_start = None;
         for &law in laws.iter().filter(|l| s.runs(**l)) {
             let sweep = s.sweep_for(law)?;
-            let config = build_config(&sweep.sim)
-                .map_err(|e| CliError::bad(format!("scenario '{}': {e}", s.name)))?;
-            let extra = sweep
-                .sim
-                .start
-                .map(|st| start_pose("--start", st, &config))
-                .transpose()?;
-            let mut list = match (sweep.starts, extra) {
-                (Some(set), _) => starts(set, &config),
-                (None, Some(_)) => Vec::new(),
-                (None, None) => starts(crate::args::StartSet::Table1, &config),
-            };
-            list.extend(extra);
+            let (config, list) =
+                study(&sweep).map_err(|e| CliError::bad(format!("scenario '{}': {e}", s.name)))?;
             first_start = first_start.or(list.first().copied());
             let li = cells.len();
             for (k, &start) in list.iter().enumerate() {
