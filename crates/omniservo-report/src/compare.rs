@@ -16,7 +16,8 @@ pub struct LawPath {
     pub outcome: String,
 }
 
-/// One law over the scenarios of a group: (x, fraction reached, median final error m).
+/// One law over the scenarios of a group: (x, fraction reached, median final error m of the
+/// runs that reached; not finite where none did).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LawCurve {
     pub law: String,
@@ -91,7 +92,12 @@ pub fn against(name: &str, title: &str, x_label: &str, curves: &[LawCurve]) -> F
             .enumerate()
             .map(|(i, c)| Series {
                 name: c.law.clone(),
-                points: c.points.iter().map(|p| (p.0, pick(p))).collect(),
+                points: c
+                    .points
+                    .iter()
+                    .map(|p| (p.0, pick(p)))
+                    .filter(|q| q.0.is_finite() && q.1.is_finite())
+                    .collect(),
                 color: i,
                 style: Style::Line,
             })
@@ -100,7 +106,11 @@ pub fn against(name: &str, title: &str, x_label: &str, curves: &[LawCurve]) -> F
     };
     let mut reached = panel("Reached", "fraction of runs", |p| p.1);
     reached.y_range = Some((0.0, 1.05));
-    let error = panel("Final position error, median", "cm", |p| 100.0 * p.2);
+    let error = panel(
+        "Final position error, median of the runs reached",
+        "cm",
+        |p| 100.0 * p.2,
+    );
     Figure {
         name: name.into(),
         title: title.into(),
@@ -191,6 +201,20 @@ mod tests {
             x.0 < 0.0 && x.1 > 3.0 && y.0 < -8.0 && y.1 > 0.0,
             "{x:?} {y:?}"
         );
+    }
+
+    /// A law that reached none of a scenario's runs has no error point there, and its
+    /// fraction reached is drawn as it is.
+    #[test]
+    fn a_scenario_nothing_reached_has_no_error_point() {
+        let curve = LawCurve {
+            law: "paper".into(),
+            points: vec![(0.0, 1.0, 0.003), (1.0, 0.0, f64::INFINITY)],
+        };
+        let fig = against("against_noise", "noise", "noise (px)", &[curve]);
+        assert_eq!(fig.panels[0].series[0].points, [(0.0, 1.0), (1.0, 0.0)]);
+        assert_eq!(fig.panels[1].series[0].points.len(), 1);
+        assert!((fig.panels[1].series[0].points[0].1 - 0.3).abs() < 1e-12);
     }
 
     /// The page escapes what it is given and holds every table cell and figure.

@@ -221,7 +221,7 @@ fn figures(results: &[ScenarioResult]) -> Vec<Figure> {
                 let point = (
                     r.scenario.x.unwrap_or(f64::NAN),
                     c.summary.success_rate,
-                    c.summary.position_error_median_m,
+                    super::verdicts::reached_median(c),
                 );
                 match curves.iter_mut().find(|k| k.law == c.law) {
                     Some(k) => k.points.push(point),
