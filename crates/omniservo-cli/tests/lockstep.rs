@@ -392,6 +392,7 @@ fn a_route_taught_on_the_robot_repeats_in_the_simulator() {
         &Network {
             domain: 54,
             only: vec![std::net::Ipv4Addr::LOCALHOST.into()],
+            security: None,
         },
     )
     .unwrap();

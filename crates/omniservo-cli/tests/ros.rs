@@ -36,6 +36,7 @@ fn loopback(name: &str, domain: u16) -> RosNode {
     let net = Network {
         domain,
         only: vec![std::net::Ipv4Addr::LOCALHOST.into()],
+        security: None,
     };
     RosNode::new(name, &net).unwrap()
 }

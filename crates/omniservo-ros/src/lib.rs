@@ -34,6 +34,7 @@ pub mod msgs;
 pub mod replay;
 pub mod replay_node;
 pub mod route_node;
+pub mod security;
 pub mod servo;
 pub mod servo_node;
 pub mod sim_node;

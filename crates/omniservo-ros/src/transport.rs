@@ -1,7 +1,10 @@
 //! DDS plumbing shared by both nodes: a context (restricted to given networks when asked),
 //! topics with the QoS that ROS 2 drivers use, and a background spinner.
 
-use ros2_client::dds::rustdds::{DomainParticipantBuilder, Topic};
+use crate::security::Enclave;
+use ros2_client::dds::rustdds::{
+    DomainParticipantBuilder, DomainParticipantSecurityConfigFiles, Topic,
+};
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
     Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile,
@@ -32,6 +35,9 @@ pub struct Network {
     pub domain: u16,
     /// Only these interfaces (e.g. 127.0.0.1 for loopback); all when empty.
     pub only: Vec<IpAddr>,
+    /// The SROS2 enclave to join in (DDS Security: authenticated, access-controlled,
+    /// encrypted); none: an open participant.
+    pub security: Option<Enclave>,
 }
 
 /// A node with a running spinner (discovery, parameters, rosout).
@@ -45,6 +51,14 @@ impl RosNode {
         let mut builder = DomainParticipantBuilder::new(net.domain);
         if !net.only.is_empty() {
             builder = builder.with_only_networks(net.only.iter().copied());
+        }
+        if let Some(enclave) = &net.security {
+            // SROS2's keys are unencrypted: no password.
+            let files = DomainParticipantSecurityConfigFiles::with_ros_default_names(
+                &enclave.dir,
+                String::new(),
+            );
+            builder = builder.builtin_security(files);
         }
         let context =
             Context::from_domain_participant(builder.build().map_err(setup)?).map_err(setup)?;
