@@ -50,6 +50,51 @@ pub enum Command {
     /// have commanded, image by image (feature `ros2`).
     #[cfg(feature = "ros2")]
     Replay(Box<ReplayArgs>),
+    /// SROS2 keystores without a ROS installation: a CA and the domain's governance, then an
+    /// enclave per node with exactly its topics (feature `ros2`; docs/ros2.md).
+    #[cfg(feature = "ros2")]
+    Keystore(KeystoreArgs),
+}
+
+#[cfg(feature = "ros2")]
+#[derive(Debug, Args)]
+pub struct KeystoreArgs {
+    #[command(subcommand)]
+    pub action: KeystoreAction,
+}
+
+#[cfg(feature = "ros2")]
+#[derive(Debug, Subcommand)]
+pub enum KeystoreAction {
+    /// A new keystore in DIR (as `ros2 security create_keystore`): public/, private/,
+    /// enclaves/governance.xml and .p7s.
+    Create {
+        dir: PathBuf,
+        /// The ROS domain the governance covers (default: ROS_DOMAIN_ID, else 0).
+        #[arg(long)]
+        domain: Option<u16>,
+    },
+    /// An enclave NAME in the keystore DIR (as `ros2 security create_enclave`): an identity
+    /// and its permissions. /omniservo/servo and /omniservo/robot are granted their node's
+    /// default topics; any other name exactly the topics given.
+    Enclave {
+        dir: PathBuf,
+        name: String,
+        /// The ROS domain the permissions cover (default: ROS_DOMAIN_ID, else 0).
+        #[arg(long)]
+        domain: Option<u16>,
+        /// A topic the enclave may publish (repeatable; replaces the built-in grants; `*`:
+        /// every topic).
+        #[arg(long, value_name = "TOPIC")]
+        publish: Vec<String>,
+        /// A topic the enclave may subscribe to (repeatable; replaces the built-in grants).
+        #[arg(long, value_name = "TOPIC")]
+        subscribe: Vec<String>,
+        /// A node (fully qualified, e.g. /omniservo/omniservo) whose parameter services the
+        /// enclave runs (repeatable; replaces the built-in grants).
+        #[arg(long, value_name = "NODE")]
+        node: Vec<String>,
+    },
 }
 
 /// Where a ROS 2 node joins the graph.
@@ -62,6 +107,14 @@ pub struct RosNetworkArgs {
     /// Only the loopback interface (127.0.0.1): both nodes on this machine.
     #[arg(long)]
     pub localhost: bool,
+    /// SROS2 keystore (as ROS_SECURITY_KEYSTORE, which it overrides): join with DDS Security,
+    /// enforced unless ROS_SECURITY_STRATEGY=Permissive (docs/ros2.md, "Securing the robot").
+    #[arg(long, value_name = "DIR")]
+    pub keystore: Option<PathBuf>,
+    /// SROS2 enclave in the keystore (default /omniservo/servo for `ros`, /omniservo/robot
+    /// for `ros-sim`); ROS_SECURITY_ENCLAVE_OVERRIDE overrides it, as in ROS 2.
+    #[arg(long, value_name = "NAME")]
+    pub enclave: Option<String>,
     /// TOML file: its [robot] table (law, estimator, msac, limits, premotion, failsafe,
     /// camera, frontend; docs/configuration.md) sets the servo node, the whole file (with
     /// [sim]) the simulated robot of `ros-sim`; flags override it.

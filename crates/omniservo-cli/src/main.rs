@@ -8,6 +8,8 @@ mod compare;
 mod config;
 mod error;
 mod estimate;
+#[cfg(feature = "ros2")]
+mod keystore;
 mod output;
 mod render;
 mod repeat_out;
@@ -34,6 +36,9 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return report_clap(e),
     };
+    // DDS's own log (RustDDS, DDS Security), silent unless RUST_LOG asks.
+    #[cfg(feature = "ros2")]
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("off")).init();
     let result = match cli.command {
         args::Command::Simulate(a) => simulate::run(&a),
         args::Command::Report(a) => report(&a),
@@ -53,6 +58,8 @@ fn main() -> ExitCode {
         args::Command::RosSim(a) => ros::run_sim(&a),
         #[cfg(feature = "ros2")]
         args::Command::Replay(a) => replay::run(&a),
+        #[cfg(feature = "ros2")]
+        args::Command::Keystore(a) => keystore::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

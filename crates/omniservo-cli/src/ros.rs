@@ -7,6 +7,7 @@ use crate::args::{RosArgs, RosNetworkArgs, RosSimArgs, ServoArgs};
 use crate::error::CliError;
 use image::GrayImage;
 use omniservo_config::RobotConfig;
+use omniservo_ros::security::{self, SecurityFlags};
 use omniservo_ros::{
     Network, RecordOptions, RosError, ServoNode, ServoOptions, ServoParams, SimOptions,
 };
@@ -18,18 +19,40 @@ use std::time::Duration;
 /// that of an image whose stamp repeats.
 pub(crate) const CAMERA_PERIOD_S: f64 = 0.1;
 
-fn network(net: &RosNetworkArgs) -> Network {
+/// The ROS domain: the flag's, else ROS_DOMAIN_ID's, else 0.
+pub(crate) fn domain(flag: Option<u16>) -> u16 {
     let env = std::env::var("ROS_DOMAIN_ID")
         .ok()
         .and_then(|d| d.parse().ok());
-    Network {
-        domain: net.domain.or(env).unwrap_or(0),
+    flag.or(env).unwrap_or(0)
+}
+
+/// Where a node joins: its domain, interfaces and SROS2 enclave (`default_enclave` unless
+/// the flags or ROS_SECURITY_ENCLAVE_OVERRIDE name another).
+fn network(net: &RosNetworkArgs, default_enclave: &str) -> Result<Network, CliError> {
+    let flags = SecurityFlags {
+        keystore: net.keystore.clone(),
+        enclave: net.enclave.clone(),
+    };
+    let resolved = security::resolve(&flags, |k| std::env::var(k).ok(), default_enclave)
+        .map_err(|e| CliError::bad(e.to_string()))?;
+    let limits = resolved
+        .enclave
+        .as_ref()
+        .map(|e| security::warnings(e, net.localhost))
+        .unwrap_or_default();
+    for w in resolved.warning.iter().chain(&limits) {
+        eprintln!("warning: {w}");
+    }
+    Ok(Network {
+        domain: domain(net.domain),
         only: if net.localhost {
             vec![std::net::Ipv4Addr::LOCALHOST.into()]
         } else {
             Vec::new()
         },
-    }
+        security: resolved.enclave,
+    })
 }
 
 fn ros_error(e: RosError) -> CliError {
@@ -141,7 +164,7 @@ pub fn run_servo(a: &RosArgs) -> Result<(), CliError> {
 /// The node's topics and recording, from its flags.
 fn servo_options(a: &RosArgs) -> Result<ServoOptions, CliError> {
     Ok(ServoOptions {
-        network: network(&a.net),
+        network: network(&a.net, "/omniservo/servo")?,
         image_topic: a.net.image_topic.clone(),
         cmd_vel_topic: a.net.cmd_vel_topic.clone(),
         status_topic: a.status_topic.clone(),
@@ -247,7 +270,7 @@ pub fn run_sim(a: &RosSimArgs) -> Result<(), CliError> {
     renderer.samples = c.sim.render_samples;
     let start = crate::simulate::start_pose("--start", a.start, &c)?;
     let opt = SimOptions {
-        network: network(&a.net),
+        network: network(&a.net, "/omniservo/robot")?,
         start,
         image_topic: a.net.image_topic.clone(),
         cmd_vel_topic: a.net.cmd_vel_topic.clone(),

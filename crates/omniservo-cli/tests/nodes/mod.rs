@@ -11,6 +11,7 @@ pub fn bin() -> Command {
 }
 
 /// `omniservo ARGS…` started with its output captured.
+#[allow(dead_code)] // tests/security.rs starts its nodes inside a network namespace
 pub fn spawn(args: &[&str]) -> Child {
     bin()
         .args(args)
