@@ -7,6 +7,9 @@ without any ROS installation.
       /cmd_vel, then stops publishing and waits for the node's safe stop (one zero Twist).
   sim IMAGES V OMEGA                     -- drives `omniservo ros-sim`: answers each of its
       images with a Twist and reads its odometry.
+  intrude SECONDS V OMEGA ORDER          -- an unauthenticated participant: publishes Twists
+      and the order ORDER ("stop", "teach") blindly at 20 Hz for SECONDS, and counts the images
+      and odometry it manages to read.
 
 Prints one JSON document on stdout. Bounded in time: every wait has a deadline.
 """
@@ -247,11 +250,31 @@ def sim(count, v, omega):
     }))
 
 
+def intrude(seconds, v, omega, order):
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    cmd = DataWriter(dp, Topic(dp, "rt/cmd_vel", Twist), qos(True, 10))
+    orders = DataWriter(dp, Topic(dp, "rt/omniservo/command", String), qos(True, 10))
+    images = DataReader(dp, Topic(dp, "rt/camera/image_raw", Image), qos(False, 2))
+    odom = DataReader(dp, Topic(dp, "rt/odom", Odometry), qos(True, 100))
+    sent, seen, poses = 0, 0, 0
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        cmd.write(Twist(Vector3(v, 0.0, 0.0), Vector3(0.0, 0.0, omega)))
+        orders.write(String(order))
+        sent += 1
+        seen += len(take_all(images))
+        poses += len(take_all(odom))
+        time.sleep(0.05)
+    print(json.dumps({"sent": sent, "images": seen, "odometry": poses}))
+
+
 if __name__ == "__main__":
     mode = sys.argv[1]
     if mode == "servo":
         servo(sys.argv[2], sys.argv[3], sys.argv[4], int(sys.argv[5]) if len(sys.argv) > 5 else 1)
     elif mode == "sim":
         sim(int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]))
+    elif mode == "intrude":
+        intrude(float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]), sys.argv[5])
     else:
         sys.exit(f"unknown mode {mode!r}")
