@@ -29,6 +29,7 @@
 
 pub mod bag;
 pub mod convert;
+pub mod intake;
 pub mod logic;
 pub mod msgs;
 pub mod replay;

@@ -6,6 +6,7 @@
 
 use crate::bag::record::{RecordCounts, RecordTopics, Recorder};
 use crate::convert::{to_gray, ImageError};
+use crate::intake::{Intake, IntakeCounts};
 use crate::logic::NodeLogic;
 use crate::msgs::{Image, Odometry, Twist};
 use crate::servo::ServoNode;
@@ -50,9 +51,12 @@ pub struct ServoReport {
     /// From taking an image off the topic to publishing its Twist, milliseconds.
     pub latency_ms_median: Option<f64>,
     pub latency_ms_p90: Option<f64>,
+    pub latency_ms_p99: Option<f64>,
     /// Commands per second of wall time while controlling.
     pub control_rate_hz: Option<f64>,
     pub last_odometry: Option<[f64; 3]>,
+    /// What became of every image taken off the topic (the status topic's `intake`).
+    pub intake: IntakeCounts,
     /// What the recording holds, when the node recorded.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recorded: Option<RecordCounts>,
@@ -111,10 +115,13 @@ pub fn run_node<N: NodeLogic>(
         commands: 0,
         latency_ms_median: None,
         latency_ms_p90: None,
+        latency_ms_p99: None,
         control_rate_hz: None,
         last_odometry: None,
+        intake: IntakeCounts::default(),
         recorded: None,
     };
+    let mut intake = Intake::default();
     let (mut latencies, mut first_command, mut last_image) = (Vec::new(), None, Instant::now());
     // The clock the run reads: the newest image's stamp, and the wall time since it.
     let mut last_stamp: Option<f64> = None;
@@ -128,7 +135,8 @@ pub fn run_node<N: NodeLogic>(
             r.command(&twist);
         }
     };
-    let publish_status = |text: String, rec: &mut Option<Recorder>| {
+    let publish_status = |text: String, intake: &Intake, rec: &mut Option<Recorder>| {
+        let text = with_intake(&text, &intake.counts());
         if let Some(r) = rec.as_mut() {
             r.status(&text);
         }
@@ -165,8 +173,17 @@ pub fn run_node<N: NodeLogic>(
         }
         // The newest image only: a late one is worth nothing to a controller.
         let mut newest = None;
-        while let Ok(Some((m, _))) = images.take() {
-            newest = Some((m, Instant::now()));
+        while let Ok(Some((m, info))) = images.take() {
+            let (taken, publisher) = (Instant::now(), info.publisher_gid());
+            let stamp = m.header.stamp.seconds();
+            intake.received(publisher.as_bytes(), (m.width, m.height), stamp);
+            if !intake.from_camera(publisher.as_bytes(), taken) {
+                continue;
+            }
+            if newest.is_some() {
+                intake.superseded();
+            }
+            newest = Some((m, taken));
         }
         let moving = servo.is_moving();
         match newest {
@@ -178,20 +195,26 @@ pub fn run_node<N: NodeLogic>(
                 match to_gray(&msg).and_then(|g| check_size(g, &servo)) {
                     Err(e) => {
                         report.rejected += 1;
+                        intake.rejected(&e);
                         log(&format!("image rejected: {e}"));
                         let text = format!("{{\"rejected\": {:?}}}", e.to_string());
-                        publish_status(text, &mut recorder);
+                        publish_status(text, &intake, &mut recorder);
                     }
                     Ok(gray) => {
                         let stamp = msg.header.stamp.seconds();
                         last_stamp = Some(stamp);
-                        if let Some(v) = servo.on_image(&gray, stamp) {
-                            send(Twist::planar(v.v, v.omega), &mut recorder);
-                            latencies.push(received.elapsed().as_secs_f64() * 1e3);
-                            report.commands += 1;
-                            first_command.get_or_insert_with(Instant::now);
+                        match servo.on_image(&gray, stamp) {
+                            Some(v) => {
+                                send(Twist::planar(v.v, v.omega), &mut recorder);
+                                let ms = received.elapsed().as_secs_f64() * 1e3;
+                                latencies.push(ms);
+                                intake.answered(ms);
+                                report.commands += 1;
+                                first_command.get_or_insert_with(Instant::now);
+                            }
+                            None => intake.unanswered(servo.phase_name()),
                         }
-                        publish_status(servo.status_json(), &mut recorder);
+                        publish_status(servo.status_json(), &intake, &mut recorder);
                     }
                 }
                 // The watchdog counts from when the node is ready for the next image: a long
@@ -206,7 +229,7 @@ pub fn run_node<N: NodeLogic>(
                 }
                 if !due.is_empty() {
                     log(servo.reason().as_deref().unwrap_or("no image"));
-                    publish_status(servo.status_json(), &mut recorder);
+                    publish_status(servo.status_json(), &intake, &mut recorder);
                 }
                 std::thread::sleep(Duration::from_millis(1));
             }
@@ -225,10 +248,21 @@ pub fn run_node<N: NodeLogic>(
     report.reason = servo.reason();
     report.latency_ms_median = quantile(&mut latencies, 0.5);
     report.latency_ms_p90 = quantile(&mut latencies, 0.9);
+    report.latency_ms_p99 = quantile(&mut latencies, 0.99);
+    report.intake = intake.counts();
     report.control_rate_hz = first_command.map(|t: Instant| {
         report.commands.saturating_sub(1) as f64 / t.elapsed().as_secs_f64().max(1e-9)
     });
     Ok(report)
+}
+
+/// A status document with the intake's counts beside the logic's fields.
+fn with_intake(status: &str, intake: &IntakeCounts) -> String {
+    let mut doc: serde_json::Value = serde_json::from_str(status).unwrap_or_default();
+    if let (Some(map), Ok(counts)) = (doc.as_object_mut(), serde_json::to_value(intake)) {
+        map.insert("intake".into(), counts);
+    }
+    doc.to_string()
 }
 
 /// The picture, if it has the camera model's size.
