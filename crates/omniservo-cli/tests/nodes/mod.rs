@@ -22,6 +22,7 @@ pub fn spawn(args: &[&str]) -> Child {
 }
 
 /// Waits for a process at most `limit`, killing it after; its stdout as JSON and stderr.
+#[allow(dead_code)] // tests/soak.rs keeps its node up and kills it itself
 pub fn finish(mut child: Child, limit: Duration) -> (Option<Value>, String) {
     let start = Instant::now();
     while start.elapsed() < limit && child.try_wait().unwrap().is_none() {
