@@ -169,6 +169,18 @@ fn refused(o: &Output, says: &str) {
     assert!(err.contains(says), "expected '{says}' in: {err}");
 }
 
+/// `keystore enclave` for the robot on domain 97: a fresh identity where cert.pem is gone.
+fn robot_enclave(ks: &Path) {
+    ok(&run(&[
+        "keystore",
+        "enclave",
+        ks.to_str().unwrap(),
+        "/omniservo/robot",
+        "--domain",
+        "97",
+    ]));
+}
+
 #[test]
 fn enforce_refuses_a_missing_or_invalid_enclave_naming_the_file() {
     let d = tmp("enforce");
@@ -188,28 +200,14 @@ fn enforce_refuses_a_missing_or_invalid_enclave_naming_the_file() {
     );
     // A fresh identity (no cert.pem: `keystore enclave` makes one), then another's key.
     std::fs::remove_file(robot.join("cert.pem")).unwrap();
-    ok(&run(&[
-        "keystore",
-        "enclave",
-        ks.to_str().unwrap(),
-        "/omniservo/robot",
-        "--domain",
-        "97",
-    ]));
+    robot_enclave(&ks);
     std::fs::copy(servo_b.join("key.pem"), robot.join("key.pem")).unwrap();
     refused(&enforced_sim(&ks, &[]), "key.pem: not the key of cert.pem");
     std::fs::remove_file(robot.join("key.pem")).unwrap();
     refused(&enforced_sim(&ks, &[]), "key.pem: missing");
     // Permissions signed by another CA.
     std::fs::remove_file(robot.join("cert.pem")).unwrap();
-    ok(&run(&[
-        "keystore",
-        "enclave",
-        ks.to_str().unwrap(),
-        "/omniservo/robot",
-        "--domain",
-        "97",
-    ]));
+    robot_enclave(&ks);
     std::fs::copy(
         servo_b.join("permissions.p7s"),
         robot.join("permissions.p7s"),
