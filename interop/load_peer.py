@@ -1,10 +1,11 @@
 """A camera driver's worst day, from Cyclone DDS (PyPI cyclonedds): the load generator of
 crates/omniservo-cli/tests/soak.rs (docs/results.md, "The node under load").
 
-    load_peer.py SECONDS HZ FOLDER
+    load_peer.py SECONDS HZ[,HZ…] FOLDER
 
 For SECONDS, a camera publishes the frames of FOLDER (frame_*.png, forth and back) on
-rt/camera/image_raw at HZ, stamped by the clock: every tenth image malformed (its data cut
+rt/camera/image_raw at HZ (with several rates, each for an equal part of the run, in turn),
+stamped by the clock: every tenth image malformed (its data cut
 short), a burst of 2048x1536 images for half a second every 30 s (a driver whose size changed;
 shorter than the fail-safe's hold of 1 s, which a burst of unusable images would trip),
 a restart (the participant gone for 2 s, then a new one) at 80 % of the run, and a second camera
@@ -54,7 +55,7 @@ def sample(t, status):
             "intake": status["intake"]}
 
 
-def main(seconds, hz, folder):
+def main(seconds, rates, folder):
     domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
     frames = gray_frames(folder, 1)
     frames = frames + frames[-2:0:-1]
@@ -116,6 +117,7 @@ def main(seconds, hz, folder):
             if with_intake:
                 samples.append(sample(t, with_intake[-1]))
                 last_sample = t
+        hz = rates[min(int(t / seconds * len(rates)), len(rates) - 1)]
         next_frame += 1.0 / hz
         time.sleep(max(0.0, next_frame - time.monotonic()))
     time.sleep(1.0)
@@ -128,4 +130,4 @@ def main(seconds, hz, folder):
 
 
 if __name__ == "__main__":
-    main(float(sys.argv[1]), float(sys.argv[2]), sys.argv[3])
+    main(float(sys.argv[1]), [float(r) for r in sys.argv[2].split(",")], sys.argv[3])

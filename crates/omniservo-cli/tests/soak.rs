@@ -1,12 +1,13 @@
 //! The servo node under a camera driver's worst day (`interop/load_peer.py`, Cyclone DDS):
-//! 60 images a second, one in ten malformed, 2048×1536 bursts, a second camera on the same
-//! topic, the driver restarting. The node stays up with flat memory, and its status topic
-//! accounts for every image it took: answered, superseded, rejected by fault, unanswered by
-//! phase (docs/results.md, "The node under load").
+//! 30, then 60, then 100 images a second, one in ten malformed, 2048×1536 bursts, a second
+//! camera on the same topic, the driver restarting. The node stays up with flat memory, and
+//! its status topic accounts for every image it took: answered, superseded, another camera's,
+//! rejected by fault, unanswered by phase (docs/results.md, "The node under load").
 //!
-//! Two minutes by default; `OMNISERVO_SOAK_SECONDS=3600` for the hour, and
+//! Two minutes by default; `OMNISERVO_SOAK_SECONDS=3600` for the hour,
 //! `OMNISERVO_SOAK_OUT=FILE.json` keeps the run's samples (intake and resident memory, once a
-//! second) as JSON.
+//! second) as JSON, and `OMNISERVO_SOAK_DOMAIN` moves it off ROS domain 68 (a second soak on
+//! the same machine).
 
 mod nodes;
 
@@ -51,6 +52,7 @@ fn the_node_accounts_for_every_image_of_a_flood_and_its_memory_stays_flat() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(120);
+    let domain = std::env::var("OMNISERVO_SOAK_DOMAIN").unwrap_or_else(|_| "68".into());
     let dir = std::env::temp_dir().join(format!("omniservo-soak-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let (frames, teach) = (dir.join("frames"), dir.join("teach"));
@@ -68,15 +70,15 @@ fn the_node_accounts_for_every_image_of_a_flood_and_its_memory_stays_flat() {
         "ros",
         "--localhost",
         "--domain",
-        "68",
+        &domain,
         "--target",
         target.to_str().unwrap(),
     ]);
     let peer = Command::new(&python)
         .arg(repo().join("interop/load_peer.py"))
-        .args([&seconds.to_string(), "60", frames.to_str().unwrap()])
+        .args([&seconds.to_string(), "30,60,100", frames.to_str().unwrap()])
         .env("CYCLONEDDS_URI", format!("file://{}", config.display()))
-        .env("ROS_DOMAIN_ID", "68")
+        .env("ROS_DOMAIN_ID", &domain)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
