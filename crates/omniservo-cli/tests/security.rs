@@ -354,6 +354,8 @@ fn the_secure_pair_reaches_the_target_with_nothing_readable_on_the_wire() {
         );
         let _ = capture.wait_with_output().unwrap();
         let wire = std::fs::read(&capture_file).unwrap();
+        // Hundreds of megabytes: read once, not left behind.
+        let _ = std::fs::remove_file(&capture_file);
         assert!(
             wire.len() > 1_000_000,
             "{tag}: captured {} bytes only",
@@ -379,6 +381,7 @@ fn the_secure_pair_reaches_the_target_with_nothing_readable_on_the_wire() {
             assert!(found || secure, "{tag}: {name:?} not on the open wire");
         }
     }
+    let _ = std::fs::remove_dir_all(&d);
 }
 
 fn repo() -> PathBuf {
