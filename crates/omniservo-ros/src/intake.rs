@@ -28,6 +28,12 @@ fn rejection_kind(e: &ImageError) -> &'static str {
     }
 }
 
+/// The `q` quantile of `v` (nearest rank; `v` is sorted in place); `None` when empty.
+pub(crate) fn quantile(v: &mut [f64], q: f64) -> Option<f64> {
+    v.sort_by(f64::total_cmp);
+    (!v.is_empty()).then(|| v[((v.len() - 1) as f64 * q).round() as usize])
+}
+
 /// The counts the status topic and the node's report carry. `received` is the sum of
 /// `answered`, `superseded`, `other_camera`, every `rejected` and every `unanswered`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
@@ -129,14 +135,10 @@ impl Intake {
 
     /// The counts now, with the latency quantiles of the window.
     pub fn counts(&self) -> IntakeCounts {
-        let mut sorted: Vec<f64> = self.latencies.iter().copied().collect();
-        sorted.sort_by(f64::total_cmp);
-        let q = |q: f64| {
-            (!sorted.is_empty()).then(|| sorted[((sorted.len() - 1) as f64 * q).round() as usize])
-        };
+        let mut window: Vec<f64> = self.latencies.iter().copied().collect();
         IntakeCounts {
-            latency_ms_p50: q(0.5),
-            latency_ms_p99: q(0.99),
+            latency_ms_p50: quantile(&mut window, 0.5),
+            latency_ms_p99: quantile(&mut window, 0.99),
             ..self.counts.clone()
         }
     }

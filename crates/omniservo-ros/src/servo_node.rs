@@ -6,7 +6,7 @@
 
 use crate::bag::record::{RecordCounts, RecordTopics, Recorder};
 use crate::convert::{to_gray, ImageError};
-use crate::intake::{Intake, IntakeCounts};
+use crate::intake::{quantile, Intake, IntakeCounts};
 use crate::logic::NodeLogic;
 use crate::msgs::{Image, Odometry, Twist};
 use crate::servo::ServoNode;
@@ -60,11 +60,6 @@ pub struct ServoReport {
     /// What the recording holds, when the node recorded.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recorded: Option<RecordCounts>,
-}
-
-fn quantile(v: &mut [f64], q: f64) -> Option<f64> {
-    v.sort_by(f64::total_cmp);
-    (!v.is_empty()).then(|| v[((v.len() - 1) as f64 * q).round() as usize])
 }
 
 /// Runs the homing node until it finishes (with `exit_when_finished`) or forever.
