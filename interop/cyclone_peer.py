@@ -7,6 +7,9 @@ without any ROS installation.
       /cmd_vel, then stops publishing and waits for the node's safe stop (one zero Twist).
   sim IMAGES V OMEGA                     -- drives `omniservo ros-sim`: answers each of its
       images with a Twist and reads its odometry.
+  drive SECONDS V OMEGA                  -- the controller of `omniservo ros-sim` for SECONDS
+      (the test may freeze it meanwhile): answers each image with a Twist, and counts the
+      images and odometry it read in each second.
   intrude SECONDS V OMEGA ORDER          -- an unauthenticated participant: publishes Twists
       and the order ORDER ("stop", "teach") blindly at 20 Hz for SECONDS, and counts the images
       and odometry it manages to read.
@@ -250,6 +253,23 @@ def sim(count, v, omega):
     }))
 
 
+def drive(seconds, v, omega):
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    cmd = DataWriter(dp, Topic(dp, "rt/cmd_vel", Twist), qos(True, 10))
+    images = DataReader(dp, Topic(dp, "rt/camera/image_raw", Image), qos(False, 2))
+    odom = DataReader(dp, Topic(dp, "rt/odom", Odometry), qos(True, 100))
+    counts = [[0, 0] for _ in range(int(seconds))]
+    start = time.monotonic()
+    while (t := time.monotonic() - start) < seconds:
+        got, moved = take_all(images), take_all(odom)
+        counts[min(int(t), len(counts) - 1)][0] += len(got)
+        counts[min(int(t), len(counts) - 1)][1] += len(moved)
+        if got:
+            cmd.write(Twist(Vector3(v, 0.0, 0.0), Vector3(0.0, 0.0, omega)))
+        time.sleep(0.01)
+    print(json.dumps({"per_second": counts}))
+
+
 def intrude(seconds, v, omega, order):
     dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
     cmd = DataWriter(dp, Topic(dp, "rt/cmd_vel", Twist), qos(True, 10))
@@ -274,6 +294,8 @@ if __name__ == "__main__":
         servo(sys.argv[2], sys.argv[3], sys.argv[4], int(sys.argv[5]) if len(sys.argv) > 5 else 1)
     elif mode == "sim":
         sim(int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]))
+    elif mode == "drive":
+        drive(float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]))
     elif mode == "intrude":
         intrude(float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]), sys.argv[5])
     else:

@@ -224,3 +224,70 @@ fn cyclone_drives_ros_sim_and_reads_its_images_and_odometry() {
         "{drove}"
     );
 }
+
+/// A controller that stalls for longer than its own lease (Cyclone's 10 s) is dropped by
+/// RustDDS; when it comes back the two must find each other again, or images and commands
+/// never flow again while both processes run. The peer is frozen (SIGSTOP) for 13 s; in the
+/// last 10 s of its 40 it must read images and odometry again and drive the robot
+/// (vendor/rustdds/PATCHES.md: 0.15.1 as released never rematches).
+#[test]
+fn a_controller_frozen_past_its_lease_finds_ros_sim_again() {
+    let Some(python) = python() else { return };
+    let dir = tmp("freeze");
+    let sim = spawn(&[
+        "ros-sim",
+        "--localhost",
+        "--domain",
+        "58",
+        "--start",
+        "0,-8,0",
+        "--quit-after",
+        "60",
+    ]);
+    let peer = Command::new(&python)
+        .arg(repo().join("interop/cyclone_peer.py"))
+        .args(["drive", "40", "0.01", "0.0"])
+        .env("CYCLONEDDS_URI", cyclone_config(&dir))
+        .env("ROS_DOMAIN_ID", "58")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let signal = |name: &str| {
+        let pid = peer.id().to_string();
+        assert!(Command::new("kill")
+            .args([name, &pid])
+            .status()
+            .unwrap()
+            .success());
+    };
+    std::thread::sleep(Duration::from_secs(8));
+    signal("-STOP");
+    std::thread::sleep(Duration::from_secs(13));
+    signal("-CONT");
+    let out = peer.wait_with_output().unwrap();
+    let (_, err) = finish(sim, Duration::from_secs(0));
+    assert!(
+        out.status.success(),
+        "the peer failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let drove: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let per_second = drove["per_second"].as_array().unwrap();
+    let read = |from: usize, to: usize, k: usize| -> u64 {
+        per_second[from..to]
+            .iter()
+            .map(|c| c[k].as_u64().unwrap())
+            .sum()
+    };
+    eprintln!("per second [images, odometry]: {per_second:?}");
+    assert!(
+        read(2, 8, 0) > 0 && read(2, 8, 1) > 0,
+        "never connected: {err}"
+    );
+    assert!(
+        read(30, 40, 0) > 0 && read(30, 40, 1) > 0,
+        "nothing after the freeze: {:?}",
+        &per_second[20..]
+    );
+}
