@@ -6,12 +6,12 @@
 //!
 //! Two minutes by default; `OMNISERVO_SOAK_SECONDS=3600` for the hour,
 //! `OMNISERVO_SOAK_OUT=FILE.json` keeps the run's samples (intake and resident memory, once a
-//! second) as JSON, and `OMNISERVO_SOAK_DOMAIN` moves it off ROS domain 68 (a second soak on
+//! second) as JSON and the node's log as FILE.node.log, and `OMNISERVO_SOAK_DOMAIN` moves it off ROS domain 68 (a second soak on
 //! the same machine).
 
 mod nodes;
 
-use nodes::{bin, interop_python, spawn};
+use nodes::{bin, interop_python};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -66,14 +66,15 @@ fn the_node_accounts_for_every_image_of_a_flood_and_its_memory_stays_flat() {
     )
     .unwrap();
     let target = teach.join("frame_0000.png");
-    let mut node = spawn(&[
-        "ros",
-        "--localhost",
-        "--domain",
-        &domain,
-        "--target",
-        target.to_str().unwrap(),
-    ]);
+    // The node's log goes to a file: a pipe nobody reads for an hour would fill and block it.
+    let node_log = dir.join("node.log");
+    let mut node = bin()
+        .args(["ros", "--localhost", "--domain", &domain, "--target"])
+        .arg(&target)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::fs::File::create(&node_log).unwrap())
+        .spawn()
+        .unwrap();
     let peer = Command::new(&python)
         .arg(repo().join("interop/load_peer.py"))
         .args([&seconds.to_string(), "30,60,100", frames.to_str().unwrap()])
@@ -102,23 +103,25 @@ fn the_node_accounts_for_every_image_of_a_flood_and_its_memory_stays_flat() {
     let out = peer.wait_with_output().unwrap();
     let alive = node.try_wait().unwrap().is_none();
     let _ = node.kill();
-    let node_out = node.wait_with_output().unwrap();
+    let _ = node.wait();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "the load peer failed: {err}");
     let fed: Value = serde_json::from_slice(&out.stdout).unwrap();
-    let log = String::from_utf8_lossy(&node_out.stderr);
-    assert!(
-        alive,
-        "the node left under load: {}",
-        log.lines().last().unwrap_or("")
-    );
+    let log = std::fs::read_to_string(&node_log).unwrap_or_default();
+    let tail: Vec<&str> = log.lines().rev().take(20).collect();
+    let tail = tail.into_iter().rev().collect::<Vec<_>>().join("\n");
+    assert!(alive, "the node left under load; its log ends:\n{tail}");
     if let Some(file) = std::env::var_os("OMNISERVO_SOAK_OUT") {
         let rss: Vec<Value> = rss.iter().map(|(t, kb)| json!([t, kb])).collect();
         let doc = json!({"seconds": seconds, "peer": fed, "rss_kb": rss});
-        std::fs::write(file, doc.to_string()).unwrap();
+        std::fs::write(&file, doc.to_string()).unwrap();
+        // The node's whole log beside the samples, for what a failed hour needs explained.
+        std::fs::copy(&node_log, Path::new(&file).with_extension("node.log")).unwrap();
     }
+    eprintln!("the node's log ends:\n{tail}");
     check_intake(&fed);
     check_memory(&rss);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The last status's counts add up and saw every fault the peer made.

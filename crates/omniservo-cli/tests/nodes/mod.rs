@@ -11,7 +11,7 @@ pub fn bin() -> Command {
 }
 
 /// `omniservo ARGS…` started with its output captured.
-#[allow(dead_code)] // tests/security.rs starts its nodes inside a network namespace
+#[allow(dead_code)] // tests/security.rs (a network namespace) and soak.rs (a log file) start their own
 pub fn spawn(args: &[&str]) -> Child {
     bin()
         .args(args)
