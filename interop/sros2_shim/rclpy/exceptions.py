@@ -1,0 +1,2 @@
+class InvalidNamespaceException(Exception):
+    """A ROS namespace that rcl would refuse."""
