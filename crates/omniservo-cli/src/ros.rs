@@ -39,7 +39,7 @@ fn network(net: &RosNetworkArgs, default_enclave: &str) -> Result<Network, CliEr
     let limits = resolved
         .enclave
         .as_ref()
-        .map(|e| security::warnings(e, net.localhost))
+        .map(security::warnings)
         .unwrap_or_default();
     for w in resolved.warning.iter().chain(&limits) {
         eprintln!("warning: {w}");

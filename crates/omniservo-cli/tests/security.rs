@@ -1,7 +1,7 @@
 //! SROS2 on the nodes (docs/ros2.md, "Securing the robot"): keystores written by `omniservo
 //! keystore` in SROS2's layout and checked by the OpenSSL command line; a node refusing a
 //! missing or invalid enclave in one line; and, in a network namespace of the test's own
-//! (loopback MTU 65 000, see the docs' known limits), the secure pair reaching the target
+//! (its loopback at Linux's MTU, 65 536), the secure pair reaching the target
 //! with nothing readable on the wire, while an identity of another CA, an identity without the
 //! command topic, and an unauthenticated Cyclone DDS participant cannot move the robot —
 //! the same Cyclone participant driving an open `ros-sim` as the positive control.
@@ -228,7 +228,8 @@ fn enforce_refuses_a_missing_or_invalid_enclave_naming_the_file() {
     assert!(err.contains("WITHOUT security"), "{err}");
 }
 
-/// A network namespace of the test's own, its loopback up at MTU 65 000; removed on drop.
+/// A network namespace of the test's own, its loopback up at Linux's MTU (65 536, which
+/// secured datagrams fit); removed on drop.
 struct Netns(String);
 
 impl Netns {
@@ -246,7 +247,7 @@ impl Netns {
         let ns = Netns(name);
         let up = ns
             .cmd("ip")
-            .args(["link", "set", "lo", "up", "mtu", "65000"])
+            .args(["link", "set", "lo", "up"])
             .output()
             .unwrap();
         assert!(
