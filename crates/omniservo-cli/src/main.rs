@@ -10,6 +10,8 @@ mod error;
 mod estimate;
 #[cfg(feature = "ros2")]
 mod keystore;
+#[cfg(feature = "ros2")]
+mod large_buffers;
 mod output;
 mod render;
 mod repeat_out;

@@ -30,6 +30,7 @@ pub(crate) fn domain(flag: Option<u16>) -> u16 {
 /// Where a node joins: its domain, interfaces and SROS2 enclave (`default_enclave` unless
 /// the flags or ROS_SECURITY_ENCLAVE_OVERRIDE name another).
 fn network(net: &RosNetworkArgs, default_enclave: &str) -> Result<Network, CliError> {
+    crate::large_buffers::keep_mapped();
     let flags = SecurityFlags {
         keystore: net.keystore.clone(),
         enclave: net.enclave.clone(),
