@@ -37,12 +37,7 @@ fn network(net: &RosNetworkArgs, default_enclave: &str) -> Result<Network, CliEr
     };
     let resolved = security::resolve(&flags, |k| std::env::var(k).ok(), default_enclave)
         .map_err(|e| CliError::bad(e.to_string()))?;
-    let limits = resolved
-        .enclave
-        .as_ref()
-        .map(security::warnings)
-        .unwrap_or_default();
-    for w in resolved.warning.iter().chain(&limits) {
+    if let Some(w) = &resolved.warning {
         eprintln!("warning: {w}");
     }
     Ok(Network {

@@ -53,13 +53,6 @@ pub fn check_enclave(e: &Enclave) -> Result<(), SecurityError> {
     Ok(())
 }
 
-/// The content of an S/MIME document, unverified (for what [`check_enclave`] verified).
-pub(crate) fn signed_content(path: &Path) -> Result<Vec<u8>, SecurityError> {
-    let (_, content) = Pkcs7::from_smime(&read(path)?)
-        .map_err(|_| SecurityError::Invalid(path.into(), "not an S/MIME signed document".into()))?;
-    Ok(content.unwrap_or_default())
-}
-
 /// An S/MIME document signed by `ca`: its content, verified.
 fn verify_signed(path: &Path, ca: &X509) -> Result<Vec<u8>, SecurityError> {
     let invalid = |why: &str| SecurityError::Invalid(path.into(), why.into());

@@ -1,14 +1,11 @@
 //! The two XML documents of DDS Security (OMG DDS Security 1.1 §9.4.1.2, §9.4.1.3) as SROS2
 //! writes them: the domain's governance (SROS2's default: no unauthenticated participants,
-//! join access control, encrypted discovery, liveliness and topics, signed RTPS, but for one
-//! field, below), and an enclave's permissions, granting exactly the topics it is given.
+//! join access control, encrypted discovery, liveliness and topics, signed RTPS), and an
+//! enclave's permissions, granting exactly the topics it is given.
 //!
-//! The one field: SROS2 encrypts each topic twice, the submessage (`metadata_protection_kind`)
-//! and, inside it, the payload (`data_protection_kind`). RustDDS 0.15.1 cannot receive a
-//! fragmented sample whose payload is encrypted (it checks the ciphertext's length against
-//! the plain fragments'), and every camera image is fragmented; so our governance encrypts
-//! the submessage only, which still carries every payload, and its key, as ciphertext on the
-//! wire (docs/ros2.md, "Securing the robot").
+//! Topics are encrypted twice, as SROS2 sets them: each submessage
+//! (`metadata_protection_kind`) and, inside it, each payload (`data_protection_kind`), which
+//! the patched RustDDS encrypts whole before fragmenting (vendor/rustdds/PATCHES.md).
 
 use super::SecurityError;
 
@@ -98,8 +95,7 @@ fn dds_topic(ros: &str) -> Result<String, SecurityError> {
     Ok(format!("rt/{rest}"))
 }
 
-/// The domain's governance: SROS2's default document for `domain`, payloads protected by the
-/// submessage's encryption alone (the module's note).
+/// The domain's governance: SROS2's default document for `domain`.
 pub fn governance_xml(domain: u16) -> String {
     format!(
         r#"<?xml version="1.0" encoding="UTF-8"?>
@@ -122,7 +118,7 @@ pub fn governance_xml(domain: u16) -> String {
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
           <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
-          <data_protection_kind>NONE</data_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
     </domain_rule>
@@ -236,6 +232,7 @@ mod tests {
         ));
         assert!(x.contains("<enable_join_access_control>true</enable_join_access_control>"));
         assert!(x.contains("<metadata_protection_kind>ENCRYPT</metadata_protection_kind>"));
+        assert!(x.contains("<data_protection_kind>ENCRYPT</data_protection_kind>"));
         assert!(x.contains("<discovery_protection_kind>ENCRYPT</discovery_protection_kind>"));
     }
 }

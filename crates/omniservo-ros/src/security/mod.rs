@@ -6,7 +6,6 @@ mod check;
 mod documents;
 mod enclave;
 mod keystore;
-mod limits;
 mod pki;
 mod settings;
 
@@ -14,7 +13,6 @@ pub use check::check_enclave;
 pub use documents::{governance_xml, permissions_xml, Grants};
 pub use enclave::{create_enclave, EnclaveReport};
 pub use keystore::{create_keystore, KeystoreReport};
-pub use limits::warnings;
 pub use settings::{resolve, Enclave, Resolved, SecurityFlags, Strategy};
 
 use std::path::PathBuf;
