@@ -661,11 +661,12 @@ fn cyclone_security_config(enclave: &Path) -> String {
 
 /// An authenticated Cyclone DDS participant (Debian's Cyclone DDS 0.10 and its security
 /// plugins, `interop/secure_peer`) in an enclave granted `/cmd_vel` commands the secure robot.
-/// It does not today: RustDDS 0.15.1 rejects Cyclone's handshake reply, whose signature
-/// algorithm name carries its terminating NUL (docs/ros2.md, "Securing the robot", with the
-/// logs). Run it with `--ignored` after a RustDDS upgrade.
+/// It does not today: the handshake completes (with the patched RustDDS), but RustDDS drops
+/// Cyclone's discovery as unprotected at the RTPS level and never gets a crypto handle for
+/// its writer (docs/ros2.md, "Securing the robot", with the logs). Run it with `--ignored`
+/// after a RustDDS upgrade.
 #[test]
-#[ignore = "RustDDS 0.15.1 and Cyclone DDS 0.10 disagree on the handshake: docs/ros2.md"]
+#[ignore = "RustDDS and Cyclone DDS 0.10 authenticate but match no endpoint: docs/ros2.md"]
 fn an_authenticated_cyclone_participant_commands_the_secure_robot() {
     let d = tmp("cyclone-secure");
     let Some(peer) = secure_cyclone_peer(&d) else {
